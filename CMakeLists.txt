@@ -22,6 +22,7 @@ endif()
 # define TBB::tbb before anything else looks for it.
 find_package(Threads REQUIRED)
 find_package(TBB CONFIG REQUIRED)
+find_package(Ceres REQUIRED)  # before OpenVDB: its FindTBB would otherwise clash with Ceres' look-ups
 list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
 find_package(OpenVDB REQUIRED)
 find_package(tomlplusplus CONFIG REQUIRED)
@@ -32,6 +33,9 @@ find_package(Imath CONFIG REQUIRED)
 find_package(OpenEXR CONFIG REQUIRED)
 find_package(PNG REQUIRED)
 find_package(GIF REQUIRED)
+# Fit plots (xylo_plot): cairo draws the curves and, through fontconfig, the text.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 # OpenVDB recommends a concurrent allocator; a bake allocates hundreds of thousands of leaf
 # nodes from several threads. Linked into the programs (xylo and the benchmark's reference
 # tool alike), it replaces malloc process-wide.

@@ -53,3 +53,16 @@ add_library(xylo_shade STATIC
   xylo/shade/marschner.cpp)
 target_include_directories(xylo_shade PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(xylo_shade PUBLIC xylo_model)
+
+# Fit plots: points, fitted curve and residuals drawn with cairo to PNG or SVG.
+add_library(xylo_plot STATIC
+  xylo/fit/plot.cpp)
+target_include_directories(xylo_plot PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(xylo_plot PUBLIC xylo_model PRIVATE PkgConfig::CAIRO)
+include(fit.cmake)
+
+# Face images to grain profiles for fitting (structure tensor, dive angle).
+add_library(xylo_faceprofile STATIC
+  xylo/fit/image_profile.cpp)
+target_include_directories(xylo_faceprofile PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(xylo_faceprofile PUBLIC xylo_image xylo_slice PRIVATE TBB::tbb)

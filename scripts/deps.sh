@@ -9,7 +9,7 @@ packages=(
   libcgal-dev libgmp-dev libmpfr-dev libtet1.5-dev tetgen
   libceres-dev libeigen3-dev
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
-  libpng-dev libgif-dev libcairo2-dev
+  libpng-dev libgif-dev libcairo2-dev fonts-dejavu-core
   libgtest-dev libbenchmark-dev
   python3-numpy python3-pil
 )

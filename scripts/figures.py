@@ -5,7 +5,8 @@ Kawai 2000's figures show faces of virtual logs: tangential faces of diffuse- an
 wood with straight, spiral and wavy grain (5, 6), rings with the fibre brightness shift (7), and
 the chatoyancy of wavy grain on a radial face under three light angles (9). Each picture here is
 one `xylo slice` of a preset in configs/kawai2000/. tests/cli/test_figures.py re-renders them and
-compares with the stored ones.
+compares with the stored ones. Also fit-fig5-wavy.png: `xylo fit` of figure 5c's face (a plot,
+not compared by the test: its text depends on the fonts installed).
 
 Usage: scripts/figures.py [--build build] [--out docs/figures]
 """
@@ -13,6 +14,7 @@ import argparse
 import os
 import subprocess
 import sys
+import tempfile
 
 # The faces the presets' [bake] regions describe: the tangential plane x = 26.25 mm (y 100–160,
 # z −20–20) and the radial plane z = 0 from the pith out (x 0–60).
@@ -53,6 +55,14 @@ def main():
     for name in FIGURES:
         out = os.path.join(a.out, f"{name}.png")
         subprocess.run(command(xylo, os.path.join(root, "configs", "kawai2000"), name, out), check=True)
+        print(out)
+    # `xylo fit` of figure 5c's face: its EXR, fitted back to the preset's wavy grain.
+    with tempfile.TemporaryDirectory() as tmp:
+        exr = os.path.join(tmp, "fig5-wavy.exr")
+        subprocess.run([xylo, "slice", os.path.join(root, "configs", "kawai2000", "fig5-wavy.toml"), *TANGENTIAL,
+                        "-o", exr, "-q"], check=True)
+        out = os.path.join(a.out, "fit-fig5-wavy.png")
+        subprocess.run([xylo, "fit", "--image", exr, "--plot", out, "-q"], check=True)
         print(out)
 
 

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The README's second command: installs what is missing (as root), builds, and runs the whole
-# test suite (model, bake, CLI) with CTest, plus a quick run of the bake benchmark script.
+# test suite (model, bake, CLI) with CTest, plus quick runs of the bake and fit benchmarks.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/deps.sh
@@ -9,4 +9,5 @@ ctest --test-dir build --output-on-failure -j"$(nproc)" --timeout 900
 # The benchmark's short form: proves the script and its reference tool work (figures from a
 # full run are in the README; the machine is shared, so nothing here asserts on times).
 /usr/bin/python3 bench/bench_bake.py --build build --quick --repeats 1 >/dev/null
+build/bench/fit_speed --quick >/dev/null
 echo "test.sh: all tests passed"

@@ -29,10 +29,24 @@ gtest_discover_tests(xylo_shade_tests DISCOVERY_TIMEOUT 60)
 
 # The command line, through the built binary (Debian's python3 sees python3-openvdb).
 find_program(XYLO_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
-add_test(NAME cli COMMAND ${XYLO_SYSTEM_PYTHON} -m unittest -v test_cli test_slice_cli test_figures
+add_test(NAME cli COMMAND ${XYLO_SYSTEM_PYTHON} -m unittest -v test_cli test_slice_cli test_fit_cli test_figures
          WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 set_tests_properties(cli PROPERTIES ENVIRONMENT "XYLO_BIN=$<TARGET_FILE:xylo>;PYTHONDONTWRITEBYTECODE=1" TIMEOUT 600)
 
 add_executable(xylo_slice_tests test_slice.cpp)
 target_link_libraries(xylo_slice_tests PRIVATE xylo_slice xylo_image GTest::gtest_main)
 gtest_discover_tests(xylo_slice_tests DISCOVERY_TIMEOUT 60)
+
+# Fit plots; cairo directly, to read the PNGs back.
+add_executable(xylo_plot_tests test_plot.cpp)
+target_link_libraries(xylo_plot_tests PRIVATE xylo_plot PkgConfig::CAIRO GTest::gtest_main)
+gtest_discover_tests(xylo_plot_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(xylo_fit_tests test_fit.cpp)
+target_link_libraries(xylo_fit_tests PRIVATE xylo_fit GTest::gtest_main)
+gtest_discover_tests(xylo_fit_tests DISCOVERY_TIMEOUT 60)
+
+# Face images to grain profiles; xylo_slice makes the test faces.
+add_executable(xylo_image_profile_tests test_image_profile.cpp)
+target_link_libraries(xylo_image_profile_tests PRIVATE xylo_faceprofile xylo_fit xylo_slice xylo_image GTest::gtest_main)
+gtest_discover_tests(xylo_image_profile_tests DISCOVERY_TIMEOUT 60)

@@ -12,5 +12,6 @@ using Runner = std::function<int()>;
 Runner addBake(CLI::App& app);
 Runner addInfo(CLI::App& app);
 Runner addSlice(CLI::App& app);
+Runner addFit(CLI::App& app);
 
 }  // namespace xylo::cli

@@ -20,6 +20,8 @@ int main(int argc, char** argv) {
     commands.back().first = app.get_subcommand("info");
     commands.emplace_back(nullptr, xylo::cli::addSlice(app));
     commands.back().first = app.get_subcommand("slice");
+    commands.emplace_back(nullptr, xylo::cli::addFit(app));
+    commands.back().first = app.get_subcommand("fit");
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

@@ -1,0 +1,777 @@
+// The fit: periodogram start, linear a·sin + b·cos first, a robust Ceres solve with bounds,
+// outlier rejection, a least-squares refit with covariance, and model choice by AICc.
+#include "xylo/fit/fit.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <numeric>
+#include <sstream>
+
+#include <ceres/ceres.h>
+
+#include "xylo/core/error.h"
+#include "xylo/core/format.h"
+#include "xylo/fit/periodogram.h"
+#include "xylo/fit/residuals.h"
+
+namespace xylo {
+
+namespace {
+
+constexpr double kTwoPi = fit::kTwoPiD;
+
+enum Term : int { kSpiral = 1, kTrend = 2, kWavy = 4, kInter = 8 };
+
+/// auto leaves out wavy models whose periodogram peak noise alone makes this often or more.
+constexpr double kMaxFalseAlarm = 0.01;
+/// Residuals with a correlation time τ of at least this many points are treated as correlated:
+/// the errors are widened (Newey–West) and auto's criterion becomes QAICc. Below it (white
+/// noise gives τ ≈ 1 ± 0.2 at a few hundred points) least squares' errors stand.
+constexpr double kCorrelated = 1.5;
+
+int parameterCount(int terms, ProfileKind kind) {
+    int k = 0;
+    if (kind == ProfileKind::Offset) k += 1;  // the offset's constant
+    if (terms & kSpiral) k += 1;
+    if (terms & kTrend) k += 1;
+    if (terms & kWavy) k += 3;
+    if (terms & kInter) k += 3;
+    return k;
+}
+
+double median(std::vector<double> v) {
+    if (v.empty()) return 0;
+    const size_t m = v.size() / 2;
+    std::nth_element(v.begin(), v.begin() + m, v.end());
+    return v[m];
+}
+
+/// 1.4826 · median |r|: σ of normal residuals, unmoved by a few gross outliers.
+double robustSigma(const std::vector<double>& r) {
+    std::vector<double> a(r.size());
+    for (size_t i = 0; i < r.size(); ++i) a[i] = std::fabs(r[i]);
+    return 1.4826 * median(a);
+}
+
+/// Weighted linear least squares: coefficients of the columns (normal equations, tiny k).
+std::vector<double> linearFit(const std::vector<std::vector<double>>& cols, const std::vector<double>& z,
+                              const std::vector<double>& w) {
+    const size_t k = cols.size(), n = z.size();
+    std::vector<double> m(k * k, 0.0), rhs(k, 0.0);
+    for (size_t i = 0; i < n; ++i)
+        for (size_t a = 0; a < k; ++a) {
+            rhs[a] += w[i] * cols[a][i] * z[i];
+            for (size_t b = 0; b < k; ++b) m[a * k + b] += w[i] * cols[a][i] * cols[b][i];
+        }
+    // Gaussian elimination with partial pivoting (k <= 4).
+    std::vector<double> x(k, 0.0);
+    for (size_t c = 0; c < k; ++c) {
+        size_t piv = c;
+        for (size_t r = c + 1; r < k; ++r)
+            if (std::fabs(m[r * k + c]) > std::fabs(m[piv * k + c])) piv = r;
+        if (std::fabs(m[piv * k + c]) < 1e-300) return x;
+        for (size_t j = 0; j < k; ++j) std::swap(m[c * k + j], m[piv * k + j]);
+        std::swap(rhs[c], rhs[piv]);
+        for (size_t r = c + 1; r < k; ++r) {
+            const double f = m[r * k + c] / m[c * k + c];
+            for (size_t j = c; j < k; ++j) m[r * k + j] -= f * m[c * k + j];
+            rhs[r] -= f * rhs[c];
+        }
+    }
+    for (size_t c = k; c-- > 0;) {
+        double s = rhs[c];
+        for (size_t j = c + 1; j < k; ++j) s -= m[c * k + j] * x[j];
+        x[c] = s / m[c * k + c];
+    }
+    return x;
+}
+
+/// The parameters of one model in Ceres' blocks.
+struct Blocks {
+    double spiral[2] = {0, 0};        // g1, g1'
+    double wavy[3] = {0, 1, 0};       // A, L, φ
+    double inter[3] = {0, 1, 0};      // B, P, ψ
+    double linear[2] = {0, 0};        // offsets: c, g1
+};
+
+struct Candidate {
+    int terms = 0;
+    Blocks b;
+    std::vector<bool> inlier;
+    double rss = 0;
+    int used = 0;
+    std::vector<double> stdErr;  // in FitParameter order
+    bool tooShort = false;
+    double falseAlarm = 1;  ///< of the wavy term's periodogram peak
+    double correlation = 1;  ///< the residuals' correlation time τ (points)
+    std::vector<double> widened;  ///< per reported parameter: variance factor for the correlation
+    double aicc = 0;
+    double fitTerm = 0, penalty = 0;  ///< aicc = fitTerm (n log(RSS/n)) + penalty (2k + correction)
+};
+
+struct Problem {
+    const Profile& prof;
+    std::vector<double> y, t, z, w;
+    double yLo, yHi, record, nyquistPeriod;
+    double tLo = 0, tHi = 0, tNyquistPeriod = 1;
+    bool hasT = false;
+};
+
+double evaluate(const Problem& pr, const Blocks& b, int terms, size_t i) {
+    if (pr.prof.kind == ProfileKind::Slope) {
+        double g = b.spiral[0] + b.spiral[1] * pr.t[i];
+        if (terms & kWavy) g += b.wavy[0] * std::sin(kTwoPi * pr.y[i] / b.wavy[1] + b.wavy[2]);
+        if (terms & kInter) g += b.inter[0] * std::sin(kTwoPi * pr.t[i] / b.inter[1] + b.inter[2]);
+        return g;
+    }
+    double o = b.linear[0] + b.linear[1] * pr.y[i];
+    if (terms & kWavy)
+        o += b.wavy[0] * b.wavy[1] / kTwoPi * (std::cos(b.wavy[2]) - std::cos(kTwoPi * pr.y[i] / b.wavy[1] + b.wavy[2]));
+    return o;
+}
+
+std::vector<double> residuals(const Problem& pr, const Blocks& b, int terms) {
+    std::vector<double> r(pr.z.size());
+    for (size_t i = 0; i < r.size(); ++i) r[i] = pr.z[i] - evaluate(pr, b, terms, i);
+    return r;
+}
+
+/// The inlier indices ordered by (t, y): neighbours along a profile are neighbours here.
+std::vector<size_t> orderedInliers(const Problem& pr, const std::vector<bool>& inlier) {
+    std::vector<size_t> order;
+    for (size_t i = 0; i < inlier.size(); ++i)
+        if (inlier[i]) order.push_back(i);
+    std::sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+        return pr.t[a] != pr.t[b] ? pr.t[a] < pr.t[b] : (pr.y[a] != pr.y[b] ? pr.y[a] < pr.y[b] : a < b);
+    });
+    return order;
+}
+
+/// How many neighbouring points move together: the integrated autocorrelation time
+/// τ = 1 + 2 Σ ρ_k of the weighted inlier residuals ordered by (t, y), summed while ρ_k stays
+/// above 0.05 (and k below a tenth of the points). 1 for independent residuals; a profile
+/// measured in an image (bands overlapping through the smoothing, streaks crossing many bands,
+/// grain the model does not describe) gives tens. Least squares assumes 1, so its standard
+/// errors are too small by √τ.
+double correlationTime(const Problem& pr, const std::vector<double>& r, const std::vector<bool>& inlier) {
+    const std::vector<size_t> order = orderedInliers(pr, inlier);
+    const size_t n = order.size();
+    if (n < 20) return 1;
+    std::vector<double> e(n);
+    double mean = 0;
+    for (size_t i = 0; i < n; ++i) mean += e[i] = r[order[i]] * std::sqrt(pr.w[order[i]]);
+    mean /= n;
+    double c0 = 0;
+    for (double& v : e) v -= mean, c0 += v * v;
+    if (!(c0 > 0)) return 1;
+    double tau = 1;
+    for (size_t k = 1; k < n / 10; ++k) {
+        double ck = 0;
+        for (size_t i = 0; i + k < n; ++i) ck += e[i] * e[i + k];
+        const double rho = ck / c0;
+        if (rho < 0.05) break;
+        tau += 2 * rho;
+    }
+    return tau;
+}
+
+/// Starting values: linear terms by least squares, then the wavy (interlocked) frequency from
+/// the periodogram of what is left, then its amplitude and phase by linear a·sin + b·cos.
+void initialise(const Problem& pr, int terms, Blocks& b, bool& tooShort, double& falseAlarm) {
+    const size_t n = pr.z.size();
+    const bool offset = pr.prof.kind == ProfileKind::Offset;
+    // Linear part.
+    std::vector<std::vector<double>> cols;
+    if (offset) {
+        cols = {std::vector<double>(n, 1.0)};
+        if (terms & kSpiral) cols.push_back(pr.y);
+    } else {
+        if (terms & kSpiral) cols.push_back(std::vector<double>(n, 1.0));
+        if (terms & kTrend) cols.push_back(pr.t);
+    }
+    std::vector<double> rest = pr.z;
+    if (!cols.empty()) {
+        const auto x = linearFit(cols, pr.z, pr.w);
+        for (size_t i = 0; i < n; ++i)
+            for (size_t c = 0; c < cols.size(); ++c) rest[i] -= x[c] * cols[c][i];
+        if (offset) {
+            b.linear[0] = x[0];
+            if (terms & kSpiral) b.linear[1] = x[1];
+        } else {
+            size_t c = 0;
+            if (terms & kSpiral) b.spiral[0] = x[c++];
+            if (terms & kTrend) b.spiral[1] = x[c++];
+        }
+    }
+    if (terms & kWavy) {
+        // Periods from half the sampling's Nyquist limit... to twice the record: a best period
+        // beyond the record means the record is too short to tell.
+        const PeriodogramPeak peak =
+            lombScargle(pr.y, rest, pr.w, 0.5 / pr.record, 1.0 / pr.nyquistPeriod, 8);
+        const double f = peak.frequency > 0 ? peak.frequency : 1.0 / pr.record;
+        tooShort = tooShort || peak.atLowEdge || 1.0 / f > 0.9 * pr.record;
+        falseAlarm = peak.falseAlarm;
+        const double om = kTwoPi * f;
+        std::vector<double> s(n), c(n);
+        for (size_t i = 0; i < n; ++i) s[i] = std::sin(om * pr.y[i]), c[i] = std::cos(om * pr.y[i]);
+        std::vector<std::vector<double>> all = cols;
+        all.push_back(s);
+        all.push_back(c);
+        const auto x = linearFit(all, pr.z, pr.w);
+        const double as = x[x.size() - 2], bc = x[x.size() - 1];
+        b.wavy[1] = 1.0 / f;
+        if (!offset) {
+            b.wavy[0] = std::hypot(as, bc);  // a sin + b cos = A sin(ωy + φ)
+            b.wavy[2] = std::atan2(bc, as);
+        } else {
+            const double h = std::hypot(as, bc);  // (AL/2π)(cos φ − cos(ωy + φ))
+            b.wavy[0] = kTwoPi * h / b.wavy[1];
+            b.wavy[2] = std::atan2(as, -bc);
+            b.linear[0] = x[0];
+            if (terms & kSpiral) b.linear[1] = x[1];
+        }
+        size_t k = 0;
+        if (!offset) {
+            if (terms & kSpiral) b.spiral[0] = x[k++];
+            if (terms & kTrend) b.spiral[1] = x[k++];
+        }
+    }
+    if (terms & kInter) {
+        // Average per growth time (a profile each), then the periodogram over t.
+        std::vector<double> r = rest;
+        if (terms & kWavy)
+            for (size_t i = 0; i < n; ++i) r[i] -= b.wavy[0] * std::sin(kTwoPi * pr.y[i] / b.wavy[1] + b.wavy[2]);
+        const double span = pr.tHi - pr.tLo;
+        // Growth times come in a few values (a profile each): periods below twice their spacing
+        // alias onto longer ones, so the search stops at that limit.
+        const PeriodogramPeak peak = lombScargle(pr.t, r, pr.w, 0.5 / span, 1.0 / pr.tNyquistPeriod, 16);
+        const double f = peak.frequency > 0 ? peak.frequency : 1.0 / span;
+        const double om = kTwoPi * f;
+        std::vector<double> s(n), c(n);
+        for (size_t i = 0; i < n; ++i) s[i] = std::sin(om * pr.t[i]), c[i] = std::cos(om * pr.t[i]);
+        const auto x = linearFit({std::vector<double>(n, 1.0), s, c}, r, pr.w);
+        b.inter[0] = std::hypot(x[1], x[2]);
+        b.inter[1] = 1.0 / f;
+        b.inter[2] = std::atan2(x[2], x[1]);
+        b.spiral[0] += x[0];
+    }
+}
+
+/// One Ceres solve over the points with inlier[i]; `loss` null: plain least squares.
+void solve(const Problem& pr, int terms, const std::vector<bool>& inlier, const std::string& lossName, double scale,
+           Blocks& b) {
+    ceres::Problem::Options po;
+    po.loss_function_ownership = ceres::TAKE_OWNERSHIP;
+    ceres::Problem problem(po);
+    const bool offset = pr.prof.kind == ProfileKind::Offset;
+    for (size_t i = 0; i < pr.z.size(); ++i) {
+        if (!inlier[i]) continue;
+        ceres::LossFunction* loss = nullptr;
+        if (lossName == "huber") loss = new ceres::HuberLoss(1.345 * scale);
+        else if (lossName == "cauchy") loss = new ceres::CauchyLoss(2.385 * scale);
+        const double sw = std::sqrt(pr.w[i]);
+        if (offset)
+            problem.AddResidualBlock(fit::OffsetResidual::create(pr.y[i], pr.z[i], sw), loss, b.linear, b.wavy);
+        else
+            problem.AddResidualBlock(fit::SlopeResidual::create(pr.y[i], pr.t[i], pr.z[i], sw), loss, b.spiral, b.wavy,
+                                     b.inter);
+    }
+    if (offset && !(terms & kSpiral)) problem.SetManifold(b.linear, new ceres::SubsetManifold(2, {1}));
+    if (!offset) {
+        if (!(terms & (kSpiral | kTrend))) problem.SetParameterBlockConstant(b.spiral);
+        else if (!(terms & kTrend)) problem.SetManifold(b.spiral, new ceres::SubsetManifold(2, {1}));
+        else if (!(terms & kSpiral)) problem.SetManifold(b.spiral, new ceres::SubsetManifold(2, {0}));
+        if (terms & kInter) {
+            problem.SetParameterLowerBound(b.inter, 0, 0.0);
+            problem.SetParameterLowerBound(b.inter, 1, pr.tNyquistPeriod);
+            problem.SetParameterUpperBound(b.inter, 1, 2.0 * (pr.tHi - pr.tLo) + 1.0);
+        } else {
+            problem.SetParameterBlockConstant(b.inter);
+        }
+    }
+    if (terms & kWavy) {
+        problem.SetParameterLowerBound(b.wavy, 0, 0.0);
+        problem.SetParameterLowerBound(b.wavy, 1, pr.nyquistPeriod);
+        problem.SetParameterUpperBound(b.wavy, 1, 2.0 * pr.record);
+    } else {
+        problem.SetParameterBlockConstant(b.wavy);
+    }
+    ceres::Solver::Options so;
+    so.linear_solver_type = ceres::DENSE_QR;
+    so.max_num_iterations = 200;
+    so.function_tolerance = 1e-12;
+    so.parameter_tolerance = 1e-12;
+    so.num_threads = 1;  // deterministic
+    ceres::Solver::Summary summary;
+    ceres::Solve(so, &problem, &summary);
+}
+
+/// Inverts a small symmetric positive definite matrix (p × p, row-major) in place by
+/// Gauss–Jordan with partial pivoting; false if it is singular.
+bool invertSmall(std::vector<double>& m, size_t p) {
+    std::vector<double> inv(p * p, 0.0);
+    for (size_t i = 0; i < p; ++i) inv[i * p + i] = 1;
+    double scale = 0;
+    for (double v : m) scale = std::max(scale, std::fabs(v));
+    for (size_t c = 0; c < p; ++c) {
+        size_t piv = c;
+        for (size_t r = c + 1; r < p; ++r)
+            if (std::fabs(m[r * p + c]) > std::fabs(m[piv * p + c])) piv = r;
+        if (!(std::fabs(m[piv * p + c]) > 1e-14 * scale)) return false;
+        for (size_t j = 0; j < p; ++j) std::swap(m[c * p + j], m[piv * p + j]), std::swap(inv[c * p + j], inv[piv * p + j]);
+        const double d = m[c * p + c];
+        for (size_t j = 0; j < p; ++j) m[c * p + j] /= d, inv[c * p + j] /= d;
+        for (size_t r = 0; r < p; ++r) {
+            if (r == c) continue;
+            const double f = m[r * p + c];
+            for (size_t j = 0; j < p; ++j) m[r * p + j] -= f * m[c * p + j], inv[r * p + j] -= f * inv[c * p + j];
+        }
+    }
+    m = inv;
+    return true;
+}
+
+/// How much the residuals' correlation widens each reported parameter's error: the ratio of
+/// the Newey–West (HAC) sandwich variance (JᵀJ)⁻¹ S (JᵀJ)⁻¹, S = Σ_|k|≤K (1 − |k|/(K+1)) Σ_i
+/// g_i g_{i+k}ᵀ with g_i = J_iᵀ e_i along (t, y), to least squares' σ²(JᵀJ)⁻¹, for every free
+/// parameter (nuisance ones, the offset's constant, included in J), in FitParameter order. The
+/// bandwidth K = 4τ points. A sinusoid's parameters feel the noise near its own frequency, not
+/// τ's zero-frequency average, which is why the factor is per parameter and not τ itself.
+std::vector<double> correlationFactors(const Problem& pr, int terms, const std::vector<bool>& inlier, Blocks b,
+                                       double variance, double tau) {
+    const bool offset = pr.prof.kind == ProfileKind::Offset;
+    // Free columns of the residual's blocks: slope {g1, g1'} {A, L, φ} {B, P, ψ}; offset {c, g1} {A, L, φ}.
+    std::vector<int> columns;  // index into the block columns, concatenated
+    std::vector<bool> reported;
+    if (offset) {
+        columns.push_back(0), reported.push_back(false);
+        if (terms & kSpiral) columns.push_back(1), reported.push_back(true);
+        if (terms & kWavy)
+            for (int i = 0; i < 3; ++i) columns.push_back(2 + i), reported.push_back(true);
+    } else {
+        if (terms & kSpiral) columns.push_back(0), reported.push_back(true);
+        if (terms & kTrend) columns.push_back(1), reported.push_back(true);
+        if (terms & kWavy)
+            for (int i = 0; i < 3; ++i) columns.push_back(2 + i), reported.push_back(true);
+        if (terms & kInter)
+            for (int i = 0; i < 3; ++i) columns.push_back(5 + i), reported.push_back(true);
+    }
+    const size_t p = columns.size();
+    size_t nReported = 0;
+    for (bool r : reported) nReported += r;
+    std::vector<double> ones(nReported, 1.0);
+    const std::vector<size_t> order = orderedInliers(pr, inlier);
+    const size_t n = order.size();
+    if (n <= p || !(variance > 0)) return ones;
+    // J (n × p) and the weighted residuals e, in (t, y) order.
+    std::vector<double> jac(n * p), e(n);
+    for (size_t k = 0; k < n; ++k) {
+        const size_t i = order[k];
+        const double sw = std::sqrt(pr.w[i]);
+        double r = 0, all[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+        if (offset) {
+            std::unique_ptr<ceres::CostFunction> f(fit::OffsetResidual::create(pr.y[i], pr.z[i], sw));
+            const double* params[2] = {b.linear, b.wavy};
+            double* jacobians[2] = {all, all + 2};
+            f->Evaluate(params, &r, jacobians);
+        } else {
+            std::unique_ptr<ceres::CostFunction> f(fit::SlopeResidual::create(pr.y[i], pr.t[i], pr.z[i], sw));
+            const double* params[3] = {b.spiral, b.wavy, b.inter};
+            double* jacobians[3] = {all, all + 2, all + 5};
+            f->Evaluate(params, &r, jacobians);
+        }
+        e[k] = r;
+        for (size_t c = 0; c < p; ++c) jac[k * p + c] = all[columns[c]];
+    }
+    std::vector<double> bread(p * p, 0.0), meat(p * p, 0.0), g(n * p);
+    for (size_t k = 0; k < n; ++k)
+        for (size_t a = 0; a < p; ++a) {
+            g[k * p + a] = jac[k * p + a] * e[k];
+            for (size_t c = 0; c < p; ++c) bread[a * p + c] += jac[k * p + a] * jac[k * p + c];
+        }
+    if (!invertSmall(bread, p)) return ones;
+    const size_t bandwidth = std::min(n / 5, static_cast<size_t>(std::ceil(4 * tau)));
+    for (size_t lag = 0; lag <= bandwidth; ++lag) {
+        const double wk = lag == 0 ? 1.0 : 2.0 * (1.0 - static_cast<double>(lag) / (bandwidth + 1));
+        for (size_t k = 0; k + lag < n; ++k)
+            for (size_t a = 0; a < p; ++a)
+                for (size_t c = 0; c < p; ++c)
+                    meat[a * p + c] += 0.5 * wk * (g[k * p + a] * g[(k + lag) * p + c] + g[(k + lag) * p + a] * g[k * p + c]);
+    }
+    const double dof = static_cast<double>(n) / static_cast<double>(n - p);
+    std::vector<double> factors;
+    for (size_t a = 0; a < p; ++a) {
+        if (!reported[a]) continue;
+        double v = 0;
+        for (size_t i = 0; i < p; ++i)
+            for (size_t j = 0; j < p; ++j) v += bread[a * p + i] * meat[i * p + j] * bread[j * p + a];
+        const double classical = variance * bread[a * p + a];
+        factors.push_back(classical > 0 && v > 0 ? std::max(1.0, dof * v / classical) : 1.0);
+    }
+    return factors;
+}
+
+/// Standard errors of the free parameters (Ceres' covariance, scaled by the residual variance,
+/// which Ceres assumes to be 1). NaN where the covariance is not determined.
+std::vector<double> standardErrors(const Problem& pr, int terms, const std::vector<bool>& inlier, Blocks b,
+                                   double variance) {
+    ceres::Problem problem;
+    const bool offset = pr.prof.kind == ProfileKind::Offset;
+    for (size_t i = 0; i < pr.z.size(); ++i) {
+        if (!inlier[i]) continue;
+        const double sw = std::sqrt(pr.w[i]);
+        if (offset) problem.AddResidualBlock(fit::OffsetResidual::create(pr.y[i], pr.z[i], sw), nullptr, b.linear, b.wavy);
+        else
+            problem.AddResidualBlock(fit::SlopeResidual::create(pr.y[i], pr.t[i], pr.z[i], sw), nullptr, b.spiral, b.wavy,
+                                     b.inter);
+    }
+    std::vector<const double*> blocks;
+    if (offset) blocks = {b.linear};
+    else blocks = {b.spiral};
+    if (!offset && !(terms & (kSpiral | kTrend))) problem.SetParameterBlockConstant(b.spiral);
+    else if (!offset && !(terms & kTrend)) problem.SetManifold(b.spiral, new ceres::SubsetManifold(2, {1}));
+    else if (!offset && !(terms & kSpiral)) problem.SetManifold(b.spiral, new ceres::SubsetManifold(2, {0}));
+    if (offset && !(terms & kSpiral)) problem.SetManifold(b.linear, new ceres::SubsetManifold(2, {1}));
+    if (terms & kWavy) blocks.push_back(b.wavy);
+    else problem.SetParameterBlockConstant(b.wavy);
+    if (!offset) {
+        if (terms & kInter) blocks.push_back(b.inter);
+        else problem.SetParameterBlockConstant(b.inter);
+    }
+    ceres::Covariance::Options co;
+    co.algorithm_type = ceres::DENSE_SVD;
+    co.null_space_rank = -1;
+    ceres::Covariance cov(co);
+    std::vector<std::pair<const double*, const double*>> pairs;
+    for (const double* bl : blocks)
+        if (!problem.IsParameterBlockConstant(const_cast<double*>(bl))) pairs.emplace_back(bl, bl);
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    auto diag = [&](const double* block, int size, int index) {
+        if (!cov.Compute(pairs, &problem)) return nan;
+        std::vector<double> m(static_cast<size_t>(size * size));
+        if (!cov.GetCovarianceBlock(block, block, m.data())) return nan;
+        const double v = m[static_cast<size_t>(index * size + index)] * variance;
+        return v >= 0 ? std::sqrt(v) : nan;
+    };
+    std::vector<double> out;
+    if (offset) {
+        if (terms & kSpiral) out.push_back(diag(b.linear, 2, 1));  // g1
+    } else {
+        if (terms & kSpiral) out.push_back(diag(b.spiral, 2, 0));
+        if (terms & kTrend) out.push_back(diag(b.spiral, 2, 1));
+    }
+    if (terms & kWavy)
+        for (int i = 0; i < 3; ++i) out.push_back(diag(b.wavy, 3, i));
+    if (terms & kInter)
+        for (int i = 0; i < 3; ++i) out.push_back(diag(b.inter, 3, i));
+    return out;
+}
+
+/// Wraps a sinusoid's phase into (−π, π].
+double wrapPhase(double p) { return p - kTwoPi * std::floor((p + M_PI) / kTwoPi); }
+
+Candidate fitTerms(const Problem& pr, int terms, const FitOptions& o, const std::vector<bool>* fixedInliers) {
+    Candidate c;
+    c.terms = terms;
+    initialise(pr, terms, c.b, c.tooShort, c.falseAlarm);
+    const size_t n = pr.z.size();
+    std::vector<double> r0 = residuals(pr, c.b, terms);
+    double scale = std::max(robustSigma(r0), 1e-12);
+    std::vector<bool> all(n, true);
+    if (fixedInliers) all = *fixedInliers;
+    // Robust first, from the linear start...
+    solve(pr, terms, all, o.loss, scale, c.b);
+    // ...then reject the gross outliers and refit by least squares (for the covariance).
+    const std::vector<double> r = residuals(pr, c.b, terms);
+    if (fixedInliers) {
+        c.inlier = *fixedInliers;
+    } else {
+        std::vector<double> kept;
+        for (size_t i = 0; i < n; ++i) kept.push_back(r[i] * std::sqrt(pr.w[i]));
+        const double sigma = robustSigma(kept);
+        c.inlier.assign(n, true);
+        if (sigma > 0)
+            for (size_t i = 0; i < n; ++i) c.inlier[i] = std::fabs(r[i]) * std::sqrt(pr.w[i]) <= o.outlierSigma * sigma;
+    }
+    solve(pr, terms, c.inlier, "none", scale, c.b);
+    const std::vector<double> rf = residuals(pr, c.b, terms);
+    c.used = 0;
+    c.rss = 0;
+    double wsum = 0;
+    for (size_t i = 0; i < n; ++i)
+        if (c.inlier[i]) ++c.used, c.rss += pr.w[i] * rf[i] * rf[i], wsum += pr.w[i];
+    const int k = parameterCount(terms, pr.prof.kind);
+    const double variance = c.used > k ? c.rss / (c.used - k) : std::numeric_limits<double>::quiet_NaN();
+    c.correlation = correlationTime(pr, rf, c.inlier);
+    c.stdErr = standardErrors(pr, terms, c.inlier, c.b, variance);
+    if (c.correlation >= kCorrelated) {
+        const std::vector<double> f = correlationFactors(pr, terms, c.inlier, c.b, variance, c.correlation);
+        for (size_t i = 0; i < c.stdErr.size() && i < f.size(); ++i) c.stdErr[i] *= std::sqrt(f[i]);
+        c.widened = f;
+    }
+    // Normalise the weights' scale out of the RSS for the information criterion.
+    const double rssNorm = c.rss / (wsum / c.used);
+    c.fitTerm = c.used * std::log(std::max(rssNorm / c.used, 1e-300));
+    c.penalty = 2.0 * k + (c.used - k - 1 > 0 ? 2.0 * k * (k + 1) / (c.used - k - 1) : 1e300);
+    c.aicc = c.fitTerm + c.penalty;
+    if (terms & kWavy) {
+        if (c.b.wavy[1] > 0.9 * pr.record || c.b.wavy[1] >= 2.0 * pr.record * 0.999) c.tooShort = true;
+        c.b.wavy[2] = wrapPhase(c.b.wavy[2]);
+    }
+    if (terms & kInter) c.b.inter[2] = wrapPhase(c.b.inter[2]);
+    return c;
+}
+
+FitReport reportOf(const Problem& pr, const Candidate& c, FitModel model) {
+    FitReport r;
+    r.model = model;
+    r.kind = pr.prof.kind;
+    r.recordMm = pr.record;
+    r.inlier = c.inlier;
+    r.used = c.used;
+    r.outliers = static_cast<int>(c.inlier.size()) - c.used;
+    r.aicc = c.aicc;
+    r.correlation = c.correlation;
+    if (c.correlation >= kCorrelated && !c.widened.empty()) {
+        const auto [lo, hi] = std::minmax_element(c.widened.begin(), c.widened.end());
+        char buf[240];
+        std::snprintf(buf, sizeof buf,
+                      "the residuals are correlated along y (about %.0f neighbouring points move together): the "
+                      "standard errors are widened for it (Newey-West), by %.1f to %.1f times",
+                      c.correlation, std::sqrt(*lo), std::sqrt(*hi));
+        r.notes.push_back(buf);
+    }
+    double wsum = 0;
+    for (size_t i = 0; i < c.inlier.size(); ++i)
+        if (c.inlier[i]) wsum += pr.w[i];
+    r.rms = c.used > 0 ? std::sqrt(c.rss / wsum) : 0;
+    const bool offset = pr.prof.kind == ProfileKind::Offset;
+    r.g1 = offset ? c.b.linear[1] : c.b.spiral[0];
+    r.c = c.b.linear[0];
+    r.g1PerYear = c.b.spiral[1];
+    r.a = c.b.wavy[0], r.l = c.b.wavy[1], r.phi = c.b.wavy[2];
+    r.b = c.b.inter[0], r.p = c.b.inter[1], r.psi = c.b.inter[2];
+    size_t e = 0;
+    auto add = [&](const char* key, double v) { r.params.push_back({key, v, e < c.stdErr.size() ? c.stdErr[e++] : 0.0}); };
+    if (c.terms & kSpiral) add("grain.spiral", r.g1);
+    if (c.terms & kTrend) add("grain.spiral_per_year", r.g1PerYear);
+    if (c.terms & kWavy) {
+        add("grain.wavy.amplitude", r.a);
+        add("grain.wavy.wavelength_mm", r.l);
+        add("grain.wavy.phase", r.phi);
+    }
+    if (c.terms & kInter) {
+        add("grain.interlocked.amplitude", r.b);
+        add("grain.interlocked.period_years", r.p);
+        add("grain.interlocked.phase", r.psi);
+    }
+    return r;
+}
+
+int termsOf(FitModel m, bool trend) {
+    switch (m) {
+        case FitModel::Spiral: return kSpiral | (trend ? kTrend : 0);
+        case FitModel::Wavy: return kWavy;
+        case FitModel::WavySpiral: return kSpiral | kWavy | (trend ? kTrend : 0);
+        case FitModel::Interlocked: return kSpiral | kTrend | kInter;
+        case FitModel::Auto: return 0;
+    }
+    return 0;
+}
+
+std::string tooShortMessage(const Problem& pr, double period) {
+    return pr.prof.source + ": the record spans " + formatNumber(std::round(pr.record * 100) / 100) +
+           " mm, less than about one period of the wavy grain (the best period found is " +
+           formatNumber(std::round(period * 100) / 100) +
+           " mm): its period cannot be determined from it; measure a longer profile, or fit --model spiral";
+}
+
+}  // namespace
+
+const char* fitModelName(FitModel m) {
+    switch (m) {
+        case FitModel::Spiral: return "spiral";
+        case FitModel::Wavy: return "wavy";
+        case FitModel::WavySpiral: return "wavy+spiral";
+        case FitModel::Interlocked: return "interlocked";
+        case FitModel::Auto: return "auto";
+    }
+    return "?";
+}
+
+std::optional<FitModel> fitModelFromName(const std::string& name) {
+    for (FitModel m : {FitModel::Spiral, FitModel::Wavy, FitModel::WavySpiral, FitModel::Interlocked, FitModel::Auto})
+        if (name == fitModelName(m)) return m;
+    return std::nullopt;
+}
+
+double FitReport::predict(double y, double t) const {
+    if (kind == ProfileKind::Offset)
+        return c + g1 * y + (a * l / kTwoPi) * (std::cos(phi) - std::cos(kTwoPi * y / l + phi));
+    return g1 + g1PerYear * t + a * std::sin(kTwoPi * y / l + phi) + b * std::sin(kTwoPi * t / p + psi);
+}
+
+double FitReport::value(const std::string& key) const {
+    for (const FitParameter& q : params)
+        if (q.key == key) return q.value;
+    return 0;
+}
+
+FitReport fitProfile(const Profile& prof, const FitOptions& o) {
+    if (o.loss != "huber" && o.loss != "cauchy" && o.loss != "none")
+        throw InputError("--loss: expected huber, cauchy or none, got " + o.loss);
+    Problem pr{prof, {}, {}, {}, {}, 0, 0, 0, 0};
+    for (const ProfilePoint& q : prof.points) {
+        pr.y.push_back(q.yMm);
+        pr.t.push_back(q.tYears.value_or(0.0));
+        pr.z.push_back(q.value);
+        pr.w.push_back(q.weight);
+        pr.hasT = pr.hasT || q.tYears.has_value();
+    }
+    const size_t n = pr.z.size();
+    const auto [ylo, yhi] = std::minmax_element(pr.y.begin(), pr.y.end());
+    pr.yLo = *ylo, pr.yHi = *yhi, pr.record = pr.yHi - pr.yLo;
+    if (!(pr.record > 0)) throw InputError(prof.source + ": all " + std::to_string(n) + " points are at one y (" +
+                                           formatNumber(pr.yLo) + " mm): nothing to fit along the tree axis");
+    if (pr.hasT) {
+        const auto [tlo, thi] = std::minmax_element(pr.t.begin(), pr.t.end());
+        pr.tLo = *tlo, pr.tHi = *thi;
+        std::vector<double> ts = pr.t;
+        std::sort(ts.begin(), ts.end());
+        ts.erase(std::unique(ts.begin(), ts.end()), ts.end());
+        std::vector<double> tgaps;
+        for (size_t i = 1; i < ts.size(); ++i) tgaps.push_back(ts[i] - ts[i - 1]);
+        pr.tNyquistPeriod = 2.0 * std::max(median(tgaps), 1e-6);
+    }
+    const bool trend = pr.hasT && pr.tHi > pr.tLo;
+    // The sampling's Nyquist limit: twice the median spacing of the sorted heights.
+    std::vector<double> ys = pr.y;
+    std::sort(ys.begin(), ys.end());
+    std::vector<double> gaps;
+    for (size_t i = 1; i < ys.size(); ++i)
+        if (ys[i] > ys[i - 1]) gaps.push_back(ys[i] - ys[i - 1]);
+    pr.nyquistPeriod = 2.0 * std::max(median(gaps), pr.record * 1e-6);
+
+    auto check = [&](FitModel m) {
+        const int k = parameterCount(termsOf(m, trend), prof.kind);
+        if (static_cast<int>(n) <= k)
+            throw InputError(prof.source + ": " + std::to_string(n) + " points for the " + fitModelName(m) +
+                             " model's " + std::to_string(k) + " parameters: need more points than parameters");
+    };
+    if (o.model == FitModel::Interlocked) {
+        if (!trend) throw InputError(prof.source + ": the interlocked model needs t_years (or r_mm) with several values");
+        if (prof.kind == ProfileKind::Offset) throw InputError(prof.source + ": the interlocked model fits slopes (angle_deg), not offsets");
+    }
+    if (o.model != FitModel::Auto) {
+        check(o.model);
+        const Candidate c = fitTerms(pr, termsOf(o.model, trend), o, nullptr);
+        if ((c.terms & kWavy) && c.tooShort) throw InputError(tooShortMessage(pr, c.b.wavy[1]));
+        return reportOf(pr, c, o.model);
+    }
+
+    // auto: the candidates, compared by AICc on the inliers of the richest one.
+    std::vector<FitModel> models = {FitModel::Spiral, FitModel::WavySpiral, FitModel::Wavy};
+    if (trend && prof.kind == ProfileKind::Slope) {
+        std::vector<double> ts = pr.t;
+        std::sort(ts.begin(), ts.end());
+        if (std::unique(ts.begin(), ts.end()) - ts.begin() >= 6) models.push_back(FitModel::Interlocked);
+    }
+    models.erase(std::remove_if(models.begin(), models.end(),
+                                [&](FitModel m) { return static_cast<int>(n) <= parameterCount(termsOf(m, trend), prof.kind); }),
+                 models.end());
+    if (models.empty()) check(FitModel::Spiral);
+    FitModel richest = models.back() == FitModel::Interlocked ? FitModel::Interlocked : FitModel::WavySpiral;
+    if (std::find(models.begin(), models.end(), richest) == models.end()) richest = FitModel::Spiral;
+    const Candidate reference = fitTerms(pr, termsOf(richest, trend), o, nullptr);
+    // Correlated residuals make every likelihood difference look τ times as strong as it is:
+    // the quasi-likelihood criterion QAICc (Burnham & Anderson 2002, §2.5) divides the fit term
+    // by the richest model's τ.
+    const double tau = std::max(1.0, reference.correlation);
+    const bool quasi = tau >= kCorrelated;
+    const char* criterion = quasi ? "QAICc" : "AICc";
+    std::vector<std::string> notes;
+    FitModel best = FitModel::Spiral;
+    double bestAicc = 1e300;
+    std::vector<std::pair<FitModel, double>> scores;
+    for (FitModel m : models) {
+        const Candidate c = fitTerms(pr, termsOf(m, trend), o, &reference.inlier);
+        if ((c.terms & kWavy) && c.tooShort) {
+            notes.push_back(std::string("auto: left out ") + fitModelName(m) + ": " + tooShortMessage(pr, c.b.wavy[1]));
+            continue;
+        }
+        // AICc counts the period as one parameter, but it is the best of M trial frequencies:
+        // noise alone gives a peak worth several AICc units. A peak noise could have made is
+        // no evidence of wavy grain.
+        if ((c.terms & kWavy) && c.falseAlarm > kMaxFalseAlarm) {
+            char fap[32];
+            std::snprintf(fap, sizeof fap, "%.2g", c.falseAlarm);
+            notes.push_back(std::string("auto: left out ") + fitModelName(m) + ": its best period (" +
+                            formatNumber(std::round(c.b.wavy[1] * 100) / 100) +
+                            " mm) could be noise (the periodogram peak's false-alarm probability " + fap +
+                            " is above " + formatNumber(kMaxFalseAlarm) + ")");
+            continue;
+        }
+        const double score = quasi ? c.fitTerm / tau + c.penalty : c.aicc;
+        scores.emplace_back(m, score);
+        if (score < bestAicc) bestAicc = score, best = m;
+    }
+    if (scores.empty()) throw InputError(prof.source + ": no model could be fitted");
+    std::ostringstream why;
+    why << "auto chose " << fitModelName(best) << ": the lowest " << criterion << " ("
+        << formatNumber(std::round(bestAicc * 10) / 10) << ")";
+    for (const auto& [m, a] : scores)
+        if (m != best) why << "; " << fitModelName(m) << " +" << formatNumber(std::round((a - bestAicc) * 10) / 10);
+    why << " (a difference above ~10 is decisive";
+    if (quasi) why << "; the residuals' correlation τ = " << formatNumber(std::round(tau * 10) / 10) << " taken out";
+    why << ")";
+    notes.insert(notes.begin(), why.str());
+    const Candidate chosen = fitTerms(pr, termsOf(best, trend), o, nullptr);
+    FitReport r = reportOf(pr, chosen, best);
+    r.notes.insert(r.notes.begin(), notes.begin(), notes.end());
+    return r;
+}
+
+std::string fitToToml(const FitReport& r, const Profile& prof, const std::string& method) {
+    std::ostringstream os;
+    char rms[32];
+    std::snprintf(rms, sizeof rms, "%.3g", r.rms);
+    os << "# xylo fit of " << prof.source << (method.empty() ? "" : " (" + method + ")") << ": model "
+       << fitModelName(r.model) << ", " << r.used << " points used, " << r.outliers << " rejected as outliers, RMS residual "
+       << rms << "\n";
+    os << "# each value ± its standard error (Ceres' covariance, scaled by the residual variance)\n";
+    for (const std::string& n : r.notes) os << "# " << n << "\n";
+    std::string section;
+    for (const FitParameter& p : r.params) {
+        const size_t dot = p.key.rfind('.');
+        const std::string table = p.key.substr(0, dot), key = p.key.substr(dot + 1);
+        if (table != section) {
+            os << "\n[" << table << "]\n";
+            section = table;
+        }
+        std::string value = formatNumber(p.value);
+        if (value.find_first_of(".eEn") == std::string::npos) value += ".0";
+        os << key << " = " << value << "  # ± " << (std::isfinite(p.stdError) ? formatNumber(p.stdError) : "undetermined")
+           << "\n";
+    }
+    return os.str();
+}
+
+std::vector<std::string> fitSummary(const FitReport& r) {
+    std::vector<std::string> lines;
+    char rms[32];
+    std::snprintf(rms, sizeof rms, "%.3g", r.rms);
+    lines.push_back(std::string("model ") + fitModelName(r.model) + ": " + std::to_string(r.used) + " points used, " +
+                    std::to_string(r.outliers) + (r.outliers == 1 ? " outlier" : " outliers") + " rejected, RMS " +
+                    rms);
+    for (const FitParameter& p : r.params) {
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "%s = %.6g ± %.2g", p.key.c_str(), p.value, p.stdError);
+        lines.push_back(buf);
+    }
+    for (const std::string& n : r.notes) lines.push_back(n);
+    return lines;
+}
+
+}  // namespace xylo

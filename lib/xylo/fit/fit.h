@@ -1,0 +1,62 @@
+// Fitting grain parameters to a measured profile with Ceres: spiral, wavy, wavy + spiral, and
+// interlocked (with growth times), started from a periodogram, robust to outliers, with standard
+// errors, and written as config keys a bake can merge (`xylo bake --patch FIT.toml`).
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "xylo/fit/profile.h"
+
+namespace xylo {
+
+enum class FitModel { Spiral, Wavy, WavySpiral, Interlocked, Auto };
+const char* fitModelName(FitModel m);
+std::optional<FitModel> fitModelFromName(const std::string& name);
+
+struct FitOptions {
+    FitModel model = FitModel::Auto;
+    std::string loss = "huber";  ///< huber | cauchy | none (plain least squares)
+    double outlierSigma = 4.0;   ///< residuals beyond this many robust σ are rejected
+};
+
+struct FitParameter {
+    std::string key;     ///< the config key, e.g. "grain.wavy.amplitude"
+    double value = 0, stdError = 0;
+};
+
+struct FitReport {
+    FitModel model = FitModel::Spiral;   ///< the model fitted (auto's choice)
+    ProfileKind kind = ProfileKind::Slope;
+    std::vector<FitParameter> params;
+    double rms = 0;          ///< RMS residual of the inliers (slope, or mm for offsets)
+    int used = 0, outliers = 0;
+    double aicc = 0;         ///< corrected Akaike information criterion of the inliers
+    /// The residuals' correlation time τ along (t, y), in points (1: independent). The standard
+    /// errors are Ceres' covariance scaled by the residual variance and by τ, so correlated
+    /// residuals (an image's bands, grain the model does not describe) do not look precise.
+    double correlation = 1;
+    double recordMm = 0;     ///< the y span of the data
+    std::vector<bool> inlier;        ///< per profile point
+    std::vector<std::string> notes;  ///< what auto compared, warnings
+    // The model's values: spiral g1, g1'; wavy A, L, φ; interlocked B, P, ψ; offset constant c.
+    double g1 = 0, g1PerYear = 0, a = 0, l = 1, phi = 0, b = 0, p = 1, psi = 0, c = 0;
+    /// The model at (y, t): a slope, or an offset in mm.
+    double predict(double yMm, double tYears = 0) const;
+    double value(const std::string& key) const;
+};
+
+/// Fits the profile. Throws InputError for too few points, all points at one y (or, for the
+/// interlocked model, one growth time), or a record shorter than about one period of the wavy
+/// grain it asks for (the period cannot be determined: a confident wrong answer is refused).
+FitReport fitProfile(const Profile& profile, const FitOptions& options);
+
+/// The fit as a TOML fragment of the config's own keys, with the errors in comments; `method`
+/// (e.g. "tangential face, structure tensor") goes into the first comment.
+std::string fitToToml(const FitReport& report, const Profile& profile, const std::string& method = "");
+
+/// A few lines describing the fit (model, parameters ± errors, RMS, points, auto's choice).
+std::vector<std::string> fitSummary(const FitReport& report);
+
+}  // namespace xylo

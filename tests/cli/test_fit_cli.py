@@ -1,0 +1,284 @@
+"""End-to-end tests of `xylo fit` through the built binary in $XYLO_BIN: profiles, face images
+sliced by `xylo slice` (the round trip), the TOML fragment `xylo bake --patch` merges, plots,
+and bad input."""
+# Run with Debian's interpreter, e.g.
+#   XYLO_BIN=build/tools/xylo /usr/bin/python3 -m unittest -v tests/cli/test_fit_cli.py
+
+import json
+import math
+import os
+import random
+import struct
+import subprocess
+import tempfile
+import tomllib
+import unittest
+import zlib
+from pathlib import Path
+
+XYLO = None
+
+# A log of known wavy grain with texture to see it by: vessels and fibre cells.
+WAVY = """\
+xylo = 1
+[log]
+length_mm = 200
+[rings]
+years = 30
+width_mm = 2.5
+[grain.wavy]
+amplitude = 0.15
+wavelength_mm = 20
+phase = 0.4
+[vessels]
+kind = "diffuse"
+density_per_mm2 = 20
+radius_mm = 0.05
+[fiber]
+shift = 0.3
+cell_mm = 0.2
+"""
+A, L, PHASE = 0.15, 20.0, 0.4
+
+
+def setUpModule():
+    global XYLO
+    path = os.environ.get("XYLO_BIN")
+    if not path or not os.access(path, os.X_OK):
+        raise RuntimeError("XYLO_BIN must point at the xylo binary, e.g. XYLO_BIN=build/tools/xylo")
+    XYLO = os.path.abspath(path)
+
+
+def png_size(path):
+    """(width, height) from a PNG's IHDR chunk, checking the signature and the chunk's CRC."""
+    data = Path(path).read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n", f"{path} is not a PNG"
+    length, kind = struct.unpack(">I4s", data[8:16])
+    assert kind == b"IHDR"
+    body = data[16:16 + length]
+    (crc,) = struct.unpack(">I", data[16 + length:20 + length])
+    assert zlib.crc32(kind + body) == crc
+    return struct.unpack(">II", body[:8])
+
+
+def wavy_profile(n, seed, noise=0.004, outliers=0.03, uneven=True):
+    """(y_mm, angle_deg) rows of tan(angle) = A sin(2πy/L + phase) + N(0, noise), a fraction of
+    them gross outliers (±0.1 to ±0.2 in slope), over 100 mm: 5 periods."""
+    rng = random.Random(seed)
+    rows = []
+    for i in range(n):
+        y = rng.uniform(0, 100) if uneven else 100 * i / (n - 1)
+        g = A * math.sin(2 * math.pi * y / L + PHASE) + rng.gauss(0, noise)
+        if rng.random() < outliers:
+            g += rng.choice((-1, 1)) * rng.uniform(0.1, 0.2)
+        rows.append((y, math.degrees(math.atan(g))))
+    rows.sort()
+    return rows
+
+
+def write_csv(path, header, rows, comment=None):
+    lines = ([f"# {comment}"] if comment else []) + [header]
+    lines += [",".join(repr(v) if isinstance(v, float) else str(v) for v in row) for row in rows]
+    Path(path).write_text("\n".join(lines) + "\n")
+
+
+class FitCase(unittest.TestCase):
+    def setUp(self):
+        self.dir = Path(tempfile.mkdtemp(prefix="xylo-fit-"))
+        (self.dir / "wavy.toml").write_text(WAVY)
+
+    def tearDown(self):
+        for p in sorted(self.dir.rglob("*"), reverse=True):
+            p.unlink() if p.is_file() else p.rmdir()
+        self.dir.rmdir()
+
+    def run_xylo(self, *args, check=True):
+        r = subprocess.run([XYLO, *map(str, args)], cwd=self.dir, capture_output=True, text=True, timeout=300)
+        if check and r.returncode != 0:
+            self.fail(f"xylo {' '.join(map(str, args))} exited {r.returncode}: {r.stderr}")
+        return r
+
+    def assert_input_error(self, args, *fragments):
+        """Exit 2, one clear line on stderr naming every fragment, no output left behind."""
+        r = self.run_xylo(*args, check=False)
+        self.assertEqual(r.returncode, 2, f"{args}: {r.stderr}")
+        for f in fragments:
+            self.assertIn(f, r.stderr, f"{args}")
+        self.assertNotIn("terminate", r.stderr)
+        return r
+
+    def fitted(self, path="fit.toml"):
+        return tomllib.loads((self.dir / path).read_text())
+
+
+class ProfileFits(FitCase):
+    def test_wavy_profile_is_recovered_and_written_as_config(self):
+        # 2,000 unevenly spaced points, slope noise 0.004, 3 % gross outliers: A and L within 2 %
+        # (the library's tests show the reported errors are honest; at this noise they are ~0.1 %).
+        write_csv(self.dir / "p.csv", "y_mm, angle_deg", wavy_profile(2000, 11), comment="scribe line, board 7")
+        r = self.run_xylo("fit", "p.csv", "--model", "wavy", "-o", "fit.toml", "--plot", "fit.png")
+        fit = self.fitted()["grain"]["wavy"]
+        self.assertLess(abs(fit["amplitude"] - A) / A, 0.02)
+        self.assertLess(abs(fit["wavelength_mm"] - L) / L, 0.02)
+        self.assertLess(abs(math.remainder(fit["phase"] - PHASE, 2 * math.pi)), 0.05)
+        self.assertIn("grain.wavy.amplitude = ", r.stdout)
+        self.assertIn("±", r.stdout)
+        self.assertIn("rejected", r.stdout)
+        w, h = png_size(self.dir / "fit.png")
+        self.assertGreaterEqual(w, 600)
+        self.assertGreaterEqual(h, 400)
+        # The fragment's comments say where it came from and what the numbers mean.
+        text = (self.dir / "fit.toml").read_text()
+        self.assertIn("p.csv", text)
+        self.assertIn("standard error", text)
+
+    def test_the_fragment_patches_a_bake(self):
+        write_csv(self.dir / "p.csv", "y_mm,angle_deg", wavy_profile(600, 3, outliers=0))
+        self.run_xylo("fit", "p.csv", "--model", "wavy", "-o", "fit.toml", "-q")
+        fit = self.fitted()["grain"]["wavy"]
+        self.run_xylo("bake", "wavy.toml", "--patch", "fit.toml", "--set", "log.length_mm=4", "--set",
+                      "log.radius_mm=3", "--set", "bake.voxel_mm=0.5", "-o", "log.vdb", "-q")
+        info = json.loads(self.run_xylo("info", "--json", "log.vdb").stdout)
+        baked = tomllib.loads(info["metadata"]["xylo:config"])
+        for key in ("amplitude", "wavelength_mm", "phase"):
+            self.assertEqual(baked["grain"]["wavy"][key], fit[key], key)
+        self.assertEqual(baked["vessels"]["density_per_mm2"], 20, "the rest of the config stands")
+
+    def test_auto_says_what_it_chose_and_why(self):
+        write_csv(self.dir / "p.csv", "y_mm,angle_deg", wavy_profile(800, 5))
+        r = self.run_xylo("fit", "p.csv", "-o", "fit.toml")
+        self.assertIn("auto chose wavy", r.stdout)
+        self.assertIn("AICc", r.stdout)
+        self.assertIn("wavy", self.fitted()["grain"])
+        # A pure spiral trend (slope 0.05) with noise: spiral, whose fragment has no wavy table.
+        rng = random.Random(2)
+        rows = [(y, math.degrees(math.atan(0.05 + rng.gauss(0, 0.01)))) for y in range(0, 300, 1)]
+        write_csv(self.dir / "s.csv", "y_mm,angle_deg", rows)
+        r = self.run_xylo("fit", "s.csv", "-o", "s.toml")
+        self.assertIn("auto chose spiral", r.stdout)
+        s = self.fitted("s.toml")["grain"]
+        self.assertAlmostEqual(s["spiral"], 0.05, delta=0.003)  # σ/√300 = 6e-4: 5σ
+        self.assertNotIn("wavy", s)
+
+    def test_offset_profile(self):
+        # A scribe line's tangential offset: the integral of the slope, plus a constant.
+        k = 2 * math.pi / L
+        rng = random.Random(9)
+        rows = [(y, 1.5 - A / k * math.cos(k * y + PHASE) + rng.gauss(0, 0.005)) for y in (i * 0.25 for i in range(400))]
+        write_csv(self.dir / "o.csv", "y_mm,offset_mm", rows)
+        self.run_xylo("fit", "o.csv", "--model", "wavy", "-o", "fit.toml", "--plot", "fit.svg")
+        fit = self.fitted()["grain"]["wavy"]
+        self.assertLess(abs(fit["amplitude"] - A) / A, 0.02)
+        self.assertLess(abs(fit["wavelength_mm"] - L) / L, 0.02)
+        svg = (self.dir / "fit.svg").read_text()
+        self.assertTrue(svg.lstrip().startswith("<?xml") or svg.lstrip().startswith("<svg"))
+        self.assertIn("</svg>", svg)
+
+    def test_a_record_shorter_than_a_period_is_reported(self):
+        rows = [r for r in wavy_profile(300, 4, outliers=0, uneven=False) if r[0] < 12]
+        write_csv(self.dir / "p.csv", "y_mm,angle_deg", rows)
+        self.assert_input_error(("fit", "p.csv", "--model", "wavy", "-o", "fit.toml"), "p.csv", "period")
+        self.assertFalse((self.dir / "fit.toml").exists())
+
+
+class RoundTrip(FitCase):
+    """Slice a face of the known log, fit the image: A and L within 5 % (the issue's bound)."""
+
+    def check_wavy(self, fit, what, tolerance=0.05):
+        w = fit["grain"]["wavy"]
+        self.assertLess(abs(w["amplitude"] - A) / A, tolerance, what)
+        self.assertLess(abs(w["wavelength_mm"] - L) / L, tolerance, what)
+
+    def test_tangential_face(self):
+        # 20 × 80 mm at 0.05 mm, 30 mm from the pith: four periods of waves in the streaks.
+        self.run_xylo("slice", "wavy.toml", "--preset", "tangential", "--distance", "30", "--size", "20,80",
+                      "--px", "400", "-o", "face.exr", "--png", "face.png", "-q")
+        r = self.run_xylo("fit", "--image", "face.exr", "-o", "fit.toml", "--plot", "fit.png")
+        self.assertIn("tangential face, structure tensor", (self.dir / "fit.toml").read_text())
+        self.assertIn("auto chose wavy", r.stdout)
+        self.check_wavy(self.fitted(), "EXR")
+        # The EXR's y is the log frame's, so the phase is the config's.
+        self.assertLess(abs(math.remainder(self.fitted()["grain"]["wavy"]["phase"] - PHASE, 2 * math.pi)), 0.05)
+        # The measured profile, saved, fits again to the same parameters (to float rounding).
+        self.run_xylo("fit", "--image", "face.exr", "--model", "wavy", "--save-profile", "measured.csv",
+                      "-o", "again.toml", "-q")
+        self.assertIn("vessel.V", (self.dir / "measured.csv").read_text().splitlines()[0])
+        self.run_xylo("fit", "measured.csv", "--model", "wavy", "-o", "csv.toml", "-q")
+        for key in ("amplitude", "wavelength_mm", "phase"):
+            self.assertAlmostEqual(self.fitted("csv.toml")["grain"]["wavy"][key],
+                                   self.fitted("again.toml")["grain"]["wavy"][key], delta=1e-9)
+        self.assert_input_error(("fit", "--image", "face.exr", "--channel", "bark.V", "-o", "x.toml"),
+                                "face.exr", "--channel bark.V")
+        # Its PNG preview (shaded colour, 8 bits) with the pixel size given.
+        self.assert_input_error(("fit", "--image", "face.png", "-o", "png.toml"), "face.png", "--pixel-mm")
+        self.run_xylo("fit", "--image", "face.png", "--pixel-mm", "0.05", "--model", "wavy", "-o", "png.toml", "-q")
+        self.check_wavy(self.fitted("png.toml"), "PNG")
+
+    def test_radial_face_from_dive_angle(self):
+        self.run_xylo("slice", "wavy.toml", "--preset", "radial", "--size", "40,80", "--px", "200",
+                      "-o", "face.exr", "-q")
+        r = self.run_xylo("fit", "--image", "face.exr", "--model", "wavy", "-o", "fit.toml")
+        self.assertIn("radial face, dive.V", (self.dir / "fit.toml").read_text())
+        self.check_wavy(self.fitted(), "dive.V")
+        # Without dive.V a radial face cannot be measured (its streaks do not show the slope).
+        self.run_xylo("slice", "wavy.toml", "--preset", "radial", "--size", "40,80", "--px", "100",
+                      "--channels", "reflectance", "-o", "plain.exr", "-q")
+        self.assert_input_error(("fit", "--image", "plain.exr", "-o", "x.toml"), "plain.exr", "dive.V")
+
+
+class BadInput(FitCase):
+    def write(self, name, text):
+        (self.dir / name).write_text(text)
+        return name
+
+    def test_columns(self):
+        self.assert_input_error(("fit", self.write("a.csv", "angle_deg\n1\n2\n"), "-o", "f.toml"),
+                                "a.csv:1", "missing column y_mm")
+        self.assert_input_error(("fit", self.write("b.csv", "# note\ny_mm,angel_deg\n1,2\n"), "-o", "f.toml"),
+                                "b.csv:2", "unknown column \"angel_deg\"", "did you mean angle_deg")
+        self.assert_input_error(("fit", self.write("c.csv", "y_mm\n1\n2\n"), "-o", "f.toml"),
+                                "c.csv:1", "angle_deg", "offset_mm")
+        self.assert_input_error(("fit", self.write("d.csv", "y_mm,angle_deg,offset_mm\n1,2,3\n"), "-o", "f.toml"),
+                                "d.csv:1", "exactly one")
+        self.assert_input_error(("fit", self.write("e.csv", "y_mm,angle_deg,r_mm\n1,2,3\n"), "-o", "f.toml"),
+                                "e.csv:1", "--ring-width")
+        self.assertFalse((self.dir / "f.toml").exists())
+
+    def test_values_with_their_line_numbers(self):
+        rows = "".join(f"{y},{0.5 * y}\n" for y in range(10))
+        self.assert_input_error(("fit", self.write("n.csv", "y_mm,angle_deg\n" + rows + "10,nan\n"), "-o", "f.toml"),
+                                "n.csv:12", "angle_deg", "finite number")
+        self.assert_input_error(("fit", self.write("x.csv", "y_mm,angle_deg\n1,2\n# c\n\n2,abc\n"), "-o", "f.toml"),
+                                "x.csv:5", "expected a number", "abc")
+        self.assert_input_error(("fit", self.write("s.csv", "y_mm,angle_deg\n1,2\n2\n"), "-o", "f.toml"),
+                                "s.csv:3", "expected 2 values")
+        self.assert_input_error(("fit", self.write("i.csv", "y_mm,angle_deg\n1,2\n2,inf\n"), "-o", "f.toml"),
+                                "i.csv:3")
+        self.assert_input_error(("fit", self.write("h.csv", "y_mm,angle_deg\n"), "-o", "f.toml"), "h.csv", "no data")
+        self.assert_input_error(("fit", "no_such.csv", "-o", "f.toml"), "no_such.csv", "cannot read")
+
+    def test_too_few_points_and_one_y(self):
+        self.assert_input_error(("fit", self.write("few.csv", "y_mm,angle_deg\n1,2\n2,3\n3,1\n"), "--model", "wavy",
+                                 "-o", "f.toml"), "few.csv", "3 points", "parameters")
+        self.assert_input_error(("fit", self.write("one.csv", "y_mm,angle_deg\n" + "5,1\n" * 20), "-o", "f.toml"),
+                                "one.csv", "one y")
+
+    def test_options_and_nothing_lost(self):
+        write_csv(self.dir / "p.csv", "y_mm,angle_deg", wavy_profile(300, 1))
+        (self.dir / "keep.toml").write_text("# mine\n")
+        self.assert_input_error(("fit", "p.csv", "--model", "sinus", "-o", "keep.toml"), "--model")
+        self.assert_input_error(("fit", "p.csv", "--loss", "l3", "-o", "keep.toml"), "--loss")
+        self.assert_input_error(("fit", "p.csv", "--plot", "fit.jpg", "-o", "keep.toml"), "fit.jpg", ".png or .svg")
+        self.assert_input_error(("fit", "p.csv", "-o", "no/such/dir/f.toml"), "no/such/dir")
+        self.assert_input_error(("fit", "p.csv", "--image", "face.exr", "-o", "keep.toml"), "not both")
+        self.assert_input_error(("fit", "-o", "keep.toml"), "a profile CSV or --image")
+        self.assert_input_error(("fit", "--image", "face.tif", "-o", "keep.toml"), "face.tif", ".png or .exr")
+        self.assert_input_error(("fit", "p.csv", "--pixel-mm", "0.1", "-o", "keep.toml"), "--pixel-mm", "--image")
+        self.assert_input_error(("fit", "p.csv", "--channel", "vessel.V", "-o", "keep.toml"), "--channel")
+        self.assert_input_error(("fit", "p.csv", "--save-profile", "m.csv", "-o", "keep.toml"), "--save-profile")
+        self.assertEqual((self.dir / "keep.toml").read_text(), "# mine\n", "a failed fit leaves the old file")
+        self.assertEqual(sorted(p.name for p in self.dir.iterdir()), ["keep.toml", "p.csv", "wavy.toml"])
+
+
+if __name__ == "__main__":
+    unittest.main()

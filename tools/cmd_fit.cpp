@@ -1,0 +1,143 @@
+// `xylo fit PROFILE.csv -o FIT.toml [--plot FIT.png]` and `xylo fit --image FACE.exr`: grain
+// parameters fitted to measurements, written as config keys `xylo bake --patch` merges.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "commands.h"
+#include "xylo/core/atomic_file.h"
+#include "xylo/core/error.h"
+#include "xylo/fit/fit.h"
+#include "xylo/fit/image_profile.h"
+#include "xylo/fit/plot.h"
+
+namespace xylo::cli {
+
+namespace {
+
+struct FitArgs {
+    std::string profile, image, output, plot, saveProfile, model = "auto", loss = "huber", axis, channel, face;
+    std::optional<double> ringWidth, pixelMm;
+    double outlierSigma = 4;
+    bool quiet = false;
+};
+
+int runFit(const FitArgs& a) {
+    if (a.profile.empty() == a.image.empty())
+        throw InputError("fit: expected a profile CSV or --image FACE.(png|exr), not both and not neither");
+    if (!a.profile.empty() && (a.pixelMm || !a.axis.empty() || !a.channel.empty() || !a.face.empty()))
+        throw InputError("fit: --pixel-mm, --axis, --face and --channel describe an --image, not a profile CSV");
+    if (!a.image.empty() && a.ringWidth)
+        throw InputError("fit: --ring-width turns a CSV's r_mm column into growth times; an --image has none");
+    const auto model = fitModelFromName(a.model);
+    if (!model) throw InputError("--model: expected spiral, wavy, wavy+spiral, interlocked or auto, got " + a.model);
+    if (!(a.outlierSigma > 0)) throw InputError("--outlier-sigma: expected a number > 0");
+    if (!a.output.empty()) checkWritable(a.output);
+    if (!a.plot.empty()) {
+        checkPlotPath(a.plot);
+        checkWritable(a.plot);
+    }
+    if (!a.saveProfile.empty()) {
+        if (a.image.empty()) throw InputError("fit: --save-profile writes the profile measured in an --image");
+        checkWritable(a.saveProfile);
+    }
+
+    Profile profile;
+    std::string method;
+    if (!a.profile.empty()) {
+        profile = readProfileCsv(a.profile, a.ringWidth);
+        method = "profile";
+    } else {
+        FaceImageOptions fo;
+        fo.pixelMm = a.pixelMm;
+        if (!a.axis.empty()) fo.axis = a.axis;
+        if (!a.channel.empty()) fo.channel = a.channel;
+        if (!a.face.empty()) fo.face = a.face;
+        const FaceProfile face = profileFromImage(a.image, fo);
+        profile = face.profile;
+        method = face.face + " face, " + face.method;
+        if (!a.saveProfile.empty()) writeProfileCsv(a.saveProfile, profile, "measured by xylo fit in " + a.image + " (" + method + ")");
+    }
+    FitOptions o;
+    o.model = *model;
+    o.loss = a.loss;
+    o.outlierSigma = a.outlierSigma;
+    const FitReport r = fitProfile(profile, o);
+
+    if (!a.output.empty()) {
+        AtomicFile file(a.output);
+        {
+            std::ofstream out(file.tempPath());
+            out << fitToToml(r, profile, a.image.empty() ? "" : method);
+            if (!out) throw RuntimeError(a.output + ": writing failed");
+        }
+        file.commit();
+    }
+    if (!a.plot.empty()) {
+        FitPlot p;
+        const bool byTime = r.model == FitModel::Interlocked;
+        p.title = "xylo fit: " + std::string(fitModelName(r.model)) + " (" +
+                  std::filesystem::path(profile.source).filename().string() + ", " + method + ")";
+        p.xLabel = byTime ? "growth time t (years)" : "y (mm)";
+        p.yLabel = r.kind == ProfileKind::Slope ? "grain slope G = tan(angle)" : "tangential offset (mm)";
+        p.residualLabel = "residual";
+        double lo = 1e300, hi = -1e300;
+        for (size_t i = 0; i < profile.points.size(); ++i) {
+            const ProfilePoint& q = profile.points[i];
+            const double x = byTime ? q.tYears.value_or(0) : q.yMm;
+            lo = std::min(lo, x), hi = std::max(hi, x);
+            PlotSeries& s = r.inlier[i] ? p.points : p.outliers;
+            s.x.push_back(x);
+            s.y.push_back(q.value);
+            if (r.inlier[i]) {
+                p.residuals.x.push_back(x);
+                p.residuals.y.push_back(q.value - r.predict(q.yMm, q.tYears.value_or(0)));
+            }
+        }
+        // The model, densely: along y at the mean growth time, or along t.
+        double tMean = 0;
+        for (const ProfilePoint& q : profile.points) tMean += q.tYears.value_or(0);
+        tMean /= profile.points.size();
+        for (int k = 0; k <= 2000; ++k) {
+            const double x = lo + (hi - lo) * k / 2000.0;
+            p.curve.x.push_back(x);
+            p.curve.y.push_back(byTime ? r.predict(0, x) : r.predict(x, tMean));
+        }
+        p.notes = fitSummary(r);
+        writeFitPlot(a.plot, p);
+    }
+    if (!a.quiet)
+        for (const std::string& line : fitSummary(r)) std::cout << line << "\n";
+    return 0;
+}
+
+}  // namespace
+
+Runner addFit(CLI::App& app) {
+    auto* cmd = app.add_subcommand("fit", "Fit grain parameters to a measured profile or a face image (Ceres)");
+    auto a = std::make_shared<FitArgs>();
+    cmd->add_option("PROFILE", a->profile, "CSV: y_mm and angle_deg or offset_mm; optional t_years or r_mm, weight");
+    cmd->add_option("--image", a->image, "a face image (.png, or an .exr from xylo slice) instead of a CSV");
+    cmd->add_option("--model", a->model, "spiral | wavy | wavy+spiral | interlocked | auto (default: compared by AICc)");
+    cmd->add_option("-o,--output", a->output, "the TOML fragment to write (merge it with xylo bake --patch)");
+    cmd->add_option("--plot", a->plot, "draw points, fitted curve and residuals (.png or .svg)");
+    cmd->add_option("--loss", a->loss, "robust loss: huber (default), cauchy or none");
+    cmd->add_option("--outlier-sigma", a->outlierSigma, "reject residuals beyond this many robust σ (default 4)");
+    cmd->add_option("--ring-width", a->ringWidth, "mm per year, to turn an r_mm column into growth times");
+    cmd->add_option("--pixel-mm", a->pixelMm, "an image's pixel size (an EXR from xylo slice has it)");
+    cmd->add_option("--axis", a->axis, "the tree axis in a PNG: up (default), right or degrees counter-clockwise from image right; a PNG's "
+                    "slope is positive where the grain leans left as it rises (seen from the bark side)");
+    cmd->add_option("--channel", a->channel,
+                    "the EXR channel whose streaks are measured (default: vessel.V if the face has pores, else "
+                    "reflectance.V; or luminance)");
+    cmd->add_option("--face", a->face,
+                    "a PNG's kind of face: tangential (default), rift or custom (radial needs an EXR's dive.V)");
+    cmd->add_option("--save-profile", a->saveProfile,
+                    "also write the slope profile measured in the image as CSV (y_mm, angle_deg, weight)");
+    cmd->add_flag("-q,--quiet", a->quiet, "no summary");
+    return [a] { return runFit(*a); };
+}
+
+}  // namespace xylo::cli
