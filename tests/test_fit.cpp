@@ -353,5 +353,127 @@ TEST(Fit, TheTomlFragmentPatchesAConfig) {
     std::filesystem::remove_all(dir);
 }
 
+TEST(Fit, TheFragmentHoldsTheOtherTermsAtZeroAndStaysInTheConfigsRange) {
+    // A wavy fit patched over a log with spiral and interlocked grain: the bake gets the
+    // measured grain only.
+    Truth truth;
+    truth.g1 = 0;
+    Profile p = slopeProfile(truth, 400, 200, 0.01, 0.0, false, 12);
+    p.source = "board.csv";
+    FitOptions o;
+    o.model = FitModel::Wavy;
+    const auto dir = std::filesystem::temp_directory_path() / "xylo_test_fitzero";
+    std::filesystem::create_directories(dir);
+    std::ofstream(dir / "log.toml") << "xylo = 1\n[grain]\nspiral = 0.03\nspiral_per_year = 0.001\n"
+                                       "[grain.interlocked]\namplitude = 0.1\nperiod_years = 6\n";
+    std::ofstream(dir / "fit.toml") << fitToToml(fitProfile(p, o), p);
+    ConfigSources src;
+    src.path = (dir / "log.toml").string();
+    src.patches = {(dir / "fit.toml").string()};
+    const LogConfig c = loadConfig(src).config;
+    EXPECT_EQ(c.grain.spiral, 0.0);
+    EXPECT_EQ(c.grain.interlocked.amplitude, 0.0);
+    EXPECT_NEAR(c.grain.wavy.amplitude, truth.a, 0.02 * truth.a);
+    std::filesystem::remove_all(dir);
+    // A slope of 6 is a measurement in the wrong units, not a grain a log config takes (|G| <= 5).
+    Profile steep;
+    steep.source = "steep.csv";
+    for (int i = 0; i < 50; ++i) steep.points.push_back({double(i), 6.0 + 0.01 * (i % 3)});
+    o.model = FitModel::Spiral;
+    EXPECT_THROW(fitToToml(fitProfile(steep, o), steep), InputError);
+}
+
+TEST(Fit, OnlyTheWeightsRatiosAndTheDataNotTheirOriginMatter) {
+    const Truth truth;
+    const Profile p = slopeProfile(truth, 500, 200, 0.01, 0.02, true, 21);
+    FitOptions o;
+    o.model = FitModel::WavySpiral;
+    const FitReport ref = fitProfile(p, o);
+    // Every weight scaled by 1e-20 or 1e20: the same fit (rounding aside).
+    for (double scale : {1e-20, 1e20}) {
+        Profile q = p;
+        for (ProfilePoint& point : q.points) point.weight *= scale;
+        const FitReport r = fitProfile(q, o);
+        for (size_t i = 0; i < ref.params.size(); ++i) {
+            EXPECT_NEAR(r.params[i].value, ref.params[i].value, 1e-9 * (1 + std::fabs(ref.params[i].value)))
+                << ref.params[i].key << " with weights × " << scale;
+            EXPECT_NEAR(r.params[i].stdError, ref.params[i].stdError, 1e-6 * ref.params[i].stdError);
+        }
+    }
+    // The same board measured 1 km up the tree (y + 1e6 mm): A, L alike; the phase at y = 0,
+    // φ − 2π·1e6/L, with an error that includes L's lever arm 2π·1e6/L² (≈ 1.1e4 · σL).
+    Profile far = p;
+    for (ProfilePoint& point : far.points) point.yMm += 1e6;
+    const FitReport r = fitProfile(far, o);
+    EXPECT_NEAR(r.a, ref.a, 1e-6);
+    EXPECT_NEAR(r.l, ref.l, 1e-6);
+    const double shifted = ref.phi - kTwoPi * 1e6 / ref.l;
+    EXPECT_NEAR(std::remainder(r.phi - shifted, kTwoPi), 0, 0.01);
+    double sigmaL = 0, sigmaPhi = 0;
+    for (const FitParameter& q : r.params) {
+        if (q.key == "grain.wavy.wavelength_mm") sigmaL = q.stdError;
+        if (q.key == "grain.wavy.phase") sigmaPhi = q.stdError;
+    }
+    EXPECT_GT(sigmaPhi, 0.9 * kTwoPi * 1e6 / (r.l * r.l) * sigmaL);
+}
+
+TEST(Fit, OffsetProfilesWithGrowthTimesHaveNoTrendTerm) {
+    // t_years on an offset profile do not add a spiral trend (the offset model has none): the
+    // errors stay on their own keys, as without t.
+    Truth truth;
+    std::mt19937_64 rng(31);
+    std::normal_distribution<double> noise(0, 0.01);
+    Profile p, withT;
+    p.kind = withT.kind = ProfileKind::Offset;
+    p.source = withT.source = "offsets";
+    for (int i = 0; i < 400; ++i) {
+        const double y = 150.0 * i / 399;
+        ProfilePoint q{y, truth.offset(y) + noise(rng)};
+        p.points.push_back(q);
+        q.tYears = i % 4;
+        withT.points.push_back(q);
+    }
+    FitOptions o;
+    o.model = FitModel::WavySpiral;
+    const FitReport a = fitProfile(p, o), b = fitProfile(withT, o);
+    ASSERT_EQ(a.params.size(), b.params.size());
+    for (size_t i = 0; i < a.params.size(); ++i) {
+        EXPECT_EQ(a.params[i].key, b.params[i].key);
+        EXPECT_NEAR(b.params[i].stdError, a.params[i].stdError, 1e-9 + 1e-6 * a.params[i].stdError);
+    }
+}
+
+TEST(Fit, DoubtfulPeriodsAreSaidOrRefused) {
+    // An explicit wavy model on pure noise still fits, but says the wave could be noise.
+    Truth flat;
+    flat.a = 0;
+    FitOptions o;
+    o.model = FitModel::WavySpiral;
+    const FitReport r = fitProfile(slopeProfile(flat, 400, 400, 0.01, 0, false, 41), o);
+    bool warned = false;
+    for (const std::string& n : r.notes) warned |= n.find("could be noise") != std::string::npos;
+    EXPECT_TRUE(warned);
+    // Interlocked grain of period 50 years measured over 9 years: refused, not answered.
+    Profile p;
+    p.source = "short_t";
+    std::mt19937_64 rng(3);
+    std::normal_distribution<double> noise(0, 0.005);
+    for (int t = 1; t <= 10; ++t)
+        for (int i = 0; i < 30; ++i) {
+            ProfilePoint q{10.0 * i, 0.01 + 0.08 * std::sin(kTwoPi * t / 50.0) + noise(rng)};
+            q.tYears = t;
+            p.points.push_back(q);
+        }
+    o.model = FitModel::Interlocked;
+    EXPECT_THROW(fitProfile(p, o), InputError);
+    // Constant values have no wave.
+    Profile c;
+    c.source = "const";
+    for (int i = 0; i < 30; ++i) c.points.push_back({double(i), 0.05});
+    o.model = FitModel::Wavy;
+    EXPECT_THROW(fitProfile(c, o), InputError);
+    EXPECT_EQ(fitProfile(c, FitOptions{}).model, FitModel::Spiral);
+}
+
 }  // namespace
 }  // namespace xylo

@@ -6,6 +6,8 @@
 #include <fstream>
 #include <iostream>
 
+#include <glog/logging.h>
+
 #include "commands.h"
 #include "xylo/core/atomic_file.h"
 #include "xylo/core/error.h"
@@ -24,7 +26,18 @@ struct FitArgs {
     bool quiet = false;
 };
 
+/// Ceres logs through glog; xylo reports every failure itself, so only fatal logs pass.
+void quietCeres() {
+    static bool done = false;
+    if (done) return;
+    done = true;
+    FLAGS_minloglevel = google::GLOG_FATAL;
+    FLAGS_logtostderr = true;
+    google::InitGoogleLogging("xylo");
+}
+
 int runFit(const FitArgs& a) {
+    quietCeres();
     if (a.profile.empty() == a.image.empty())
         throw InputError("fit: expected a profile CSV or --image FACE.(png|exr), not both and not neither");
     if (!a.profile.empty() && (a.pixelMm || !a.axis.empty() || !a.channel.empty() || !a.face.empty()))

@@ -150,7 +150,7 @@ class ProfileFits(FitCase):
         self.assertIn("auto chose wavy", r.stdout)
         self.assertIn("AICc", r.stdout)
         self.assertIn("wavy", self.fitted()["grain"])
-        # A pure spiral trend (slope 0.05) with noise: spiral, whose fragment has no wavy table.
+        # A pure spiral trend (slope 0.05) with noise: spiral, whose fragment sets no wave.
         rng = random.Random(2)
         rows = [(y, math.degrees(math.atan(0.05 + rng.gauss(0, 0.01)))) for y in range(0, 300, 1)]
         write_csv(self.dir / "s.csv", "y_mm,angle_deg", rows)
@@ -158,7 +158,7 @@ class ProfileFits(FitCase):
         self.assertIn("auto chose spiral", r.stdout)
         s = self.fitted("s.toml")["grain"]
         self.assertAlmostEqual(s["spiral"], 0.05, delta=0.003)  # σ/√300 = 6e-4: 5σ
-        self.assertNotIn("wavy", s)
+        self.assertEqual(s["wavy"]["amplitude"], 0.0, "the spiral model holds the wave at zero")
 
     def test_offset_profile(self):
         # A scribe line's tangential offset: the integral of the slope, plus a constant.
@@ -256,6 +256,21 @@ class BadInput(FitCase):
                                 "i.csv:3")
         self.assert_input_error(("fit", self.write("h.csv", "y_mm,angle_deg\n"), "-o", "f.toml"), "h.csv", "no data")
         self.assert_input_error(("fit", "no_such.csv", "-o", "f.toml"), "no_such.csv", "cannot read")
+        rows = "".join(f"{y},{0.5 * y},{2 * y}\n" for y in range(10))
+        self.write("r.csv", "y_mm,angle_deg,r_mm\n" + rows)
+        for width in ("0", "-1", "nan"):
+            self.assert_input_error(("fit", "r.csv", "--ring-width", width, "-o", "f.toml"), "--ring-width")
+        self.assert_input_error(("fit", self.write("w.csv", "y_mm,angle_deg,weight\n1,2,1\n2,3,1e-300\n3,1,1\n"),
+                                 "--model", "spiral", "-o", "f.toml"), "w.csv", "weights span")
+        self.assert_input_error(("fit", self.write("steep.csv", "".join(["y_mm,angle_deg\n"] +
+                                 [f"{y},{80 + 0.1 * (y % 3)}\n" for y in range(30)])), "--model", "spiral",
+                                 "-o", "f.toml"), "steep.csv", "outside what a log config accepts")
+
+    def test_a_byte_order_mark_and_crlf_are_fine(self):
+        rows = "".join(f"{y},{math.degrees(math.atan(0.05))}\r\n" for y in range(40))
+        (self.dir / "bom.csv").write_bytes(b"\xef\xbb\xbf" + ("y_mm, angle_deg\r\n" + rows).encode())
+        self.run_xylo("fit", "bom.csv", "--model", "spiral", "-o", "f.toml", "-q")
+        self.assertAlmostEqual(self.fitted("f.toml")["grain"]["spiral"], 0.05, delta=1e-9)
 
     def test_too_few_points_and_one_y(self):
         self.assert_input_error(("fit", self.write("few.csv", "y_mm,angle_deg\n1,2\n2,3\n3,1\n"), "--model", "wavy",

@@ -11,6 +11,7 @@
 
 #include <ceres/ceres.h>
 
+#include "xylo/config/load.h"
 #include "xylo/core/error.h"
 #include "xylo/core/format.h"
 #include "xylo/fit/periodogram.h"
@@ -103,8 +104,10 @@ struct Candidate {
     double rss = 0;
     int used = 0;
     std::vector<double> stdErr;  // in FitParameter order
-    bool tooShort = false;
-    double falseAlarm = 1;  ///< of the wavy term's periodogram peak
+    bool tooShort = false;       ///< the wavy period is not determined by the record
+    bool interTooShort = false;  ///< the interlocked period is not determined by the growth times
+    double falseAlarm = 1;       ///< of the wavy term's periodogram peak
+    double interFalseAlarm = 1;  ///< of the interlocked term's periodogram peak
     double correlation = 1;  ///< the residuals' correlation time τ (points)
     std::vector<double> widened;  ///< per reported parameter: variance factor for the correlation
     double aicc = 0;
@@ -117,6 +120,9 @@ struct Problem {
     double yLo, yHi, record, nyquistPeriod;
     double tLo = 0, tHi = 0, tNyquistPeriod = 1;
     bool hasT = false;
+    /// y is fitted about its mean (y − yShift): the phase at y = 0 of a profile far from the
+    /// log's base is ill-conditioned; it is mapped back (φ = φ' − 2π·yShift/L) in the report.
+    double yShift = 0;
 };
 
 double evaluate(const Problem& pr, const Blocks& b, int terms, size_t i) {
@@ -179,7 +185,8 @@ double correlationTime(const Problem& pr, const std::vector<double>& r, const st
 
 /// Starting values: linear terms by least squares, then the wavy (interlocked) frequency from
 /// the periodogram of what is left, then its amplitude and phase by linear a·sin + b·cos.
-void initialise(const Problem& pr, int terms, Blocks& b, bool& tooShort, double& falseAlarm) {
+void initialise(const Problem& pr, int terms, Blocks& b, bool& tooShort, double& falseAlarm,
+                double& interFalseAlarm) {
     const size_t n = pr.z.size();
     const bool offset = pr.prof.kind == ProfileKind::Offset;
     // Linear part.
@@ -248,6 +255,7 @@ void initialise(const Problem& pr, int terms, Blocks& b, bool& tooShort, double&
         // alias onto longer ones, so the search stops at that limit.
         const PeriodogramPeak peak = lombScargle(pr.t, r, pr.w, 0.5 / span, 1.0 / pr.tNyquistPeriod, 16);
         const double f = peak.frequency > 0 ? peak.frequency : 1.0 / span;
+        interFalseAlarm = peak.falseAlarm;
         const double om = kTwoPi * f;
         std::vector<double> s(n), c(n);
         for (size_t i = 0; i < n; ++i) s[i] = std::sin(om * pr.t[i]), c[i] = std::cos(om * pr.t[i]);
@@ -262,6 +270,7 @@ void initialise(const Problem& pr, int terms, Blocks& b, bool& tooShort, double&
 /// One Ceres solve over the points with inlier[i]; `loss` null: plain least squares.
 void solve(const Problem& pr, int terms, const std::vector<bool>& inlier, const std::string& lossName, double scale,
            Blocks& b) {
+    const Blocks start = b;
     ceres::Problem::Options po;
     po.loss_function_ownership = ceres::TAKE_OWNERSHIP;
     ceres::Problem problem(po);
@@ -304,8 +313,19 @@ void solve(const Problem& pr, int terms, const std::vector<bool>& inlier, const 
     so.function_tolerance = 1e-12;
     so.parameter_tolerance = 1e-12;
     so.num_threads = 1;  // deterministic
+    so.logging_type = ceres::SILENT;
     ceres::Solver::Summary summary;
     ceres::Solve(so, &problem, &summary);
+    bool finite = true;
+    for (const double* block : {b.spiral, b.linear})
+        for (int i = 0; i < 2; ++i) finite = finite && std::isfinite(block[i]);
+    for (const double* block : {b.wavy, b.inter})
+        for (int i = 0; i < 3; ++i) finite = finite && std::isfinite(block[i]);
+    if (!summary.IsSolutionUsable() || !finite) {
+        b = start;
+        throw RuntimeError(pr.prof.source + ": the fit failed (" + summary.message +
+                           "); check the profile's units and values");
+    }
 }
 
 /// Inverts a small symmetric positive definite matrix (p × p, row-major) in place by
@@ -401,14 +421,27 @@ std::vector<double> correlationFactors(const Problem& pr, int terms, const std::
                     meat[a * p + c] += 0.5 * wk * (g[k * p + a] * g[(k + lag) * p + c] + g[(k + lag) * p + a] * g[k * p + c]);
     }
     const double dof = static_cast<double>(n) / static_cast<double>(n - p);
+    // Each reported parameter as a combination of the columns: itself, except the phase at
+    // y = 0, φ = φ' − 2π·yShift/L, whose row also has ∂φ/∂L = 2π·yShift/L² at L's column.
+    const double kL = kTwoPi * pr.yShift / (b.wavy[1] * b.wavy[1]);
     std::vector<double> factors;
     for (size_t a = 0; a < p; ++a) {
         if (!reported[a]) continue;
-        double v = 0;
+        std::vector<double> row(p, 0.0);
+        row[a] = 1;
+        if (columns[a] == 4)  // the wavy phase
+            for (size_t c = 0; c < p; ++c)
+                if (columns[c] == 3) row[c] = kL;
+        std::vector<double> br(p, 0.0);  // (JᵀJ)⁻¹ row
         for (size_t i = 0; i < p; ++i)
-            for (size_t j = 0; j < p; ++j) v += bread[a * p + i] * meat[i * p + j] * bread[j * p + a];
-        const double classical = variance * bread[a * p + a];
-        factors.push_back(classical > 0 && v > 0 ? std::max(1.0, dof * v / classical) : 1.0);
+            for (size_t j = 0; j < p; ++j) br[i] += row[j] * bread[j * p + i];
+        double v = 0, classical = 0;
+        for (size_t i = 0; i < p; ++i) {
+            classical += br[i] * row[i];
+            for (size_t j = 0; j < p; ++j) v += br[i] * meat[i * p + j] * br[j];
+        }
+        classical *= variance;
+        factors.push_back(classical > 0 && v > 0 && std::isfinite(v) ? std::max(1.0, dof * v / classical) : 1.0);
     }
     return factors;
 }
@@ -442,42 +475,63 @@ std::vector<double> standardErrors(const Problem& pr, int terms, const std::vect
     }
     ceres::Covariance::Options co;
     co.algorithm_type = ceres::DENSE_SVD;
-    co.null_space_rank = -1;
+    co.null_space_rank = 0;  // a rank-deficient fit has undetermined errors, not zero ones
     ceres::Covariance cov(co);
     std::vector<std::pair<const double*, const double*>> pairs;
     for (const double* bl : blocks)
         if (!problem.IsParameterBlockConstant(const_cast<double*>(bl))) pairs.emplace_back(bl, bl);
     const double nan = std::numeric_limits<double>::quiet_NaN();
-    auto diag = [&](const double* block, int size, int index) {
-        if (!cov.Compute(pairs, &problem)) return nan;
-        std::vector<double> m(static_cast<size_t>(size * size));
-        if (!cov.GetCovarianceBlock(block, block, m.data())) return nan;
-        const double v = m[static_cast<size_t>(index * size + index)] * variance;
-        return v >= 0 ? std::sqrt(v) : nan;
+    // Only a finite problem reaches the SVD (Eigen's SVD of NaN does not return).
+    bool finite = std::isfinite(variance);
+    {
+        double cost = 0;
+        std::vector<double> res;
+        ceres::CRSMatrix jac;
+        if (!problem.Evaluate(ceres::Problem::EvaluateOptions(), &cost, &res, nullptr, &jac)) finite = false;
+        for (double v : res) finite = finite && std::isfinite(v);
+        for (double v : jac.values) finite = finite && std::isfinite(v);
+    }
+    const bool computed = finite && cov.Compute(pairs, &problem);
+    auto block = [&](const double* bl, int size) {
+        std::vector<double> m(static_cast<size_t>(size * size), nan);
+        if (computed && !cov.GetCovarianceBlock(bl, bl, m.data())) std::fill(m.begin(), m.end(), nan);
+        return m;
     };
+    auto se = [&](double v) { return v >= 0 ? std::sqrt(v * variance) : nan; };
     std::vector<double> out;
     if (offset) {
-        if (terms & kSpiral) out.push_back(diag(b.linear, 2, 1));  // g1
+        const std::vector<double> m = block(b.linear, 2);
+        if (terms & kSpiral) out.push_back(se(m[3]));  // g1
     } else {
-        if (terms & kSpiral) out.push_back(diag(b.spiral, 2, 0));
-        if (terms & kTrend) out.push_back(diag(b.spiral, 2, 1));
+        const std::vector<double> m = block(b.spiral, 2);
+        if (terms & kSpiral) out.push_back(se(m[0]));
+        if (terms & kTrend) out.push_back(se(m[3]));
     }
-    if (terms & kWavy)
-        for (int i = 0; i < 3; ++i) out.push_back(diag(b.wavy, 3, i));
-    if (terms & kInter)
-        for (int i = 0; i < 3; ++i) out.push_back(diag(b.inter, 3, i));
+    if (terms & kWavy) {
+        const std::vector<double> m = block(b.wavy, 3);
+        out.push_back(se(m[0]));
+        out.push_back(se(m[4]));
+        // φ = φ' − 2π·yShift/L: ∂φ/∂L = 2π·yShift/L².
+        const double k = kTwoPi * pr.yShift / (b.wavy[1] * b.wavy[1]);
+        out.push_back(se(m[8] + k * k * m[4] + 2 * k * m[5]));
+    }
+    if (terms & kInter) {
+        const std::vector<double> m = block(b.inter, 3);
+        for (int i = 0; i < 3; ++i) out.push_back(se(m[static_cast<size_t>(4 * i)]));
+    }
     return out;
 }
 
-/// Wraps a sinusoid's phase into (−π, π].
+/// Wraps a sinusoid's phase into [−π, π).
 double wrapPhase(double p) { return p - kTwoPi * std::floor((p + M_PI) / kTwoPi); }
 
 Candidate fitTerms(const Problem& pr, int terms, const FitOptions& o, const std::vector<bool>* fixedInliers) {
     Candidate c;
     c.terms = terms;
-    initialise(pr, terms, c.b, c.tooShort, c.falseAlarm);
+    initialise(pr, terms, c.b, c.tooShort, c.falseAlarm, c.interFalseAlarm);
     const size_t n = pr.z.size();
     std::vector<double> r0 = residuals(pr, c.b, terms);
+    for (size_t i = 0; i < n; ++i) r0[i] *= std::sqrt(pr.w[i]);  // the loss sees weighted residuals
     double scale = std::max(robustSigma(r0), 1e-12);
     std::vector<bool> all(n, true);
     if (fixedInliers) all = *fixedInliers;
@@ -495,6 +549,12 @@ Candidate fitTerms(const Problem& pr, int terms, const FitOptions& o, const std:
         if (sigma > 0)
             for (size_t i = 0; i < n; ++i) c.inlier[i] = std::fabs(r[i]) * std::sqrt(pr.w[i]) <= o.outlierSigma * sigma;
     }
+    const int k = parameterCount(terms, pr.prof.kind);
+    const long kept = std::count(c.inlier.begin(), c.inlier.end(), true);
+    if (kept <= k)
+        throw InputError(pr.prof.source + ": after rejecting " + std::to_string(n - kept) + " outliers only " +
+                         std::to_string(kept) + " points remain for the model's " + std::to_string(k) +
+                         " parameters (raise --outlier-sigma, or measure more points)");
     solve(pr, terms, c.inlier, "none", scale, c.b);
     const std::vector<double> rf = residuals(pr, c.b, terms);
     c.used = 0;
@@ -502,7 +562,6 @@ Candidate fitTerms(const Problem& pr, int terms, const FitOptions& o, const std:
     double wsum = 0;
     for (size_t i = 0; i < n; ++i)
         if (c.inlier[i]) ++c.used, c.rss += pr.w[i] * rf[i] * rf[i], wsum += pr.w[i];
-    const int k = parameterCount(terms, pr.prof.kind);
     const double variance = c.used > k ? c.rss / (c.used - k) : std::numeric_limits<double>::quiet_NaN();
     c.correlation = correlationTime(pr, rf, c.inlier);
     c.stdErr = standardErrors(pr, terms, c.inlier, c.b, variance);
@@ -520,7 +579,11 @@ Candidate fitTerms(const Problem& pr, int terms, const FitOptions& o, const std:
         if (c.b.wavy[1] > 0.9 * pr.record || c.b.wavy[1] >= 2.0 * pr.record * 0.999) c.tooShort = true;
         c.b.wavy[2] = wrapPhase(c.b.wavy[2]);
     }
-    if (terms & kInter) c.b.inter[2] = wrapPhase(c.b.inter[2]);
+    if (terms & kInter) {
+        const double span = pr.tHi - pr.tLo;
+        if (c.b.inter[1] > 0.9 * span || c.b.inter[1] >= (2.0 * span + 1.0) * 0.999) c.interTooShort = true;
+        c.b.inter[2] = wrapPhase(c.b.inter[2]);
+    }
     return c;
 }
 
@@ -538,9 +601,9 @@ FitReport reportOf(const Problem& pr, const Candidate& c, FitModel model) {
         const auto [lo, hi] = std::minmax_element(c.widened.begin(), c.widened.end());
         char buf[240];
         std::snprintf(buf, sizeof buf,
-                      "the residuals are correlated along y (about %.0f neighbouring points move together): the "
+                      "the residuals are correlated along %s (about %.0f neighbouring points move together): the "
                       "standard errors are widened for it (Newey-West), by %.1f to %.1f times",
-                      c.correlation, std::sqrt(*lo), std::sqrt(*hi));
+                      pr.hasT ? "each profile" : "y", c.correlation, std::sqrt(*lo), std::sqrt(*hi));
         r.notes.push_back(buf);
     }
     double wsum = 0;
@@ -551,7 +614,11 @@ FitReport reportOf(const Problem& pr, const Candidate& c, FitModel model) {
     r.g1 = offset ? c.b.linear[1] : c.b.spiral[0];
     r.c = c.b.linear[0];
     r.g1PerYear = c.b.spiral[1];
-    r.a = c.b.wavy[0], r.l = c.b.wavy[1], r.phi = c.b.wavy[2];
+    r.a = c.b.wavy[0], r.l = c.b.wavy[1];
+    // Back from y − yShift to the log's y.
+    r.phi = wrapPhase(c.b.wavy[2] - kTwoPi * pr.yShift / c.b.wavy[1]);
+    r.c = c.b.linear[0] - r.g1 * pr.yShift +
+          ((c.terms & kWavy) ? r.a * r.l / kTwoPi * (std::cos(c.b.wavy[2]) - std::cos(r.phi)) : 0.0);
     r.b = c.b.inter[0], r.p = c.b.inter[1], r.psi = c.b.inter[2];
     size_t e = 0;
     auto add = [&](const char* key, double v) { r.params.push_back({key, v, e < c.stdErr.size() ? c.stdErr[e++] : 0.0}); };
@@ -586,6 +653,38 @@ std::string tooShortMessage(const Problem& pr, double period) {
            " mm, less than about one period of the wavy grain (the best period found is " +
            formatNumber(std::round(period * 100) / 100) +
            " mm): its period cannot be determined from it; measure a longer profile, or fit --model spiral";
+}
+
+std::string interTooShortMessage(const Problem& pr, double period) {
+    return pr.prof.source + ": the growth times span " + formatNumber(std::round((pr.tHi - pr.tLo) * 100) / 100) +
+           " years, less than about one period of the interlocked grain (the best period found is " +
+           formatNumber(std::round(period * 100) / 100) +
+           " years): its period cannot be determined; measure profiles over more years, or fit --model spiral";
+}
+
+/// What an explicitly chosen model's fit should be doubted for: a wave noise could have made,
+/// a period on a bound.
+std::vector<std::string> doubts(const Problem& pr, const Candidate& c) {
+    std::vector<std::string> out;
+    auto fap = [](double p) {
+        char buf[32];
+        std::snprintf(buf, sizeof buf, "%.2g", p);
+        return std::string(buf);
+    };
+    if ((c.terms & kWavy) && c.falseAlarm > kMaxFalseAlarm)
+        out.push_back("warning: the wavy term could be noise: its periodogram peak's false-alarm probability is " +
+                      fap(c.falseAlarm) + " (auto would leave it out)");
+    if ((c.terms & kWavy) && c.b.wavy[1] <= 1.02 * pr.nyquistPeriod)
+        out.push_back("warning: the wavy period sits at the sampling's Nyquist limit (" +
+                      formatNumber(std::round(pr.nyquistPeriod * 1000) / 1000) +
+                      " mm): it may be aliased from a shorter one, or noise");
+    if ((c.terms & kInter) && c.interFalseAlarm > kMaxFalseAlarm)
+        out.push_back("warning: the interlocked term could be noise: its periodogram peak's false-alarm probability "
+                      "is " + fap(c.interFalseAlarm) + " (auto would leave it out)");
+    if ((c.terms & kInter) && c.b.inter[1] <= 1.02 * pr.tNyquistPeriod)
+        out.push_back("warning: the interlocked period sits at the growth times' Nyquist limit (" +
+                      formatNumber(std::round(pr.tNyquistPeriod * 1000) / 1000) + " years): it may be aliased");
+    return out;
 }
 
 }  // namespace
@@ -623,18 +722,37 @@ FitReport fitProfile(const Profile& prof, const FitOptions& o) {
     if (o.loss != "huber" && o.loss != "cauchy" && o.loss != "none")
         throw InputError("--loss: expected huber, cauchy or none, got " + o.loss);
     Problem pr{prof, {}, {}, {}, {}, 0, 0, 0, 0};
+    if (prof.points.empty()) throw InputError(prof.source + ": no points to fit");
+    // Magnitudes a log can have (and double arithmetic can fit): the weights only relative.
+    double wLo = 1e308, wHi = 0, wSum = 0;
+    for (const ProfilePoint& q : prof.points) {
+        const bool tOk = !q.tYears || (std::isfinite(*q.tYears) && std::fabs(*q.tYears) <= 1e6);
+        if (!std::isfinite(q.yMm) || std::fabs(q.yMm) > 1e9 || !std::isfinite(q.value) || std::fabs(q.value) > 1e9 ||
+            !tOk || !(q.weight > 0) || !std::isfinite(q.weight))
+            throw InputError(prof.source + (q.line ? ":" + std::to_string(q.line) : std::string()) +
+                             ": expected finite values (|y|, |value| <= 1e9 mm, 0 <= t <= 1e6 years, weight > 0)");
+        wLo = std::min(wLo, q.weight), wHi = std::max(wHi, q.weight), wSum += q.weight;
+    }
+    if (wHi > 1e12 * wLo)
+        throw InputError(prof.source + ": the weights span " + formatNumber(wLo) + " to " + formatNumber(wHi) +
+                         ", more than 12 orders of magnitude: a fit cannot use both ends");
+    const double wMean = wSum / prof.points.size();
     for (const ProfilePoint& q : prof.points) {
         pr.y.push_back(q.yMm);
         pr.t.push_back(q.tYears.value_or(0.0));
         pr.z.push_back(q.value);
-        pr.w.push_back(q.weight);
+        pr.w.push_back(q.weight / wMean);  // only their ratios mean anything
         pr.hasT = pr.hasT || q.tYears.has_value();
     }
     const size_t n = pr.z.size();
     const auto [ylo, yhi] = std::minmax_element(pr.y.begin(), pr.y.end());
     pr.yLo = *ylo, pr.yHi = *yhi, pr.record = pr.yHi - pr.yLo;
-    if (!(pr.record > 0)) throw InputError(prof.source + ": all " + std::to_string(n) + " points are at one y (" +
-                                           formatNumber(pr.yLo) + " mm): nothing to fit along the tree axis");
+    if (!(pr.record > 1e-6 * std::max(1.0, std::fabs(pr.yLo))))
+        throw InputError(prof.source + ": all " + std::to_string(n) + " points are at one y (" + formatNumber(pr.yLo) +
+                         " mm): nothing to fit along the tree axis");
+    pr.yShift = 0.5 * (pr.yLo + pr.yHi);
+    for (double& y : pr.y) y -= pr.yShift;
+    pr.yLo -= pr.yShift, pr.yHi -= pr.yShift;
     if (pr.hasT) {
         const auto [tlo, thi] = std::minmax_element(pr.t.begin(), pr.t.end());
         pr.tLo = *tlo, pr.tHi = *thi;
@@ -645,7 +763,9 @@ FitReport fitProfile(const Profile& prof, const FitOptions& o) {
         for (size_t i = 1; i < ts.size(); ++i) tgaps.push_back(ts[i] - ts[i - 1]);
         pr.tNyquistPeriod = 2.0 * std::max(median(tgaps), 1e-6);
     }
-    const bool trend = pr.hasT && pr.tHi > pr.tLo;
+    // A growth-time trend of the slope; an offset profile has none (its model is ∫G dy).
+    const bool trend = pr.hasT && pr.tHi > pr.tLo && prof.kind == ProfileKind::Slope;
+    const bool flat = std::all_of(pr.z.begin(), pr.z.end(), [&](double v) { return v == pr.z.front(); });
     // The sampling's Nyquist limit: twice the median spacing of the sorted heights.
     std::vector<double> ys = pr.y;
     std::sort(ys.begin(), ys.end());
@@ -664,11 +784,20 @@ FitReport fitProfile(const Profile& prof, const FitOptions& o) {
         if (!trend) throw InputError(prof.source + ": the interlocked model needs t_years (or r_mm) with several values");
         if (prof.kind == ProfileKind::Offset) throw InputError(prof.source + ": the interlocked model fits slopes (angle_deg), not offsets");
     }
+    char flatValue[32];
+    std::snprintf(flatValue, sizeof flatValue, "%.6g", pr.z.front());
+    const std::string flatMessage = prof.source + ": every value is " + flatValue +
+                                    ": there is no wave to fit (--model spiral fits a constant slope)";
     if (o.model != FitModel::Auto) {
         check(o.model);
-        const Candidate c = fitTerms(pr, termsOf(o.model, trend), o, nullptr);
+        const int terms = termsOf(o.model, trend);
+        if (flat && (terms & (kWavy | kInter))) throw InputError(flatMessage);
+        const Candidate c = fitTerms(pr, terms, o, nullptr);
         if ((c.terms & kWavy) && c.tooShort) throw InputError(tooShortMessage(pr, c.b.wavy[1]));
-        return reportOf(pr, c, o.model);
+        if ((c.terms & kInter) && c.interTooShort) throw InputError(interTooShortMessage(pr, c.b.inter[1]));
+        FitReport r = reportOf(pr, c, o.model);
+        for (const std::string& w : doubts(pr, c)) r.notes.push_back(w);
+        return r;
     }
 
     // auto: the candidates, compared by AICc on the inliers of the richest one.
@@ -678,10 +807,20 @@ FitReport fitProfile(const Profile& prof, const FitOptions& o) {
         std::sort(ts.begin(), ts.end());
         if (std::unique(ts.begin(), ts.end()) - ts.begin() >= 6) models.push_back(FitModel::Interlocked);
     }
+    // Enough points for the parameters and AICc's correction (n > k + 1); no waves in flat data.
     models.erase(std::remove_if(models.begin(), models.end(),
-                                [&](FitModel m) { return static_cast<int>(n) <= parameterCount(termsOf(m, trend), prof.kind); }),
+                                [&](FitModel m) {
+                                    const int terms = termsOf(m, trend);
+                                    return static_cast<int>(n) <= parameterCount(terms, prof.kind) + 1 ||
+                                           (flat && (terms & (kWavy | kInter)));
+                                }),
                  models.end());
-    if (models.empty()) check(FitModel::Spiral);
+    if (models.empty()) {
+        check(FitModel::Spiral);
+        throw InputError(prof.source + ": " + std::to_string(n) + " points are too few to compare models (auto needs " +
+                         std::to_string(parameterCount(termsOf(FitModel::Spiral, trend), prof.kind) + 2) +
+                         " or more even for spiral); measure more points, or choose --model");
+    }
     FitModel richest = models.back() == FitModel::Interlocked ? FitModel::Interlocked : FitModel::WavySpiral;
     if (std::find(models.begin(), models.end(), richest) == models.end()) richest = FitModel::Spiral;
     const Candidate reference = fitTerms(pr, termsOf(richest, trend), o, nullptr);
@@ -699,6 +838,20 @@ FitReport fitProfile(const Profile& prof, const FitOptions& o) {
         const Candidate c = fitTerms(pr, termsOf(m, trend), o, &reference.inlier);
         if ((c.terms & kWavy) && c.tooShort) {
             notes.push_back(std::string("auto: left out ") + fitModelName(m) + ": " + tooShortMessage(pr, c.b.wavy[1]));
+            continue;
+        }
+        if ((c.terms & kInter) && c.interTooShort) {
+            notes.push_back(std::string("auto: left out ") + fitModelName(m) + ": " +
+                            interTooShortMessage(pr, c.b.inter[1]));
+            continue;
+        }
+        if ((c.terms & kInter) && c.interFalseAlarm > kMaxFalseAlarm) {
+            char fap[32];
+            std::snprintf(fap, sizeof fap, "%.2g", c.interFalseAlarm);
+            notes.push_back(std::string("auto: left out ") + fitModelName(m) + ": its best period (" +
+                            formatNumber(std::round(c.b.inter[1] * 100) / 100) +
+                            " years) could be noise (the periodogram peak's false-alarm probability " + fap +
+                            " is above " + formatNumber(kMaxFalseAlarm) + ")");
             continue;
         }
         // AICc counts the period as one parameter, but it is the best of M trial frequencies:
@@ -734,26 +887,51 @@ FitReport fitProfile(const Profile& prof, const FitOptions& o) {
 }
 
 std::string fitToToml(const FitReport& r, const Profile& prof, const std::string& method) {
+    // The fitted keys, and the grain terms the model held at zero: a bake of the patched config
+    // has the measured grain, not the fit plus whatever the base config had.
+    struct Entry {
+        std::string key, value, comment;
+    };
+    std::vector<Entry> entries;
+    auto number = [](double v) {
+        std::string text = formatNumber(v);
+        if (text.find_first_of(".eEn") == std::string::npos) text += ".0";
+        return text;
+    };
+    for (const FitParameter& p : r.params)
+        entries.push_back({p.key, number(p.value),
+                           "± " + (std::isfinite(p.stdError) ? formatNumber(p.stdError) : std::string("undetermined"))});
+    const char* model = fitModelName(r.model);
+    for (const char* key : {"grain.spiral", "grain.spiral_per_year", "grain.wavy.amplitude", "grain.interlocked.amplitude"})
+        if (std::none_of(r.params.begin(), r.params.end(), [&](const FitParameter& p) { return p.key == key; }))
+            entries.push_back({key, "0.0", std::string("held at zero by the ") + model + " model"});
+    // Every value must be one a config accepts (e.g. |spiral| <= 5): check against the default.
+    std::vector<Override> overrides;
+    for (const Entry& e : entries) overrides.push_back({e.key, e.value, "xylo fit: " + e.key + " = " + e.value});
+    try {
+        parseConfig(defaultConfigText(), "<default>", overrides);
+    } catch (const InputError& e) {
+        throw InputError(prof.source + ": the fitted grain is outside what a log config accepts (" +
+                         std::string(e.what()) + "): check the profile's units (mm, degrees) and sign");
+    }
     std::ostringstream os;
     char rms[32];
     std::snprintf(rms, sizeof rms, "%.3g", r.rms);
-    os << "# xylo fit of " << prof.source << (method.empty() ? "" : " (" + method + ")") << ": model "
-       << fitModelName(r.model) << ", " << r.used << " points used, " << r.outliers << " rejected as outliers, RMS residual "
-       << rms << "\n";
-    os << "# each value ± its standard error (Ceres' covariance, scaled by the residual variance)\n";
+    os << "# xylo fit of " << prof.source << (method.empty() ? "" : " (" + method + ")") << ": model " << model << ", "
+       << r.used << " points used, " << r.outliers << " rejected as outliers, RMS residual " << rms << "\n";
+    os << "# each value ± its standard error (Ceres' covariance, scaled by the residual variance";
+    if (r.correlation >= kCorrelated) os << ", widened for correlated residuals";
+    os << ")\n";
     for (const std::string& n : r.notes) os << "# " << n << "\n";
-    std::string section;
-    for (const FitParameter& p : r.params) {
-        const size_t dot = p.key.rfind('.');
-        const std::string table = p.key.substr(0, dot), key = p.key.substr(dot + 1);
-        if (table != section) {
-            os << "\n[" << table << "]\n";
-            section = table;
+    for (const char* table : {"grain", "grain.wavy", "grain.interlocked"}) {
+        bool first = true;
+        for (const Entry& e : entries) {
+            const size_t dot = e.key.rfind('.');
+            if (e.key.substr(0, dot) != table) continue;
+            if (first) os << "\n[" << table << "]\n";
+            first = false;
+            os << e.key.substr(dot + 1) << " = " << e.value << "  # " << e.comment << "\n";
         }
-        std::string value = formatNumber(p.value);
-        if (value.find_first_of(".eEn") == std::string::npos) value += ".0";
-        os << key << " = " << value << "  # ± " << (std::isfinite(p.stdError) ? formatNumber(p.stdError) : "undetermined")
-           << "\n";
     }
     return os.str();
 }

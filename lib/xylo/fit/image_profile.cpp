@@ -142,8 +142,9 @@ FaceGeometry faceGeometry(const std::string& path, const FaceImageOptions& o, co
     FaceGeometry g;
     if (o.face && std::find(std::begin(kFaces), std::end(kFaces), *o.face) == std::end(kFaces))
         throw InputError(path + ": --face: expected tangential, radial, rift or custom, got \"" + *o.face + "\"");
-    if (o.pixelMm && !(*o.pixelMm > 0 && std::isfinite(*o.pixelMm)))
-        throw InputError(path + ": --pixel-mm: expected a pixel size in mm > 0, got " + formatNumber(*o.pixelMm));
+    if (o.pixelMm && !(*o.pixelMm >= 1e-6 && *o.pixelMm <= 1e3))
+        throw InputError(path + ": --pixel-mm: expected a pixel size in mm between 1e-6 and 1000, got " +
+                         formatNumber(*o.pixelMm));
     const double axisRad = o.axis ? parseAxisRad(path, *o.axis) : 0.5 * kPi;
     if (plane) {
         g.fromHeader = true;
@@ -306,9 +307,11 @@ double weightedMedian(std::vector<std::pair<double, double>> vw) {
     double total = 0;
     for (const auto& [v, w] : vw) total += w;
     double below = 0;
-    for (const auto& [v, w] : vw) {
-        below += w;
-        if (below >= 0.5 * total) return v;
+    for (size_t i = 0; i < vw.size(); ++i) {
+        below += vw[i].second;
+        // Exactly half below: the midpoint of the two middle values (as an unweighted median).
+        if (below == 0.5 * total && i + 1 < vw.size()) return 0.5 * (vw[i].first + vw[i + 1].first);
+        if (below > 0.5 * total) return vw[i].first;
     }
     return vw.back().first;
 }
@@ -323,8 +326,15 @@ double robustBandSlope(const std::vector<double>& slope, const std::vector<doubl
     for (size_t i = 0; i < slope.size(); ++i) vw[i] = {slope[i], weight[i]};
     double m = weightedMedian(vw);
     for (size_t i = 0; i < slope.size(); ++i) vw[i] = {std::fabs(slope[i] - m), weight[i]};
-    const double sigma = 1.4826 * weightedMedian(vw);
-    if (!(sigma > 1e-12)) return m;  // (nearly) all pixels agree
+    double sigma = 1.4826 * weightedMedian(vw);
+    if (!(sigma > 1e-12)) {
+        // Half the pixels or more share one value (a band of whole rows of a smooth field):
+        // the mean absolute deviation (×1.2533, σ for normal values) as the scale instead.
+        double sw = 0, swd = 0;
+        for (const auto& [d, w] : vw) sw += w, swd += w * d;
+        sigma = 1.2533 * swd / sw;
+        if (!(sigma > 1e-12)) return m;  // all pixels agree
+    }
     const double c = 4.685 * sigma;
     for (int iteration = 0; iteration < 50; ++iteration) {
         double sw = 0, swv = 0;
@@ -464,7 +474,8 @@ std::vector<ProfilePoint> diveProfile(const FaceGeometry& g, const float* dive, 
                                       int w, int h, const FaceImageOptions& o) {
     const Bands bands(g.axisUnit, w, h, o.rowBandPx);
     struct Acc {
-        double slope = 0, y = 0;
+        std::vector<double> slope;
+        double y = 0;
         long pixels = 0;
     };
     std::vector<Acc> acc(bands.count);
@@ -478,7 +489,7 @@ std::vector<ProfilePoint> diveProfile(const FaceGeometry& g, const float* dive, 
             const std::optional<double> slope = slopeFromDive(dive[i], thetaHatAt(p), g.plane.normal);
             if (!slope) continue;
             Acc& a = acc[bands.of(col, row)];
-            a.slope += *slope;
+            a.slope.push_back(*slope);
             a.y += p.y;
             ++a.pixels;
         }
@@ -487,7 +498,9 @@ std::vector<ProfilePoint> diveProfile(const FaceGeometry& g, const float* dive, 
         if (a.pixels == 0) continue;
         ProfilePoint p;
         p.yMm = a.y / a.pixels;
-        p.value = a.slope / a.pixels;
+        // As the streak method: the biweight, so pixels near the sensitivity limit, whose
+        // noise is amplified, do not drag the band.
+        p.value = robustBandSlope(a.slope, std::vector<double>(a.slope.size(), 1.0));
         p.weight = static_cast<double>(a.pixels);
         points.push_back(p);
     }

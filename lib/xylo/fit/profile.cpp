@@ -11,6 +11,7 @@
 #include "xylo/config/toml_reader.h"  // editDistance
 #include "xylo/core/atomic_file.h"
 #include "xylo/core/error.h"
+#include "xylo/core/format.h"
 #include "xylo/core/vec.h"
 
 namespace xylo {
@@ -35,6 +36,9 @@ std::vector<std::string> split(const std::string& line) {
 Profile readProfileCsv(const std::string& path, std::optional<double> ringWidthMm) {
     std::ifstream in(path);
     if (!in) throw InputError(path + ": cannot read the profile (no such file, or not readable)");
+    if (ringWidthMm && !(*ringWidthMm > 1e-6 && *ringWidthMm < 1e6))
+        throw InputError("--ring-width: expected a ring width in mm between 1e-6 and 1e6, got " +
+                         formatNumber(*ringWidthMm));
     Profile p;
     p.source = path;
     const std::vector<std::string> known = {"y_mm", "angle_deg", "offset_mm", "t_years", "r_mm", "weight"};
@@ -45,6 +49,7 @@ Profile readProfileCsv(const std::string& path, std::optional<double> ringWidthM
     for (std::string raw; std::getline(in, raw);) {
         ++lineNo;
         std::string line = raw;
+        if (lineNo == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // a UTF-8 byte-order mark
         if (const size_t hash = line.find('#'); hash != std::string::npos) line = line.substr(0, hash);
         if (trim(line).empty()) continue;
         const std::vector<std::string> fields = split(line);
@@ -106,7 +111,9 @@ Profile readProfileCsv(const std::string& path, std::optional<double> ringWidthM
         }
         if (col[3] >= 0) q.tYears = number(3);
         if (col[4] >= 0) q.tYears = number(4) / *ringWidthMm;
-        if (q.tYears && *q.tYears < 0) throw InputError(where + ": growth time or radius must be >= 0");
+        if (q.tYears && *q.tYears < 0)
+            throw InputError(where + ": column " + (col[3] >= 0 ? "t_years" : "r_mm") + ": expected a value >= 0, got " +
+                             fields[static_cast<size_t>(col[3] >= 0 ? col[3] : col[4])]);
         if (col[5] >= 0) {
             q.weight = number(5);
             if (!(q.weight > 0)) throw InputError(where + ": column weight: expected a number > 0");
