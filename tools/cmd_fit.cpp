@@ -11,6 +11,7 @@
 #include "commands.h"
 #include "xylo/core/atomic_file.h"
 #include "xylo/core/error.h"
+#include "xylo/core/progress.h"
 #include "xylo/fit/fit.h"
 #include "xylo/fit/image_profile.h"
 #include "xylo/fit/plot.h"
@@ -68,6 +69,7 @@ int runFit(const FitArgs& a) {
         if (!a.axis.empty()) fo.axis = a.axis;
         if (!a.channel.empty()) fo.channel = a.channel;
         if (!a.face.empty()) fo.face = a.face;
+        fo.progress = !a.quiet && Progress::stderrIsTerminal();
         const FaceProfile face = profileFromImage(a.image, fo);
         profile = face.profile;
         method = face.face + " face, " + face.method;

@@ -13,6 +13,7 @@
 
 #include "xylo/core/error.h"
 #include "xylo/core/format.h"
+#include "xylo/core/progress.h"
 #include "xylo/core/vec.h"
 #include "xylo/image/exr.h"
 #include "xylo/image/png.h"
@@ -241,11 +242,21 @@ void filterRows(const std::vector<float>& in, std::vector<float>& out, int w, in
         for (int row = rows.begin(); row != rows.end(); ++row) {
             const float* src = in.data() + static_cast<size_t>(row) * w;
             float* dst = out.data() + static_cast<size_t>(row) * w;
-            for (int c = 0; c < w; ++c) {
+            // Clamped indices near the ends only; the same sum, in the same order, inside.
+            auto at = [&](int c) {
                 double s = 0;
                 for (int m = -r; m <= r; ++m) s += k[m + r] * src[std::clamp(c + m, 0, w - 1)];
+                return static_cast<float>(s);
+            };
+            const int lo = std::min(r, w), hi = std::max(lo, w - r);
+            for (int c = 0; c < lo; ++c) dst[c] = at(c);
+            for (int c = lo; c < hi; ++c) {
+                const float* x = src + c - r;
+                double s = 0;
+                for (int m = 0; m <= 2 * r; ++m) s += k[m] * x[m];
                 dst[c] = static_cast<float>(s);
             }
+            for (int c = hi; c < w; ++c) dst[c] = at(c);
         }
     });
 }
@@ -356,7 +367,7 @@ double robustBandSlope(const std::vector<double>& slope, const std::vector<doubl
 
 std::vector<ProfilePoint> structureTensorProfile(const FaceGeometry& g, std::vector<float> grey,
                                                  const std::vector<uint8_t>& inside, int w, int h,
-                                                 const FaceImageOptions& o) {
+                                                 const FaceImageOptions& o, Progress& progress) {
     const size_t n = static_cast<size_t>(w) * h;
     const int rd = static_cast<int>(std::ceil(kKernelSigmas * kGradientSigmaPx));
     const int rs = static_cast<int>(std::ceil(kKernelSigmas * o.smoothingPx));
@@ -369,6 +380,7 @@ std::vector<ProfilePoint> structureTensorProfile(const FaceGeometry& g, std::vec
     // Gradients are exact where their window (rd) lies inside the image and the log; the tensor
     // is smoothed over those pixels only (normalised convolution), so the edges cost rd pixels,
     // not rd + rs, and no clamped or outside value reaches a tensor.
+    progress.add();
     const std::vector<uint8_t> valid = erode(inside, w, h, rd);
     // The tensor [gu², gu·gv; gu·gv, gv²] in place of grey, gu, gv (gv holds −∂/∂v), zero where
     // the gradient is not valid; tmp holds the mask.
@@ -397,6 +409,7 @@ std::vector<ProfilePoint> structureTensorProfile(const FaceGeometry& g, std::vec
         }
     }
 
+    progress.add();
     const Bands bands(g.axisUnit, w, h, o.rowBandPx);
     // Each pixel's own slope from its smoothed tensor: the streak direction E ⟂ the dominant
     // gradient, and E ∥ Y + G·Θ with the pixel's Θ. A band's slope is a robust location of its
@@ -562,6 +575,8 @@ FaceProfile profileFromImage(const std::string& path, const FaceImageOptions& o)
     if (o.rowBandPx < 1)
         throw InputError(path + ": the row band: expected at least 1 pixel, got " + std::to_string(o.rowBandPx));
 
+    // Stages: read, gradients, smoothing, bands.
+    Progress progress("measuring " + path, 4, o.progress);
     int w = 0, h = 0;
     std::vector<float> grey;
     std::vector<uint8_t> inside, covered;  // covered: any of the pixel in the log (dive); inside: all of it
@@ -576,7 +591,10 @@ FaceProfile profileFromImage(const std::string& path, const FaceImageOptions& o)
         covered = inside;
     } else {
         ImageAttributes attrs;
-        exr = readExr(path, &attrs);
+        // Only what either method may read (an EXR from xylo slice holds some twenty channels).
+        std::vector<std::string> needed = {"A", "fiber.Y", "dive.V", "vessel.V", "reflectance.V", "R", "G", "B"};
+        if (o.channel) needed.push_back(*o.channel);
+        exr = readExr(path, &attrs, &needed);
         w = exr.width();
         h = exr.height();
         plane = planeFromHeader(path, attrs, w, h);
@@ -617,7 +635,9 @@ FaceProfile profileFromImage(const std::string& path, const FaceImageOptions& o)
         }
         result.texture = texture;
         result.method = "structure tensor of " + texture;
-        result.profile.points = structureTensorProfile(g, std::move(grey), inside, w, h, o);
+        progress.add();
+        result.profile.points = structureTensorProfile(g, std::move(grey), inside, w, h, o, progress);
+        progress.finish();
     }
     if (result.profile.points.empty()) {
         const int margin = static_cast<int>(std::ceil(kKernelSigmas * kGradientSigmaPx));

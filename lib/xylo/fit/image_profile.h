@@ -33,6 +33,8 @@ struct FaceImageOptions {
     double smoothingPx = 3;
     /// Pixels along the tree axis averaged into one profile point (>= 1).
     int rowBandPx = 1;
+    /// Draw a progress bar on stderr (the CLI: on a terminal and not --quiet).
+    bool progress = false;
 };
 
 struct FaceProfile {

@@ -116,7 +116,7 @@ void writeExr(const std::string& path, const ImageF& image, const ImageAttribute
     file.commit();
 }
 
-ImageF readExr(const std::string& path, ImageAttributes* attributes) {
+ImageF readExr(const std::string& path, ImageAttributes* attributes, const std::vector<std::string>* only) {
     std::error_code ec;
     if (!fs::exists(path, ec)) throw InputError(path + ": no such file");
     if (!fs::is_regular_file(path, ec)) throw InputError(path + ": not a regular file");
@@ -149,10 +149,14 @@ ImageF readExr(const std::string& path, ImageAttributes* attributes) {
 
         const int w = static_cast<int>(w64), h = static_cast<int>(h64);
         ImageF image(w, h);
-        for (auto it = channels.begin(); it != channels.end(); ++it) image.add(it.name());
+        auto wanted = [&](const char* name) {
+            return !only || std::find(only->begin(), only->end(), name) != only->end();
+        };
+        for (auto it = channels.begin(); it != channels.end(); ++it)
+            if (wanted(it.name())) image.add(it.name());
         Imf::FrameBuffer frameBuffer;
         for (auto it = channels.begin(); it != channels.end(); ++it)
-            frameBuffer.insert(it.name(), Imf::Slice::Make(Imf::FLOAT, image.find(it.name()), dw));
+            if (wanted(it.name())) frameBuffer.insert(it.name(), Imf::Slice::Make(Imf::FLOAT, image.find(it.name()), dw));
         in.setFrameBuffer(frameBuffer);
         in.readPixels(dw.min.y, dw.max.y);
 

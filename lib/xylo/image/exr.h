@@ -2,6 +2,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "xylo/image/image.h"
 
@@ -28,8 +29,10 @@ void writeExr(const std::string& path, const ImageF& image, const ImageAttribute
 /// If `attributes` is given it is cleared and filled with the header's StringAttribute,
 /// DoubleAttribute and V3dAttribute entries (other types, e.g. OpenEXR's own float and box
 /// attributes, are skipped), in the header's (sorted) order.
+/// With `only`, just the channels it names (those the file has) are read and returned.
 /// Throws InputError for a missing, non-EXR, truncated or corrupt file, a deep file or
 /// subsampled channels, naming the file and the problem.
-ImageF readExr(const std::string& path, ImageAttributes* attributes = nullptr);
+ImageF readExr(const std::string& path, ImageAttributes* attributes = nullptr,
+               const std::vector<std::string>* only = nullptr);
 
 }  // namespace xylo
