@@ -401,7 +401,8 @@ TEST(Fit, OnlyTheWeightsRatiosAndTheDataNotTheirOriginMatter) {
         }
     }
     // The same board measured 1 km up the tree (y + 1e6 mm): A, L alike; the phase at y = 0,
-    // φ − 2π·1e6/L, with an error that includes L's lever arm 2π·1e6/L² (≈ 1.1e4 · σL).
+    // φ − 2π·1e6/L, whose error includes L's lever arm 2π·1e6/L² ≈ 1.1e4 · σL — tens of radians,
+    // so it is reported as undetermined (an error above π).
     Profile far = p;
     for (ProfilePoint& point : far.points) point.yMm += 1e6;
     const FitReport r = fitProfile(far, o);
@@ -414,7 +415,18 @@ TEST(Fit, OnlyTheWeightsRatiosAndTheDataNotTheirOriginMatter) {
         if (q.key == "grain.wavy.wavelength_mm") sigmaL = q.stdError;
         if (q.key == "grain.wavy.phase") sigmaPhi = q.stdError;
     }
-    EXPECT_GT(sigmaPhi, 0.9 * kTwoPi * 1e6 / (r.l * r.l) * sigmaL);
+    ASSERT_GT(kTwoPi * 1e6 / (r.l * r.l) * sigmaL, kPi) << "the lever arm alone exceeds π";
+    EXPECT_TRUE(std::isnan(sigmaPhi)) << sigmaPhi;
+    // 100 mm up (y + 100): the lever arm is small, the phase's error finite and at least it.
+    Profile near = p;
+    for (ProfilePoint& point : near.points) point.yMm += 100;
+    const FitReport rn = fitProfile(near, o);
+    for (const FitParameter& q : rn.params) {
+        if (q.key == "grain.wavy.wavelength_mm") sigmaL = q.stdError;
+        if (q.key == "grain.wavy.phase") sigmaPhi = q.stdError;
+    }
+    ASSERT_TRUE(std::isfinite(sigmaPhi));
+    EXPECT_GT(sigmaPhi, 0.9 * kTwoPi * 200 / (rn.l * rn.l) * sigmaL);
 }
 
 TEST(Fit, OffsetProfilesWithGrowthTimesHaveNoTrendTerm) {

@@ -123,8 +123,11 @@ int runFit(const FitArgs& a) {
         p.notes = fitSummary(r);
         writeFitPlot(a.plot, p);
     }
-    if (!a.quiet)
+    if (!a.quiet) {
+        if (!a.image.empty())
+            std::cout << "measured " << profile.points.size() << " bands of " << a.image << " (" << method << ")\n";
         for (const std::string& line : fitSummary(r)) std::cout << line << "\n";
+    }
     return 0;
 }
 

@@ -634,6 +634,10 @@ FitReport reportOf(const Problem& pr, const Candidate& c, FitModel model) {
         add("grain.interlocked.period_years", r.p);
         add("grain.interlocked.phase", r.psi);
     }
+    // A phase known to worse than ±π is not known at all (a wave of no amplitude, or far from y = 0).
+    for (FitParameter& q : r.params)
+        if (q.key.size() > 6 && q.key.compare(q.key.size() - 6, 6, ".phase") == 0 && q.stdError > 0.5 * kTwoPi)
+            q.stdError = std::numeric_limits<double>::quiet_NaN();
     return r;
 }
 
@@ -945,7 +949,10 @@ std::vector<std::string> fitSummary(const FitReport& r) {
                     rms);
     for (const FitParameter& p : r.params) {
         char buf[160];
-        std::snprintf(buf, sizeof buf, "%s = %.6g ± %.2g", p.key.c_str(), p.value, p.stdError);
+        if (std::isfinite(p.stdError))
+            std::snprintf(buf, sizeof buf, "%s = %.6g ± %.2g", p.key.c_str(), p.value, p.stdError);
+        else
+            std::snprintf(buf, sizeof buf, "%s = %.6g ± undetermined", p.key.c_str(), p.value);
         lines.push_back(buf);
     }
     for (const std::string& n : r.notes) lines.push_back(n);
