@@ -1,5 +1,6 @@
 // `xylo fit PROFILE.csv -o FIT.toml [--plot FIT.png]` and `xylo fit --image FACE.exr`: grain
 // parameters fitted to measurements, written as config keys `xylo bake --patch` merges.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -73,6 +74,10 @@ int runFit(const FitArgs& a) {
         const FaceProfile face = profileFromImage(a.image, fo);
         profile = face.profile;
         method = face.face + " face, " + face.method;
+        // Streaks mostly across the tree axis: the axis is probably given wrong.
+        if (face.steepFraction > 0.5)
+            std::cerr << "xylo: warning: " << a.image << ": the streaks lean more than 45° from the tree axis in "
+                      << std::lround(100 * face.steepFraction) << " % of the face: is the tree axis (--axis) right?\n";
         if (!a.saveProfile.empty()) writeProfileCsv(a.saveProfile, profile, "measured by xylo fit in " + a.image + " (" + method + ")");
     }
     FitOptions o;

@@ -213,6 +213,10 @@ class RoundTrip(FitCase):
         self.assert_input_error(("fit", "--image", "face.png", "-o", "png.toml"), "face.png", "--pixel-mm")
         self.run_xylo("fit", "--image", "face.png", "--pixel-mm", "0.05", "--model", "wavy", "-o", "png.toml", "-q")
         self.check_wavy(self.fitted("png.toml"), "PNG")
+        # The tree axis given wrong (the streaks run up the image): said, not silently fitted.
+        r = self.run_xylo("fit", "--image", "face.png", "--pixel-mm", "0.05", "--axis", "right", "--model", "spiral",
+                          "-o", "wrong.toml", "-q", check=False)
+        self.assertIn("is the tree axis (--axis) right?", r.stderr)
 
     def test_radial_face_from_dive_angle(self):
         self.run_xylo("slice", "wavy.toml", "--preset", "radial", "--size", "40,80", "--px", "200",

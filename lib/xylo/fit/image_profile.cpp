@@ -367,7 +367,7 @@ double robustBandSlope(const std::vector<double>& slope, const std::vector<doubl
 
 std::vector<ProfilePoint> structureTensorProfile(const FaceGeometry& g, std::vector<float> grey,
                                                  const std::vector<uint8_t>& inside, int w, int h,
-                                                 const FaceImageOptions& o, Progress& progress) {
+                                                 const FaceImageOptions& o, Progress& progress, double& steepFraction) {
     const size_t n = static_cast<size_t>(w) * h;
     const int rd = static_cast<int>(std::ceil(kKernelSigmas * kGradientSigmaPx));
     const int rs = static_cast<int>(std::ceil(kKernelSigmas * o.smoothingPx));
@@ -421,6 +421,7 @@ std::vector<ProfilePoint> structureTensorProfile(const FaceGeometry& g, std::vec
         long pixels = 0;
     };
     std::vector<Band> acc(bands.count);
+    double coherentWeight = 0, steepWeight = 0;
     // Without a plane θ̂ is the axis turned 90° counter-clockwise (image left for --axis up).
     const Vec2 leftOfAxis{-g.axisUnit.v, g.axisUnit.u};
     for (int row = 0; row < h; ++row)  // serial, in a fixed order: the sums do not depend on threads
@@ -446,11 +447,19 @@ std::vector<ProfilePoint> structureTensorProfile(const FaceGeometry& g, std::vec
             }
             // E × (Y + G·Θ) = 0, invariant under E → −E; streaks across the axis give no slope.
             const double den = cross2(e, theta);
-            if (std::fabs(den) < 1e-6) continue;
-            a.slope.push_back(-cross2(e, g.axis) / den);
+            const double c2 = coherence * coherence;
+            coherentWeight += c2;
+            if (std::fabs(den) < 1e-6) {
+                steepWeight += c2;
+                continue;
+            }
+            const double slope = -cross2(e, g.axis) / den;
+            if (std::fabs(slope) > 1) steepWeight += c2;
+            a.slope.push_back(slope);
             a.weight.push_back(coherence * coherence);
             a.coherence2 += coherence * coherence;
         }
+    steepFraction = coherentWeight > 0 ? steepWeight / coherentWeight : 0.0;
     std::vector<ProfilePoint> points;
     for (Band& a : acc) {
         if (a.slope.empty() || !(a.coherence2 > 0)) continue;
@@ -636,7 +645,8 @@ FaceProfile profileFromImage(const std::string& path, const FaceImageOptions& o)
         result.texture = texture;
         result.method = "structure tensor of " + texture;
         progress.add();
-        result.profile.points = structureTensorProfile(g, std::move(grey), inside, w, h, o, progress);
+        result.profile.points =
+            structureTensorProfile(g, std::move(grey), inside, w, h, o, progress, result.steepFraction);
         progress.finish();
     }
     if (result.profile.points.empty()) {

@@ -42,6 +42,9 @@ struct FaceProfile {
     std::string face;    ///< "tangential", "radial", "rift", "custom" (the header's, or --face)
     std::string method;  ///< "structure tensor of <texture>" | "dive.V"
     std::string texture; ///< the structure tensor's grey image: a channel name or "luminance"
+    /// Structure tensor: the share (by coherence²) of pixels whose streaks lean more than 45°
+    /// from the tree axis (|G| > 1). Over a half says the axis is probably given wrong.
+    double steepFraction = 0;
 };
 
 /// The slope of grain G along the tree axis from a face image; `path` ends in .png or .exr

@@ -37,7 +37,8 @@ Profile readProfileCsv(const std::string& path, std::optional<double> ringWidthM
 
 /// Writes a profile as CSV that readProfileCsv reads back: `# comment`, then y_mm, angle_deg
 /// (slopes) or offset_mm, t_years when any point has one, and weight; full precision (17
-/// significant digits), atomically (a temporary file renamed into place).
+/// significant digits), atomically (a temporary file renamed into place). Slopes of 89° or
+/// more, which readProfileCsv refuses, are left out (a closing comment counts them).
 void writeProfileCsv(const std::string& path, const Profile& profile, const std::string& comment);
 
 }  // namespace xylo
