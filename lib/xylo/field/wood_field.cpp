@@ -169,7 +169,8 @@ void WoodField::locate(Column& c, double y, bool wantGradients, PointState& p) c
     // Growth time: R(t, θ) − τy = r (MODEL.md), by the monotone search.
     const double t = mRings.growthTime(c.r + tau * y, c.angle, c.cache);
     p.t = t;
-    p.meanR = mRings.meanRadius(t);
+    const Rings::Mean mean = mRings.meanRadiusAndWidth(t);
+    p.meanR = mean.radiusMm;
     p.rbY = p.meanR - tau * y;  // R̄(t, y)
     p.phase = mGrain.phase(t, y);
     p.pith = c.pith || p.rbY < kPithMm;
@@ -182,7 +183,7 @@ void WoodField::locate(Column& c, double y, bool wantGradients, PointState& p) c
     const double inv = 1.0 / L.dRdt;
     p.gradT = c.rHat * inv + c.thetaHat * (-L.dRdTheta * inv * c.invR) + Vec3d{0, tau * inv, 0};
     const double phiOverRb2 = p.phase.phiMm * invRb * invRb;
-    const double dTheta0dt = -p.phase.dPhiDt * invRb + phiOverRb2 * mRings.meanWidth(t);
+    const double dTheta0dt = -p.phase.dPhiDt * invRb + phiOverRb2 * mean.widthMm;
     const double dTheta0dy = -p.phase.dPhiDy * invRb - phiOverRb2 * tau;
     p.gradTheta0 = c.thetaHat * c.invR + p.gradT * dTheta0dt + Vec3d{0, dTheta0dy, 0};
 }

@@ -13,7 +13,7 @@
 namespace xylo {
 
 namespace {
-constexpr double kSamplesPerYear = 32.0;
+constexpr double kSamplesPerYear = 32.0;  // a power of two: t·32 is exactly t/dt (sampleIndex)
 constexpr double kMarginYears = 2.0;
 // Gauss–Legendre, 4 points on [−1, 1].
 constexpr double kGaussX[4] = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563, 0.8611363115940526};
@@ -31,6 +31,7 @@ Rings::Rings(const RingsParams& p, uint64_t seed)
       mColumns(1 + 2 * mHarmonics),
       mTMax(p.years + kMarginYears),
       mDt(1.0 / kSamplesPerYear),
+      mInvDt(kSamplesPerYear),
       mFluctYears(p.fluctuationYears),
       mSeed(seed) {
     if (mBound >= 1) throw InputError("rings: fluctuation + eccentricity must stay below 1");
@@ -354,6 +355,16 @@ double Rings::meanWidth(double t) const {
                    mSlope[(n + 1) * mColumns] * mDt, u)
                .derivative *
            kSamplesPerYear;
+}
+
+Rings::Mean Rings::meanRadiusAndWidth(double t) const {
+    if (t > mTMax || t < 0) return {meanRadius(t), meanWidth(t)};
+    // Inside the tables both are the one Hermite segment's value and derivative.
+    double u;
+    const int n = sampleIndex(t, u);
+    const Hermite h = hermite(mValue[n * mColumns], mSlope[n * mColumns] * mDt, mValue[(n + 1) * mColumns],
+                              mSlope[(n + 1) * mColumns] * mDt, u);
+    return {h.value, h.derivative * kSamplesPerYear};
 }
 
 double Rings::meanGrowthTime(double rho) const {

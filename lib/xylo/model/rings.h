@@ -84,6 +84,11 @@ public:
     /// R̄(t), the θ-mean layer radius (no taper), and its derivative w(t).
     double meanRadius(double tYears) const;
     double meanWidth(double tYears) const;
+    /// Both at once (one table look-up), the same numbers as the two calls.
+    struct Mean {
+        double radiusMm, widthMm;
+    };
+    Mean meanRadiusAndWidth(double tYears) const;
     /// Inverse of R̄.
     double meanGrowthTime(double rhoMm) const;
 
@@ -103,7 +108,9 @@ private:
     double widthAt(double tYears) const;     ///< w(t), from the year knots (C¹ smoothstep)
     double harmonicAt(int column, double tYears) const;  ///< the unscaled coefficient u_k or v_k at t
     int sampleIndex(double tYears, double& u) const {
-        const double x = tYears / mDt;
+        // t·(1/dt) rather than t/dt: dt is a power of two, so the product is the same number
+        // and the search's dependency chain loses a division.
+        const double x = tYears * mInvDt;
         int n = static_cast<int>(x);
         n = n < 0 ? 0 : (n > mSamples - 2 ? mSamples - 2 : n);
         u = x - n;
@@ -120,7 +127,8 @@ private:
     int mColumns;  ///< 1 + 2·harmonics (1 when there is no fluctuation)
     double mTMax;
     double mMinRadiusDt = 0, mAngularSlopeBound = 0;
-    double mDt;    ///< table spacing in years
+    double mDt;    ///< table spacing in years (a power of two)
+    double mInvDt; ///< 1/mDt, exact
     int mSamples;
     // Row-major [sample][column]: integrals ∫ w·coef and their t-derivatives w·coef.
     std::vector<double> mValue, mSlope;
