@@ -68,6 +68,7 @@ struct WoodField::Scratch {
     int64_t outIndex[kBlockPoints];
     RayList rays;
     Subsamples sub;
+    FiberCells::Cache cells;  ///< consecutive points mostly share a fibre cell
 };
 
 WoodField::WoodField(const LogConfig& config, std::optional<BoxMm> domain, double footprintMm)
@@ -188,7 +189,8 @@ void WoodField::locate(Column& c, double y, bool wantGradients, PointState& p) c
     p.gradTheta0 = c.thetaHat * c.invR + p.gradT * dTheta0dt + Vec3d{0, dTheta0dy, 0};
 }
 
-void WoodField::attributes(const PointState& p, const Subsamples* sub, const RayList& rays, WoodSample& s) const {
+void WoodField::attributes(const PointState& p, const Subsamples* sub, const RayList& rays, FiberCells::Cache& cells,
+                           WoodSample& s) const {
     s.inside = p.inside;
     if (!p.inside) return;
     const double t = p.t;
@@ -210,7 +212,7 @@ void WoodField::attributes(const PointState& p, const Subsamples* sub, const Ray
     // Ring profile and the fibre cell's brightness shift (§6).
     s.latewood = mProfile.latewood(t);
     s.ringReflectance = mProfile.ringReflectance(s.latewood);
-    s.fiberShift = mCells.shift(p.meanR, p.theta0, p.y);
+    s.fiberShift = mCells.shift(p.meanR, p.theta0, p.y, cells);
     double refl = std::clamp(s.ringReflectance + s.fiberShift, 0.0, 1.0);
 
     // The footprint's half-axes in (t, θ0, y): rays and vessels are both looked up there.
@@ -301,7 +303,8 @@ WoodSample WoodField::sample(const Vec3d& pLog, const Footprint& footprint) cons
     RayList rays;
     gatherRays(&p, 1, &sub, rays);
     WoodSample s;
-    attributes(p, &sub, rays, s);
+    FiberCells::Cache cells;
+    attributes(p, &sub, rays, cells, s);
     return s;
 }
 
@@ -350,7 +353,7 @@ void WoodField::sample(const Lattice& lat, const Footprint& footprint, const Fie
                 WoodSample s;
                 for (int i = 0; i < np; ++i) {
                     // attributes() sets every field store() reads for a point inside.
-                    attributes(sc.points[i], &sub, sc.rays, s);
+                    attributes(sc.points[i], &sub, sc.rays, sc.cells, s);
                     store(s, sc.outIndex[i], out);
                 }
             }

@@ -125,7 +125,8 @@ private:
     /// Stage two: the rays some point of a block can reach.
     void gatherRays(const PointState* points, int count, const Subsamples* sub, RayList& out) const;
     /// Stage three: every attribute of one located point.
-    void attributes(const PointState& p, const Subsamples* sub, const RayList& rays, WoodSample& s) const;
+    void attributes(const PointState& p, const Subsamples* sub, const RayList& rays, FiberCells::Cache& cells,
+                    WoodSample& s) const;
     static void store(const WoodSample& s, int64_t index, const FieldOutputs& out);
     void makeSubsamples(const Footprint& footprint, Subsamples& out) const;
 
