@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace xylo {
 
@@ -62,6 +63,24 @@ struct WoodField::RayList {
     std::vector<Rays::Ray> rays;
 };
 
+namespace {
+/// Grain::axial() of the last height met at one position along a block's inner axis: the
+/// block's columns share their heights (compared bit for bit: the terms are a pure function of y).
+struct AxialMemo {
+    bool valid = false;
+    double y = 0;
+    Grain::Axial terms;
+    const Grain::Axial& at(const Grain& grain, double yMm) {
+        if (!valid || std::memcmp(&y, &yMm, sizeof y) != 0) {
+            terms = grain.axial(yMm);
+            y = yMm;
+            valid = true;
+        }
+        return terms;
+    }
+};
+}  // namespace
+
 struct WoodField::Scratch {
     Column columns[kBlockPoints];
     PointState points[kBlockPoints];
@@ -69,6 +88,7 @@ struct WoodField::Scratch {
     RayList rays;
     Subsamples sub;
     FiberCells::Cache cells;  ///< consecutive points mostly share a fibre cell
+    AxialMemo axial[kBlockDim];
 };
 
 WoodField::WoodField(const LogConfig& config, std::optional<BoxMm> domain, double footprintMm)
@@ -159,7 +179,7 @@ void WoodField::makeSubsamples(const Footprint& fp, Subsamples& s) const {
         }
 }
 
-void WoodField::locate(Column& c, double y, bool wantGradients, PointState& p) const {
+void WoodField::locate(Column& c, double y, const Grain::Axial& axial, bool wantGradients, PointState& p) const {
     const double tau = mRings.taper();
     double bark = c.barkNoTaperMm;
     if (mConfig.log.radiusMm) bark = std::min(bark, *mConfig.log.radiusMm + tau * y);
@@ -173,7 +193,7 @@ void WoodField::locate(Column& c, double y, bool wantGradients, PointState& p) c
     const Rings::Mean mean = mRings.meanRadiusAndWidth(t);
     p.meanR = mean.radiusMm;
     p.rbY = p.meanR - tau * y;  // R̄(t, y)
-    p.phase = mGrain.phase(t, y);
+    p.phase = mGrain.phase(t, y, axial);
     p.pith = c.pith || p.rbY < kPithMm;
     // eq. 3 with the layer's mean radius at this height.
     const double invRb = p.pith ? 0.0 : 1.0 / p.rbY;
@@ -299,7 +319,7 @@ WoodSample WoodField::sample(const Vec3d& pLog, const Footprint& footprint) cons
     makeSubsamples(footprint, sub);
     PointState p;
     p.column = 0;
-    locate(c, pLog.y, true, p);
+    locate(c, pLog.y, mGrain.axial(pLog.y), true, p);
     RayList rays;
     gatherRays(&p, 1, &sub, rays);
     WoodSample s;
@@ -342,7 +362,7 @@ void WoodField::sample(const Lattice& lat, const Footprint& footprint, const Fie
                             if (!shareColumn) columnAt(p.x, p.z, sc.columns[nc++]);
                             PointState& ps = sc.points[np];
                             ps.column = nc - 1;
-                            locate(sc.columns[nc - 1], p.y, wantGradients, ps);
+                            locate(sc.columns[nc - 1], p.y, sc.axial[ii - i0].at(mGrain, p.y), wantGradients, ps);
                             sc.outIndex[np] = ia * lat.stride[a] + ib * lat.stride[b] + ii * lat.stride[inner];
                             ++np;
                         }

@@ -121,7 +121,7 @@ private:
     struct RayList;
     void columnAt(double x, double z, Column& c) const;
     /// Stage one: inside?, t, θ0 and (if asked) their gradients.
-    void locate(Column& c, double y, bool wantGradients, PointState& p) const;
+    void locate(Column& c, double y, const Grain::Axial& axial, bool wantGradients, PointState& p) const;
     /// Stage two: the rays some point of a block can reach.
     void gatherRays(const PointState* points, int count, const Subsamples* sub, RayList& out) const;
     /// Stage three: every attribute of one located point.

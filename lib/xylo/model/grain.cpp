@@ -35,6 +35,8 @@ size_t Grain::noiseKnots(const GrainParams& p, double meanWidthMm, double tMaxYe
 Grain::Grain(const GrainParams& p, double meanWidthMm, double tMaxYears, double lengthMm, uint64_t seed)
     : mP(p), mLengthMm(lengthMm), mTMax(tMaxYears) {
     noiseKnots(p, meanWidthMm, tMaxYears, lengthMm);  // refuse before allocating
+    if (p.noise.max > 0 && p.noise.octaves > kMaxOctaves)
+        throw InputError("grain.noise.octaves: at most " + std::to_string(kMaxOctaves));
     mWavyK = p.wavy.wavelengthMm > 0 ? kTwoPi / p.wavy.wavelengthMm : 0.0;
     mWavyAOverK = mWavyK > 0 ? p.wavy.amplitude / mWavyK : 0.0;
     mWavyCos0 = std::cos(p.wavy.phase);
@@ -69,19 +71,38 @@ Grain::Grain(const GrainParams& p, double meanWidthMm, double tMaxYears, double 
     }
 }
 
-Grain::NoiseEval Grain::evalNoise(double t, double y) const {
+Grain::Axial Grain::axial(double y) const {
+    Axial a;
+    if (mP.wavy.amplitude != 0) {
+        const double arg = mWavyK * y + mP.wavy.phase;
+        a.wavyPhiMm = mWavyAOverK * (mWavyCos0 - std::cos(arg));
+        a.wavyDPhiDy = mP.wavy.amplitude * std::sin(arg);
+    }
+    const double yc = std::clamp(y, 0.0, mLengthMm);
+    for (size_t o = 0; o < mOctaves.size(); ++o) {
+        const Octave& oc = mOctaves[o];
+        const double xy = yc * oc.invDy;
+        const int j = std::min(static_cast<int>(xy), oc.cols - 2);
+        const double uy = xy - j;
+        a.col[o] = j;
+        a.uy[o] = uy;
+        a.sy[o] = smoothstep(uy);
+        a.iy[o] = smoothstepIntegral(uy);
+    }
+    return a;
+}
+
+Grain::NoiseEval Grain::evalNoise(double t, double y, const Axial& axial) const {
     NoiseEval out{0, 0, 0};
     const double tc = std::clamp(t, 0.0, mTMax);
-    const double yc = std::clamp(y, 0.0, mLengthMm);
-    for (const Octave& oc : mOctaves) {
+    for (size_t o = 0; o < mOctaves.size(); ++o) {
+        const Octave& oc = mOctaves[o];
         const double xt = tc * oc.invDt;
         const int i = std::min(static_cast<int>(xt), oc.rows - 2);
         const double ut = xt - i;
         const double st = smoothstep(ut), dst = smoothstepDerivative(ut) * oc.invDt;
-        const double xy = yc * oc.invDy;
-        const int j = std::min(static_cast<int>(xy), oc.cols - 2);
-        const double uy = xy - j;
-        const double sy = smoothstep(uy), iy = smoothstepIntegral(uy);
+        const int j = axial.col[o];
+        const double uy = axial.uy[o], sy = axial.sy[o], iy = axial.iy[o];
         // Both rows at once: lane r is row i + r.
         const size_t base = static_cast<size_t>(j) * oc.rows + i;
         const simd::D2 v0 = simd::load(&oc.value[base]), v1 = simd::load(&oc.value[base + oc.rows]);
@@ -102,9 +123,9 @@ Grain::NoiseEval Grain::evalNoise(double t, double y) const {
     return out;
 }
 
-double Grain::noise(double t, double y) const { return mOctaves.empty() ? 0.0 : evalNoise(t, y).value; }
+double Grain::noise(double t, double y) const { return mOctaves.empty() ? 0.0 : evalNoise(t, y, axial(y)).value; }
 
-Grain::Phase Grain::phase(double t, double y) const {
+Grain::Phase Grain::phase(double t, double y, const Axial& axial) const {
     Phase out{0, 0, 0};
     if (mStraight) return out;
     // Spiral with its trend, and interlocked: both constant along y, so Φ = g(t)·y.
@@ -119,12 +140,11 @@ Grain::Phase Grain::phase(double t, double y) const {
     out.dPhiDt = dgdt * y;
     out.dPhiDy = g;
     if (mP.wavy.amplitude != 0) {
-        const double arg = mWavyK * y + mP.wavy.phase;
-        out.phiMm += mWavyAOverK * (mWavyCos0 - std::cos(arg));
-        out.dPhiDy += mP.wavy.amplitude * std::sin(arg);
+        out.phiMm += axial.wavyPhiMm;
+        out.dPhiDy += axial.wavyDPhiDy;
     }
     if (!mOctaves.empty()) {
-        const NoiseEval n = evalNoise(t, y);
+        const NoiseEval n = evalNoise(t, y, axial);
         out.phiMm += n.integral;
         out.dPhiDt += n.integralDt;
         out.dPhiDy += n.value;

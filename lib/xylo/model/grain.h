@@ -29,7 +29,19 @@ public:
         double dPhiDt;  ///< ∂Φ/∂t, mm per year
         double dPhiDy;  ///< ∂Φ/∂y = G(t, y), dimensionless
     };
-    Phase phase(double tYears, double yMm) const;
+    Phase phase(double tYears, double yMm) const { return phase(tYears, yMm, axial(yMm)); }
+
+    static constexpr int kMaxOctaves = 8;  ///< grain.noise.octaves' upper limit
+    /// What phase() computes from y alone: the wavy term and where y falls in each noise
+    /// octave's columns. Points at one height (a lattice's voxels share a few) can share it.
+    struct Axial {
+        double wavyPhiMm = 0, wavyDPhiDy = 0;
+        int col[kMaxOctaves];
+        double uy[kMaxOctaves], sy[kMaxOctaves], iy[kMaxOctaves];  ///< u, s(u), ∫s in the column
+    };
+    Axial axial(double yMm) const;
+    /// phase() with axial(yMm) already known: the same numbers.
+    Phase phase(double tYears, double yMm, const Axial& axial) const;
 
     /// G(t, y) alone.
     double slope(double tYears, double yMm) const { return phase(tYears, yMm).dPhiDy; }
@@ -49,7 +61,7 @@ private:
     struct NoiseEval {
         double value, integral, integralDt;
     };
-    NoiseEval evalNoise(double t, double y) const;
+    NoiseEval evalNoise(double t, double y, const Axial& axial) const;
 
     GrainParams mP;
     double mLengthMm, mTMax;
