@@ -86,6 +86,7 @@ struct WoodField::Scratch {
     PointState points[kBlockPoints];
     int64_t outIndex[kBlockPoints];
     RayList rays;
+    RayList columnRays;  ///< the rays one column of the block can reach
     Subsamples sub;
     FiberCells::Cache cells;  ///< consecutive points mostly share a fibre cell
     AxialMemo axial[kBlockDim];
@@ -274,6 +275,47 @@ void WoodField::attributes(const PointState& p, const Subsamples* sub, const Ray
     s.densityGcm3 = mProfile.densityGcm3(s.latewood) * (1.0 - s.vessel);
 }
 
+Rays::Reach WoodField::rayReach(const PointState& p, const Subsamples* sub) {
+    Rays::Reach reach{0, 0, 0};
+    if (sub && sub->n > 0 && !p.pith) {
+        double at[3], ath[3], ay[3];
+        sub->project(p.gradT, at);
+        sub->project(p.gradTheta0, ath);
+        sub->project(Vec3d{0, 1, 0}, ay);
+        for (int k = 0; k < 3; ++k) {
+            reach.dt += std::fabs(at[k]);
+            reach.dTheta += std::fabs(ath[k]);
+            reach.dy += std::fabs(ay[k]);
+        }
+    }
+    return reach;
+}
+
+void WoodField::selectRays(const PointState* points, int count, const Subsamples* sub, const RayList& block,
+                           RayList& out) const {
+    out.thetaMid = block.thetaMid;
+    out.rays.clear();
+    if (block.rays.empty()) return;
+    // The points' range in (t, θ0 relative to the block's centre, y), each widened by its reach.
+    double tLo = 1e300, tHi = -1e300, dLo = 1e300, dHi = -1e300, yLo = 1e300, yHi = -1e300, rMin = 1e300;
+    bool any = false;
+    for (int i = 0; i < count; ++i) {
+        const PointState& p = points[i];
+        if (!p.inside) continue;
+        any = true;
+        const Rays::Reach reach = rayReach(p, sub);
+        const double d = wrapPi(p.theta0 - block.thetaMid);  // as attributes() passes it on
+        tLo = std::min(tLo, p.t - reach.dt);
+        tHi = std::max(tHi, p.t + reach.dt);
+        dLo = std::min(dLo, d - reach.dTheta);
+        dHi = std::max(dHi, d + reach.dTheta);
+        yLo = std::min(yLo, p.y - reach.dy);
+        yHi = std::max(yHi, p.y + reach.dy);
+        rMin = std::min(rMin, p.meanR);
+    }
+    if (any) Rays::select(block.rays, tLo, tHi, dLo, dHi, yLo, yHi, rMin, out.rays);
+}
+
 void WoodField::gatherRays(const PointState* points, int count, const Subsamples* sub, RayList& list) const {
     std::vector<Rays::Ray>& out = list.rays;
     out.clear();
@@ -286,18 +328,8 @@ void WoodField::gatherRays(const PointState* points, int count, const Subsamples
     for (int i = 0; i < count; ++i) {
         const PointState& p = points[i];
         if (!p.inside) continue;
-        double rt = 0, rth = 0, ry = 0;
-        if (sub && sub->n > 0 && !p.pith) {
-            double at[3], ath[3], ay[3];
-            sub->project(p.gradT, at);
-            sub->project(p.gradTheta0, ath);
-            sub->project(Vec3d{0, 1, 0}, ay);
-            for (int k = 0; k < 3; ++k) {
-                rt += std::fabs(at[k]);
-                rth += std::fabs(ath[k]);
-                ry += std::fabs(ay[k]);
-            }
-        }
+        const Rays::Reach reach = rayReach(p, sub);
+        const double rt = reach.dt, rth = reach.dTheta, ry = reach.dy;
         if (first) { thetaMid = p.theta0; first = false; }
         tLo = std::min(tLo, p.t - rt);
         tHi = std::max(tHi, p.t + rt);
@@ -369,12 +401,19 @@ void WoodField::sample(const Lattice& lat, const Footprint& footprint, const Fie
                     }
                 // Stage two: the rays near the block, once.
                 gatherRays(sc.points, np, &sub, sc.rays);
-                // Stage three: the attributes.
+                // Stage three: the attributes, a column at a time. A column's points see only a
+                // few of the block's rays (a block is 8 columns wide in θ): select those once.
                 WoodSample s;
-                for (int i = 0; i < np; ++i) {
-                    // attributes() sets every field store() reads for a point inside.
-                    attributes(sc.points[i], &sub, sc.rays, sc.cells, s);
-                    store(s, sc.outIndex[i], out);
+                for (int i = 0; i < np;) {
+                    int end = i + 1;
+                    while (end < np && sc.points[end].column == sc.points[i].column) ++end;
+                    const bool select = end - i > 1 && mRays.enabled();
+                    if (select) selectRays(sc.points + i, end - i, &sub, sc.rays, sc.columnRays);
+                    for (; i < end; ++i) {
+                        // attributes() sets every field store() reads for a point inside.
+                        attributes(sc.points[i], &sub, select ? sc.columnRays : sc.rays, sc.cells, s);
+                        store(s, sc.outIndex[i], out);
+                    }
                 }
             }
 }

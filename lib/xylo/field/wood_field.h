@@ -124,6 +124,11 @@ private:
     void locate(Column& c, double y, const Grain::Axial& axial, bool wantGradients, PointState& p) const;
     /// Stage two: the rays some point of a block can reach.
     void gatherRays(const PointState* points, int count, const Subsamples* sub, RayList& out) const;
+    /// The rays of a block's list that some of `points` (a column of it) can reach.
+    void selectRays(const PointState* points, int count, const Subsamples* sub, const RayList& block,
+                    RayList& out) const;
+    /// How far a point's footprint reaches in (t, θ0, y).
+    static Rays::Reach rayReach(const PointState& p, const Subsamples* sub);
     /// Stage three: every attribute of one located point.
     void attributes(const PointState& p, const Subsamples* sub, const RayList& rays, FiberCells::Cache& cells,
                     WoodSample& s) const;

@@ -105,6 +105,26 @@ void Rays::gather(double tLo, double tHi, double thetaMid, double thetaHalf, dou
     }
 }
 
+void Rays::select(const std::vector<Ray>& list, double tLo, double tHi, double dLo, double dHi, double yLo,
+                  double yHi, double minMeanRadius, std::vector<Ray>& out) {
+    // occupancy() keeps a ray for a point when |t − tc| <= halfL + reach.dt, |y − yc| <= halfH +
+    // reach.dy and |R̄·d| <= halfW + R̄·reach.dθ, and a subsample it hits lies inside those too;
+    // the caller's box holds every point widened by its reach. Each bound here is widened by a
+    // relative 1e-7 besides, far above those tests' rounding, so no ray any of them keeps is lost.
+    constexpr double kMargin = 1e-7;
+    const double rBar = std::max(minMeanRadius, 1e-9);
+    for (const Ray& k : list) {
+        const double mt = kMargin * (1 + std::fabs(k.tc) + k.halfL + std::fabs(tLo) + std::fabs(tHi));
+        if (k.tc + k.halfL < tLo - mt || k.tc - k.halfL > tHi + mt) continue;
+        const double my = kMargin * (1 + std::fabs(k.yc) + k.halfH + std::fabs(yLo) + std::fabs(yHi));
+        if (k.yc + k.halfH < yLo - my || k.yc - k.halfH > yHi + my) continue;
+        const double w = k.halfW / rBar;
+        const double md = kMargin * (1 + std::fabs(k.dTheta) + w + std::fabs(dLo) + std::fabs(dHi));
+        if (k.dTheta + w < dLo - md || k.dTheta - w > dHi + md) continue;
+        out.push_back(k);
+    }
+}
+
 double Rays::occupancy(const Ray* list, int count, double t, double dTheta0, double y, double rBar,
                        const double axisT[3], const double axisTheta[3], const double axisY[3],
                        const SubsamplePattern& pattern, const Reach& reach) {

@@ -38,6 +38,14 @@ public:
     void gather(double tLo, double tHi, double thetaMid, double thetaHalf, double yLo, double yHi,
                 double minMeanRadiusMm, std::vector<Ray>& out) const;
 
+    /// Appends the rays of `list` that some point with t in [tLo, tHi], θ0 − thetaMid (the
+    /// gather's) in [dLo, dHi] and y in [yLo, yHi], where R̄(t) >= minMeanRadiusMm, can reach: a
+    /// pre-selection for the occupancy of a few nearby points (a lattice's column). The box is
+    /// widened by a margin far above rounding, so occupancy() over the selection gives every
+    /// such point exactly the answer it gives over `list`.
+    static void select(const std::vector<Ray>& list, double tLo, double tHi, double dLo, double dHi, double yLo,
+                       double yHi, double minMeanRadiusMm, std::vector<Ray>& out);
+
     /// Fraction of a footprint inside the rays of `list`, the footprint linearised in (t, θ0, y);
     /// pattern.n = 0 is the point query (0 or 1). `meanRadiusMm` is R̄(t) at the point;
     /// `dTheta0` is θ0 − thetaMid of the gather, wrapped into (−π, π].
