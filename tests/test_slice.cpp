@@ -57,7 +57,9 @@ TEST(Shading, TiltedPhongIsSymmetricAndNeverNegative) {
         EXPECT_GE(a.specular, 0.0);
         EXPECT_LE(a.specular, 1.0 + 1e-12);
         EXPECT_NEAR(a.specular, b.specular, 1e-12) << "mirror reflection is reciprocal";
-        if (dot(n, l) <= 0) EXPECT_EQ(a.specular, 0.0);
+        if (dot(n, l) <= 0) {
+            EXPECT_EQ(a.specular, 0.0);
+        }
     }
 }
 

@@ -33,7 +33,7 @@ int64_t FiberCells::indexOf(double theta0Rad, int64_t cells) {
 }
 
 FiberCells::Cell FiberCells::cell(double meanRadiusMm, double theta0Rad, double yMm) const {
-    Cell c{0, 0, 0};
+    Cell c{0, 0, 0, 0};
     c.row = rowOf(meanRadiusMm);
     c.index = indexOf(theta0Rad, cellsInRow(c.row));
     c.hash = hashCombine(hashPrefix(mStreamHash, c.row), c.index);
