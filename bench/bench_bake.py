@@ -5,7 +5,8 @@ For two sizes of one fixed config (every effect on), each side in a fresh proces
   bake      `xylo bake` of all default grids, written and fsync'd (its own wall time);
   limit     copying the bake's own output grids (same topology and values) and writing them
             with the same compression, fsync'd (bench/copy_write; reading the input untimed).
-Runs alternate bake/limit to share the machine's noise; medians of --repeats are reported.
+Each repeat runs bake, limit and the 1-thread bake back to back (they share the machine's
+noise of the moment); the ratios are the medians of the per-repeat ratios.
 Also: the compute part's 2-thread speed-up (bake --threads 1 vs 2), cost per voxel at both
 sizes (linearity), and the larger bake's peak RSS less an idle `xylo --version`, against the
 grids' own in-memory size (OpenVDB memUsage).
@@ -63,7 +64,10 @@ def main():
         report = os.path.join(work, f"{name}.json")
         region = f"-1000,0,-1000,1000,{height},1000"
         bake_cmd = [xylo, "bake", a.config, "-o", out, "--region", region, "--quiet", "--report", report]
-        bakes, limits, computes, rss = [], [], [], []
+        # Each repeat runs the bake, its limit and the one-thread bake back to back, so that
+        # each pair shares the machine's conditions of the moment: the ratios are taken per
+        # repeat (bake / its own limit, 1-thread / 2-thread compute), then their median.
+        bakes, limits, computes, rss, one = [], [], [], [], []
         for _ in range(a.repeats):
             wall, peak, _ = run(bake_cmd)
             r = json.load(open(report))
@@ -72,8 +76,6 @@ def main():
             rss.append(peak)
             _, _, text = run([copy_write, out, copy])
             limits.append(json.loads(text)["total_seconds"])
-        one = []
-        for _ in range(a.repeats):
             run(bake_cmd + ["--threads", "1"])
             r1 = json.load(open(report))
             one.append(r1["setup_seconds"] + r1["compute_seconds"])
@@ -89,8 +91,10 @@ def main():
             "compute_seconds_1_thread": statistics.median(one),
             "peak_rss_bytes": max(rss),
         }
-        s["ratio"] = s["bake_seconds"] / s["limit_seconds"]
-        s["speedup"] = s["compute_seconds_1_thread"] / s["compute_seconds_2_threads"]
+        s["ratio"] = statistics.median(b / l for b, l in zip(bakes, limits))
+        s["speedup"] = statistics.median(o / c for o, c in zip(one, computes))
+        s["ratio_of_best"] = min(bakes) / min(limits)
+        s["ratios"] = [b / l for b, l in zip(bakes, limits)]
         s["ns_per_voxel"] = 1e9 * s["bake_seconds"] / s["voxels"]
         s["memory_ratio"] = (s["peak_rss_bytes"] - idle_rss) / s["grid_bytes"]
         results["sizes"][name] = s
@@ -100,13 +104,16 @@ def main():
 
     small, large = results["sizes"]["small"], results["sizes"]["large"]
     results["linearity"] = large["ns_per_voxel"] / small["ns_per_voxel"]
-    print(f"# xylo bake vs its limit ({a.config}, median of {a.repeats}, {os.cpu_count()} cores)\n")
-    print("| size | voxels × grids | bake s | limit s | ratio | compute 1 → 2 threads | speed-up | ns/voxel | peak RSS / grids |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print(f"# xylo bake vs its limit ({a.config}, {a.repeats} repeats, {os.cpu_count()} cores)\n")
+    print("Times are medians; ratio and speed-up are medians of the per-repeat ratios; best = ratio of the fastest runs.\n")
+    print("| size | voxels × grids | bake s | limit s | ratio | (best) | compute 1 → 2 threads | speed-up | ns/voxel | peak RSS / grids |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for name, s in results["sizes"].items():
         print(f"| {name} | {s['voxels'] / 1e6:.1f} M × {s['grids']} | {s['bake_seconds']:.2f} | {s['limit_seconds']:.2f} | "
-              f"**{s['ratio']:.2f}** | {s['compute_seconds_1_thread']:.2f} → {s['compute_seconds_2_threads']:.2f} s | "
-              f"{s['speedup']:.2f}× | {s['ns_per_voxel']:.0f} | {s['memory_ratio']:.3f} |")
+              f"**{s['ratio']:.2f}** | {s['ratio_of_best']:.2f} | {s['compute_seconds_1_thread']:.2f} → "
+              f"{s['compute_seconds_2_threads']:.2f} s | {s['speedup']:.2f}× | {s['ns_per_voxel']:.0f} | "
+              f"{s['memory_ratio']:.3f} |")
+        print(f"<!-- {name}: per-repeat ratios " + ", ".join(f"{x:.2f}" for x in s["ratios"]) + " -->")
     print(f"\ncost per voxel, large / small: {results['linearity']:.2f} (1 = linear)")
     print("targets: ratio <= 1.5, speed-up >= 1.8, peak RSS / grids <= 1.25 (larger size), linear cost")
     if a.json:
