@@ -23,7 +23,8 @@ namespace {
 
 struct FitArgs {
     std::string profile, image, output, plot, saveProfile, model = "auto", loss = "huber", axis, channel, face;
-    std::optional<double> ringWidth, pixelMm;
+    std::optional<double> ringWidth, pixelMm, smoothingPx;
+    std::optional<int> bandPx;
     double outlierSigma = 4;
     bool quiet = false;
 };
@@ -42,8 +43,10 @@ int runFit(const FitArgs& a) {
     quietCeres();
     if (a.profile.empty() == a.image.empty())
         throw InputError("fit: expected a profile CSV or --image FACE.(png|exr), not both and not neither");
-    if (!a.profile.empty() && (a.pixelMm || !a.axis.empty() || !a.channel.empty() || !a.face.empty()))
-        throw InputError("fit: --pixel-mm, --axis, --face and --channel describe an --image, not a profile CSV");
+    if (!a.profile.empty() &&
+        (a.pixelMm || !a.axis.empty() || !a.channel.empty() || !a.face.empty() || a.smoothingPx || a.bandPx))
+        throw InputError("fit: --pixel-mm, --axis, --face, --channel, --smoothing-px and --band-px describe an "
+                         "--image, not a profile CSV");
     if (!a.image.empty() && a.ringWidth)
         throw InputError("fit: --ring-width turns a CSV's r_mm column into growth times; an --image has none");
     const auto model = fitModelFromName(a.model);
@@ -71,6 +74,8 @@ int runFit(const FitArgs& a) {
         if (!a.channel.empty()) fo.channel = a.channel;
         if (!a.face.empty()) fo.face = a.face;
         fo.progress = !a.quiet && Progress::stderrIsTerminal();
+        if (a.smoothingPx) fo.smoothingPx = *a.smoothingPx;
+        if (a.bandPx) fo.rowBandPx = *a.bandPx;
         const FaceProfile face = profileFromImage(a.image, fo);
         profile = face.profile;
         method = face.face + " face, " + face.method;
@@ -157,6 +162,9 @@ Runner addFit(CLI::App& app) {
                     "reflectance.V; or luminance)");
     cmd->add_option("--face", a->face,
                     "a PNG's kind of face: tangential (default), rift or custom (radial needs an EXR's dive.V)");
+    cmd->add_option("--smoothing-px", a->smoothingPx,
+                    "an image's structure-tensor window: Gaussian σ in pixels (default 3)");
+    cmd->add_option("--band-px", a->bandPx, "pixels along the tree axis averaged into one profile point (default 1)");
     cmd->add_option("--save-profile", a->saveProfile,
                     "also write the slope profile measured in the image as CSV (y_mm, angle_deg, weight)");
     cmd->add_flag("-q,--quiet", a->quiet, "no summary");

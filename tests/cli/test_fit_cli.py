@@ -199,6 +199,12 @@ class RoundTrip(FitCase):
         self.check_wavy(self.fitted(), "EXR")
         # The EXR's y is the log frame's, so the phase is the config's.
         self.assertLess(abs(math.remainder(self.fitted()["grain"]["wavy"]["phase"] - PHASE, 2 * math.pi)), 0.05)
+        # Bands of 4 rows: a quarter of the points, the same grain.
+        r4 = self.run_xylo("fit", "--image", "face.exr", "--model", "wavy", "--band-px", "4", "--smoothing-px", "2",
+                           "-o", "band4.toml")
+        self.assertIn("measured 398 bands", r4.stdout)
+        self.check_wavy(self.fitted("band4.toml"), "4-row bands")
+        self.assert_input_error(("fit", "--image", "face.exr", "--band-px", "0", "-o", "x.toml"), "row band")
         # The measured profile, saved, fits again to the same parameters (to float rounding).
         self.run_xylo("fit", "--image", "face.exr", "--model", "wavy", "--save-profile", "measured.csv",
                       "-o", "again.toml", "-q")
@@ -294,6 +300,7 @@ class BadInput(FitCase):
         self.assert_input_error(("fit", "--image", "face.tif", "-o", "keep.toml"), "face.tif", ".png or .exr")
         self.assert_input_error(("fit", "p.csv", "--pixel-mm", "0.1", "-o", "keep.toml"), "--pixel-mm", "--image")
         self.assert_input_error(("fit", "p.csv", "--channel", "vessel.V", "-o", "keep.toml"), "--channel")
+        self.assert_input_error(("fit", "p.csv", "--band-px", "4", "-o", "keep.toml"), "--band-px")
         self.assert_input_error(("fit", "p.csv", "--save-profile", "m.csv", "-o", "keep.toml"), "--save-profile")
         self.assertEqual((self.dir / "keep.toml").read_text(), "# mine\n", "a failed fit leaves the old file")
         self.assertEqual(sorted(p.name for p in self.dir.iterdir()), ["keep.toml", "p.csv", "wavy.toml"])
