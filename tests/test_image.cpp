@@ -132,6 +132,16 @@ TEST(Exr, RoundTripChannelsValuesAndAttributes) {
     EXPECT_EQ(back.strings.size(), 2u);
     EXPECT_EQ(back.numbers.size(), 3u);
     EXPECT_EQ(back.vectors.size(), 2u);
+
+    // A selection: just the channels named that the file has, the same bits.
+    const std::vector<std::string> only = {"dive.V", "G", "no.such"};
+    const ImageF some = readExr(path.str(), nullptr, &only);
+    ASSERT_EQ(some.planes().size(), 2u);
+    EXPECT_EQ(some.find("R"), nullptr);
+    for (const char* name : {"dive.V", "G"}) {
+        ASSERT_NE(some.find(name), nullptr) << name;
+        EXPECT_EQ(std::memcmp(image.find(name), some.find(name), sizeof(float) * w * h), 0) << name;
+    }
 }
 
 TEST(Exr, HalfChannelsReadAsFloat) {

@@ -109,6 +109,18 @@ TEST(ImageProfile, StraightStripesGiveTheirTiltInEveryRow) {
     }
 }
 
+TEST(ImageProfile, SaysHowMuchOfTheFaceRunsAcrossTheAxis) {
+    // Streaks 10° from vertical: given the right axis (up) almost no pixel leans past 45°; given
+    // the wrong one (right) almost all do — what the CLI's warning about --axis reads.
+    TempFile file("across.png");
+    writeStripes(file.path(), 96, 96, 90, 10 * kDeg, 8.0, 0.02, 5);
+    FaceImageOptions o;
+    o.pixelMm = 0.1;
+    EXPECT_LT(profileFromImage(file.path(), o).steepFraction, 0.05);
+    o.axis = "right";
+    EXPECT_GT(profileFromImage(file.path(), o).steepFraction, 0.95);
+}
+
 TEST(ImageProfile, RowBandsAverageRowsAndWeighTexture) {
     // 4-row bands: a quarter of the points, 0.4 mm apart; a band's weight is Σ coherence² over
     // its pixels, near 1 per pixel for clean stripes, and far less where the image is flat.
