@@ -32,6 +32,13 @@ constexpr double kMaxFalseAlarm = 0.01;
 /// noise gives τ ≈ 1 ± 0.2 at a few hundred points) least squares' errors stand.
 constexpr double kCorrelated = 1.5;
 
+/// A number to `digits` significant digits, for messages (formatNumber keeps every digit).
+std::string significant(double v, int digits) {
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+    return buf;
+}
+
 int parameterCount(int terms, ProfileKind kind) {
     int k = 0;
     if (kind == ProfileKind::Offset) k += 1;  // the offset's constant
@@ -268,12 +275,11 @@ void initialise(const Problem& pr, int terms, Blocks& b, bool& tooShort, double&
 }
 
 /// One Ceres solve over the points with inlier[i]; `loss` null: plain least squares.
-void solve(const Problem& pr, int terms, const std::vector<bool>& inlier, const std::string& lossName, double scale,
-           Blocks& b) {
-    const Blocks start = b;
-    ceres::Problem::Options po;
-    po.loss_function_ownership = ceres::TAKE_OWNERSHIP;
-    ceres::Problem problem(po);
+/// The residuals of the points with inlier[i] on `problem` (its loss functions owned by it;
+/// `lossName` "none" or "": plain least squares), with the parameters of terms the model does
+/// not have held constant: the solve and the covariance see the same problem.
+void buildProblem(ceres::Problem& problem, const Problem& pr, int terms, const std::vector<bool>& inlier,
+                  const std::string& lossName, double scale, Blocks& b) {
     const bool offset = pr.prof.kind == ProfileKind::Offset;
     for (size_t i = 0; i < pr.z.size(); ++i) {
         if (!inlier[i]) continue;
@@ -287,25 +293,34 @@ void solve(const Problem& pr, int terms, const std::vector<bool>& inlier, const 
             problem.AddResidualBlock(fit::SlopeResidual::create(pr.y[i], pr.t[i], pr.z[i], sw), loss, b.spiral, b.wavy,
                                      b.inter);
     }
-    if (offset && !(terms & kSpiral)) problem.SetManifold(b.linear, new ceres::SubsetManifold(2, {1}));
-    if (!offset) {
+    if (offset) {
+        if (!(terms & kSpiral)) problem.SetManifold(b.linear, new ceres::SubsetManifold(2, {1}));
+    } else {
         if (!(terms & (kSpiral | kTrend))) problem.SetParameterBlockConstant(b.spiral);
         else if (!(terms & kTrend)) problem.SetManifold(b.spiral, new ceres::SubsetManifold(2, {1}));
         else if (!(terms & kSpiral)) problem.SetManifold(b.spiral, new ceres::SubsetManifold(2, {0}));
-        if (terms & kInter) {
-            problem.SetParameterLowerBound(b.inter, 0, 0.0);
-            problem.SetParameterLowerBound(b.inter, 1, pr.tNyquistPeriod);
-            problem.SetParameterUpperBound(b.inter, 1, 2.0 * (pr.tHi - pr.tLo) + 1.0);
-        } else {
-            problem.SetParameterBlockConstant(b.inter);
-        }
+        if (!(terms & kInter)) problem.SetParameterBlockConstant(b.inter);
+    }
+    if (!(terms & kWavy)) problem.SetParameterBlockConstant(b.wavy);
+}
+
+void solve(const Problem& pr, int terms, const std::vector<bool>& inlier, const std::string& lossName, double scale,
+           Blocks& b) {
+    const Blocks start = b;
+    ceres::Problem::Options po;
+    po.loss_function_ownership = ceres::TAKE_OWNERSHIP;
+    ceres::Problem problem(po);
+    buildProblem(problem, pr, terms, inlier, lossName, scale, b);
+    const bool offset = pr.prof.kind == ProfileKind::Offset;
+    if (!offset && (terms & kInter)) {
+        problem.SetParameterLowerBound(b.inter, 0, 0.0);
+        problem.SetParameterLowerBound(b.inter, 1, pr.tNyquistPeriod);
+        problem.SetParameterUpperBound(b.inter, 1, 2.0 * (pr.tHi - pr.tLo) + 1.0);
     }
     if (terms & kWavy) {
         problem.SetParameterLowerBound(b.wavy, 0, 0.0);
         problem.SetParameterLowerBound(b.wavy, 1, pr.nyquistPeriod);
         problem.SetParameterUpperBound(b.wavy, 1, 2.0 * pr.record);
-    } else {
-        problem.SetParameterBlockConstant(b.wavy);
     }
     ceres::Solver::Options so;
     so.linear_solver_type = ceres::DENSE_QR;
@@ -452,27 +467,10 @@ std::vector<double> standardErrors(const Problem& pr, int terms, const std::vect
                                    double variance) {
     ceres::Problem problem;
     const bool offset = pr.prof.kind == ProfileKind::Offset;
-    for (size_t i = 0; i < pr.z.size(); ++i) {
-        if (!inlier[i]) continue;
-        const double sw = std::sqrt(pr.w[i]);
-        if (offset) problem.AddResidualBlock(fit::OffsetResidual::create(pr.y[i], pr.z[i], sw), nullptr, b.linear, b.wavy);
-        else
-            problem.AddResidualBlock(fit::SlopeResidual::create(pr.y[i], pr.t[i], pr.z[i], sw), nullptr, b.spiral, b.wavy,
-                                     b.inter);
-    }
-    std::vector<const double*> blocks;
-    if (offset) blocks = {b.linear};
-    else blocks = {b.spiral};
-    if (!offset && !(terms & (kSpiral | kTrend))) problem.SetParameterBlockConstant(b.spiral);
-    else if (!offset && !(terms & kTrend)) problem.SetManifold(b.spiral, new ceres::SubsetManifold(2, {1}));
-    else if (!offset && !(terms & kSpiral)) problem.SetManifold(b.spiral, new ceres::SubsetManifold(2, {0}));
-    if (offset && !(terms & kSpiral)) problem.SetManifold(b.linear, new ceres::SubsetManifold(2, {1}));
+    buildProblem(problem, pr, terms, inlier, "none", 1.0, b);
+    std::vector<const double*> blocks = {offset ? b.linear : b.spiral};
     if (terms & kWavy) blocks.push_back(b.wavy);
-    else problem.SetParameterBlockConstant(b.wavy);
-    if (!offset) {
-        if (terms & kInter) blocks.push_back(b.inter);
-        else problem.SetParameterBlockConstant(b.inter);
-    }
+    if (!offset && (terms & kInter)) blocks.push_back(b.inter);
     ceres::Covariance::Options co;
     co.algorithm_type = ceres::DENSE_SVD;
     co.null_space_rank = 0;  // a rank-deficient fit has undetermined errors, not zero ones
@@ -670,11 +668,7 @@ std::string interTooShortMessage(const Problem& pr, double period) {
 /// a period on a bound.
 std::vector<std::string> doubts(const Problem& pr, const Candidate& c) {
     std::vector<std::string> out;
-    auto fap = [](double p) {
-        char buf[32];
-        std::snprintf(buf, sizeof buf, "%.2g", p);
-        return std::string(buf);
-    };
+    auto fap = [](double p) { return significant(p, 2); };
     if ((c.terms & kWavy) && c.falseAlarm > kMaxFalseAlarm)
         out.push_back("warning: the wavy term could be noise: its periodogram peak's false-alarm probability is " +
                       fap(c.falseAlarm) + " (auto would leave it out)");
@@ -788,9 +782,7 @@ FitReport fitProfile(const Profile& prof, const FitOptions& o) {
         if (!trend) throw InputError(prof.source + ": the interlocked model needs t_years (or r_mm) with several values");
         if (prof.kind == ProfileKind::Offset) throw InputError(prof.source + ": the interlocked model fits slopes (angle_deg), not offsets");
     }
-    char flatValue[32];
-    std::snprintf(flatValue, sizeof flatValue, "%.6g", pr.z.front());
-    const std::string flatMessage = prof.source + ": every value is " + flatValue +
+    const std::string flatMessage = prof.source + ": every value is " + significant(pr.z.front(), 6) +
                                     ": there is no wave to fit (--model spiral fits a constant slope)";
     if (o.model != FitModel::Auto) {
         check(o.model);
@@ -849,25 +841,21 @@ FitReport fitProfile(const Profile& prof, const FitOptions& o) {
                             interTooShortMessage(pr, c.b.inter[1]));
             continue;
         }
-        if ((c.terms & kInter) && c.interFalseAlarm > kMaxFalseAlarm) {
-            char fap[32];
-            std::snprintf(fap, sizeof fap, "%.2g", c.interFalseAlarm);
+        // AICc counts a period as one parameter, but it is the best of M trial frequencies:
+        // noise alone gives a peak worth several AICc units. A peak noise could have made is
+        // no evidence of interlocked or wavy grain.
+        auto noise = [&](double period, const char* unit, double falseAlarm) {
             notes.push_back(std::string("auto: left out ") + fitModelName(m) + ": its best period (" +
-                            formatNumber(std::round(c.b.inter[1] * 100) / 100) +
-                            " years) could be noise (the periodogram peak's false-alarm probability " + fap +
-                            " is above " + formatNumber(kMaxFalseAlarm) + ")");
+                            formatNumber(std::round(period * 100) / 100) + " " + unit +
+                            ") could be noise (the periodogram peak's false-alarm probability " +
+                            significant(falseAlarm, 2) + " is above " + formatNumber(kMaxFalseAlarm) + ")");
+        };
+        if ((c.terms & kInter) && c.interFalseAlarm > kMaxFalseAlarm) {
+            noise(c.b.inter[1], "years", c.interFalseAlarm);
             continue;
         }
-        // AICc counts the period as one parameter, but it is the best of M trial frequencies:
-        // noise alone gives a peak worth several AICc units. A peak noise could have made is
-        // no evidence of wavy grain.
         if ((c.terms & kWavy) && c.falseAlarm > kMaxFalseAlarm) {
-            char fap[32];
-            std::snprintf(fap, sizeof fap, "%.2g", c.falseAlarm);
-            notes.push_back(std::string("auto: left out ") + fitModelName(m) + ": its best period (" +
-                            formatNumber(std::round(c.b.wavy[1] * 100) / 100) +
-                            " mm) could be noise (the periodogram peak's false-alarm probability " + fap +
-                            " is above " + formatNumber(kMaxFalseAlarm) + ")");
+            noise(c.b.wavy[1], "mm", c.falseAlarm);
             continue;
         }
         const double score = quasi ? c.fitTerm / tau + c.penalty : c.aicc;
@@ -919,8 +907,7 @@ std::string fitToToml(const FitReport& r, const Profile& prof, const std::string
                          std::string(e.what()) + "): check the profile's units (mm, degrees) and sign");
     }
     std::ostringstream os;
-    char rms[32];
-    std::snprintf(rms, sizeof rms, "%.3g", r.rms);
+    const std::string rms = significant(r.rms, 3);
     os << "# xylo fit of " << prof.source << (method.empty() ? "" : " (" + method + ")") << ": model " << model << ", "
        << r.used << " points used, " << r.outliers << " rejected as outliers, RMS residual " << rms << "\n";
     os << "# each value ± its standard error (Ceres' covariance, scaled by the residual variance";
@@ -942,11 +929,9 @@ std::string fitToToml(const FitReport& r, const Profile& prof, const std::string
 
 std::vector<std::string> fitSummary(const FitReport& r) {
     std::vector<std::string> lines;
-    char rms[32];
-    std::snprintf(rms, sizeof rms, "%.3g", r.rms);
     lines.push_back(std::string("model ") + fitModelName(r.model) + ": " + std::to_string(r.used) + " points used, " +
                     std::to_string(r.outliers) + (r.outliers == 1 ? " outlier" : " outliers") + " rejected, RMS " +
-                    rms);
+                    significant(r.rms, 3));
     for (const FitParameter& p : r.params) {
         char buf[160];
         if (std::isfinite(p.stdError))
