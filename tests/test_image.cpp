@@ -16,8 +16,8 @@
 #include <ImfOutputFile.h>
 #include <gif_lib.h>
 #include <tbb/global_control.h>
-#include <unistd.h>
 
+#include "test_util.h"
 #include "xylo/core/error.h"
 #include "xylo/image/exr.h"
 #include "xylo/image/gif.h"
@@ -28,21 +28,6 @@ namespace xylo {
 namespace {
 
 namespace fs = std::filesystem;
-
-/// A file path in the system's temporary folder, removed when the test ends.
-class TempPath {
-public:
-    explicit TempPath(const std::string& name)
-        : mPath((fs::temp_directory_path() / ("xylo_image_test_" + std::to_string(getpid()) + "_" + name)).string()) {}
-    ~TempPath() {
-        std::error_code ec;
-        fs::remove(mPath, ec);
-    }
-    const std::string& str() const { return mPath; }
-
-private:
-    std::string mPath;
-};
 
 std::string readBytes(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
@@ -67,7 +52,7 @@ void expectExrRejected(const std::string& path) {
 // --- EXR -------------------------------------------------------------------------------------
 
 TEST(Exr, RoundTripChannelsValuesAndAttributes) {
-    TempPath path("round.exr");
+    test::TempPath path("round.exr");
     const int w = 7, h = 5;
     ImageF image(w, h);
     // Insertion order deliberately not sorted.
@@ -88,10 +73,10 @@ TEST(Exr, RoundTripChannelsValuesAndAttributes) {
     attrs.strings = {{"xylo:source", "oak.toml"}, {"xylo:config", "[rings]\nyears = 12\n"}};
     attrs.numbers = {{"xylo:plane:pixelMm", 0.05}, {"xylo:seed", 1234567890123.0}, {"xylo:pi", M_PI}};
     attrs.vectors = {{"xylo:plane:origin", {1.5, -2.25, 1e-9}}, {"xylo:plane:normal", {0, 0, 1}}};
-    writeExr(path.str(), image, attrs);
+    writeExr(path.path(), image, attrs);
 
     ImageAttributes back;
-    const ImageF read = readExr(path.str(), &back);
+    const ImageF read = readExr(path.path(), &back);
     ASSERT_EQ(read.width(), w);
     ASSERT_EQ(read.height(), h);
     // OpenEXR's order: sorted by name.
@@ -135,7 +120,7 @@ TEST(Exr, RoundTripChannelsValuesAndAttributes) {
 
     // A selection: just the channels named that the file has, the same bits.
     const std::vector<std::string> only = {"dive.V", "G", "no.such"};
-    const ImageF some = readExr(path.str(), nullptr, &only);
+    const ImageF some = readExr(path.path(), nullptr, &only);
     ASSERT_EQ(some.planes().size(), 2u);
     EXPECT_EQ(some.find("R"), nullptr);
     for (const char* name : {"dive.V", "G"}) {
@@ -145,7 +130,7 @@ TEST(Exr, RoundTripChannelsValuesAndAttributes) {
 }
 
 TEST(Exr, HalfChannelsReadAsFloat) {
-    TempPath path("half.exr");
+    test::TempPath path("half.exr");
     const int w = 4, h = 2;
     Imf::Header header(w, h);
     header.channels().insert("Y", Imf::Channel(Imf::HALF));
@@ -153,62 +138,62 @@ TEST(Exr, HalfChannelsReadAsFloat) {
     Imf::FrameBuffer fb;
     fb.insert("Y", Imf::Slice(Imf::HALF, reinterpret_cast<char*>(data.data()), sizeof(half), sizeof(half) * w));
     {
-        Imf::OutputFile out(path.str().c_str(), header);
+        Imf::OutputFile out(path.path().c_str(), header);
         out.setFrameBuffer(fb);
         out.writePixels(h);
     }
-    const ImageF image = readExr(path.str());
+    const ImageF image = readExr(path.path());
     const float* y = image.find("Y");
     ASSERT_NE(y, nullptr);
     for (int i = 0; i < w * h; ++i) EXPECT_EQ(y[i], static_cast<float>(data[i])) << i;
 }
 
 TEST(Exr, RejectsMissingTextAndTruncatedFiles) {
-    TempPath missing("missing.exr");
-    expectExrRejected(missing.str());
+    test::TempPath missing("missing.exr");
+    expectExrRejected(missing.path());
 
-    TempPath text("text.exr");
-    writeBytes(text.str(), "this is not an image\n");
-    expectExrRejected(text.str());
+    test::TempPath text("text.exr");
+    writeBytes(text.path(), "this is not an image\n");
+    expectExrRejected(text.path());
 
     // Noise, so that ZIP cannot shrink the pixel data to nothing.
-    TempPath good("good.exr");
+    test::TempPath good("good.exr");
     ImageF image(64, 64);
     std::mt19937 rng(3);
     for (const char* name : {"R", "G", "B"}) {
         float* p = image.add(name);
         for (size_t i = 0; i < image.pixels(); ++i) p[i] = std::uniform_real_distribution<float>(0, 1)(rng);
     }
-    writeExr(good.str(), image, {});
-    const std::string bytes = readBytes(good.str());
+    writeExr(good.path(), image, {});
+    const std::string bytes = readBytes(good.path());
     ASSERT_GT(bytes.size(), 10000u);
 
-    TempPath half("truncated_half.exr");
-    writeBytes(half.str(), bytes.substr(0, bytes.size() / 2));
-    expectExrRejected(half.str());
+    test::TempPath half("truncated_half.exr");
+    writeBytes(half.path(), bytes.substr(0, bytes.size() / 2));
+    expectExrRejected(half.path());
 
-    TempPath nearlyAll("truncated_end.exr");
-    writeBytes(nearlyAll.str(), bytes.substr(0, bytes.size() - 10));
-    expectExrRejected(nearlyAll.str());
+    test::TempPath nearlyAll("truncated_end.exr");
+    writeBytes(nearlyAll.path(), bytes.substr(0, bytes.size() - 10));
+    expectExrRejected(nearlyAll.path());
 
-    TempPath headerOnly("truncated_header.exr");
-    writeBytes(headerOnly.str(), bytes.substr(0, 60));
-    expectExrRejected(headerOnly.str());
+    test::TempPath headerOnly("truncated_header.exr");
+    writeBytes(headerOnly.path(), bytes.substr(0, 60));
+    expectExrRejected(headerOnly.path());
 }
 
 TEST(Exr, WriteRejectsBadArguments) {
-    TempPath path("bad.exr");
-    EXPECT_THROW(writeExr(path.str(), ImageF(0, 3), {}), InputError);
+    test::TempPath path("bad.exr");
+    EXPECT_THROW(writeExr(path.path(), ImageF(0, 3), {}), InputError);
     ImageF image(2, 2);
     image.add("R");
     ImageAttributes reserved;
     reserved.strings = {{"compression", "none"}};
-    EXPECT_THROW(writeExr(path.str(), image, reserved), InputError);
+    EXPECT_THROW(writeExr(path.path(), image, reserved), InputError);
     ImageAttributes twice;
     twice.numbers = {{"a", 1.0}};
     twice.vectors = {{"a", {1, 2, 3}}};
-    EXPECT_THROW(writeExr(path.str(), image, twice), InputError);
-    EXPECT_FALSE(fs::exists(path.str()));
+    EXPECT_THROW(writeExr(path.path(), image, twice), InputError);
+    EXPECT_FALSE(fs::exists(path.path()));
 }
 
 // --- sRGB and PNG ----------------------------------------------------------------------------
@@ -232,48 +217,48 @@ TEST(Srgb, KnownValues) {
 }
 
 TEST(Png, RoundTripExact) {
-    TempPath path("round.png");
+    test::TempPath path("round.png");
     const int w = 13, h = 7;
     std::vector<uint8_t> rgb(w * h * 3);
     std::mt19937 rng(5);
     for (uint8_t& c : rgb) c = static_cast<uint8_t>(rng());
-    writePng(path.str(), w, h, rgb.data());
+    writePng(path.path(), w, h, rgb.data());
     int rw = 0, rh = 0;
-    EXPECT_EQ(readPng(path.str(), rw, rh), rgb);
+    EXPECT_EQ(readPng(path.path(), rw, rh), rgb);
     EXPECT_EQ(rw, w);
     EXPECT_EQ(rh, h);
 }
 
 TEST(Png, RejectsBadFiles) {
     int w = 0, h = 0;
-    TempPath missing("missing.png");
-    EXPECT_THROW(readPng(missing.str(), w, h), InputError);
-    TempPath text("text.png");
-    writeBytes(text.str(), "not a png at all");
-    EXPECT_THROW(readPng(text.str(), w, h), InputError);
+    test::TempPath missing("missing.png");
+    EXPECT_THROW(readPng(missing.path(), w, h), InputError);
+    test::TempPath text("text.png");
+    writeBytes(text.path(), "not a png at all");
+    EXPECT_THROW(readPng(text.path(), w, h), InputError);
 
-    TempPath good("good.png");
+    test::TempPath good("good.png");
     std::vector<uint8_t> rgb(32 * 32 * 3);
     std::mt19937 rng(6);
     for (uint8_t& c : rgb) c = static_cast<uint8_t>(rng());
-    writePng(good.str(), 32, 32, rgb.data());
-    const std::string bytes = readBytes(good.str());
-    TempPath truncated("truncated.png");
-    writeBytes(truncated.str(), bytes.substr(0, bytes.size() / 2));
+    writePng(good.path(), 32, 32, rgb.data());
+    const std::string bytes = readBytes(good.path());
+    test::TempPath truncated("truncated.png");
+    writeBytes(truncated.path(), bytes.substr(0, bytes.size() / 2));
     try {
-        readPng(truncated.str(), w, h);
+        readPng(truncated.path(), w, h);
         ADD_FAILURE() << "truncated PNG accepted";
     } catch (const InputError& e) {
-        EXPECT_NE(std::string(e.what()).find(truncated.str()), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find(truncated.path()), std::string::npos) << e.what();
     }
     // A flipped byte in the image data fails its CRC.
     std::string corrupt = bytes;
     corrupt[bytes.size() / 2] ^= 0x5a;
-    TempPath bad("corrupt.png");
-    writeBytes(bad.str(), corrupt);
-    EXPECT_THROW(readPng(bad.str(), w, h), InputError);
+    test::TempPath bad("corrupt.png");
+    writeBytes(bad.path(), corrupt);
+    EXPECT_THROW(readPng(bad.path(), w, h), InputError);
 
-    EXPECT_THROW(writePng(good.str(), 0, 5, rgb.data()), InputError);
+    EXPECT_THROW(writePng(good.path(), 0, 5, rgb.data()), InputError);
 }
 
 // --- GIF -------------------------------------------------------------------------------------
@@ -311,7 +296,7 @@ struct SlurpedGif {
 };
 
 TEST(Gif, ThreeFramesLoopDelayAndColours) {
-    TempPath path("sweep.gif");
+    test::TempPath path("sweep.gif");
     const int w = 16, h = 12;
     std::vector<std::vector<uint8_t>> frames(3, std::vector<uint8_t>(w * h * 3));
     const uint8_t colours[3][3] = {{230, 20, 20}, {20, 200, 40}, {30, 60, 220}};
@@ -320,9 +305,9 @@ TEST(Gif, ThreeFramesLoopDelayAndColours) {
             for (int c = 0; c < 3; ++c) frames[f][3 * i + c] = colours[f][c];
     // A gradient in the last frame, so the quantiser has work to do.
     for (int x = 0; x < w; ++x) frames[2][3 * x] = static_cast<uint8_t>(x * 16);
-    writeGif(path.str(), w, h, frames, 7, true);
+    writeGif(path.path(), w, h, frames, 7, true);
 
-    SlurpedGif g(path.str());
+    SlurpedGif g(path.path());
     ASSERT_NE(g.gif, nullptr);
     EXPECT_EQ(g.gif->ImageCount, 3);
     EXPECT_EQ(g.gif->SWidth, w);
@@ -343,16 +328,16 @@ TEST(Gif, ThreeFramesLoopDelayAndColours) {
         EXPECT_NEAR(c.Blue, colours[f][2], 8) << "frame " << f;
     }
 
-    TempPath once("once.gif");
-    writeGif(once.str(), w, h, frames, 7, false);
-    SlurpedGif g1(once.str());
+    test::TempPath once("once.gif");
+    writeGif(once.path(), w, h, frames, 7, false);
+    SlurpedGif g1(once.path());
     ASSERT_NE(g1.gif, nullptr);
     EXPECT_EQ(g1.gif->ImageCount, 3);
     EXPECT_FALSE(g1.hasLoopExtension());
 
     frames[1].pop_back();
-    EXPECT_THROW(writeGif(path.str(), w, h, frames, 7, true), InputError);
-    EXPECT_THROW(writeGif(path.str(), w, h, {}, 7, true), InputError);
+    EXPECT_THROW(writeGif(path.path(), w, h, frames, 7, true), InputError);
+    EXPECT_THROW(writeGif(path.path(), w, h, {}, 7, true), InputError);
 }
 
 // --- LIC -------------------------------------------------------------------------------------

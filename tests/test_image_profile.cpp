@@ -3,11 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <filesystem>
 #include <random>
 #include <string>
 
-#include <unistd.h>
 
 #include "test_util.h"
 #include "xylo/core/error.h"
@@ -21,21 +19,7 @@
 namespace xylo {
 namespace {
 
-namespace fs = std::filesystem;
 constexpr double kDeg = kPi / 180.0;
-
-/// A file in the temporary directory, unique to this process, removed at the end of the test.
-class TempFile {
-public:
-    explicit TempFile(const std::string& name)
-        : mPath((fs::temp_directory_path() / ("xylo_image_profile_test_" + std::to_string(getpid()) + "_" + name))
-                    .string()) {}
-    ~TempFile() { fs::remove(mPath); }
-    const std::string& path() const { return mPath; }
-
-private:
-    std::string mPath;
-};
 
 /// Grey stripes whose streaks run at φ from the axis (axisDeg counter-clockwise from image
 /// right), leaning to the axis's left (counter-clockwise) as they rise: a sinusoid of the given
@@ -76,7 +60,7 @@ TEST(ImageProfile, StraightStripesGiveTheirTiltInEveryRow) {
     };
     for (const Case& c : {Case{90, "up", 12.0}, Case{90, nullptr, -25.0}, Case{90, "up", 0.0}, Case{0, "right", 8.0},
                           Case{30, "30", -15.0}, Case{-120, "-120", 20.0}}) {
-        TempFile file("stripes.png");
+        test::TempPath file("stripes.png");
         writeStripes(file.path(), w, h, c.axisDeg, c.phiDeg * kDeg, 8.0, 0.03, 17);
         FaceImageOptions o;
         o.pixelMm = 0.1;
@@ -112,7 +96,7 @@ TEST(ImageProfile, StraightStripesGiveTheirTiltInEveryRow) {
 TEST(ImageProfile, SaysHowMuchOfTheFaceRunsAcrossTheAxis) {
     // Streaks 10° from vertical: given the right axis (up) almost no pixel leans past 45°; given
     // the wrong one (right) almost all do — what the CLI's warning about --axis reads.
-    TempFile file("across.png");
+    test::TempPath file("across.png");
     writeStripes(file.path(), 96, 96, 90, 10 * kDeg, 8.0, 0.02, 5);
     FaceImageOptions o;
     o.pixelMm = 0.1;
@@ -125,7 +109,7 @@ TEST(ImageProfile, RowBandsAverageRowsAndWeighTexture) {
     // 4-row bands: a quarter of the points, 0.4 mm apart; a band's weight is Σ coherence² over
     // its pixels, near 1 per pixel for clean stripes, and far less where the image is flat.
     const int w = 128, h = 128;
-    TempFile file("bands.png");
+    test::TempPath file("bands.png");
     writeStripes(file.path(), w, h, 90, 10 * kDeg, 8.0, 0.0, 3);
     FaceImageOptions o;
     o.pixelMm = 0.1;
@@ -191,7 +175,7 @@ TEST(ImageProfile, TangentialFaceOfSpiralGrainHasModelSign) {
     q.widthMm = 3.2;
     q.heightMm = 10;
     q.widthPx = 64;  // 0.05 mm pixels
-    TempFile file("tangential.exr");
+    test::TempPath file("tangential.exr");
     ImageF image;
     const SlicePlane plane = writeSlice(kSpiral, q, file.path(), &image);
     ASSERT_NEAR(plane.pixelMm, 0.05, 1e-12);
@@ -222,13 +206,13 @@ TEST(ImageProfile, TangentialFaceOfSpiralGrainHasModelSign) {
     // in the image, the header says so, the slope keeps its sign.
     PlaneRequest turned = q;
     turned.up = Vec3d{0, -1, 0};
-    TempFile turnedFile("tangential_turned.exr");
+    test::TempPath turnedFile("tangential_turned.exr");
     writeSlice(kSpiral, turned, turnedFile.path());
     check(turnedFile.path(), {}, "EXR turned by 180°");
 
     // Its PNG preview, seen from the bark side with the tree axis up: the PNG convention
     // (positive = leaning left as it rises) gives MODEL.md's sign too.
-    TempFile png("tangential.png");
+    test::TempPath png("tangential.png");
     const float* refl = image.find("reflectance.V");
     ASSERT_NE(refl, nullptr);
     const std::vector<uint8_t> rgb = toSrgb8(refl, refl, refl, image.width(), image.height());
@@ -248,7 +232,7 @@ TEST(ImageProfile, TangentialFaceOfSpiralGrainHasModelSign) {
     for (int seed = 2; seed <= 4; ++seed) {
         std::string text = kSpiral;
         text.replace(text.find("xylo = 1\n"), 9, "xylo = 1\nseed = " + std::to_string(seed) + "\n");
-        TempFile seeded("tangential_seed.exr");
+        test::TempPath seeded("tangential_seed.exr");
         writeSlice(text, q, seeded.path());
         seedsMean += meanOf(check(seeded.path(), {}, ("EXR, seed " + std::to_string(seed)).c_str())) / 4;
     }
@@ -306,7 +290,7 @@ TEST(ImageProfile, TheRingFigureDoesNotPullTheSlopeFromThePores) {
     q.widthMm = 40;
     q.heightMm = 60;
     q.widthPx = 400;
-    TempFile file("fig5.exr");
+    test::TempPath file("fig5.exr");
     writeSlice(kFig5, q, file.path());
     FitOptions fo;
     fo.model = FitModel::Wavy;
@@ -324,19 +308,6 @@ TEST(ImageProfile, TheRingFigureDoesNotPullTheSlopeFromThePores) {
     EXPECT_THROW(profileFromImage(file.path(), o), InputError);
 }
 
-// Pure wavy grain (test_slice's log): G = A sin(2πy/L + phase), A 0.15, L 20 mm, phase 0.4.
-constexpr const char* kWavy = R"(xylo = 1
-[log]
-length_mm = 200
-[rings]
-years = 30
-width_mm = 2.5
-[grain.wavy]
-amplitude = 0.15
-wavelength_mm = 20
-phase = 0.4
-)";
-
 TEST(ImageProfile, RadialFaceOfWavyGrainGivesTheSlopeFromTheDiveAngle) {
     // Through the pith θ̂·n = ±1 and ŷ·n = 0, so G = −tan α / (θ̂·n) exactly; α is the mean of 4
     // samples ±¼ px (±0.125 mm) about the row centre, which shrinks the sinusoid by
@@ -348,8 +319,8 @@ TEST(ImageProfile, RadialFaceOfWavyGrainGivesTheSlopeFromTheDiveAngle) {
     q.widthMm = 60;
     q.heightMm = 40;
     q.widthPx = 120;  // 0.5 mm pixels
-    TempFile file("radial.exr");
-    const SlicePlane plane = writeSlice(kWavy, q, file.path());
+    test::TempPath file("radial.exr");
+    const SlicePlane plane = writeSlice(test::kWavyLog, q, file.path());
     const FaceProfile f = profileFromImage(file.path(), {});
     EXPECT_EQ(f.method, "dive.V");
     EXPECT_EQ(f.face, "radial");
@@ -369,8 +340,8 @@ TEST(ImageProfile, RadialFaceOfWavyGrainGivesTheSlopeFromTheDiveAngle) {
     custom.widthMm = 40;
     custom.heightMm = 20;
     custom.widthPx = 80;
-    TempFile customFile("custom.exr");
-    writeSlice(kWavy, custom, customFile.path());
+    test::TempPath customFile("custom.exr");
+    writeSlice(test::kWavyLog, custom, customFile.path());
     FaceImageOptions o;
     o.rowBandPx = 2;
     const FaceProfile c = profileFromImage(customFile.path(), o);
@@ -384,7 +355,7 @@ TEST(ImageProfile, RadialFaceOfWavyGrainGivesTheSlopeFromTheDiveAngle) {
 }
 
 TEST(ImageProfile, BadInputIsAnInputError) {
-    TempFile png("plain.png");
+    test::TempPath png("plain.png");
     writeStripes(png.path(), 64, 64, 90, 0.1, 8, 0, 1);
     auto message = [](const std::string& path, const FaceImageOptions& o) -> std::string {
         try {
@@ -419,16 +390,16 @@ TEST(ImageProfile, BadInputIsAnInputError) {
     EXPECT_NE(message(png.path(), o).find("smoothing"), std::string::npos);
     o.smoothingPx = 3;
     // A flat image has no streaks to measure; one narrower than the 4-px margins has no pixel.
-    TempFile flat("flat.png");
+    test::TempPath flat("flat.png");
     const std::vector<uint8_t> grey(3 * 64 * 64, 128);
     writePng(flat.path(), 64, 64, grey.data());
     EXPECT_NE(message(flat.path(), o).find("no usable band"), std::string::npos);
-    TempFile narrow("narrow.png");
+    test::TempPath narrow("narrow.png");
     writeStripes(narrow.path(), 8, 64, 90, 0.1, 8, 0, 1);
     EXPECT_NE(message(narrow.path(), o).find("no usable band"), std::string::npos);
 
     // A radial EXR without dive.V, and an end face.
-    const LogConfig c = test::config(kWavy);
+    const LogConfig c = test::config(test::kWavyLog);
     const auto source = configSource(c, "test", WoodField::logBounds(Rings(c.rings, c.seed), c), 0.5);
     SliceOptions s;
     PlaneRequest q;
@@ -438,12 +409,12 @@ TEST(ImageProfile, BadInputIsAnInputError) {
     q.widthPx = 40;
     s.plane = makePlane(q, source->bounds());
     s.channels = {Channel::Reflectance};
-    TempFile exr("radial_no_dive.exr");
+    test::TempPath exr("radial_no_dive.exr");
     writeExr(exr.path(), slice(*source, s).image, sliceAttributes(*source, s));
     EXPECT_NE(message(exr.path(), {}).find("dive.V"), std::string::npos);
     q.preset = "end";
     s.plane = makePlane(q, source->bounds());
-    TempFile end("end.exr");
+    test::TempPath end("end.exr");
     writeExr(end.path(), slice(*source, s).image, sliceAttributes(*source, s));
     EXPECT_NE(message(end.path(), {}).find("end face"), std::string::npos);
 }

@@ -128,23 +128,11 @@ TEST(Plane, BadPlanesAreRefused) {
     EXPECT_TRUE(intersects(makePlane(q, log), log));
 }
 
-const char* kWavy = R"(xylo = 1
-[log]
-length_mm = 200
-[rings]
-years = 30
-width_mm = 2.5
-[grain.wavy]
-amplitude = 0.15
-wavelength_mm = 20
-phase = 0.4
-)";
-
 TEST(Slice, RadialFaceOfWavyGrainShowsTheAnalyticDiveAngle) {
     // On a radial face the wavy grain's tilt is all dive: d = normalize(ŷ + G θ̂) with
     // G = A sin(2πy/L + φ), so α = asin(−d·n). One sample per pixel at its centre: the float
     // channel agrees to 1e-6 rad.
-    const LogConfig c = test::config(kWavy);
+    const LogConfig c = test::config(test::kWavyLog);
     const auto source = configSource(c, "wavy", WoodField::logBounds(Rings(c.rings, c.seed), c), 0.1);
     SliceOptions o;
     PlaneRequest q;
@@ -180,7 +168,7 @@ TEST(Slice, AConfigAndItsBakeAgreeWhereTheGridsResolveTheField) {
     // up to 3·0.04/8·3.2 ≈ 0.05 at the steepest, so its RMS difference is held to 0.01 — away
     // from the ring boundaries, where the latewood ends abruptly (MODEL.md): a step no grid
     // resolves, so pixels within 0.1 year of one are left out of that comparison.
-    LogConfig c = test::config(std::string(kWavy) + "[bake]\nvoxel_mm = 0.2\n");
+    LogConfig c = test::config(std::string(test::kWavyLog) + "[bake]\nvoxel_mm = 0.2\n");
     c.rings.transition = 0.6;
     c.rings.latewoodFraction = 0.4;
     PlaneRequest q;
@@ -233,7 +221,7 @@ TEST(Slice, AConfigAndItsBakeAgreeWhereTheGridsResolveTheField) {
 }
 
 TEST(Slice, TheExrReadsBackWithItsChannelsAndPlane) {
-    const LogConfig c = test::config(std::string(kWavy) +
+    const LogConfig c = test::config(std::string(test::kWavyLog) +
                                      "[vessels]\nkind = \"diffuse\"\ndensity_per_mm2 = 10\nradius_mm = 0.05\n");
     const auto source = configSource(c, "wavy", WoodField::logBounds(Rings(c.rings, c.seed), c), 0.1);
     SliceOptions o;

@@ -1,8 +1,13 @@
-// Helpers shared by the tests: configs from TOML text, random points inside a log.
+// Helpers shared by the tests: configs from TOML text, random points inside a log, temporary
+// files.
 #pragma once
 
+#include <filesystem>
 #include <random>
 #include <string>
+#include <system_error>
+
+#include <unistd.h>
 
 #include "xylo/config/load.h"
 #include "xylo/core/vec.h"
@@ -11,6 +16,39 @@ namespace xylo::test {
 
 /// A config from TOML text (the test's own inline file).
 inline LogConfig config(const std::string& text) { return parseConfig(text, "test.toml").config; }
+
+/// Pure wavy grain, G = A sin(2πy/L + phase) with A 0.15, L 20 mm, phase 0.4, in a 200-mm log of
+/// 30 rings 2.5 mm wide: the slice and face-image tests' log.
+inline constexpr const char* kWavyLog = R"(xylo = 1
+[log]
+length_mm = 200
+[rings]
+years = 30
+width_mm = 2.5
+[grain.wavy]
+amplitude = 0.15
+wavelength_mm = 20
+phase = 0.4
+)";
+
+/// A file path in the system's temporary folder, unique to this process, removed when the
+/// test ends.
+class TempPath {
+public:
+    explicit TempPath(const std::string& name)
+        : mPath((std::filesystem::temp_directory_path() / ("xylo_test_" + std::to_string(getpid()) + "_" + name))
+                    .string()) {}
+    ~TempPath() {
+        std::error_code ec;
+        std::filesystem::remove(mPath, ec);
+    }
+    TempPath(const TempPath&) = delete;
+    TempPath& operator=(const TempPath&) = delete;
+    const std::string& path() const { return mPath; }
+
+private:
+    std::string mPath;
+};
 
 /// Uniform points in a cylinder of radius [rMin, rMax] and height [yMin, yMax], deterministic.
 struct PointSampler {
