@@ -47,6 +47,20 @@ Profile slopeProfile(const Truth& truth, int n, double yMax, double sigma, doubl
     return p;
 }
 
+/// An offset profile (a traced fibre): n even points over [0, yMax], noise σ.
+Profile offsetProfile(const Truth& truth, int n, double yMax, double sigma, uint64_t seed) {
+    std::mt19937_64 rng(seed);
+    std::normal_distribution<double> noise(0, sigma);
+    Profile p;
+    p.kind = ProfileKind::Offset;
+    p.source = "offsets";
+    for (int i = 0; i < n; ++i) {
+        const double y = yMax * i / (n - 1);
+        p.points.push_back({y, truth.offset(y) + noise(rng)});
+    }
+    return p;
+}
+
 void expectWithin(const FitReport& r, const std::string& key, double truth, double k, double relative) {
     for (const FitParameter& p : r.params) {
         if (p.key != key) continue;
@@ -108,15 +122,7 @@ TEST(Fit, StartedAnywhereTheFrequencyComesFromThePeriodogram) {
 
 TEST(Fit, OffsetProfileOfATracedFibre) {
     const Truth truth;
-    std::mt19937_64 rng(3);
-    std::normal_distribution<double> noise(0, 0.01);
-    Profile p;
-    p.kind = ProfileKind::Offset;
-    p.source = "offsets";
-    for (int i = 0; i < 600; ++i) {
-        const double y = 150.0 * i / 599;
-        p.points.push_back({y, truth.offset(y) + noise(rng)});
-    }
+    const Profile p = offsetProfile(truth, 600, 150, 0.01, 3);
     FitOptions o;
     o.model = FitModel::WavySpiral;
     const FitReport r = fitProfile(p, o);
@@ -142,15 +148,7 @@ TEST(Fit, OffsetProfileOfPureWavyGrain) {
     // --model wavy on offsets: the constant and the wave, no linear term (and no grain.spiral).
     Truth truth;
     truth.g1 = 0;
-    std::mt19937_64 rng(13);
-    std::normal_distribution<double> noise(0, 0.01);
-    Profile p;
-    p.kind = ProfileKind::Offset;
-    p.source = "offsets";
-    for (int i = 0; i < 400; ++i) {
-        const double y = 120.0 * i / 399;
-        p.points.push_back({y, truth.offset(y) + noise(rng)});
-    }
+    const Profile p = offsetProfile(truth, 400, 120, 0.01, 13);
     FitOptions o;
     o.model = FitModel::Wavy;
     const FitReport r = fitProfile(p, o);
@@ -432,19 +430,9 @@ TEST(Fit, OnlyTheWeightsRatiosAndTheDataNotTheirOriginMatter) {
 TEST(Fit, OffsetProfilesWithGrowthTimesHaveNoTrendTerm) {
     // t_years on an offset profile do not add a spiral trend (the offset model has none): the
     // errors stay on their own keys, as without t.
-    Truth truth;
-    std::mt19937_64 rng(31);
-    std::normal_distribution<double> noise(0, 0.01);
-    Profile p, withT;
-    p.kind = withT.kind = ProfileKind::Offset;
-    p.source = withT.source = "offsets";
-    for (int i = 0; i < 400; ++i) {
-        const double y = 150.0 * i / 399;
-        ProfilePoint q{y, truth.offset(y) + noise(rng)};
-        p.points.push_back(q);
-        q.tYears = i % 4;
-        withT.points.push_back(q);
-    }
+    const Profile p = offsetProfile(Truth{}, 400, 150, 0.01, 31);
+    Profile withT = p;
+    for (size_t i = 0; i < withT.points.size(); ++i) withT.points[i].tYears = static_cast<double>(i % 4);
     FitOptions o;
     o.model = FitModel::WavySpiral;
     const FitReport a = fitProfile(p, o), b = fitProfile(withT, o);
