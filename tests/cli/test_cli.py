@@ -19,6 +19,7 @@ import tomllib
 import unittest
 from dataclasses import dataclass
 from pathlib import Path
+from cli_util import xylo_binary
 
 try:
     import numpy as np
@@ -31,12 +32,7 @@ XYLO = None  # the binary, set by setUpModule from $XYLO_BIN
 
 def setUpModule():
     global XYLO
-    path = os.environ.get("XYLO_BIN")
-    if not path:
-        raise RuntimeError("XYLO_BIN is not set: point it at the xylo binary, e.g. XYLO_BIN=build/tools/xylo")
-    if not (os.path.isfile(path) and os.access(path, os.X_OK)):
-        raise RuntimeError(f"XYLO_BIN={path} is not an executable file")
-    XYLO = os.path.abspath(path)
+    XYLO = xylo_binary()
 
 
 # ---------------------------------------------------------------------------------------

@@ -8,13 +8,12 @@ import json
 import math
 import os
 import random
-import struct
 import subprocess
 import tempfile
 import tomllib
 import unittest
-import zlib
 from pathlib import Path
+from cli_util import png_size, xylo_binary
 
 XYLO = None
 
@@ -43,22 +42,7 @@ A, L, PHASE = 0.15, 20.0, 0.4
 
 def setUpModule():
     global XYLO
-    path = os.environ.get("XYLO_BIN")
-    if not path or not os.access(path, os.X_OK):
-        raise RuntimeError("XYLO_BIN must point at the xylo binary, e.g. XYLO_BIN=build/tools/xylo")
-    XYLO = os.path.abspath(path)
-
-
-def png_size(path):
-    """(width, height) from a PNG's IHDR chunk, checking the signature and the chunk's CRC."""
-    data = Path(path).read_bytes()
-    assert data[:8] == b"\x89PNG\r\n\x1a\n", f"{path} is not a PNG"
-    length, kind = struct.unpack(">I4s", data[8:16])
-    assert kind == b"IHDR"
-    body = data[16:16 + length]
-    (crc,) = struct.unpack(">I", data[16 + length:20 + length])
-    assert zlib.crc32(kind + body) == crc
-    return struct.unpack(">II", body[:8])
+    XYLO = xylo_binary()
 
 
 def wavy_profile(n, seed, noise=0.004, outliers=0.03, uneven=True):

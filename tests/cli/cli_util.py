@@ -1,0 +1,28 @@
+"""Helpers shared by the CLI suites: the binary under test and a PNG's size."""
+
+import os
+import struct
+import zlib
+from pathlib import Path
+
+
+def xylo_binary():
+    """The xylo binary named by $XYLO_BIN, as an absolute path; a clear error if it is not one."""
+    path = os.environ.get("XYLO_BIN")
+    if not path:
+        raise RuntimeError("XYLO_BIN is not set: point it at the xylo binary, e.g. XYLO_BIN=build/tools/xylo")
+    if not (os.path.isfile(path) and os.access(path, os.X_OK)):
+        raise RuntimeError(f"XYLO_BIN={path} is not an executable file")
+    return os.path.abspath(path)
+
+
+def png_size(path):
+    """(width, height) from a PNG's IHDR chunk, checking the signature and the chunk's CRC."""
+    data = Path(path).read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n", f"{path} is not a PNG"
+    length, kind = struct.unpack(">I4s", data[8:16])
+    assert kind == b"IHDR"
+    body = data[16:16 + length]
+    (crc,) = struct.unpack(">I", data[16 + length:20 + length])
+    assert zlib.crc32(kind + body) == crc
+    return struct.unpack(">II", body[:8])
