@@ -2,7 +2,9 @@
 """The bake against its limit (issue 2's speed targets), measured in one run.
 
 For two sizes of one fixed config (every effect on), each side in a fresh process:
-  bake      `xylo bake` of all default grids, written and fsync'd (its own wall time);
+  bake      `xylo bake` of all default grids, written and fsync'd: its process's wall time, less
+            that of an idle `xylo --version` run just after it (loading the program and its
+            libraries, which the limit's own timer leaves out too);
   limit     copying the bake's own output grids (same topology and values) and writing them
             with the same compression, fsync'd (bench/copy_write; reading the input untimed).
 Each repeat runs bake, limit and the 1-thread bake back to back (they share the machine's
@@ -67,15 +69,21 @@ def main():
         # Each repeat runs the bake, its limit and the one-thread bake back to back, so that
         # each pair shares the machine's conditions of the moment: the ratios are taken per
         # repeat (bake / its own limit, 1-thread / 2-thread compute), then their median.
-        bakes, limits, computes, rss, one = [], [], [], [], []
+        bakes, gross, limits, computes, writes, copies, limit_writes, rss, one = [], [], [], [], [], [], [], [], []
         for _ in range(a.repeats):
             wall, peak, _ = run(bake_cmd)
+            idle, _, _ = run([xylo, "--version"])
             r = json.load(open(report))
-            bakes.append(wall)
+            gross.append(wall)
+            bakes.append(wall - idle)
             computes.append(r["setup_seconds"] + r["compute_seconds"])
+            writes.append(r["write_seconds"])
             rss.append(peak)
             _, _, text = run([copy_write, out, copy])
-            limits.append(json.loads(text)["total_seconds"])
+            lim = json.loads(text)
+            limits.append(lim["total_seconds"])
+            copies.append(lim["copy_seconds"])
+            limit_writes.append(lim["write_seconds"])
             run(bake_cmd + ["--threads", "1"])
             r1 = json.load(open(report))
             one.append(r1["setup_seconds"] + r1["compute_seconds"])
@@ -86,7 +94,11 @@ def main():
             "grid_bytes": r["grid_bytes"],
             "file_bytes": r["file_bytes"],
             "bake_seconds": statistics.median(bakes),
+            "bake_seconds_with_startup": statistics.median(gross),
+            "bake_write_seconds": statistics.median(writes),
             "limit_seconds": statistics.median(limits),
+            "limit_copy_seconds": statistics.median(copies),
+            "limit_write_seconds": statistics.median(limit_writes),
             "compute_seconds_2_threads": statistics.median(computes),
             "compute_seconds_1_thread": statistics.median(one),
             "peak_rss_bytes": max(rss),
@@ -94,6 +106,7 @@ def main():
         s["ratio"] = statistics.median(b / l for b, l in zip(bakes, limits))
         s["speedup"] = statistics.median(o / c for o, c in zip(one, computes))
         s["ratio_of_best"] = min(bakes) / min(limits)
+        s["ratio_with_startup"] = statistics.median(g / l for g, l in zip(gross, limits))
         s["ratios"] = [b / l for b, l in zip(bakes, limits)]
         s["ns_per_voxel"] = 1e9 * s["bake_seconds"] / s["voxels"]
         s["memory_ratio"] = (s["peak_rss_bytes"] - idle_rss) / s["grid_bytes"]
@@ -105,15 +118,22 @@ def main():
     small, large = results["sizes"]["small"], results["sizes"]["large"]
     results["linearity"] = large["ns_per_voxel"] / small["ns_per_voxel"]
     print(f"# xylo bake vs its limit ({a.config}, {a.repeats} repeats, {os.cpu_count()} cores)\n")
-    print("Times are medians; ratio and speed-up are medians of the per-repeat ratios; best = ratio of the fastest runs.\n")
+    print("Times are medians; ratio and speed-up are medians of the per-repeat ratios; best = ratio of the fastest runs;")
+    print("the bake's time is less an idle `xylo --version` (in brackets: the ratio with it).\n")
     print("| size | voxels × grids | bake s | limit s | ratio | (best) | compute 1 → 2 threads | speed-up | ns/voxel | peak RSS / grids |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     for name, s in results["sizes"].items():
         print(f"| {name} | {s['voxels'] / 1e6:.1f} M × {s['grids']} | {s['bake_seconds']:.2f} | {s['limit_seconds']:.2f} | "
-              f"**{s['ratio']:.2f}** | {s['ratio_of_best']:.2f} | {s['compute_seconds_1_thread']:.2f} → "
+              f"**{s['ratio']:.2f}** ({s['ratio_with_startup']:.2f}) | {s['ratio_of_best']:.2f} | {s['compute_seconds_1_thread']:.2f} → "
               f"{s['compute_seconds_2_threads']:.2f} s | {s['speedup']:.2f}× | {s['ns_per_voxel']:.0f} | "
               f"{s['memory_ratio']:.3f} |")
         print(f"<!-- {name}: per-repeat ratios " + ", ".join(f"{x:.2f}" for x in s["ratios"]) + " -->")
+    print("\nWhere the time goes (medians, s): bake ≈ compute + write; limit = copy + write.\n")
+    print("| size | bake compute | bake write | limit copy | limit write |")
+    print("|---|---|---|---|---|")
+    for name, s in results["sizes"].items():
+        print(f"| {name} | {s['compute_seconds_2_threads']:.2f} | {s['bake_write_seconds']:.2f} | "
+              f"{s['limit_copy_seconds']:.2f} | {s['limit_write_seconds']:.2f} |")
     print(f"\ncost per voxel, large / small: {results['linearity']:.2f} (1 = linear)")
     print("targets: ratio <= 1.5, speed-up >= 1.8, peak RSS / grids <= 1.25 (larger size), linear cost")
     if a.json:

@@ -3,6 +3,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <memory>
 
 #include <openvdb/tools/Count.h>
@@ -203,42 +204,39 @@ BakeResult bake(const LogConfig& config, const BakeOptions& o) {
             auto vecs = [&](GridKind k) {
                 return vl[int(k)] ? reinterpret_cast<float*>(vl[int(k)]->buffer().data()) : nullptr;
             };
+            // Only the leaf's voxels inside the box are evaluated (a lattice over their sub-box,
+            // writing at its offset in the leaf); the others stay outside, at the background.
+            const openvdb::CoordBBox leafBox(origin, origin.offsetBy(kLeafDim - 1));
+            openvdb::CoordBBox sub = leafBox;
+            sub.intersect(box);
+            const openvdb::Coord d = sub.min() - origin;
+            const int base = (d.x() << 6) | (d.y() << 3) | d.z();
+            if (sub != leafBox) std::memset(inside, 0, sizeof inside);
+            auto at = [&](float* data, int perVoxel) { return data ? data + perVoxel * base : nullptr; };
             FieldOutputs out;
-            out.inside = inside;
-            out.age = floats(GridKind::Age);
-            out.reflectance = floats(GridKind::Reflectance);
-            out.density = floats(GridKind::Density);
-            out.vessel = wantVessel ? sparse[0] : nullptr;
-            out.ray = wantRay ? sparse[1] : nullptr;
-            out.color = vecs(GridKind::Color);
-            out.fiber = vecs(GridKind::Fiber);
+            out.inside = inside + base;
+            out.age = at(floats(GridKind::Age), 1);
+            out.reflectance = at(floats(GridKind::Reflectance), 1);
+            out.density = at(floats(GridKind::Density), 1);
+            out.vessel = wantVessel ? sparse[0] + base : nullptr;
+            out.ray = wantRay ? sparse[1] + base : nullptr;
+            out.color = at(vecs(GridKind::Color), 3);
+            out.fiber = at(vecs(GridKind::Fiber), 3);
             Lattice lat;
-            lat.origin = Vec3d(origin.x(), origin.y(), origin.z()) * s;
+            lat.origin = Vec3d(sub.min().x(), sub.min().y(), sub.min().z()) * s;
             lat.step[0] = {s, 0, 0};
             lat.step[1] = {0, s, 0};
             lat.step[2] = {0, 0, s};
-            lat.count[0] = lat.count[1] = lat.count[2] = kLeafDim;
+            const openvdb::Coord extent = sub.dim();
+            for (int k = 0; k < 3; ++k) lat.count[k] = extent[k];
             lat.stride[0] = kLeafDim * kLeafDim;
             lat.stride[1] = kLeafDim;
             lat.stride[2] = 1;
             field.sample(lat, footprint, out);
-            // The active mask: inside the log and the box (the region). Voxels outside the box
-            // but inside the log keep their computed value under an off mask bit; zero them so
-            // that inactive values are the background, as in any OpenVDB tree.
+            // The active mask: evaluated and inside the log.
             openvdb::util::NodeMask<3> mask;
-            const openvdb::CoordBBox leafBox(origin, origin.offsetBy(kLeafDim - 1));
-            if (box.isInside(leafBox)) {
-                for (int off = 0; off < kLeafVoxels; ++off)
-                    if (inside[off]) mask.setOn(off);
-            } else {
-                for (int x = 0; x < kLeafDim; ++x)
-                    for (int y = 0; y < kLeafDim; ++y)
-                        for (int z = 0; z < kLeafDim; ++z) {
-                            const int off = (x << 6) | (y << 3) | z;
-                            if (inside[off] && box.isInside(openvdb::Coord(origin.x() + x, origin.y() + y, origin.z() + z)))
-                                mask.setOn(off);
-                        }
-            }
+            for (int off = 0; off < kLeafVoxels; ++off)
+                if (inside[off]) mask.setOn(off);
             const uint64_t count = mask.countOn();
             progress.add();
             if (count == 0) continue;
