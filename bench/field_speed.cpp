@@ -1,6 +1,14 @@
 // Field throughput: evaluates leaf-sized lattices of a config (all bake outputs) and reports
-// the best of several repeats in ns per point. No allocation, no I/O: the pure compute.
+// ns per point. No allocation, no I/O: the pure compute.
+//
+//   field_speed [CONFIG [VOXEL_MM [REPEATS [HEIGHT_MM]]]]
+//
+// Without HEIGHT_MM: a ring of 400 leaves around the log at mid-height, 60 % of the radius out,
+// the best of REPEATS. With it: once over every leaf a bake of the slab 0 <= y <= HEIGHT_MM
+// evaluates (bench_bake.py's sizes are 50 and 200), per point and per point inside the log.
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <vector>
@@ -8,19 +16,80 @@
 #include "xylo/config/load.h"
 #include "xylo/field/wood_field.h"
 
+namespace {
+
+using namespace xylo;
+
+struct Buffers {
+    float age[512], refl[512], dens[512], vess[512], ray[512], color[1536], fiber[1536];
+    uint8_t inside[512];
+    FieldOutputs out() { return FieldOutputs{inside, age, refl, dens, vess, ray, color, fiber}; }
+};
+
+Lattice leafAt(const Vec3d& origin, double voxel) {
+    Lattice lat;
+    lat.origin = origin;
+    lat.step[0] = {voxel, 0, 0};
+    lat.step[1] = {0, voxel, 0};
+    lat.step[2] = {0, 0, voxel};
+    lat.count[0] = lat.count[1] = lat.count[2] = 8;
+    lat.stride[0] = 64;
+    lat.stride[1] = 8;
+    lat.stride[2] = 1;
+    return lat;
+}
+
+double since(std::chrono::steady_clock::time_point start) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
-    using namespace xylo;
     ConfigSources src;
     if (argc > 1) src.path = argv[1];
     const double voxel = argc > 2 ? std::atof(argv[2]) : 0.5;
     const int repeats = argc > 3 ? std::atoi(argv[3]) : 5;
+    const double height = argc > 4 ? std::atof(argv[4]) : 0;
     const LogConfig cfg = loadConfig(src).config;
+    Buffers buf;
+    const FieldOutputs out = buf.out();
+
+    if (height > 0) {
+        // The leaves of the bake's index box whose xz square comes within the bark (as bake()).
+        const WoodField field(cfg, BoxMm{Vec3d{-1e4, 0, -1e4}, Vec3d{1e4, height, 1e4}}, voxel);
+        const int32_t r = static_cast<int32_t>(std::floor(field.maxRadius() / voxel));
+        const int32_t top = static_cast<int32_t>(std::floor(std::min(height, cfg.log.lengthMm) / voxel + 1e-9));
+        std::vector<std::pair<Vec3d, int>> origins;  // a leaf's origin and its rows in the slab
+        for (int32_t lx = -r & ~7; lx <= r; lx += 8)
+            for (int32_t lz = -r & ~7; lz <= r; lz += 8) {
+                const double nx = std::clamp(0.0, lx * voxel, (lx + 7) * voxel);
+                const double nz = std::clamp(0.0, lz * voxel, (lz + 7) * voxel);
+                if (std::hypot(nx, nz) > field.maxRadius()) continue;
+                for (int32_t ly = 0; ly <= top; ly += 8)
+                    origins.emplace_back(Vec3d(lx, ly, lz) * voxel, std::min(8, top - ly + 1));
+            }
+        const auto start = std::chrono::steady_clock::now();
+        uint64_t inside = 0, points = 0;
+        for (const auto& [o, rows] : origins) {
+            Lattice lat = leafAt(o, voxel);
+            lat.count[1] = rows;
+            field.sample(lat, Footprint::voxel(voxel), out);
+            for (int x = 0; x < 8; ++x)
+                for (int y = 0; y < rows; ++y)
+                    for (int z = 0; z < 8; ++z) inside += buf.inside[x * 64 + y * 8 + z];
+            points += 64 * rows;
+        }
+        const double s = since(start);
+        std::printf("%.1f ns/point, %.1f ns/point inside (%zu leaves, %llu points inside, %.2f s on one core)\n",
+                    s * 1e9 / static_cast<double>(points), s * 1e9 / static_cast<double>(inside), origins.size(),
+                    static_cast<unsigned long long>(inside), s);
+        return 0;
+    }
+
     const WoodField field(cfg, std::nullopt, voxel);
     // A ring of leaves around the log at mid-height, 60 % of the radius out.
     const double r = 0.6 * field.maxRadius(), y = 0.5 * cfg.log.lengthMm;
-    float age[512], refl[512], dens[512], vess[512], ray[512], color[1536], fiber[1536];
-    uint8_t inside[512];
-    FieldOutputs out{inside, age, refl, dens, vess, ray, color, fiber};
     const int leaves = 400;
     double best = 1e300;
     double checksum = 0;
@@ -28,20 +97,10 @@ int main(int argc, char** argv) {
         const auto start = std::chrono::steady_clock::now();
         for (int i = 0; i < leaves; ++i) {
             const double a = 6.283185307179586 * i / leaves;
-            Lattice lat;
-            lat.origin = {r * std::cos(a), y, r * std::sin(a)};
-            lat.step[0] = {voxel, 0, 0};
-            lat.step[1] = {0, voxel, 0};
-            lat.step[2] = {0, 0, voxel};
-            lat.count[0] = lat.count[1] = lat.count[2] = 8;
-            lat.stride[0] = 64;
-            lat.stride[1] = 8;
-            lat.stride[2] = 1;
-            field.sample(lat, Footprint::voxel(voxel), out);
-            checksum += refl[17] + vess[300] + ray[5];
+            field.sample(leafAt({r * std::cos(a), y, r * std::sin(a)}, voxel), Footprint::voxel(voxel), out);
+            checksum += buf.refl[17] + buf.vess[300] + buf.ray[5];
         }
-        const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        best = std::min(best, s);
+        best = std::min(best, since(start));
     }
     std::printf("%.1f ns/point (best of %d, %d points each; checksum %.6f)\n", best * 1e9 / (leaves * 512.0), repeats,
                 leaves * 512, checksum);
