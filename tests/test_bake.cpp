@@ -150,6 +150,39 @@ TEST(Bake, ASubRegionEqualsThatRegionOfALargerBake) {
     }
 }
 
+/// Inactive voxels of every leaf hold the background (0), as in any OpenVDB tree; returns how
+/// many inactive voxels the leaves hold.
+template <typename GridT>
+uint64_t expectBackgroundWhereInactive(const GridT& g) {
+    const typename GridT::ValueType zero(0);
+    EXPECT_EQ(g.background(), zero) << g.getName();
+    uint64_t n = 0;
+    for (auto leaf = g.tree().cbeginLeaf(); leaf; ++leaf)
+        for (auto it = leaf->cbeginValueOff(); it; ++it, ++n)
+            if (*it != zero) {
+                ADD_FAILURE() << g.getName() << " at " << it.getCoord() << ": inactive but not 0";
+                return n;
+            }
+    return n;
+}
+
+TEST(Bake, InactiveVoxelsHoldTheBackground) {
+    // The log's edge and a region that cuts leaves on every side: voxels outside either are
+    // inactive and 0 (never a computed value under an off bit).
+    const LogConfig c = test::config(kSmall);
+    for (const std::optional<BoxMm>& region : {std::optional<BoxMm>{}, std::optional<BoxMm>{BoxMm{{-7.3, 11.0, -13.7}, {9.25, 23.5, 1.0}}}}) {
+        BakeOptions o = bakeOptionsFrom(c);
+        o.regionMm = region;
+        const BakeResult r = bake(c, o);
+        uint64_t inactive = 0;
+        for (const auto& g : r.grids) {
+            if (auto f = openvdb::gridConstPtrCast<openvdb::FloatGrid>(g)) inactive += expectBackgroundWhereInactive(*f);
+            else inactive += expectBackgroundWhereInactive(*openvdb::gridConstPtrCast<openvdb::Vec3SGrid>(g));
+        }
+        EXPECT_GT(inactive, 10000u);  // the check saw partial leaves
+    }
+}
+
 TEST(Bake, RegionIncludesVoxelsWhoseCentresLieOnItsBounds) {
     const LogConfig c = test::config(kSmall);
     BakeOptions o = bakeOptionsFrom(c);

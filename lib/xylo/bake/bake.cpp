@@ -241,14 +241,10 @@ BakeResult bake(const LogConfig& config, const BakeOptions& o) {
             progress.add();
             if (count == 0) continue;
             active += count;
-            auto clearOff = [&](auto* data, auto zero) {
-                if (count == kLeafVoxels) return;
-                for (int off = 0; off < kLeafVoxels; ++off)
-                    if (!mask.isOn(off)) data[off] = zero;
-            };
+            // Inactive voxels hold the background, 0, as in any OpenVDB tree: those outside the
+            // box were never written, and the field gives zeros outside the log.
             for (int k = 0; k < kGridKindCount; ++k) {
                 if (!fl[k]) continue;
-                clearOff(fl[k]->buffer().data(), 0.0f);
                 fl[k]->setValueMask(mask);
                 floatLeaves[k][li] = std::move(fl[k]);
             }
@@ -268,7 +264,6 @@ BakeResult bake(const LogConfig& config, const BakeOptions& o) {
             }
             for (int k = 0; k < kGridKindCount; ++k) {
                 if (!vl[k]) continue;
-                clearOff(vl[k]->buffer().data(), openvdb::Vec3s(0.0f));
                 vl[k]->setValueMask(mask);
                 vecLeaves[k][li] = std::move(vl[k]);
             }
