@@ -4,6 +4,7 @@
 #include "xylo/field/wood_field.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstring>
 
@@ -83,6 +84,12 @@ struct AxialMemo {
 
 struct WoodField::Scratch {
     Column columns[kBlockPoints];
+    /// columns[i] holds columnAt(columnX[i], columnZ[i]) while i < validColumns: a block
+    /// whose columns sit where the last block's did (the next leaf up, in a bake) reuses them
+    /// (compared bit for bit: a column is a pure function of (x, z)).
+    double columnX[kBlockPoints], columnZ[kBlockPoints];
+    int validColumns = 0;
+    uint64_t columnsOf = 0;  ///< the id of the field they belong to (the scratch is per thread)
     PointState points[kBlockPoints];
     int64_t outIndex[kBlockPoints];
     RayList rays;
@@ -100,12 +107,18 @@ WoodField::WoodField(const LogConfig& config, std::optional<BoxMm> domain, doubl
       mProfile(config.rings, config.color, config.density),
       mVessels(config.vessels, mRings, ageRange(mRings, config, domain.value_or(logBounds(mRings, config))),
                config.seed, footprintMm),
-      mRays(config.rays, mRings, config.seed) {
+      mRays(config.rays, mRings, config.seed),
+      mId(nextId()) {
     mMaxRadius = (1 + mRings.angularBound()) * mRings.meanRadius(mRings.years());
     if (config.log.radiusMm) mMaxRadius = std::min(mMaxRadius, *config.log.radiusMm);
 }
 
 WoodField::~WoodField() = default;
+
+uint64_t WoodField::nextId() {
+    static std::atomic<uint64_t> counter{0};
+    return ++counter;  // never 0, the id of no field
+}
 
 BoxMm WoodField::logBounds(const Rings& rings, const LogConfig& config) {
     const double r = (1 + rings.angularBound()) * rings.meanRadius(rings.years());
@@ -364,6 +377,10 @@ void WoodField::sample(const Lattice& lat, const Footprint& footprint, const Fie
     static thread_local std::unique_ptr<Scratch> tls;
     if (!tls) tls = std::make_unique<Scratch>();
     Scratch& sc = *tls;
+    if (sc.columnsOf != mId) {
+        sc.validColumns = 0;
+        sc.columnsOf = mId;
+    }
     Subsamples& sub = sc.sub;
     makeSubsamples(footprint, sub);
     const bool wantGradients =
@@ -388,10 +405,22 @@ void WoodField::sample(const Lattice& lat, const Footprint& footprint, const Fie
                 for (int ia = a0; ia < a1; ++ia)
                     for (int ib = b0; ib < b1; ++ib) {
                         const Vec3d base = lat.origin + lat.step[a] * ia + lat.step[b] * ib;
-                        if (shareColumn) columnAt(base.x, base.z, sc.columns[nc++]);
+                        if (shareColumn) {
+                            if (nc >= sc.validColumns || std::memcmp(&sc.columnX[nc], &base.x, sizeof(double)) != 0 ||
+                                std::memcmp(&sc.columnZ[nc], &base.z, sizeof(double)) != 0) {
+                                columnAt(base.x, base.z, sc.columns[nc]);
+                                sc.columnX[nc] = base.x;
+                                sc.columnZ[nc] = base.z;
+                                sc.validColumns = std::max(sc.validColumns, nc + 1);
+                            }
+                            ++nc;
+                        }
                         for (int ii = i0; ii < i1; ++ii) {
                             const Vec3d p = base + lat.step[inner] * ii;
-                            if (!shareColumn) columnAt(p.x, p.z, sc.columns[nc++]);
+                            if (!shareColumn) {
+                                columnAt(p.x, p.z, sc.columns[nc++]);
+                                sc.validColumns = 0;  // not kept: the slots now hold other points' columns
+                            }
                             PointState& ps = sc.points[np];
                             ps.column = nc - 1;
                             locate(sc.columns[nc - 1], p.y, sc.axial[ii - i0].at(mGrain, p.y), wantGradients, ps);

@@ -143,6 +143,9 @@ private:
     Vessels mVessels;
     Rays mRays;
     double mMaxRadius;
+    /// Unique per field object, so that per-thread scratch never mixes two fields' columns.
+    uint64_t mId;
+    static uint64_t nextId();
 };
 
 }  // namespace xylo
