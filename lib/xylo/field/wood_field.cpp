@@ -223,8 +223,35 @@ void WoodField::locate(Column& c, double y, const Grain::Axial& axial, bool want
     p.gradTheta0 = c.thetaHat * c.invR + p.gradT * dTheta0dt + Vec3d{0, dTheta0dy, 0};
 }
 
-void WoodField::attributes(const PointState& p, const Subsamples* sub, const RayList& rays, FiberCells::Cache& cells,
-                           WoodSample& s) const {
+void WoodField::columnWindow(const PointState* points, int count, const Subsamples* sub, double thetaRef,
+                             ColumnWindow& w) {
+    w = ColumnWindow{};
+    for (int i = 0; i < count; ++i) {
+        const PointState& p = points[i];
+        if (!p.inside) continue;
+        w.any = true;
+        const Rays::Reach reach = rayReach(p, sub);
+        const double d = wrapPi(p.theta0 - thetaRef);  // as attributes() passes it to the rays
+        w.tLo = std::min(w.tLo, p.t - reach.dt);
+        w.tHi = std::max(w.tHi, p.t + reach.dt);
+        w.dLo = std::min(w.dLo, d - reach.dTheta);
+        w.dHi = std::max(w.dHi, d + reach.dTheta);
+        w.yLo = std::min(w.yLo, p.y - reach.dy);
+        w.yHi = std::max(w.yHi, p.y + reach.dy);
+        w.rMin = std::min(w.rMin, p.meanR);
+    }
+}
+
+bool WoodField::vesselsNear(const ColumnWindow& w, double thetaRef) const {
+    if (!w.any) return false;
+    // Each point's own window, t ± reach and θ0 ± reach, lies in this one; 1e-9 more on every
+    // side absorbs the rounding of the difference to thetaRef and of the centre.
+    constexpr double eps = 1e-9;
+    return mVessels.mayReach(w.tLo - eps, w.tHi + eps, thetaRef + 0.5 * (w.dLo + w.dHi), 0.5 * (w.dHi - w.dLo) + eps);
+}
+
+void WoodField::attributes(const PointState& p, const Subsamples* sub, const RayList& rays, bool vesselsNear,
+                           FiberCells::Cache& cells, WoodSample& s) const {
     s.inside = p.inside;
     if (!p.inside) return;
     const double t = p.t;
@@ -276,7 +303,8 @@ void WoodField::attributes(const PointState& p, const Subsamples* sub, const Ray
     // Vessels: looked up by the end-face coordinates (t, θ0) of the fibre through the point.
     s.vessel = 0;
     if (mVessels.enabled()) {
-        s.vessel = mVessels.occupancy(t, p.theta0, axisT, axisTheta, pattern);
+        // (0 exactly, as occupancy() would give, when the block's column has no vessel near.)
+        s.vessel = vesselsNear ? mVessels.occupancy(t, p.theta0, axisT, axisTheta, pattern) : 0.0;
         refl += (mConfig.vessels.reflectance - refl) * s.vessel;
     }
     s.reflectance = refl;
@@ -304,29 +332,12 @@ Rays::Reach WoodField::rayReach(const PointState& p, const Subsamples* sub) {
     return reach;
 }
 
-void WoodField::selectRays(const PointState* points, int count, const Subsamples* sub, const RayList& block,
-                           RayList& out) const {
+void WoodField::selectRays(const ColumnWindow& w, const RayList& block, RayList& out) const {
     out.thetaMid = block.thetaMid;
     out.rays.clear();
     if (block.rays.empty()) return;
     // The points' range in (t, θ0 relative to the block's centre, y), each widened by its reach.
-    double tLo = 1e300, tHi = -1e300, dLo = 1e300, dHi = -1e300, yLo = 1e300, yHi = -1e300, rMin = 1e300;
-    bool any = false;
-    for (int i = 0; i < count; ++i) {
-        const PointState& p = points[i];
-        if (!p.inside) continue;
-        any = true;
-        const Rays::Reach reach = rayReach(p, sub);
-        const double d = wrapPi(p.theta0 - block.thetaMid);  // as attributes() passes it on
-        tLo = std::min(tLo, p.t - reach.dt);
-        tHi = std::max(tHi, p.t + reach.dt);
-        dLo = std::min(dLo, d - reach.dTheta);
-        dHi = std::max(dHi, d + reach.dTheta);
-        yLo = std::min(yLo, p.y - reach.dy);
-        yHi = std::max(yHi, p.y + reach.dy);
-        rMin = std::min(rMin, p.meanR);
-    }
-    if (any) Rays::select(block.rays, tLo, tHi, dLo, dHi, yLo, yHi, rMin, out.rays);
+    if (w.any) Rays::select(block.rays, w.tLo, w.tHi, w.dLo, w.dHi, w.yLo, w.yHi, w.rMin, out.rays);
 }
 
 void WoodField::gatherRays(const PointState* points, int count, const Subsamples* sub, RayList& list) const {
@@ -369,7 +380,7 @@ WoodSample WoodField::sample(const Vec3d& pLog, const Footprint& footprint) cons
     gatherRays(&p, 1, &sub, rays);
     WoodSample s;
     FiberCells::Cache cells;
-    attributes(p, &sub, rays, cells, s);
+    attributes(p, &sub, rays, true, cells, s);
     return s;
 }
 
@@ -437,10 +448,24 @@ void WoodField::sample(const Lattice& lat, const Footprint& footprint, const Fie
                     int end = i + 1;
                     while (end < np && sc.points[end].column == sc.points[i].column) ++end;
                     const bool select = end - i > 1 && mRays.enabled();
-                    if (select) selectRays(sc.points + i, end - i, &sub, sc.rays, sc.columnRays);
+                    const bool vesselTest = end - i > 1 && mVessels.enabled();
+                    // θ0 relative to the block's ray reference (or, without rays, the column's first
+                    // point inside): the column's window.
+                    double ref = sc.rays.thetaMid;
+                    if (!mRays.enabled())
+                        for (int k = i; k < end; ++k)
+                            if (sc.points[k].inside) {
+                                ref = sc.points[k].theta0;
+                                break;
+                            }
+                    ColumnWindow window;
+                    if (select || vesselTest) columnWindow(sc.points + i, end - i, &sub, ref, window);
+                    if (select) selectRays(window, sc.rays, sc.columnRays);
+                    // Most columns of ring-porous wood reach no vessel at all: one test for them.
+                    const bool vessels = mVessels.enabled() && (!vesselTest || vesselsNear(window, ref));
                     for (; i < end; ++i) {
                         // attributes() sets every field store() reads for a point inside.
-                        attributes(sc.points[i], &sub, select ? sc.columnRays : sc.rays, sc.cells, s);
+                        attributes(sc.points[i], &sub, select ? sc.columnRays : sc.rays, vessels, sc.cells, s);
                         store(s, sc.outIndex[i], out);
                     }
                 }

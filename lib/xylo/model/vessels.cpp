@@ -225,6 +225,37 @@ double Vessels::estimateBytes(const VesselParams& p, const Rings& rings, double 
     return vessels * (2.0 * sizeof(Vessel) + 2 * sizeof(uint32_t));
 }
 
+bool Vessels::mayReach(double tLo, double tHi, double thetaMid, double thetaHalf) const {
+    if (mVessels.empty()) return false;
+    // A query's own gross tests (occupancy() below) pass only for a vessel within its reach plus
+    // the vessel's extent; the window contains every query's reach, so a vessel that fails this
+    // test fails theirs. The margins absorb the rounding of the queries' own sums and floors:
+    // one more row and bin on each side, and 1e-9 on the extents.
+    const double margin = 1e-9 * (1.0 + std::fabs(tHi) + thetaHalf);
+    const int64_t r0 = std::max<int64_t>(0, floorToInt(tLo * mInvRowYears) - mRowLo - 1);
+    const int64_t r1 = std::min<int64_t>(mRows - 1, floorToInt(tHi * mInvRowYears) - mRowLo + 1);
+    const double theta = (thetaMid >= 0 && thetaMid < kTwoPi) ? thetaMid : wrapTwoPi(thetaMid);
+    for (int64_t row = r0; row <= r1; ++row) {
+        const int32_t bins = mRowBins[row];
+        int64_t k0 = 0, k1 = bins - 1;
+        if (2 * thetaHalf * kInvTwoPi * bins + 6 < bins) {
+            k0 = floorToInt((theta - thetaHalf) * kInvTwoPi * bins) - 1;
+            k1 = floorToInt((theta + thetaHalf) * kInvTwoPi * bins) + 1;
+        }
+        for (int64_t kk = k0; kk <= k1; ++kk) {
+            const int64_t k = kk < 0 ? kk + bins : (kk >= bins ? kk - bins : kk);
+            const uint32_t bin = mRowFirstBin[row] + static_cast<uint32_t>(k);
+            for (uint32_t i = mBinStart[bin], e = mBinStart[bin + 1]; i < e; ++i) {
+                const Vessel& v = mVessels[mOrder[i]];
+                if (v.t + v.tExtent < tLo - margin || v.t - v.tExtent > tHi + margin) continue;
+                if (std::fabs(wrapPi(theta - v.theta)) > thetaHalf + v.thetaExtent + margin) continue;
+                return true;
+            }
+        }
+    }
+    return false;
+}
+
 double Vessels::occupancy(double t, double theta0, const double axisT[3], const double axisTheta[3],
                           const SubsamplePattern& pattern) const {
     if (mVessels.empty()) return 0.0;

@@ -57,6 +57,12 @@ public:
     double occupancy(double tYears, double theta0Rad, const double axisT[3], const double axisTheta[3],
                      const SubsamplePattern& pattern) const;
 
+    /// False only if no vessel can reach a footprint whose (t, θ0) window lies in
+    /// [tLo, tHi] × [θmid − θhalf, θmid + θhalf] (θ on the circle): then occupancy() is exactly
+    /// 0 for every such query, which a block of nearby queries can skip (a conservative test,
+    /// a bucket and a margin wider than the queries').
+    bool mayReach(double tLo, double tHi, double thetaMidRad, double thetaHalfRad) const;
+
     /// Vessels per ring-porous row: round(P·2πR̄(j)).
     static int64_t ringCount(double perMm, double meanRadiusMm);
 
