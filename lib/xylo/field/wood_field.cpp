@@ -223,9 +223,9 @@ void WoodField::locate(Column& c, double y, const Grain::Axial& axial, bool want
     p.gradTheta0 = c.thetaHat * c.invR + p.gradT * dTheta0dt + Vec3d{0, dTheta0dy, 0};
 }
 
-void WoodField::columnWindow(const PointState* points, int count, const Subsamples* sub, double thetaRef,
-                             ColumnWindow& w) {
-    w = ColumnWindow{};
+void WoodField::window(const PointState* points, int count, const Subsamples* sub, double thetaRef,
+                       Window& w) {
+    w = Window{};
     for (int i = 0; i < count; ++i) {
         const PointState& p = points[i];
         if (!p.inside) continue;
@@ -242,7 +242,7 @@ void WoodField::columnWindow(const PointState* points, int count, const Subsampl
     }
 }
 
-bool WoodField::vesselsNear(const ColumnWindow& w, double thetaRef) const {
+bool WoodField::vesselsNear(const Window& w, double thetaRef) const {
     if (!w.any) return false;
     // Each point's own window, t ± reach and θ0 ± reach, lies in this one; 1e-9 more on every
     // side absorbs the rounding of the difference to thetaRef and of the centre.
@@ -332,7 +332,7 @@ Rays::Reach WoodField::rayReach(const PointState& p, const Subsamples* sub) {
     return reach;
 }
 
-void WoodField::selectRays(const ColumnWindow& w, const RayList& block, RayList& out) const {
+void WoodField::selectRays(const Window& w, const RayList& block, RayList& out) const {
     out.thetaMid = block.thetaMid;
     out.rays.clear();
     if (block.rays.empty()) return;
@@ -340,31 +340,26 @@ void WoodField::selectRays(const ColumnWindow& w, const RayList& block, RayList&
     if (w.any) Rays::select(block.rays, w.tLo, w.tHi, w.dLo, w.dHi, w.yLo, w.yHi, w.rMin, out.rays);
 }
 
+bool WoodField::firstTheta0(const PointState* points, int count, double& theta0) {
+    for (int i = 0; i < count; ++i)
+        if (points[i].inside) {
+            theta0 = points[i].theta0;
+            return true;
+        }
+    return false;
+}
+
 void WoodField::gatherRays(const PointState* points, int count, const Subsamples* sub, RayList& list) const {
-    std::vector<Rays::Ray>& out = list.rays;
-    out.clear();
+    list.rays.clear();
     list.thetaMid = 0;
-    if (!mRays.enabled()) return;
-    // The block's range in (t, θ0, y), each point widened by its footprint's reach.
-    double tLo = 1e300, tHi = -1e300, yLo = 1e300, yHi = -1e300, rMin = 1e300, thetaHalf = 0;
-    double thetaMid = 0;
-    bool first = true;
-    for (int i = 0; i < count; ++i) {
-        const PointState& p = points[i];
-        if (!p.inside) continue;
-        const Rays::Reach reach = rayReach(p, sub);
-        const double rt = reach.dt, rth = reach.dTheta, ry = reach.dy;
-        if (first) { thetaMid = p.theta0; first = false; }
-        tLo = std::min(tLo, p.t - rt);
-        tHi = std::max(tHi, p.t + rt);
-        yLo = std::min(yLo, p.y - ry);
-        yHi = std::max(yHi, p.y + ry);
-        rMin = std::min(rMin, p.meanR);
-        thetaHalf = std::max(thetaHalf, std::fabs(wrapPi(p.theta0 - thetaMid)) + rth);
-    }
-    if (first) return;
+    double thetaMid;
+    if (!mRays.enabled() || !firstTheta0(points, count, thetaMid)) return;
+    // The block's range in (t, θ0, y), each point widened by its footprint's reach; the angles
+    // within max(dHi, −dLo) = max |θ0 − thetaMid| + reach of the first point's.
+    Window w;
+    window(points, count, sub, thetaMid, w);
     list.thetaMid = thetaMid;
-    mRays.gather(tLo, tHi, thetaMid, thetaHalf, yLo, yHi, rMin, out);
+    mRays.gather(w.tLo, w.tHi, thetaMid, std::max(w.dHi, -w.dLo), w.yLo, w.yHi, w.rMin, list.rays);
 }
 
 WoodSample WoodField::sample(const Vec3d& pLog, const Footprint& footprint) const {
@@ -452,17 +447,12 @@ void WoodField::sample(const Lattice& lat, const Footprint& footprint, const Fie
                     // θ0 relative to the block's ray reference (or, without rays, the column's first
                     // point inside): the column's window.
                     double ref = sc.rays.thetaMid;
-                    if (!mRays.enabled())
-                        for (int k = i; k < end; ++k)
-                            if (sc.points[k].inside) {
-                                ref = sc.points[k].theta0;
-                                break;
-                            }
-                    ColumnWindow window;
-                    if (select || vesselTest) columnWindow(sc.points + i, end - i, &sub, ref, window);
-                    if (select) selectRays(window, sc.rays, sc.columnRays);
+                    if (!mRays.enabled()) firstTheta0(sc.points + i, end - i, ref);
+                    Window w;
+                    if (select || vesselTest) window(sc.points + i, end - i, &sub, ref, w);
+                    if (select) selectRays(w, sc.rays, sc.columnRays);
                     // Most columns of ring-porous wood reach no vessel at all: one test for them.
-                    const bool vessels = mVessels.enabled() && (!vesselTest || vesselsNear(window, ref));
+                    const bool vessels = mVessels.enabled() && (!vesselTest || vesselsNear(w, ref));
                     for (; i < end; ++i) {
                         // attributes() sets every field store() reads for a point inside.
                         attributes(sc.points[i], &sub, select ? sc.columnRays : sc.rays, vessels, sc.cells, s);

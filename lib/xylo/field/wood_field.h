@@ -124,21 +124,22 @@ private:
     void locate(Column& c, double y, const Grain::Axial& axial, bool wantGradients, PointState& p) const;
     /// Stage two: the rays some point of a block can reach.
     void gatherRays(const PointState* points, int count, const Subsamples* sub, RayList& out) const;
-    /// Where some points (a column of a block) lie in (t, θ0 − thetaRef, y), each widened by its
-    /// footprint's reach; and the smallest R̄ among them.
-    struct ColumnWindow {
+    /// Where some points (a block, or a column of it) lie in (t, θ0 − thetaRef, y), each widened
+    /// by its footprint's reach; and the smallest R̄ among them.
+    struct Window {
         bool any = false;
         double tLo = 1e300, tHi = -1e300, dLo = 1e300, dHi = -1e300, yLo = 1e300, yHi = -1e300, rMin = 1e300;
     };
-    static void columnWindow(const PointState* points, int count, const Subsamples* sub, double thetaRef,
-                             ColumnWindow& out);
-    /// The rays of a block's list that some points of a column window can reach.
-    void selectRays(const ColumnWindow& window, const RayList& block, RayList& out) const;
+    static void window(const PointState* points, int count, const Subsamples* sub, double thetaRef, Window& out);
+    /// θ0 of the first of `points` inside the log (false: none is).
+    static bool firstTheta0(const PointState* points, int count, double& theta0);
+    /// The rays of a block's list that some point of a window (a column of it) can reach.
+    void selectRays(const Window& window, const RayList& block, RayList& out) const;
     /// How far a point's footprint reaches in (t, θ0, y).
     static Rays::Reach rayReach(const PointState& p, const Subsamples* sub);
     /// Whether any vessel can reach some point of a column window (relative to thetaRef);
     /// false: their occupancy is 0.
-    bool vesselsNear(const ColumnWindow& window, double thetaRef) const;
+    bool vesselsNear(const Window& window, double thetaRef) const;
     /// Stage three: every attribute of one located point (`vesselsNear` false: occupancy 0).
     void attributes(const PointState& p, const Subsamples* sub, const RayList& rays, bool vesselsNear,
                     FiberCells::Cache& cells, WoodSample& s) const;
