@@ -106,6 +106,24 @@ Rings::Rings(const RingsParams& p, uint64_t seed)
             q[3] = mSlope[(n + 1) * mColumns + c] * mDt;
         }
 
+    // |∂²R/∂t²| of the Hermite table: per interval and column linear in u, so largest at an end;
+    // the weights are bounded by 1 + e (column 0) and c_k (the harmonics). The search for T uses it
+    // to know a Newton step's residual without evaluating it.
+    {
+        const double perYear2 = kSamplesPerYear * kSamplesPerYear;
+        for (int n = 0; n + 1 < mSamples; ++n) {
+            double bound = 0;
+            for (int c = 0; c < mColumns; ++c) {
+                const double* q = &mPacked[(static_cast<size_t>(n) * mColumns + c) * 4];
+                const double at0 = -6 * q[0] - 4 * q[1] + 6 * q[2] - 2 * q[3];
+                const double at1 = 6 * q[0] + 2 * q[1] - 6 * q[2] + 4 * q[3];
+                const double weight = c == 0 ? 1 + mEccentricity : mHarmonicScale[(c - 1) / 2];
+                bound += weight * std::max(std::fabs(at0), std::fabs(at1));
+            }
+            mRadiusDt2Bound = std::max(mRadiusDt2Bound, bound * perYear2);
+        }
+    }
+
     // Inverse of R̄ on a uniform ρ grid.
     const double rhoMax = meanRadius(mTMax) * (1 + mBound) + 1.0;
     mDrho = std::max(1e-6, p.widthMm / 8.0);
@@ -419,8 +437,10 @@ double Rings::growthTime(double rho, const Angle& a, Cache& cache) const {
         if (hi - lo < 1e-15 * std::max(1.0, t)) break;
         const double step = std::fabs(next - t);
         t = next;
-        // A Newton step this small leaves a residual of order step²·R''/R' : far below tol.
-        if (newton && step < 1e-13 * std::max(1.0, t)) break;
+        // A Newton step leaves the residual |R(next) − ρ| <= ½·max|R''|·step² (Taylor; R is C¹
+        // with bounded R''), up to rounding far below tol. When that is within a quarter of tol the
+        // next evaluation would stop here anyway: return next without it (the same number).
+        if (newton && (0.5 * mRadiusDt2Bound * step * step <= 0.25 * tol || step < 1e-13 * std::max(1.0, t))) break;
     }
     return t;
 }

@@ -127,6 +127,7 @@ private:
     int mColumns;  ///< 1 + 2·harmonics (1 when there is no fluctuation)
     double mTMax;
     double mMinRadiusDt = 0, mAngularSlopeBound = 0;
+    double mRadiusDt2Bound = 0;  ///< max |∂²R/∂t²| of the tabulated R over every direction
     double mDt;    ///< table spacing in years (a power of two)
     double mInvDt; ///< 1/mDt, exact
     int mSamples;
