@@ -185,9 +185,10 @@ radius_sd_mm = 0.02
     EXPECT_EQ(checked, 2000);
 }
 
-TEST(Vessels, MayReachIsFalseOnlyWhereEveryOccupancyIsZero) {
-    // The block test that lets the field skip occupancy(): for footprints in a window, a false
-    // answer must mean occupancy 0 for each of them. Ring-porous rows with latewood between
+TEST(Vessels, AWindowsNearVesselsGiveEveryOccupancyInIt) {
+    // The column test that lets the field skip occupancy(): for footprints in a window, a false
+    // answer must mean occupancy 0 for each of them; and the vessels near() lists for the
+    // window must give each footprint the occupancy the full look-up gives. Ring-porous rows with latewood between
     // them, so that both answers occur; footprints of a 0.5 mm voxel and of a 2 mm one.
     const LogConfig c = test::config(R"(xylo = 1
 [rings]
@@ -212,32 +213,42 @@ jitter = 0.3
         for (int s = 0; s < kMaxSubsamples; ++s) pattern.a[k][s] = s < pattern.n ? ps.uniform(-1, 1) : 0.0;
     int skipped = 0, occupied = 0;
     const int queries = 20000;
+    std::vector<uint32_t> list;
     for (int q = 0; q < queries; ++q) {
         // A column of four footprints: nearby (t, θ0), each with its own reach.
         const double t0 = ps.uniform(2, 19), theta0 = ps.uniform(0, kTwoPi);
         const double size = q % 2 ? 0.5 : 2.0;  // mm
         double tLo = 1e300, tHi = -1e300, thetaHalf = 0;
-        double occupancy[4];
+        double occupancy[4], ts[4], thetas[4], axisT[4][3], axisTheta[4][3];
         for (int i = 0; i < 4; ++i) {
-            const double t = t0 + ps.uniform(-0.05, 0.05);
-            const double theta = wrapTwoPi(theta0 + ps.uniform(-0.01, 0.01));
+            const double t = ts[i] = t0 + ps.uniform(-0.05, 0.05);
+            const double theta = thetas[i] = wrapTwoPi(theta0 + ps.uniform(-0.01, 0.01));
             const double r = rings.radius(t, rings.angle(theta));
-            double axisT[3], axisTheta[3], reachT = 0, reachTheta = 0;
+            double reachT = 0, reachTheta = 0;
             for (int k = 0; k < 3; ++k) {
-                axisT[k] = ps.uniform(-0.5, 0.5) * size / c.rings.widthMm;
-                axisTheta[k] = ps.uniform(-0.5, 0.5) * size / r;
-                reachT += std::fabs(axisT[k]);
-                reachTheta += std::fabs(axisTheta[k]);
+                axisT[i][k] = ps.uniform(-0.5, 0.5) * size / c.rings.widthMm;
+                axisTheta[i][k] = ps.uniform(-0.5, 0.5) * size / r;
+                reachT += std::fabs(axisT[i][k]);
+                reachTheta += std::fabs(axisTheta[i][k]);
             }
-            occupancy[i] = v.occupancy(t, theta, axisT, axisTheta, pattern);
+            occupancy[i] = v.occupancy(t, theta, axisT[i], axisTheta[i], pattern);
             tLo = std::min(tLo, t - reachT);
             tHi = std::max(tHi, t + reachT);
             thetaHalf = std::max(thetaHalf, std::fabs(wrapPi(theta - theta0)) + reachTheta);
         }
-        if (!v.mayReach(tLo, tHi, theta0, thetaHalf)) {
+        const bool reach = v.mayReach(tLo, tHi, theta0, thetaHalf);
+        if (!reach) {
             ++skipped;
             for (double o : occupancy) ASSERT_EQ(o, 0.0) << "t " << t0 << ", θ " << theta0 << ", size " << size;
         }
+        // The window's vessels alone give every query's occupancy, to the bit.
+        v.near(tLo, tHi, theta0, thetaHalf, list);
+        ASSERT_EQ(list.empty(), !reach);
+        for (int i = 0; i < 4; ++i)
+            ASSERT_EQ(v.occupancy(list.data(), static_cast<int>(list.size()), ts[i], thetas[i], axisT[i], axisTheta[i],
+                                  pattern),
+                      occupancy[i])
+                << "t " << ts[i] << ", θ " << thetas[i] << ", size " << size << ", " << list.size() << " near";
         occupied += occupancy[0] > 0;
     }
     // Both answers are common (so the test checks something either way).

@@ -57,6 +57,10 @@ struct WoodField::PointState {
     double t, meanR, rbY, theta0;
     Grain::Phase phase;
     Vec3d gradT, gradTheta0;
+    /// The footprint's half-axes in (t, θ0, y) and their reach (zeros for a point sample, or at
+    /// the pith): the rays and vessels are both looked up there.
+    double axisT[3], axisTheta[3], axisY[3];
+    Rays::Reach reach;
 };
 
 struct WoodField::RayList {
@@ -94,6 +98,10 @@ struct WoodField::Scratch {
     int64_t outIndex[kBlockPoints];
     RayList rays;
     RayList columnRays;  ///< the rays one column of the block can reach
+    int columnStart[kBlockPoints + 1];  ///< the block's columns: points [columnStart[c], columnStart[c + 1])
+    double columnRef[kBlockPoints];     ///< the θ0 a column's window is relative to
+    Window windows[kBlockPoints];       ///< each column's window (set when used)
+    std::vector<uint32_t> columnVessels;  ///< the vessels one column of the block can reach
     Subsamples sub;
     FiberCells::Cache cells;  ///< consecutive points mostly share a fibre cell
     AxialMemo axial[kBlockDim];
@@ -223,14 +231,14 @@ void WoodField::locate(Column& c, double y, const Grain::Axial& axial, bool want
     p.gradTheta0 = c.thetaHat * c.invR + p.gradT * dTheta0dt + Vec3d{0, dTheta0dy, 0};
 }
 
-void WoodField::window(const PointState* points, int count, const Subsamples* sub, double thetaRef,
+void WoodField::window(const PointState* points, int count, double thetaRef,
                        Window& w) {
     w = Window{};
     for (int i = 0; i < count; ++i) {
         const PointState& p = points[i];
         if (!p.inside) continue;
         w.any = true;
-        const Rays::Reach reach = rayReach(p, sub);
+        const Rays::Reach& reach = p.reach;
         const double d = wrapPi(p.theta0 - thetaRef);  // as attributes() passes it to the rays
         w.tLo = std::min(w.tLo, p.t - reach.dt);
         w.tHi = std::max(w.tHi, p.t + reach.dt);
@@ -242,16 +250,17 @@ void WoodField::window(const PointState* points, int count, const Subsamples* su
     }
 }
 
-bool WoodField::vesselsNear(const Window& w, double thetaRef) const {
-    if (!w.any) return false;
+void WoodField::vesselsNear(const Window& w, double thetaRef, std::vector<uint32_t>& out) const {
+    out.clear();
+    if (!w.any) return;
     // Each point's own window, t ± reach and θ0 ± reach, lies in this one; 1e-9 more on every
     // side absorbs the rounding of the difference to thetaRef and of the centre.
     constexpr double eps = 1e-9;
-    return mVessels.mayReach(w.tLo - eps, w.tHi + eps, thetaRef + 0.5 * (w.dLo + w.dHi), 0.5 * (w.dHi - w.dLo) + eps);
+    mVessels.near(w.tLo - eps, w.tHi + eps, thetaRef + 0.5 * (w.dLo + w.dHi), 0.5 * (w.dHi - w.dLo) + eps, out);
 }
 
-void WoodField::attributes(const PointState& p, const Subsamples* sub, const RayList& rays, bool vesselsNear,
-                           FiberCells::Cache& cells, WoodSample& s) const {
+void WoodField::attributes(const PointState& p, const Subsamples* sub, const RayList& rays,
+                           const std::vector<uint32_t>* vessels, FiberCells::Cache& cells, WoodSample& s) const {
     s.inside = p.inside;
     if (!p.inside) return;
     const double t = p.t;
@@ -268,7 +277,7 @@ void WoodField::attributes(const PointState& p, const Subsamples* sub, const Ray
         if (d.y < 0) d = -d;
         if (d != Vec3d{}) s.fiber = d;
     }
-    const bool footprint = sub && sub->n > 0 && !p.pith;
+    const bool footprint = sub && sub->n > 0 && !p.pith;  // (then p's axes are set)
 
     // Ring profile and the fibre cell's brightness shift (§6).
     s.latewood = mProfile.latewood(t);
@@ -276,35 +285,24 @@ void WoodField::attributes(const PointState& p, const Subsamples* sub, const Ray
     s.fiberShift = mCells.shift(p.meanR, p.theta0, p.y, cells);
     double refl = std::clamp(s.ringReflectance + s.fiberShift, 0.0, 1.0);
 
-    // The footprint's half-axes in (t, θ0, y): rays and vessels are both looked up there.
-    double axisT[3] = {0, 0, 0}, axisTheta[3] = {0, 0, 0}, axisY[3] = {0, 0, 0};
-    if (footprint) {
-        sub->project(p.gradT, axisT);
-        sub->project(p.gradTheta0, axisTheta);
-        sub->project(Vec3d{0, 1, 0}, axisY);
-    }
     const SubsamplePattern& pattern = footprint ? sub->pattern : kPointPattern;
 
     // Rays: occupancy over the footprint, linearised in (t, θ0, y).
     s.ray = 0;
     if (mRays.enabled()) {
-        Rays::Reach reach{0, 0, 0};
-        for (int k = 0; k < 3; ++k) {
-            reach.dt += std::fabs(axisT[k]);
-            reach.dTheta += std::fabs(axisTheta[k]);
-            reach.dy += std::fabs(axisY[k]);
-        }
         s.ray = Rays::occupancy(rays.rays.data(), static_cast<int>(rays.rays.size()), t,
-                                wrapPi(p.theta0 - rays.thetaMid), p.y, p.meanR, axisT, axisTheta, axisY, pattern,
-                                reach);
+                                wrapPi(p.theta0 - rays.thetaMid), p.y, p.meanR, p.axisT, p.axisTheta, p.axisY,
+                                pattern, p.reach);
         refl += (mConfig.rays.reflectance - refl) * s.ray;
     }
 
     // Vessels: looked up by the end-face coordinates (t, θ0) of the fibre through the point.
     s.vessel = 0;
     if (mVessels.enabled()) {
-        // (0 exactly, as occupancy() would give, when the block's column has no vessel near.)
-        s.vessel = vesselsNear ? mVessels.occupancy(t, p.theta0, axisT, axisTheta, pattern) : 0.0;
+        // Among the vessels near the point's column, if given: the same number.
+        s.vessel = vessels ? mVessels.occupancy(vessels->data(), static_cast<int>(vessels->size()), t, p.theta0,
+                                                p.axisT, p.axisTheta, pattern)
+                           : mVessels.occupancy(t, p.theta0, p.axisT, p.axisTheta, pattern);
         refl += (mConfig.vessels.reflectance - refl) * s.vessel;
     }
     s.reflectance = refl;
@@ -316,20 +314,18 @@ void WoodField::attributes(const PointState& p, const Subsamples* sub, const Ray
     s.densityGcm3 = mProfile.densityGcm3(s.latewood) * (1.0 - s.vessel);
 }
 
-Rays::Reach WoodField::rayReach(const PointState& p, const Subsamples* sub) {
-    Rays::Reach reach{0, 0, 0};
-    if (sub && sub->n > 0 && !p.pith) {
-        double at[3], ath[3], ay[3];
-        sub->project(p.gradT, at);
-        sub->project(p.gradTheta0, ath);
-        sub->project(Vec3d{0, 1, 0}, ay);
-        for (int k = 0; k < 3; ++k) {
-            reach.dt += std::fabs(at[k]);
-            reach.dTheta += std::fabs(ath[k]);
-            reach.dy += std::fabs(ay[k]);
-        }
+void WoodField::projectFootprint(const Subsamples* sub, PointState& p) {
+    for (int k = 0; k < 3; ++k) p.axisT[k] = p.axisTheta[k] = p.axisY[k] = 0;
+    p.reach = Rays::Reach{0, 0, 0};
+    if (!p.inside || !sub || sub->n == 0 || p.pith) return;
+    sub->project(p.gradT, p.axisT);
+    sub->project(p.gradTheta0, p.axisTheta);
+    sub->project(Vec3d{0, 1, 0}, p.axisY);
+    for (int k = 0; k < 3; ++k) {
+        p.reach.dt += std::fabs(p.axisT[k]);
+        p.reach.dTheta += std::fabs(p.axisTheta[k]);
+        p.reach.dy += std::fabs(p.axisY[k]);
     }
-    return reach;
 }
 
 void WoodField::selectRays(const Window& w, const RayList& block, RayList& out) const {
@@ -349,15 +345,8 @@ bool WoodField::firstTheta0(const PointState* points, int count, double& theta0)
     return false;
 }
 
-void WoodField::gatherRays(const PointState* points, int count, const Subsamples* sub, RayList& list) const {
-    list.rays.clear();
-    list.thetaMid = 0;
-    double thetaMid;
-    if (!mRays.enabled() || !firstTheta0(points, count, thetaMid)) return;
-    // The block's range in (t, θ0, y), each point widened by its footprint's reach; the angles
-    // within max(dHi, −dLo) = max |θ0 − thetaMid| + reach of the first point's.
-    Window w;
-    window(points, count, sub, thetaMid, w);
+void WoodField::gatherRays(const Window& w, double thetaMid, RayList& list) const {
+    // The angles within max(dHi, −dLo) = max |θ0 − thetaMid| + reach.
     list.thetaMid = thetaMid;
     mRays.gather(w.tLo, w.tHi, thetaMid, std::max(w.dHi, -w.dLo), w.yLo, w.yHi, w.rMin, list.rays);
 }
@@ -371,11 +360,17 @@ WoodSample WoodField::sample(const Vec3d& pLog, const Footprint& footprint) cons
     PointState p;
     p.column = 0;
     locate(c, pLog.y, mGrain.axial(pLog.y), true, p);
+    projectFootprint(&sub, p);
     RayList rays;
-    gatherRays(&p, 1, &sub, rays);
+    double thetaMid;
+    if (mRays.enabled() && firstTheta0(&p, 1, thetaMid)) {
+        Window w;
+        window(&p, 1, thetaMid, w);
+        gatherRays(w, thetaMid, rays);
+    }
     WoodSample s;
     FiberCells::Cache cells;
-    attributes(p, &sub, rays, true, cells, s);
+    attributes(p, &sub, rays, nullptr, cells, s);
     return s;
 }
 
@@ -430,32 +425,51 @@ void WoodField::sample(const Lattice& lat, const Footprint& footprint, const Fie
                             PointState& ps = sc.points[np];
                             ps.column = nc - 1;
                             locate(sc.columns[nc - 1], p.y, sc.axial[ii - i0].at(mGrain, p.y), wantGradients, ps);
+                            projectFootprint(&sub, ps);
                             sc.outIndex[np] = ia * lat.stride[a] + ib * lat.stride[b] + ii * lat.stride[inner];
                             ++np;
                         }
                     }
-                // Stage two: the rays near the block, once.
-                gatherRays(sc.points, np, &sub, sc.rays);
+                // Stage two: each column's window in (t, θ0, y), relative to the block's ray
+                // reference (the first point inside; without rays, the column's own first point),
+                // and the rays near the block, once: the block's window is their union.
+                double blockRef = 0;
+                const bool rays = mRays.enabled() && firstTheta0(sc.points, np, blockRef);
+                int columns = 0;
+                Window blockWindow;
+                for (int i = 0; i < np; ++columns) {
+                    int end = i + 1;
+                    while (end < np && sc.points[end].column == sc.points[i].column) ++end;
+                    sc.columnStart[columns] = i;
+                    sc.columnRef[columns] = blockRef;
+                    if (!mRays.enabled()) firstTheta0(sc.points + i, end - i, sc.columnRef[columns]);
+                    if (rays || (end - i > 1 && mVessels.enabled())) {
+                        Window& w = sc.windows[columns];
+                        window(sc.points + i, end - i, sc.columnRef[columns], w);
+                        if (rays) blockWindow.add(w);
+                    }
+                    i = end;
+                }
+                sc.columnStart[columns] = np;
+                sc.rays.rays.clear();
+                sc.rays.thetaMid = 0;
+                if (rays) gatherRays(blockWindow, blockRef, sc.rays);
                 // Stage three: the attributes, a column at a time. A column's points see only a
                 // few of the block's rays (a block is 8 columns wide in θ): select those once.
                 WoodSample s;
-                for (int i = 0; i < np;) {
-                    int end = i + 1;
-                    while (end < np && sc.points[end].column == sc.points[i].column) ++end;
+                for (int c = 0; c < columns; ++c) {
+                    int i = sc.columnStart[c];
+                    const int end = sc.columnStart[c + 1];
                     const bool select = end - i > 1 && mRays.enabled();
                     const bool vesselTest = end - i > 1 && mVessels.enabled();
-                    // θ0 relative to the block's ray reference (or, without rays, the column's first
-                    // point inside): the column's window.
-                    double ref = sc.rays.thetaMid;
-                    if (!mRays.enabled()) firstTheta0(sc.points + i, end - i, ref);
-                    Window w;
-                    if (select || vesselTest) window(sc.points + i, end - i, &sub, ref, w);
+                    const Window& w = sc.windows[c];
                     if (select) selectRays(w, sc.rays, sc.columnRays);
-                    // Most columns of ring-porous wood reach no vessel at all: one test for them.
-                    const bool vessels = mVessels.enabled() && (!vesselTest || vesselsNear(w, ref));
+                    // The vessels near the column, once (most columns of ring-porous wood have none).
+                    if (vesselTest) vesselsNear(w, sc.columnRef[c], sc.columnVessels);
                     for (; i < end; ++i) {
                         // attributes() sets every field store() reads for a point inside.
-                        attributes(sc.points[i], &sub, select ? sc.columnRays : sc.rays, vessels, sc.cells, s);
+                        attributes(sc.points[i], &sub, select ? sc.columnRays : sc.rays,
+                                   vesselTest ? &sc.columnVessels : nullptr, sc.cells, s);
                         store(s, sc.outIndex[i], out);
                     }
                 }

@@ -6,6 +6,7 @@
 // be evaluated alone and every value is a pure function of the point and its footprint.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -122,27 +123,39 @@ private:
     void columnAt(double x, double z, Column& c) const;
     /// Stage one: inside?, t, θ0 and (if asked) their gradients.
     void locate(Column& c, double y, const Grain::Axial& axial, bool wantGradients, PointState& p) const;
-    /// Stage two: the rays some point of a block can reach.
-    void gatherRays(const PointState* points, int count, const Subsamples* sub, RayList& out) const;
     /// Where some points (a block, or a column of it) lie in (t, θ0 − thetaRef, y), each widened
     /// by its footprint's reach; and the smallest R̄ among them.
     struct Window {
         bool any = false;
         double tLo = 1e300, tHi = -1e300, dLo = 1e300, dHi = -1e300, yLo = 1e300, yHi = -1e300, rMin = 1e300;
+        /// The union with another window relative to the same angle.
+        void add(const Window& o) {
+            any = any || o.any;
+            tLo = std::min(tLo, o.tLo);
+            tHi = std::max(tHi, o.tHi);
+            dLo = std::min(dLo, o.dLo);
+            dHi = std::max(dHi, o.dHi);
+            yLo = std::min(yLo, o.yLo);
+            yHi = std::max(yHi, o.yHi);
+            rMin = std::min(rMin, o.rMin);
+        }
     };
-    static void window(const PointState* points, int count, const Subsamples* sub, double thetaRef, Window& out);
+    /// Stage two: the rays some point of a window (a block) can reach; thetaMid, the angle it is
+    /// relative to, becomes the list's reference.
+    void gatherRays(const Window& window, double thetaMid, RayList& out) const;
+    static void window(const PointState* points, int count, double thetaRef, Window& out);
     /// θ0 of the first of `points` inside the log (false: none is).
     static bool firstTheta0(const PointState* points, int count, double& theta0);
     /// The rays of a block's list that some point of a window (a column of it) can reach.
     void selectRays(const Window& window, const RayList& block, RayList& out) const;
-    /// How far a point's footprint reaches in (t, θ0, y).
-    static Rays::Reach rayReach(const PointState& p, const Subsamples* sub);
-    /// Whether any vessel can reach some point of a column window (relative to thetaRef);
-    /// false: their occupancy is 0.
-    bool vesselsNear(const Window& window, double thetaRef) const;
-    /// Stage three: every attribute of one located point (`vesselsNear` false: occupancy 0).
-    void attributes(const PointState& p, const Subsamples* sub, const RayList& rays, bool vesselsNear,
-                    FiberCells::Cache& cells, WoodSample& s) const;
+    /// A located point's footprint in (t, θ0, y): its half-axes and how far it reaches.
+    static void projectFootprint(const Subsamples* sub, PointState& p);
+    /// The vessels that can reach some point of a column window (relative to thetaRef).
+    void vesselsNear(const Window& window, double thetaRef, std::vector<uint32_t>& out) const;
+    /// Stage three: every attribute of one located point; `vessels`, if given, lists every
+    /// vessel that can reach it.
+    void attributes(const PointState& p, const Subsamples* sub, const RayList& rays,
+                    const std::vector<uint32_t>* vessels, FiberCells::Cache& cells, WoodSample& s) const;
     static void store(const WoodSample& s, int64_t index, const FieldOutputs& out);
     void makeSubsamples(const Footprint& footprint, Subsamples& out) const;
 

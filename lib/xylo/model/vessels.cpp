@@ -225,50 +225,98 @@ double Vessels::estimateBytes(const VesselParams& p, const Rings& rings, double 
     return vessels * (2.0 * sizeof(Vessel) + 2 * sizeof(uint32_t));
 }
 
-bool Vessels::mayReach(double tLo, double tHi, double thetaMid, double thetaHalf) const {
+template <class F>
+bool Vessels::forEachInBuckets(int64_t r0, int64_t r1, double theta, double thetaHalf, int pad, F&& f) const {
+    r0 = std::max<int64_t>(0, r0);
+    r1 = std::min<int64_t>(mRows - 1, r1);
+    for (int64_t row = r0; row <= r1; ++row) {
+        const int32_t bins = mRowBins[row];
+        int64_t k0 = 0, k1 = bins - 1;
+        if (2 * thetaHalf * kInvTwoPi * bins + 2 + 4 * pad < bins) {
+            k0 = floorToInt((theta - thetaHalf) * kInvTwoPi * bins) - pad;
+            k1 = floorToInt((theta + thetaHalf) * kInvTwoPi * bins) + pad;
+        }
+        for (int64_t kk = k0; kk <= k1; ++kk) {
+            const int64_t k = kk < 0 ? kk + bins : (kk >= bins ? kk - bins : kk);
+            const uint32_t bin = mRowFirstBin[row] + static_cast<uint32_t>(k);
+            for (uint32_t i = mBinStart[bin], e = mBinStart[bin + 1]; i < e; ++i)
+                if (f(mOrder[i])) return true;
+        }
+    }
+    return false;
+}
+
+template <class F>
+bool Vessels::forEachInWindow(double tLo, double tHi, double thetaMid, double thetaHalf, F&& f) const {
     if (mVessels.empty()) return false;
     // A query's own gross tests (occupancy() below) pass only for a vessel within its reach plus
     // the vessel's extent; the window contains every query's reach, so a vessel that fails this
     // test fails theirs. The margins absorb the rounding of the queries' own sums and floors:
     // one more row and bin on each side, and 1e-9 on the extents.
     const double margin = 1e-9 * (1.0 + std::fabs(tHi) + thetaHalf);
-    const int64_t r0 = std::max<int64_t>(0, floorToInt(tLo * mInvRowYears) - mRowLo - 1);
-    const int64_t r1 = std::min<int64_t>(mRows - 1, floorToInt(tHi * mInvRowYears) - mRowLo + 1);
     const double theta = (thetaMid >= 0 && thetaMid < kTwoPi) ? thetaMid : wrapTwoPi(thetaMid);
-    for (int64_t row = r0; row <= r1; ++row) {
-        const int32_t bins = mRowBins[row];
-        int64_t k0 = 0, k1 = bins - 1;
-        if (2 * thetaHalf * kInvTwoPi * bins + 6 < bins) {
-            k0 = floorToInt((theta - thetaHalf) * kInvTwoPi * bins) - 1;
-            k1 = floorToInt((theta + thetaHalf) * kInvTwoPi * bins) + 1;
-        }
-        for (int64_t kk = k0; kk <= k1; ++kk) {
-            const int64_t k = kk < 0 ? kk + bins : (kk >= bins ? kk - bins : kk);
-            const uint32_t bin = mRowFirstBin[row] + static_cast<uint32_t>(k);
-            for (uint32_t i = mBinStart[bin], e = mBinStart[bin + 1]; i < e; ++i) {
-                const Vessel& v = mVessels[mOrder[i]];
-                if (v.t + v.tExtent < tLo - margin || v.t - v.tExtent > tHi + margin) continue;
-                if (std::fabs(wrapPi(theta - v.theta)) > thetaHalf + v.thetaExtent + margin) continue;
-                return true;
-            }
-        }
-    }
-    return false;
+    return forEachInBuckets(floorToInt(tLo * mInvRowYears) - mRowLo - 1, floorToInt(tHi * mInvRowYears) - mRowLo + 1,
+                            theta, thetaHalf, 1, [&](uint32_t index) {
+                                const Vessel& v = mVessels[index];
+                                if (v.t + v.tExtent < tLo - margin || v.t - v.tExtent > tHi + margin) return false;
+                                if (std::fabs(wrapPi(theta - v.theta)) > thetaHalf + v.thetaExtent + margin)
+                                    return false;
+                                return f(index);
+                            });
+}
+
+bool Vessels::mayReach(double tLo, double tHi, double thetaMid, double thetaHalf) const {
+    return forEachInWindow(tLo, tHi, thetaMid, thetaHalf, [](uint32_t) { return true; });
+}
+
+void Vessels::near(double tLo, double tHi, double thetaMid, double thetaHalf, std::vector<uint32_t>& out) const {
+    out.clear();
+    forEachInWindow(tLo, tHi, thetaMid, thetaHalf, [&](uint32_t index) {
+        // A vessel spanning two buckets is met twice; the lists are short.
+        if (std::find(out.begin(), out.end(), index) == out.end()) out.push_back(index);
+        return false;
+    });
 }
 
 double Vessels::occupancy(double t, double theta0, const double axisT[3], const double axisTheta[3],
                           const SubsamplePattern& pattern) const {
     if (mVessels.empty()) return 0.0;
-    const int n = pattern.n;
     double reachT = 0, reachTheta = 0;
     for (int k = 0; k < 3; ++k) {
         reachT += std::fabs(axisT[k]);
         reachTheta += std::fabs(axisTheta[k]);
     }
-    const int64_t r0 = std::max<int64_t>(0, floorToInt((t - reachT) * mInvRowYears) - mRowLo);
-    const int64_t r1 = std::min<int64_t>(mRows - 1, floorToInt((t + reachT) * mInvRowYears) - mRowLo);
+    const int64_t r0 = floorToInt((t - reachT) * mInvRowYears) - mRowLo;
+    const int64_t r1 = floorToInt((t + reachT) * mInvRowYears) - mRowLo;
     const double theta = (theta0 >= 0 && theta0 < kTwoPi) ? theta0 : wrapTwoPi(theta0);
+    // The query's own buckets; past the short list of candidates, every vessel of their rows.
+    return occupancyOf(
+        [&](auto&& f) { forEachInBuckets(r0, r1, theta, reachTheta, 0, f); },
+        [&](auto&& f) { forEachInBuckets(r0, r1, theta, kPi, 0, f); }, t, theta, reachT, reachTheta, axisT,
+        axisTheta, pattern);
+}
 
+double Vessels::occupancy(const uint32_t* candidates, int count, double t, double theta0, const double axisT[3],
+                          const double axisTheta[3], const SubsamplePattern& pattern) const {
+    if (count == 0) return 0.0;
+    double reachT = 0, reachTheta = 0;
+    for (int k = 0; k < 3; ++k) {
+        reachT += std::fabs(axisT[k]);
+        reachTheta += std::fabs(axisTheta[k]);
+    }
+    const double theta = (theta0 >= 0 && theta0 < kTwoPi) ? theta0 : wrapTwoPi(theta0);
+    auto visit = [&](auto&& f) {
+        for (int i = 0; i < count; ++i)
+            if (f(candidates[i])) return;
+    };
+    return occupancyOf(visit, visit, t, theta, reachT, reachTheta, axisT, axisTheta, pattern);
+}
+
+template <class Visit, class VisitAll>
+double Vessels::occupancyOf(Visit&& visit, VisitAll&& visitAll, double t, double theta, double reachT,
+                            double reachTheta, const double axisT[3], const double axisTheta[3],
+                            const SubsamplePattern& pattern) const {
+    const int n = pattern.n;
     struct Candidate {
         const Vessel* v;
         double dt, dTheta;
@@ -277,46 +325,35 @@ double Vessels::occupancy(double t, double theta0, const double axisT[3], const 
     constexpr int kMaxCandidates = 48;
     Candidate cand[kMaxCandidates];
     int count = 0;
-    bool overflow = false;
-    for (int64_t row = r0; row <= r1; ++row) {
-        const int32_t bins = mRowBins[row];
-        int64_t k0 = 0, k1 = bins - 1;
-        if (2 * reachTheta * kInvTwoPi * bins + 2 < bins) {
-            k0 = floorToInt((theta - reachTheta) * kInvTwoPi * bins);
-            k1 = floorToInt((theta + reachTheta) * kInvTwoPi * bins);
+    bool overflow = false, full = false;
+    visit([&](uint32_t index) {
+        const Vessel& v = mVessels[index];
+        const double dt = t - v.t;
+        if (std::fabs(dt) > reachT + v.tExtent) return false;
+        const double dTheta = wrapPi(theta - v.theta);
+        if (std::fabs(dTheta) > reachTheta + v.thetaExtent) return false;
+        // The centre's end-face distance, and how far the footprint's subsamples reach (radial
+        // and tangential parts of each half-axis, a conservative bound; 5 % more for the
+        // second-order terms over the footprint).
+        const double d2 = distance2(v, dt, dTheta);
+        // Σ_k |R_t aT_k + R_θ aθ_k| + |R aθ_k| <= |R_t|·Σ|aT| + (|R_θ| + R)·Σ|aθ|.
+        const double reach = 1.05 * (std::fabs(v.rt) * reachT + (std::fabs(v.rth) + v.r) * reachTheta) + 1e-9;
+        const double outer = v.radius + reach;
+        if (d2 >= outer * outer) return false;
+        const double inner = v.radius - reach;
+        if (inner > 0 && d2 < inner * inner) return full = true;  // the whole footprint is inside
+        if (n == 0) {
+            if (d2 < static_cast<double>(v.radius) * v.radius) return full = true;
+            return false;
         }
-        for (int64_t kk = k0; kk <= k1; ++kk) {
-            const int64_t k = kk < 0 ? kk + bins : (kk >= bins ? kk - bins : kk);
-            const uint32_t bin = mRowFirstBin[row] + static_cast<uint32_t>(k);
-            for (uint32_t i = mBinStart[bin], e = mBinStart[bin + 1]; i < e; ++i) {
-                const Vessel& v = mVessels[mOrder[i]];
-                const double dt = t - v.t;
-                if (std::fabs(dt) > reachT + v.tExtent) continue;
-                const double dTheta = wrapPi(theta - v.theta);
-                if (std::fabs(dTheta) > reachTheta + v.thetaExtent) continue;
-                // The centre's end-face distance, and how far the footprint's subsamples reach
-                // (radial and tangential parts of each half-axis, a conservative bound; 5 % more
-                // for the second-order terms over the footprint).
-                const double d2 = distance2(v, dt, dTheta);
-                // Σ_k |R_t aT_k + R_θ aθ_k| + |R aθ_k| <= |R_t|·Σ|aT| + (|R_θ| + R)·Σ|aθ|.
-                const double reach =
-                    1.05 * (std::fabs(v.rt) * reachT + (std::fabs(v.rth) + v.r) * reachTheta) + 1e-9;
-                const double outer = v.radius + reach;
-                if (d2 >= outer * outer) continue;
-                const double inner = v.radius - reach;
-                if (inner > 0 && d2 < inner * inner) return 1.0;  // the whole footprint is inside
-                if (n == 0) {
-                    if (d2 < static_cast<double>(v.radius) * v.radius) return 1.0;
-                    continue;
-                }
-                bool listed = false;  // a vessel spanning two buckets is met twice
-                for (int c = 0; c < count && !listed; ++c) listed = cand[c].v == &v;
-                if (listed) continue;
-                if (count < kMaxCandidates) cand[count++] = {&v, dt, dTheta, std::fabs(dTheta) + reachTheta > 0.9};
-                else overflow = true;
-            }
-        }
-    }
+        bool listed = false;  // a vessel spanning two buckets is met twice
+        for (int c = 0; c < count && !listed; ++c) listed = cand[c].v == &v;
+        if (listed) return false;
+        if (count < kMaxCandidates) cand[count++] = {&v, dt, dTheta, std::fabs(dTheta) + reachTheta > 0.9};
+        else overflow = true;
+        return false;
+    });
+    if (full) return 1.0;
     if (n == 0 || count == 0) return 0.0;
     // The subsamples' offsets in (t, θ0), then one branch-free pass per candidate, two at a time.
     alignas(16) double ot[kMaxSubsamples], oth[kMaxSubsamples];
@@ -355,16 +392,13 @@ double Vessels::occupancy(double t, double theta0, const double axisT[3], const 
     }
     if (overflow) {
         // More candidates than the short list holds: the rest, one subsample at a time (rare).
-        for (int64_t row = r0; row <= r1; ++row) {
-            const int32_t bins = mRowBins[row];
-            const uint32_t first = mRowFirstBin[row];
-            for (uint32_t i = mBinStart[first], e = mBinStart[first + bins]; i < e; ++i) {
-                const Vessel& v = mVessels[mOrder[i]];
-                bool listed = false;
-                for (int c = 0; c < count && !listed; ++c) listed = cand[c].v == &v;
-                if (!listed) markExact(v, t - v.t, wrapPi(theta - v.theta));  // repeats are harmless
-            }
-        }
+        visitAll([&](uint32_t index) {
+            const Vessel& v = mVessels[index];
+            bool listed = false;
+            for (int c = 0; c < count && !listed; ++c) listed = cand[c].v == &v;
+            if (!listed) markExact(v, t - v.t, wrapPi(theta - v.theta));  // repeats are harmless
+            return false;
+        });
     }
     if (n & 1) hit[n >> 6] &= ~(uint64_t(1) << (n & 63));  // the padding sample
     int hits = 0;

@@ -62,6 +62,13 @@ public:
     /// 0 for every such query, which a block of nearby queries can skip (a conservative test,
     /// a bucket and a margin wider than the queries').
     bool mayReach(double tLo, double tHi, double thetaMidRad, double thetaHalfRad) const;
+    /// The vessels mayReach() finds for that window, each once (indices into vessels()), so
+    /// that many queries inside the window look at those alone.
+    void near(double tLo, double tHi, double thetaMidRad, double thetaHalfRad, std::vector<uint32_t>& out) const;
+    /// occupancy() among the given vessels only. With the list near() gives for a window that
+    /// holds the query's (t, θ0) ± its reach, the same number as occupancy() above.
+    double occupancy(const uint32_t* candidates, int count, double tYears, double theta0Rad, const double axisT[3],
+                     const double axisTheta[3], const SubsamplePattern& pattern) const;
 
     /// Vessels per ring-porous row: round(P·2πR̄(j)).
     static int64_t ringCount(double perMm, double meanRadiusMm);
@@ -73,6 +80,19 @@ private:
     static double tileSize(const VesselParams& p);
     void add(const Rings& rings, double t, double theta, double radius);
     void buildIndex(const Rings& rings, double footprintMm);
+    /// Calls f(index) for each vessel entered in the buckets of rows r0..r1 (clamped) whose
+    /// angles come within thetaHalf of theta, pad more bins each side, until f returns true;
+    /// a vessel in two buckets is met twice. Returns whether f stopped it.
+    template <class F>
+    bool forEachInBuckets(int64_t r0, int64_t r1, double theta, double thetaHalf, int pad, F&& f) const;
+    /// The same for the vessels that pass mayReach()'s test for a window.
+    template <class F>
+    bool forEachInWindow(double tLo, double tHi, double thetaMid, double thetaHalf, F&& f) const;
+    /// The occupancy of one query among the vessels visit(f) offers (f(index) returns true to
+    /// stop: the footprint is full); visitAll(f) offers the rest when the short list overflows.
+    template <class Visit, class VisitAll>
+    double occupancyOf(Visit&& visit, VisitAll&& visitAll, double t, double theta, double reachT, double reachTheta,
+                       const double axisT[3], const double axisTheta[3], const SubsamplePattern& pattern) const;
 
     VesselKind mKind;
     double mMaxRadius = 0;
