@@ -226,15 +226,15 @@ double Vessels::estimateBytes(const VesselParams& p, const Rings& rings, double 
 }
 
 template <class F>
-bool Vessels::forEachInBuckets(int64_t r0, int64_t r1, double theta, double thetaHalf, int pad, F&& f) const {
+bool Vessels::forEachInBuckets(int64_t r0, int64_t r1, double theta, double thetaHalf, F&& f) const {
     r0 = std::max<int64_t>(0, r0);
     r1 = std::min<int64_t>(mRows - 1, r1);
     for (int64_t row = r0; row <= r1; ++row) {
         const int32_t bins = mRowBins[row];
         int64_t k0 = 0, k1 = bins - 1;
-        if (2 * thetaHalf * kInvTwoPi * bins + 2 + 4 * pad < bins) {
-            k0 = floorToInt((theta - thetaHalf) * kInvTwoPi * bins) - pad;
-            k1 = floorToInt((theta + thetaHalf) * kInvTwoPi * bins) + pad;
+        if (2 * thetaHalf * kInvTwoPi * bins + 2 < bins) {
+            k0 = floorToInt((theta - thetaHalf) * kInvTwoPi * bins);
+            k1 = floorToInt((theta + thetaHalf) * kInvTwoPi * bins);
         }
         for (int64_t kk = k0; kk <= k1; ++kk) {
             const int64_t k = kk < 0 ? kk + bins : (kk >= bins ? kk - bins : kk);
@@ -251,12 +251,14 @@ bool Vessels::forEachInWindow(double tLo, double tHi, double thetaMid, double th
     if (mVessels.empty()) return false;
     // A query's own gross tests (occupancy() below) pass only for a vessel within its reach plus
     // the vessel's extent; the window contains every query's reach, so a vessel that fails this
-    // test fails theirs. The margins absorb the rounding of the queries' own sums and floors:
-    // one more row and bin on each side, and 1e-9 on the extents.
+    // test fails theirs. The margin absorbs the rounding of the queries' own sums. Such a vessel's
+    // extent overlaps the window widened by the margin, by the margin at least, so the buckets
+    // it was entered in (floors of its extent's ends) meet the widened window's.
     const double margin = 1e-9 * (1.0 + std::fabs(tHi) + thetaHalf);
     const double theta = (thetaMid >= 0 && thetaMid < kTwoPi) ? thetaMid : wrapTwoPi(thetaMid);
-    return forEachInBuckets(floorToInt(tLo * mInvRowYears) - mRowLo - 1, floorToInt(tHi * mInvRowYears) - mRowLo + 1,
-                            theta, thetaHalf, 1, [&](uint32_t index) {
+    return forEachInBuckets(floorToInt((tLo - margin) * mInvRowYears) - mRowLo,
+                            floorToInt((tHi + margin) * mInvRowYears) - mRowLo, theta, thetaHalf + margin,
+                            [&](uint32_t index) {
                                 const Vessel& v = mVessels[index];
                                 if (v.t + v.tExtent < tLo - margin || v.t - v.tExtent > tHi + margin) return false;
                                 if (std::fabs(wrapPi(theta - v.theta)) > thetaHalf + v.thetaExtent + margin)
@@ -291,8 +293,14 @@ double Vessels::occupancy(double t, double theta0, const double axisT[3], const 
     const double theta = (theta0 >= 0 && theta0 < kTwoPi) ? theta0 : wrapTwoPi(theta0);
     // The query's own buckets; past the short list of candidates, every vessel of their rows.
     return occupancyOf(
-        [&](auto&& f) { forEachInBuckets(r0, r1, theta, reachTheta, 0, f); },
-        [&](auto&& f) { forEachInBuckets(r0, r1, theta, kPi, 0, f); }, t, theta, reachT, reachTheta, axisT,
+        [&](auto&& f) { forEachInBuckets(r0, r1, theta, reachTheta, f); },
+        [&](auto&& f) {
+            for (int64_t row = std::max<int64_t>(0, r0); row <= std::min<int64_t>(mRows - 1, r1); ++row) {
+                const uint32_t first = mRowFirstBin[row];
+                for (uint32_t i = mBinStart[first], e = mBinStart[first + mRowBins[row]]; i < e; ++i) f(mOrder[i]);
+            }
+        },
+        t, theta, reachT, reachTheta, axisT,
         axisTheta, pattern);
 }
 

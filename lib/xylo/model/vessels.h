@@ -81,10 +81,10 @@ private:
     void add(const Rings& rings, double t, double theta, double radius);
     void buildIndex(const Rings& rings, double footprintMm);
     /// Calls f(index) for each vessel entered in the buckets of rows r0..r1 (clamped) whose
-    /// angles come within thetaHalf of theta, pad more bins each side, until f returns true;
-    /// a vessel in two buckets is met twice. Returns whether f stopped it.
+    /// angles come within thetaHalf of theta, until f returns true; a vessel in two buckets is
+    /// met twice. Returns whether f stopped it.
     template <class F>
-    bool forEachInBuckets(int64_t r0, int64_t r1, double theta, double thetaHalf, int pad, F&& f) const;
+    bool forEachInBuckets(int64_t r0, int64_t r1, double theta, double thetaHalf, F&& f) const;
     /// The same for the vessels that pass mayReach()'s test for a window.
     template <class F>
     bool forEachInWindow(double tLo, double tHi, double thetaMid, double thetaHalf, F&& f) const;
