@@ -68,10 +68,9 @@ struct WoodField::RayList {
     std::vector<Rays::Ray> rays;
 };
 
-namespace {
 /// Grain::axial() of the last height met at one position along a block's inner axis: the
 /// block's columns share their heights (compared bit for bit: the terms are a pure function of y).
-struct AxialMemo {
+struct WoodField::AxialMemo {
     bool valid = false;
     double y = 0;
     Grain::Axial terms;
@@ -84,7 +83,6 @@ struct AxialMemo {
         return terms;
     }
 };
-}  // namespace
 
 struct WoodField::Scratch {
     Column columns[kBlockPoints];

@@ -120,6 +120,7 @@ private:
     struct PointState;
     struct Scratch;
     struct RayList;
+    struct AxialMemo;
     void columnAt(double x, double z, Column& c) const;
     /// Stage one: inside?, t, θ0 and (if asked) their gradients.
     void locate(Column& c, double y, const Grain::Axial& axial, bool wantGradients, PointState& p) const;
