@@ -441,7 +441,8 @@ void WoodField::sample(const Lattice& lat, const Footprint& footprint, const Fie
                     sc.columnStart[columns] = i;
                     sc.columnRef[columns] = blockRef;
                     if (!mRays.enabled()) firstTheta0(sc.points + i, end - i, sc.columnRef[columns]);
-                    if (rays || (end - i > 1 && mVessels.enabled())) {
+                    // (Every column stage three may look at: selection and vessel test need two points.)
+                    if (rays || (end - i > 1 && (mRays.enabled() || mVessels.enabled()))) {
                         Window& w = sc.windows[columns];
                         window(sc.points + i, end - i, sc.columnRef[columns], w);
                         if (rays) blockWindow.add(w);
