@@ -68,9 +68,19 @@ def main():
         bake_cmd = [xylo, "bake", a.config, "-o", out, "--region", region, "--quiet", "--report", report]
         # Each repeat runs the bake, its limit and the one-thread bake back to back, so that
         # each pair shares the machine's conditions of the moment: the ratios are taken per
-        # repeat (bake / its own limit, 1-thread / 2-thread compute), then their median.
+        # repeat (bake / its own limit, 1-thread / 2-thread compute), then their median. Every
+        # other repeat runs the one-thread bake first, so that neither compute always follows
+        # the same program (the bake and its limit stay side by side).
         bakes, gross, limits, computes, writes, copies, limit_writes, rss, one = [], [], [], [], [], [], [], [], []
-        for _ in range(a.repeats):
+
+        def one_thread():
+            run(bake_cmd + ["--threads", "1"])
+            r1 = json.load(open(report))
+            one.append(r1["setup_seconds"] + r1["compute_seconds"])
+
+        for i in range(a.repeats):
+            if i % 2 == 1:
+                one_thread()
             wall, peak, _ = run(bake_cmd)
             idle, _, _ = run([xylo, "--version"])
             r = json.load(open(report))
@@ -84,9 +94,8 @@ def main():
             limits.append(lim["total_seconds"])
             copies.append(lim["copy_seconds"])
             limit_writes.append(lim["write_seconds"])
-            run(bake_cmd + ["--threads", "1"])
-            r1 = json.load(open(report))
-            one.append(r1["setup_seconds"] + r1["compute_seconds"])
+            if i % 2 == 0:
+                one_thread()
         r = json.load(open(report))
         s = {
             "voxels": r["active_voxels"],
