@@ -219,7 +219,7 @@ jitter = 0.3
         const double t0 = ps.uniform(2, 19), theta0 = ps.uniform(0, kTwoPi);
         const double size = q % 2 ? 0.5 : 2.0;  // mm
         double tLo = 1e300, tHi = -1e300, thetaHalf = 0;
-        double occupancy[4], ts[4], thetas[4], axisT[4][3], axisTheta[4][3];
+        double occupancy[4], ts[4], thetas[4], axisT[4][3], axisTheta[4][3], reachTs[4], reachThetas[4];
         for (int i = 0; i < 4; ++i) {
             const double t = ts[i] = t0 + ps.uniform(-0.05, 0.05);
             const double theta = thetas[i] = wrapTwoPi(theta0 + ps.uniform(-0.01, 0.01));
@@ -232,6 +232,8 @@ jitter = 0.3
                 reachTheta += std::fabs(axisTheta[i][k]);
             }
             occupancy[i] = v.occupancy(t, theta, axisT[i], axisTheta[i], pattern);
+            reachTs[i] = reachT;
+            reachThetas[i] = reachTheta;
             tLo = std::min(tLo, t - reachT);
             tHi = std::max(tHi, t + reachT);
             thetaHalf = std::max(thetaHalf, std::fabs(wrapPi(theta - theta0)) + reachTheta);
@@ -246,7 +248,7 @@ jitter = 0.3
         ASSERT_EQ(list.empty(), !reach);
         for (int i = 0; i < 4; ++i)
             ASSERT_EQ(v.occupancy(list.data(), static_cast<int>(list.size()), ts[i], thetas[i], axisT[i], axisTheta[i],
-                                  pattern),
+                                  reachTs[i], reachThetas[i], pattern),
                       occupancy[i])
                 << "t " << ts[i] << ", θ " << thetas[i] << ", size " << size << ", " << list.size() << " near";
         occupied += occupancy[0] > 0;

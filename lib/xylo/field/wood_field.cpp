@@ -299,7 +299,7 @@ void WoodField::attributes(const PointState& p, const Subsamples* sub, const Ray
     if (mVessels.enabled()) {
         // Among the vessels near the point's column, if given: the same number.
         s.vessel = vessels ? mVessels.occupancy(vessels->data(), static_cast<int>(vessels->size()), t, p.theta0,
-                                                p.axisT, p.axisTheta, pattern)
+                                                p.axisT, p.axisTheta, p.reach.dt, p.reach.dTheta, pattern)
                            : mVessels.occupancy(t, p.theta0, p.axisT, p.axisTheta, pattern);
         refl += (mConfig.vessels.reflectance - refl) * s.vessel;
     }

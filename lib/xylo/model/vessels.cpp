@@ -305,13 +305,9 @@ double Vessels::occupancy(double t, double theta0, const double axisT[3], const 
 }
 
 double Vessels::occupancy(const uint32_t* candidates, int count, double t, double theta0, const double axisT[3],
-                          const double axisTheta[3], const SubsamplePattern& pattern) const {
+                          const double axisTheta[3], double reachT, double reachTheta,
+                          const SubsamplePattern& pattern) const {
     if (count == 0) return 0.0;
-    double reachT = 0, reachTheta = 0;
-    for (int k = 0; k < 3; ++k) {
-        reachT += std::fabs(axisT[k]);
-        reachTheta += std::fabs(axisTheta[k]);
-    }
     const double theta = (theta0 >= 0 && theta0 < kTwoPi) ? theta0 : wrapTwoPi(theta0);
     auto visit = [&](auto&& f) {
         for (int i = 0; i < count; ++i)

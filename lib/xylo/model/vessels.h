@@ -65,10 +65,12 @@ public:
     /// The vessels mayReach() finds for that window, each once (indices into vessels()), so
     /// that many queries inside the window look at those alone.
     void near(double tLo, double tHi, double thetaMidRad, double thetaHalfRad, std::vector<uint32_t>& out) const;
-    /// occupancy() among the given vessels only. With the list near() gives for a window that
-    /// holds the query's (t, θ0) ± its reach, the same number as occupancy() above.
+    /// occupancy() among the given vessels only, with the footprint's reach given (Σ_k |axisT[k]|
+    /// and Σ_k |axisTheta[k]|, summed in k order, as occupancy() above sums them). With the list
+    /// near() gives for a window that holds the query's (t, θ0) ± its reach, the same number.
     double occupancy(const uint32_t* candidates, int count, double tYears, double theta0Rad, const double axisT[3],
-                     const double axisTheta[3], const SubsamplePattern& pattern) const;
+                     const double axisTheta[3], double reachT, double reachTheta,
+                     const SubsamplePattern& pattern) const;
 
     /// Vessels per ring-porous row: round(P·2πR̄(j)).
     static int64_t ringCount(double perMm, double meanRadiusMm);
