@@ -11,7 +11,11 @@ Each repeat runs bake, limit and the 1-thread bake back to back (they share the 
 noise of the moment); the ratios are the medians of the per-repeat ratios.
 Also: the compute part's 2-thread speed-up (bake --threads 1 vs 2), cost per voxel at both
 sizes (linearity), and the larger bake's peak RSS less an idle `xylo --version`, against the
-grids' own in-memory size (OpenVDB memUsage).
+grids' own in-memory size (OpenVDB memUsage). The compute part is the field plus the first
+touch of the fresh leaf memory; each repeat also times the two apart, on one thread and on
+two: the field alone over the same leaves (bench/field_speed, into per-thread scratch) and
+the deep copy of the bake's grids without the write (bench/copy_write OUT "-"), whose time
+is little but the first touch of as much fresh memory.
 
 Usage: bench/bench_bake.py [--build build] [--config configs/default.toml] [--repeats 3]
                            [--quick] [--json out.json]
@@ -53,6 +57,7 @@ def main():
 
     xylo = os.path.join(a.build, "tools", "xylo")
     copy_write = os.path.join(a.build, "bench", "copy_write")
+    field_speed = os.path.join(a.build, "bench", "field_speed")
     # Two sizes: slices of the log along its axis, the larger four times the smaller.
     sizes = {"small": 50.0, "large": 200.0} if not a.quick else {"small": 5.0, "large": 20.0}
     work = a.dir or tempfile.mkdtemp(prefix="xylo-bench-")
@@ -72,11 +77,18 @@ def main():
         # other repeat runs the one-thread bake first, so that neither compute always follows
         # the same program (the bake and its limit stay side by side).
         bakes, gross, limits, computes, writes, copies, limit_writes, rss, one = [], [], [], [], [], [], [], [], []
+        fields = {1: [], 2: []}
+        copy_one = []
 
         def one_thread():
             run(bake_cmd + ["--threads", "1"])
             r1 = json.load(open(report))
             one.append(r1["setup_seconds"] + r1["compute_seconds"])
+
+        def field_alone(threads):
+            # "... ns/point inside (L leaves, P points inside, S s on N threads)"
+            _, _, text = run([field_speed, a.config, "0.5", "1", str(height), str(threads)])
+            fields[threads].append(float(text.rsplit(", ", 1)[1].split(" s on ")[0]))
 
         for i in range(a.repeats):
             if i % 2 == 1:
@@ -96,6 +108,12 @@ def main():
             limit_writes.append(lim["write_seconds"])
             if i % 2 == 0:
                 one_thread()
+            # The compute part taken apart, in the same minutes: the field alone and the first
+            # touch of fresh leaf memory (copy only), each on one thread and on two.
+            for t in ((1, 2) if i % 2 == 0 else (2, 1)):
+                field_alone(t)
+            _, _, text = run([copy_write, out, "-", "1"])
+            copy_one.append(json.loads(text)["copy_seconds"])
         r = json.load(open(report))
         s = {
             "voxels": r["active_voxels"],
@@ -111,9 +129,14 @@ def main():
             "compute_seconds_2_threads": statistics.median(computes),
             "compute_seconds_1_thread": statistics.median(one),
             "peak_rss_bytes": max(rss),
+            "field_seconds_1_thread": statistics.median(fields[1]),
+            "field_seconds_2_threads": statistics.median(fields[2]),
+            "copy_seconds_1_thread": statistics.median(copy_one),
         }
         s["ratio"] = statistics.median(b / l for b, l in zip(bakes, limits))
         s["speedup"] = statistics.median(o / c for o, c in zip(one, computes))
+        s["field_speedup"] = statistics.median(o / t for o, t in zip(fields[1], fields[2]))
+        s["copy_speedup"] = statistics.median(o / t for o, t in zip(copy_one, copies))
         s["ratio_of_best"] = min(bakes) / min(limits)
         s["ratio_with_startup"] = statistics.median(g / l for g, l in zip(gross, limits))
         s["ratios"] = [b / l for b, l in zip(bakes, limits)]
@@ -143,6 +166,15 @@ def main():
     for name, s in results["sizes"].items():
         print(f"| {name} | {s['compute_seconds_2_threads']:.2f} | {s['bake_write_seconds']:.2f} | "
               f"{s['limit_copy_seconds']:.2f} | {s['limit_write_seconds']:.2f} |")
+    print("\nThe compute part's speed-up taken apart (medians, s, 1 → 2 threads; per-repeat speed-ups' median):")
+    print("the field alone over the same leaves (field_speed) and the first touch of as much fresh memory")
+    print("(copy_write's deep copy of the bake's grids, no write).\n")
+    print("| size | compute (bake) | speed-up | field alone | speed-up | deep copy | speed-up |")
+    print("|---|---|---|---|---|---|---|")
+    for name, s in results["sizes"].items():
+        print(f"| {name} | {s['compute_seconds_1_thread']:.2f} → {s['compute_seconds_2_threads']:.2f} | {s['speedup']:.2f}× | "
+              f"{s['field_seconds_1_thread']:.2f} → {s['field_seconds_2_threads']:.2f} | {s['field_speedup']:.2f}× | "
+              f"{s['copy_seconds_1_thread']:.2f} → {s['limit_copy_seconds']:.2f} | {s['copy_speedup']:.2f}× |")
     print(f"\ncost per voxel, large / small: {results['linearity']:.2f} (1 = linear)")
     print("targets: ratio <= 1.5, speed-up >= 1.8, peak RSS / grids <= 1.25 (larger size), linear cost")
     if a.json:

@@ -1,17 +1,26 @@
 // Field throughput: evaluates leaf-sized lattices of a config (all bake outputs) and reports
 // ns per point. No allocation, no I/O: the pure compute.
 //
-//   field_speed [CONFIG [VOXEL_MM [REPEATS [HEIGHT_MM]]]]
+//   field_speed [CONFIG [VOXEL_MM [REPEATS [HEIGHT_MM [THREADS]]]]]
 //
 // Without HEIGHT_MM: a ring of 400 leaves around the log at mid-height, 60 % of the radius out,
-// the best of REPEATS. With it: once over every leaf a bake of the slab 0 <= y <= HEIGHT_MM
-// evaluates (bench_bake.py's sizes are 50 and 200), per point and per point inside the log.
+// the best of REPEATS, on one core. With it: once over every leaf a bake of the slab
+// 0 <= y <= HEIGHT_MM evaluates (bench_bake.py's sizes are 50 and 200), per point and per point
+// inside the log, on THREADS threads (default 1) as the bake shares them out (TBB, four leaves
+// a task), each thread into its own scratch: the bake's compute without its leaf memory.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <functional>
 #include <vector>
+
+#include <tbb/blocked_range.h>
+#include <tbb/combinable.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include "xylo/config/load.h"
 #include "xylo/field/wood_field.h"
@@ -51,6 +60,7 @@ int main(int argc, char** argv) {
     const double voxel = argc > 2 ? std::atof(argv[2]) : 0.5;
     const int repeats = argc > 3 ? std::atoi(argv[3]) : 5;
     const double height = argc > 4 ? std::atof(argv[4]) : 0;
+    const int threads = argc > 5 ? std::atoi(argv[5]) : 1;
     const LogConfig cfg = loadConfig(src).config;
     Buffers buf;
     const FieldOutputs out = buf.out();
@@ -70,20 +80,32 @@ int main(int argc, char** argv) {
                     origins.emplace_back(Vec3d(lx, ly, lz) * voxel, std::min(8, top - ly + 1));
             }
         const auto start = std::chrono::steady_clock::now();
-        uint64_t inside = 0, points = 0;
-        for (const auto& [o, rows] : origins) {
-            Lattice lat = leafAt(o, voxel);
-            lat.count[1] = rows;
-            field.sample(lat, Footprint::voxel(voxel), out);
-            for (int x = 0; x < 8; ++x)
-                for (int y = 0; y < rows; ++y)
-                    for (int z = 0; z < 8; ++z) inside += buf.inside[x * 64 + y * 8 + z];
-            points += 64 * rows;
-        }
+        tbb::enumerable_thread_specific<Buffers> scratch;
+        tbb::combinable<uint64_t> insideSum, pointSum;
+        tbb::task_arena arena(std::max(1, threads));
+        arena.execute([&] {
+            tbb::parallel_for(tbb::blocked_range<size_t>(0, origins.size(), 4), [&](const tbb::blocked_range<size_t>& range) {
+                Buffers& b = scratch.local();
+                uint64_t in = 0, pts = 0;
+                for (size_t i = range.begin(); i != range.end(); ++i) {
+                    const auto& [o, rows] = origins[i];
+                    Lattice lat = leafAt(o, voxel);
+                    lat.count[1] = rows;
+                    field.sample(lat, Footprint::voxel(voxel), b.out());
+                    for (int x = 0; x < 8; ++x)
+                        for (int y = 0; y < rows; ++y)
+                            for (int z = 0; z < 8; ++z) in += b.inside[x * 64 + y * 8 + z];
+                    pts += 64 * rows;
+                }
+                insideSum.local() += in;
+                pointSum.local() += pts;
+            });
+        });
         const double s = since(start);
-        std::printf("%.1f ns/point, %.1f ns/point inside (%zu leaves, %llu points inside, %.2f s on one core)\n",
+        const uint64_t inside = insideSum.combine(std::plus<>()), points = pointSum.combine(std::plus<>());
+        std::printf("%.1f ns/point, %.1f ns/point inside (%zu leaves, %llu points inside, %.2f s on %d thread%s)\n",
                     s * 1e9 / static_cast<double>(points), s * 1e9 / static_cast<double>(inside), origins.size(),
-                    static_cast<unsigned long long>(inside), s);
+                    static_cast<unsigned long long>(inside), s, threads, threads == 1 ? "" : "s");
         return 0;
     }
 
