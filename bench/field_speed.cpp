@@ -60,10 +60,8 @@ int main(int argc, char** argv) {
     const double voxel = argc > 2 ? std::atof(argv[2]) : 0.5;
     const int repeats = argc > 3 ? std::atoi(argv[3]) : 5;
     const double height = argc > 4 ? std::atof(argv[4]) : 0;
-    const int threads = argc > 5 ? std::atoi(argv[5]) : 1;
+    const int threads = std::max(1, argc > 5 ? std::atoi(argv[5]) : 1);
     const LogConfig cfg = loadConfig(src).config;
-    Buffers buf;
-    const FieldOutputs out = buf.out();
 
     if (height > 0) {
         // The leaves of the bake's index box whose xz square comes within the bark (as bake()).
@@ -82,7 +80,7 @@ int main(int argc, char** argv) {
         const auto start = std::chrono::steady_clock::now();
         tbb::enumerable_thread_specific<Buffers> scratch;
         tbb::combinable<uint64_t> insideSum, pointSum;
-        tbb::task_arena arena(std::max(1, threads));
+        tbb::task_arena arena(threads);
         arena.execute([&] {
             tbb::parallel_for(tbb::blocked_range<size_t>(0, origins.size(), 4), [&](const tbb::blocked_range<size_t>& range) {
                 Buffers& b = scratch.local();
@@ -110,6 +108,8 @@ int main(int argc, char** argv) {
     }
 
     const WoodField field(cfg, std::nullopt, voxel);
+    Buffers buf;
+    const FieldOutputs out = buf.out();
     // A ring of leaves around the log at mid-height, 60 % of the radius out.
     const double r = 0.6 * field.maxRadius(), y = 0.5 * cfg.log.lengthMm;
     const int leaves = 400;
