@@ -64,9 +64,14 @@ inline int64_t floorToInt(double x) {
     return t - (static_cast<double>(t) > x ? 1 : 0);
 }
 inline double fastFloor(double x) { return static_cast<double>(floorToInt(x)); }
+/// ⌊x⌋ for x >= 0, where it is the truncation: the same number as floorToInt(x), without the
+/// round trip back to double that the negative side needs.
+inline int64_t floorNonNegative(double x) { return static_cast<int64_t>(x); }
 
 /// Wraps an angle into [0, 2π).
 inline double wrapTwoPi(double a) {
+    // Already there (most calls): the general path below returns a itself, a − 2π·0.
+    if (a >= 0 && a < kTwoPi) return a;
     double w = a - kTwoPi * fastFloor(a * kInvTwoPi);
     if (w < 0) w += kTwoPi;    // rounding at the edges of a period
     if (w >= kTwoPi) w -= kTwoPi;
