@@ -14,15 +14,23 @@ inline constexpr double smoothstepIntegral(double u) { return u * u * u * (1.0 -
 /// Smoothstep of x clamped to [0, 1].
 inline double smoothstepClamped(double x) { return smoothstep(std::clamp(x, 0.0, 1.0)); }
 
-/// Cubic Hermite interpolation on [0, 1] between values p0, p1 with slopes m0, m1 (per unit u).
+/// A cubic on [0, 1] and its derivative with respect to u.
 struct Hermite {
-    double value, derivative;  // derivative with respect to u
+    double value, derivative;
 };
-inline constexpr Hermite hermite(double p0, double m0, double p1, double m1, double u) {
-    const double u2 = u * u, u3 = u2 * u;
-    const double h00 = 2 * u3 - 3 * u2 + 1, h10 = u3 - 2 * u2 + u, h01 = -2 * u3 + 3 * u2, h11 = u3 - u2;
-    const double d00 = 6 * u2 - 6 * u, d10 = 3 * u2 - 4 * u + 1, d01 = -6 * u2 + 6 * u, d11 = 3 * u2 - 2 * u;
-    return {h00 * p0 + h10 * m0 + h01 * p1 + h11 * m1, d00 * p0 + d10 * m0 + d01 * p1 + d11 * m1};
-}
+
+/// The cubic Hermite interpolant between values p0, p1 with slopes m0, m1 (per unit u), in
+/// power form c0 + c1·u + c2·u² + c3·u³: set up once per interval, then each evaluation is a
+/// Horner chain (value and derivative in 10 operations instead of the basis functions' 30).
+struct HermiteCubic {
+    double c0 = 0, c1 = 0, c2 = 0, c3 = 0;
+    double d2 = 0, d3 = 0;  ///< 2·c2 and 3·c3, the derivative's coefficients
+
+    static constexpr HermiteCubic of(double p0, double m0, double p1, double m1) {
+        const double c2 = 3 * (p1 - p0) - 2 * m0 - m1, c3 = 2 * (p0 - p1) + m0 + m1;
+        return {p0, m0, c2, c3, 2 * c2, 3 * c3};
+    }
+    constexpr Hermite at(double u) const { return {c0 + u * (c1 + u * (c2 + u * c3)), c1 + u * (d2 + u * d3)}; }
+};
 
 }  // namespace xylo

@@ -105,6 +105,11 @@ Rings::Rings(const RingsParams& p, uint64_t seed)
             q[2] = mValue[(n + 1) * mColumns + c];
             q[3] = mSlope[(n + 1) * mColumns + c] * mDt;
         }
+    mMeanCubic.resize(mSamples - 1);
+    for (int n = 0; n + 1 < mSamples; ++n) {
+        const double* q = &mPacked[static_cast<size_t>(n) * mColumns * 4];  // column 0: R̄
+        mMeanCubic[n] = HermiteCubic::of(q[0], q[1], q[2], q[3]);
+    }
 
     // |∂²R/∂t²| of the Hermite table: per interval and column linear in u, so largest at an end;
     // the weights are bounded by 1 + e (column 0) and c_k (the harmonics). The search for T uses it
@@ -267,14 +272,14 @@ void Rings::fillCache(int n, const Angle& a, Cache& c) const {
     double acc[4];
     dotPacked(a.weight, &mPacked[static_cast<size_t>(n) * mColumns * 4], mColumns, acc);
     c.n = n;
-    c.p0 = acc[0]; c.m0 = acc[1]; c.p1 = acc[2]; c.m1 = acc[3];
+    c.r = HermiteCubic::of(acc[0], acc[1], acc[2], acc[3]);
 }
 
 void Rings::fillThetaCache(int n, const Angle& a, Cache& c) const {
     double acc[4];
     dotPacked(a.weightDTheta, &mPacked[static_cast<size_t>(n) * mColumns * 4], mColumns, acc);
     c.nTheta = n;
-    c.q0 = acc[0]; c.k0 = acc[1]; c.q1 = acc[2]; c.k1 = acc[3];
+    c.rTheta = HermiteCubic::of(acc[0], acc[1], acc[2], acc[3]);
 }
 
 Rings::Layer Rings::layerOnce(double t, const Angle& a) const {
@@ -283,8 +288,8 @@ Rings::Layer Rings::layerOnce(double t, const Angle& a) const {
     const int n = sampleIndex(tc, u);
     double acc[4], accT[4];
     dotPacked2(a.weight, a.weightDTheta, &mPacked[static_cast<size_t>(n) * mColumns * 4], mColumns, acc, accT);
-    const Hermite h = hermite(acc[0], acc[1], acc[2], acc[3], u);
-    const Hermite hT = hermite(accT[0], accT[1], accT[2], accT[3], u);
+    const Hermite h = HermiteCubic::of(acc[0], acc[1], acc[2], acc[3]).at(u);
+    const Hermite hT = HermiteCubic::of(accT[0], accT[1], accT[2], accT[3]).at(u);
     Layer out{h.value, h.derivative * kSamplesPerYear, hT.value};
     if (t != tc) {
         out.radiusMm += (t - tc) * out.dRdt;
@@ -298,7 +303,7 @@ Rings::Layer Rings::radial(double t, const Angle& a, Cache& c) const {
     double u;
     const int n = sampleIndex(tc, u);
     if (c.n != n) fillCache(n, a, c);
-    const Hermite h = hermite(c.p0, c.m0, c.p1, c.m1, u);
+    const Hermite h = c.r.at(u);
     Layer out{h.value, h.derivative * kSamplesPerYear, 0.0};
     if (t != tc) out.radiusMm += (t - tc) * out.dRdt;  // linear beyond the tables
     return out;
@@ -310,7 +315,7 @@ Rings::Layer Rings::layer(double t, const Angle& a, Cache& c) const {
     double u;
     const int n = sampleIndex(tc, u);
     if (c.nTheta != n) fillThetaCache(n, a, c);
-    const Hermite h = hermite(c.q0, c.k0, c.q1, c.k1, u);
+    const Hermite h = c.rTheta.at(u);
     out.dRdTheta = h.value + (t - tc) * h.derivative * kSamplesPerYear;
     return out;
 }
@@ -360,19 +365,14 @@ double Rings::meanRadius(double t) const {
     }
     double u;
     const int n = sampleIndex(t, u);
-    return hermite(mValue[n * mColumns], mSlope[n * mColumns] * mDt, mValue[(n + 1) * mColumns],
-                   mSlope[(n + 1) * mColumns] * mDt, u)
-        .value;
+    return mMeanCubic[n].at(u).value;
 }
 
 double Rings::meanWidth(double t) const {
     const double tc = std::clamp(t, 0.0, mTMax);
     double u;
     const int n = sampleIndex(tc, u);
-    return hermite(mValue[n * mColumns], mSlope[n * mColumns] * mDt, mValue[(n + 1) * mColumns],
-                   mSlope[(n + 1) * mColumns] * mDt, u)
-               .derivative *
-           kSamplesPerYear;
+    return mMeanCubic[n].at(u).derivative * kSamplesPerYear;
 }
 
 Rings::Mean Rings::meanRadiusAndWidth(double t) const {
@@ -380,8 +380,7 @@ Rings::Mean Rings::meanRadiusAndWidth(double t) const {
     // Inside the tables both are the one Hermite segment's value and derivative.
     double u;
     const int n = sampleIndex(t, u);
-    const Hermite h = hermite(mValue[n * mColumns], mSlope[n * mColumns] * mDt, mValue[(n + 1) * mColumns],
-                              mSlope[(n + 1) * mColumns] * mDt, u);
+    const Hermite h = mMeanCubic[n].at(u);
     return {h.value, h.derivative * kSamplesPerYear};
 }
 

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "xylo/config/config.h"
+#include "xylo/core/smooth.h"
 
 namespace xylo {
 
@@ -52,8 +53,8 @@ public:
     /// function of (direction, row), so results never depend on what was cached before.
     struct Cache {
         int n = -1, nTheta = -1;
-        double p0, m0, p1, m1;  ///< Σ w·value, Σ w·slope at rows n and n + 1
-        double q0, k0, q1, k1;  ///< the same with ∂w/∂θ
+        HermiteCubic r;       ///< R on row n's interval: from Σ w·value, Σ w·slope at rows n, n + 1
+        HermiteCubic rTheta;  ///< ∂R/∂θ on row nTheta's: the same with ∂w/∂θ
     };
     /// R(t, θ) and ∂R/∂t (the local ring width w(t)(1 + ε(t, θ)), mm per year); dRdTheta unset.
     Layer radial(double tYears, const Angle& a, Cache& cache) const;
@@ -134,6 +135,7 @@ private:
     // Row-major [sample][column]: integrals ∫ w·coef and their t-derivatives w·coef.
     std::vector<double> mValue, mSlope;
     std::vector<double> mPacked;  ///< [sample][column][V(n), S(n)·dt, V(n+1), S(n+1)·dt]
+    std::vector<HermiteCubic> mMeanCubic;  ///< R̄ on each sample's interval (column 0)
     std::vector<double> mYearWidth;  ///< w_j for j = −1 .. years + margin
     double mFluctYears;
     uint64_t mSeed;
