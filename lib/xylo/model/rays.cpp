@@ -98,6 +98,8 @@ void Rays::gather(double tLo, double tHi, double thetaMid, double thetaHalf, dou
                     if (std::fabs(c.dTheta) > c.halfW / rBar + thetaHalf) continue;
                     c.invHalfW = 1.0 / c.halfW;
                     c.invHalfH = 1.0 / c.halfH;
+                    c.tSpan = 1 + std::fabs(c.tc) + c.halfL;
+                    c.ySpan = 1 + std::fabs(c.yc) + c.halfH;
                     out.push_back(c);
                 }
             }
@@ -112,13 +114,16 @@ void Rays::select(const std::vector<Ray>& list, double tLo, double tHi, double d
     // the caller's box holds every point widened by its reach. Each bound here is widened by a
     // relative 1e-7 besides, far above those tests' rounding, so no ray any of them keeps is lost.
     constexpr double kMargin = 1e-7;
-    const double rBar = std::max(minMeanRadius, 1e-9);
+    // The angular half-width halfW / R̄ by a product: it is rounded either way, and the margin
+    // covers far more than an ulp.
+    const double invRBar = 1.0 / std::max(minMeanRadius, 1e-9);
+    const double tAbs = std::fabs(tLo), tAbs2 = std::fabs(tHi), yAbs = std::fabs(yLo), yAbs2 = std::fabs(yHi);
     for (const Ray& k : list) {
-        const double mt = kMargin * (1 + std::fabs(k.tc) + k.halfL + std::fabs(tLo) + std::fabs(tHi));
+        const double mt = kMargin * (k.tSpan + tAbs + tAbs2);
         if (k.tc + k.halfL < tLo - mt || k.tc - k.halfL > tHi + mt) continue;
-        const double my = kMargin * (1 + std::fabs(k.yc) + k.halfH + std::fabs(yLo) + std::fabs(yHi));
+        const double my = kMargin * (k.ySpan + yAbs + yAbs2);
         if (k.yc + k.halfH < yLo - my || k.yc - k.halfH > yHi + my) continue;
-        const double w = k.halfW / rBar;
+        const double w = k.halfW * invRBar;
         const double md = kMargin * (1 + std::fabs(k.dTheta) + w + std::fabs(dLo) + std::fabs(dHi));
         if (k.dTheta + w < dLo - md || k.dTheta - w > dHi + md) continue;
         out.push_back(k);

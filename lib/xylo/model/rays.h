@@ -31,6 +31,7 @@ public:
     struct Ray {
         double tc, thetaC, yc, halfL, halfW, halfH;
         double dTheta, invHalfW, invHalfH;
+        double tSpan, ySpan;  ///< (1 + |tc|) + halfL and (1 + |yc|) + halfH, select()'s margin terms
     };
 
     /// Appends the rays that can reach some point with t in [tLo, tHi], θ0 within thetaHalf of

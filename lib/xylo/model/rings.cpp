@@ -268,14 +268,16 @@ inline void dotPacked2(const double* w, const double* wt, const double* q, int c
 }
 }  // namespace
 
-void Rings::fillCache(int n, const Angle& a, Cache& c) const {
+// The cache fills are the rare path (a new row or direction): kept out of line, so that radial()
+// stays small enough to inline into the search for T.
+__attribute__((noinline)) void Rings::fillCache(int n, const Angle& a, Cache& c) const {
     double acc[4];
     dotPacked(a.weight, &mPacked[static_cast<size_t>(n) * mColumns * 4], mColumns, acc);
     c.n = n;
     c.r = HermiteCubic::of(acc[0], acc[1], acc[2], acc[3]);
 }
 
-void Rings::fillThetaCache(int n, const Angle& a, Cache& c) const {
+__attribute__((noinline)) void Rings::fillThetaCache(int n, const Angle& a, Cache& c) const {
     double acc[4];
     dotPacked(a.weightDTheta, &mPacked[static_cast<size_t>(n) * mColumns * 4], mColumns, acc);
     c.nTheta = n;
