@@ -61,12 +61,10 @@ inline constexpr double kInvTwoPi = 1.0 / kTwoPi;
 /// libm's is a call). NaN gives an unspecified value; callers never pass one.
 inline int64_t floorToInt(double x) {
     const int64_t t = static_cast<int64_t>(x);  // truncates toward zero
+    if (x >= 0) return t;                         // where the truncation is the floor
     return t - (static_cast<double>(t) > x ? 1 : 0);
 }
 inline double fastFloor(double x) { return static_cast<double>(floorToInt(x)); }
-/// ⌊x⌋ for x >= 0, where it is the truncation: the same number as floorToInt(x), without the
-/// round trip back to double that the negative side needs.
-inline int64_t floorNonNegative(double x) { return static_cast<int64_t>(x); }
 
 /// Wraps an angle into [0, 2π).
 inline double wrapTwoPi(double a) {

@@ -18,9 +18,7 @@ FiberCells::FiberCells(const FiberParams& p, uint64_t seed)
       mSeed(seed),
       mStreamHash(hashStream(seed, Stream::FiberCell)) {}
 
-int64_t FiberCells::rowOf(double meanRadiusMm) const {
-    return floorNonNegative(std::max(0.0, meanRadiusMm) * mInvCellMm);
-}
+int64_t FiberCells::rowOf(double meanRadiusMm) const { return floorToInt(std::max(0.0, meanRadiusMm) * mInvCellMm); }
 
 int64_t FiberCells::cellsInRow(int64_t row) {
     // n_i = round(2π ρ_i / cell) with ρ_i = (i + ½)·cell: round(2π(i + ½)), at least 1.
@@ -30,7 +28,7 @@ int64_t FiberCells::cellsInRow(int64_t row) {
 int64_t FiberCells::indexOf(double theta0Rad, int64_t cells) {
     // Quantise the angle, not the arc length, so that the rows do not depend on θ0 (MODEL.md).
     const double theta = (theta0Rad >= 0 && theta0Rad < kTwoPi) ? theta0Rad : wrapTwoPi(theta0Rad);
-    const int64_t index = floorNonNegative(theta * kInvTwoPi * static_cast<double>(cells));  // theta >= 0
+    const int64_t index = floorToInt(theta * kInvTwoPi * static_cast<double>(cells));
     return index >= cells ? cells - 1 : index;
 }
 
@@ -64,8 +62,7 @@ double FiberCells::shift(double meanRadiusMm, double theta0Rad, double yMm, Cach
         cache.hasShift = false;
     }
     if (mLengthMm > 0) {
-        const double x = (yMm + cache.offset) * mInvLengthMm;  // >= 0 inside the log
-        const int64_t segment = x >= 0 ? floorNonNegative(x) : floorToInt(x);
+        const int64_t segment = floorToInt((yMm + cache.offset) * mInvLengthMm);
         if (!cache.hasShift || segment != cache.segment) {
             cache.segment = segment;
             cache.shift = mShift * toSigned(hashCombine(cache.hash, segment));

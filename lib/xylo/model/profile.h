@@ -25,7 +25,7 @@ public:
     /// Latewood weight λ in [0, 1] at growth time t: a smooth step of width `transition`
     /// centred where the latewood starts; abrupt at the ring boundary (f = 0).
     double latewood(double tYears) const {
-        const double f = tYears - static_cast<double>(tYears >= 0 ? floorNonNegative(tYears) : floorToInt(tYears));
+        const double f = tYears - fastFloor(tYears);
         if (mTransition <= 0) return f >= mLate ? 1.0 : 0.0;
         return smoothstepClamped((f - mLate) / mTransition + 0.5);
     }
