@@ -50,7 +50,7 @@ find_package(Imath CONFIG REQUIRED)
 find_package(OpenEXR CONFIG REQUIRED)
 find_package(PNG REQUIRED)
 find_package(GIF REQUIRED)
-# Fit plots (xylo_plot): cairo draws the curves and, through fontconfig, the text.
+# Fit plots (xylo_fit): cairo draws the curves and, through fontconfig, the text.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 # OpenVDB recommends a concurrent allocator; a bake allocates hundreds of thousands of leaf

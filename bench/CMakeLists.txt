@@ -1,7 +1,10 @@
 # Benchmarks: the bake against its limit (copy + rewrite of its own output).
 add_executable(copy_write copy_write.cpp)
-target_link_libraries(copy_write PRIVATE xylo_vdb ${XYLO_JEMALLOC})  # as xylo
+target_link_libraries(copy_write PRIVATE xylo_bake ${XYLO_JEMALLOC})  # as xylo
 add_executable(field_speed field_speed.cpp)
-target_link_libraries(field_speed PRIVATE xylo_model TBB::tbb)
+target_link_libraries(field_speed PRIVATE xylo_field TBB::tbb)
 add_executable(fit_speed fit_speed.cpp)
 target_link_libraries(fit_speed PRIVATE xylo_fit)
+# Two outputs compared by content (grids leaf by leaf, EXR channels), bit for bit.
+add_executable(same_outputs same_outputs.cpp)
+target_link_libraries(same_outputs PRIVATE xylo_bake xylo_image)

@@ -9,12 +9,12 @@ add_executable(xylo_model_tests
   test_field.cpp
   test_vessels.cpp
   test_rays.cpp)
-target_link_libraries(xylo_model_tests PRIVATE xylo_model GTest::gtest_main)
+target_link_libraries(xylo_model_tests PRIVATE xylo_field GTest::gtest_main)
 target_compile_definitions(xylo_model_tests PRIVATE XYLO_CONFIGS_DIR="${PROJECT_SOURCE_DIR}/configs")
 gtest_discover_tests(xylo_model_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(xylo_bake_tests test_bake.cpp)
-target_link_libraries(xylo_bake_tests PRIVATE xylo_vdb GTest::gtest_main)
+target_link_libraries(xylo_bake_tests PRIVATE xylo_bake GTest::gtest_main)
 gtest_discover_tests(xylo_bake_tests DISCOVERY_TIMEOUT 60)
 
 # Image files and LIC; giflib (to read GIFs back), OpenEXR (to write a HALF file) and TBB
@@ -39,7 +39,7 @@ gtest_discover_tests(xylo_slice_tests DISCOVERY_TIMEOUT 60)
 
 # Fit plots; cairo directly, to read the PNGs back.
 add_executable(xylo_plot_tests test_plot.cpp)
-target_link_libraries(xylo_plot_tests PRIVATE xylo_plot PkgConfig::CAIRO GTest::gtest_main)
+target_link_libraries(xylo_plot_tests PRIVATE xylo_fit PkgConfig::CAIRO GTest::gtest_main)
 gtest_discover_tests(xylo_plot_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(xylo_fit_tests test_fit.cpp)
@@ -48,5 +48,5 @@ gtest_discover_tests(xylo_fit_tests DISCOVERY_TIMEOUT 60)
 
 # Face images to grain profiles; xylo_slice makes the test faces.
 add_executable(xylo_image_profile_tests test_image_profile.cpp)
-target_link_libraries(xylo_image_profile_tests PRIVATE xylo_faceprofile xylo_fit xylo_slice xylo_image GTest::gtest_main)
+target_link_libraries(xylo_image_profile_tests PRIVATE xylo_fit xylo_slice xylo_image GTest::gtest_main)
 gtest_discover_tests(xylo_image_profile_tests DISCOVERY_TIMEOUT 60)

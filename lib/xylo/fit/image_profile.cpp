@@ -17,7 +17,7 @@
 #include "xylo/core/vec.h"
 #include "xylo/image/exr.h"
 #include "xylo/image/png.h"
-#include "xylo/slice/plane.h"
+#include "xylo/image/plane.h"
 
 namespace xylo {
 

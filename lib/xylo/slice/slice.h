@@ -9,7 +9,7 @@
 
 #include "xylo/image/image.h"
 #include "xylo/shade/marschner.h"
-#include "xylo/slice/plane.h"
+#include "xylo/image/plane.h"
 #include "xylo/slice/source.h"
 
 namespace xylo {

@@ -1,5 +1,5 @@
 // Plane construction: the presets, the default up (the tree axis projected into the face), checks.
-#include "xylo/slice/plane.h"
+#include "xylo/image/plane.h"
 
 #include <cmath>
 

@@ -1,0 +1,9 @@
+# The wood model: growth layers, grain, fibre cells, vessels and rays (light: nothing heavy).
+add_library(xylo_model STATIC
+  rings.cpp
+  grain.cpp
+  fiber_cells.cpp
+  random.cpp
+  vessels.cpp
+  rays.cpp)
+target_link_libraries(xylo_model PUBLIC xylo_config)
