@@ -2,18 +2,27 @@
 // ns per point. No allocation, no I/O: the pure compute.
 //
 //   field_speed [CONFIG [VOXEL_MM [REPEATS [HEIGHT_MM [THREADS]]]]]
+//   field_speed CONFIG VOXEL_MM REPEATS list
 //
 // Without HEIGHT_MM: a ring of 400 leaves around the log at mid-height, 60 % of the radius out,
 // the best of REPEATS, on one core. With it: once over every leaf a bake of the slab
 // 0 <= y <= HEIGHT_MM evaluates (bench_bake.py's sizes are 50 and 200), per point and per point
 // inside the log, on THREADS threads (default 1) as the bake shares them out (TBB, four leaves
 // a task), each thread into its own scratch: the bake's compute without its leaf memory.
+// With `list`: the point-list query against the lattice query on the same points, in the same
+// run (each repeat times both, alternating which goes first): the ring's leaves as lattices
+// and as lists of their points in the lattice's order (each point with its own footprint),
+// then the same leaves turned by a rotation that keeps no axis along the tree's (no column
+// shared: the texels of a surface). Reports ns per point of each, the medians of the
+// per-repeat ratios list / lattice, and whether the two gave the same values bit for bit.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <functional>
+#include <string>
 #include <vector>
 
 #include <tbb/blocked_range.h>
@@ -32,7 +41,14 @@ using namespace xylo;
 struct Buffers {
     float age[512], refl[512], dens[512], vess[512], ray[512], color[1536], fiber[1536];
     uint8_t inside[512];
-    FieldOutputs out() { return FieldOutputs{inside, age, refl, dens, vess, ray, color, fiber}; }
+    FieldOutputs out() {
+        FieldOutputs o;
+        o.inside = inside;
+        o.add(attribute("age"), age).add(attribute("reflectance"), refl).add(attribute("density"), dens);
+        o.add(attribute("vessel"), vess).add(attribute("ray"), ray).add(attribute("color"), color);
+        o.add(attribute("fiber"), fiber);
+        return o;
+    }
 };
 
 Lattice leafAt(const Vec3d& origin, double voxel) {
@@ -48,6 +64,18 @@ Lattice leafAt(const Vec3d& origin, double voxel) {
     return lat;
 }
 
+/// A rotation with no axis along y: about (1, 2, 3) by 0.7 rad (Rodrigues).
+void rotate(Vec3d step[3]) {
+    const Vec3d k = normalize(Vec3d{1, 2, 3});
+    const double c = std::cos(0.7), sn = std::sin(0.7);
+    for (int i = 0; i < 3; ++i) step[i] = step[i] * c + cross(k, step[i]) * sn + k * (dot(k, step[i]) * (1 - c));
+}
+
+double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+}
+
 double since(std::chrono::steady_clock::time_point start) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
@@ -59,7 +87,8 @@ int main(int argc, char** argv) {
     if (argc > 1) src.path = argv[1];
     const double voxel = argc > 2 ? std::atof(argv[2]) : 0.5;
     const int repeats = argc > 3 ? std::atoi(argv[3]) : 5;
-    const double height = argc > 4 ? std::atof(argv[4]) : 0;
+    const bool list = argc > 4 && std::string(argv[4]) == "list";
+    const double height = argc > 4 && !list ? std::atof(argv[4]) : 0;
     const int threads = std::max(1, argc > 5 ? std::atoi(argv[5]) : 1);
     const LogConfig cfg = loadConfig(src).config;
 
@@ -104,6 +133,66 @@ int main(int argc, char** argv) {
         std::printf("%.1f ns/point, %.1f ns/point inside (%zu leaves, %llu points inside, %.2f s on %d thread%s)\n",
                     s * 1e9 / static_cast<double>(points), s * 1e9 / static_cast<double>(inside), origins.size(),
                     static_cast<unsigned long long>(inside), s, threads, threads == 1 ? "" : "s");
+        return 0;
+    }
+
+    if (list) {
+        const WoodField field(cfg, std::nullopt, voxel);
+        const double r = 0.6 * field.maxRadius(), y = 0.5 * cfg.log.lengthMm;
+        const int leaves = 400;
+        Buffers lat, lst;
+        const FieldOutputs latOut = lat.out(), listOut = lst.out();
+        for (int rotated = 0; rotated < 2; ++rotated) {
+            // The leaves and, for the list, their points and footprints (in the lattice's order).
+            std::vector<Lattice> lattices;
+            std::vector<Vec3d> points;
+            Vec3d step[3] = {{voxel, 0, 0}, {0, voxel, 0}, {0, 0, voxel}};
+            if (rotated) rotate(step);
+            const Footprint fp = Footprint::voxel(step[0], step[1], step[2]);
+            for (int i = 0; i < leaves; ++i) {
+                const double a = 6.283185307179586 * i / leaves;
+                Lattice l = leafAt({r * std::cos(a), y, r * std::sin(a)}, voxel);
+                for (int k = 0; k < 3; ++k) l.step[k] = step[k];
+                lattices.push_back(l);
+                // Columns along the tree axis innermost, as the lattice goes (list index x·64 + z·8 + y).
+                for (int x = 0; x < 8; ++x)
+                    for (int z = 0; z < 8; ++z)
+                        for (int yy = 0; yy < 8; ++yy) points.push_back(l.point(x, yy, z));
+            }
+            const std::vector<Footprint> footprints(points.size(), fp);
+            std::vector<double> tLat, tList, ratio;
+            bool same = true;
+            for (int rep = 0; rep < repeats; ++rep) {
+                double t[2];
+                for (int pass = 0; pass < 2; ++pass) {
+                    const bool doList = (pass + rep) % 2 == 1;
+                    const auto start = std::chrono::steady_clock::now();
+                    for (int i = 0; i < leaves; ++i) {
+                        if (doList) field.sample(&points[512 * i], footprints.data() + 512 * i, 512, listOut);
+                        else field.sample(lattices[i], fp, latOut);
+                    }
+                    t[doList] = since(start);
+                }
+                tLat.push_back(t[0]), tList.push_back(t[1]), ratio.push_back(t[1] / t[0]);
+                // The last leaf of each: the same values, bit for bit.
+                for (int x = 0; x < 8; ++x)
+                    for (int yy = 0; yy < 8; ++yy)
+                        for (int z = 0; z < 8; ++z) {
+                            const int a = x * 64 + yy * 8 + z, b = x * 64 + z * 8 + yy;
+                            same = same && std::memcmp(&lat.refl[a], &lst.refl[b], sizeof(float)) == 0 &&
+                                   std::memcmp(&lat.vess[a], &lst.vess[b], sizeof(float)) == 0 &&
+                                   std::memcmp(&lat.ray[a], &lst.ray[b], sizeof(float)) == 0 &&
+                                   std::memcmp(&lat.fiber[3 * a], &lst.fiber[3 * b], 3 * sizeof(float)) == 0;
+                        }
+            }
+            const double n = leaves * 512.0;
+            std::printf("%s: lattice %.1f ns/point, list %.1f ns/point (best of %d); list / lattice %.3f (median of "
+                        "%d); values %s\n",
+                        rotated ? "rotated leaves (no shared column)" : "leaves of the log frame", 
+                        *std::min_element(tLat.begin(), tLat.end()) * 1e9 / n,
+                        *std::min_element(tList.begin(), tList.end()) * 1e9 / n, repeats, median(ratio), repeats,
+                        same ? "identical" : "DIFFERENT");
+        }
         return 0;
     }
 

@@ -13,7 +13,7 @@ target_link_libraries(xylo_model_tests PRIVATE xylo_field GTest::gtest_main)
 target_compile_definitions(xylo_model_tests PRIVATE XYLO_CONFIGS_DIR="${PROJECT_SOURCE_DIR}/configs")
 gtest_discover_tests(xylo_model_tests DISCOVERY_TIMEOUT 60)
 
-add_executable(xylo_bake_tests test_bake.cpp)
+add_executable(xylo_bake_tests test_bake.cpp test_leaf_bake.cpp)
 target_link_libraries(xylo_bake_tests PRIVATE xylo_bake GTest::gtest_main)
 gtest_discover_tests(xylo_bake_tests DISCOVERY_TIMEOUT 60)
 

@@ -186,7 +186,7 @@ TEST(Bake, InactiveVoxelsHoldTheBackground) {
 TEST(Bake, RegionIncludesVoxelsWhoseCentresLieOnItsBounds) {
     const LogConfig c = test::config(kSmall);
     BakeOptions o = bakeOptionsFrom(c);
-    o.grids = {GridKind::Age};
+    o.grids = {&attribute("age")};
     o.regionMm = BoxMm{{1.0, 2.0, 3.0}, {2.0, 3.0, 4.0}};  // centres at multiples of 0.5 mm
     const BakeResult r = bake(c, o);
     const auto age = gridOf<openvdb::FloatGrid>(r, "age");
@@ -356,7 +356,7 @@ region_mm = [15, 1, -6, 27, 1, 6]
 TEST(Bake, WriteIsAtomic) {
     const LogConfig c = test::config(kSmall);
     BakeOptions o = bakeOptionsFrom(c);
-    o.grids = {GridKind::Age};
+    o.grids = {&attribute("age")};
     o.regionMm = BoxMm{{0, 0, 0}, {5, 5, 5}};
     const BakeResult r = bake(c, o);
     const auto dir = std::filesystem::temp_directory_path() / "xylo_test_atomic";

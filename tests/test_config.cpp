@@ -5,6 +5,7 @@
 #include <fstream>
 
 #include "test_util.h"
+#include "xylo/config/attributes.h"
 #include "xylo/core/error.h"
 #include "xylo/core/vec.h"
 
@@ -40,9 +41,9 @@ TEST(Config, EffectsAreOffWhenLeftOut) {
     EXPECT_GT(c.log.lengthMm, 0);
     EXPECT_GT(c.density.latewoodGcm3, c.density.earlywoodGcm3);
     EXPECT_GT(c.rings.earlywoodReflectance, c.rings.latewoodReflectance);
-    const std::vector<GridKind> expected = {GridKind::Density, GridKind::Color, GridKind::Reflectance, GridKind::Fiber,
-                                            GridKind::Age};
-    EXPECT_EQ(c.defaultGrids(), expected);
+    const std::vector<const Attribute*> expected = {&attribute("density"), &attribute("color"),
+                                                    &attribute("reflectance"), &attribute("fiber"), &attribute("age")};
+    EXPECT_EQ(defaultAttributes(c), expected);
 }
 
 TEST(Config, UnknownKeySuggestsNearest) {

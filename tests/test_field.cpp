@@ -133,8 +133,12 @@ TEST(Field, LatticeAgreesWithPointSamples) {
     const size_t n = 11 * 9 * 13;
     std::vector<float> age(n), refl(n), dens(n), vess(n), ray(n), color(3 * n), fiber(3 * n);
     std::vector<uint8_t> inside(n);
-    field.sample(lat, Footprint::voxel(voxel),
-                 {inside.data(), age.data(), refl.data(), dens.data(), vess.data(), ray.data(), color.data(), fiber.data()});
+    FieldOutputs out;
+    out.inside = inside.data();
+    out.add(attribute("age"), age.data()).add(attribute("reflectance"), refl.data());
+    out.add(attribute("density"), dens.data()).add(attribute("vessel"), vess.data()).add(attribute("ray"), ray.data());
+    out.add(attribute("color"), color.data()).add(attribute("fiber"), fiber.data());
+    field.sample(lat, Footprint::voxel(voxel), out);
     int partial = 0;
     for (int i = 0; i < 11; ++i)
         for (int j = 0; j < 9; ++j)
@@ -151,6 +155,117 @@ TEST(Field, LatticeAgreesWithPointSamples) {
                 partial += vess[o] > 0 && vess[o] < 1;
             }
     EXPECT_GT(partial, 0) << "the footprint anti-aliases some vessel edges";
+}
+
+/// Every attribute of the table into its own array of `n` points, and inside.
+struct AllOutputs {
+    std::vector<std::vector<float>> values;
+    std::vector<uint8_t> inside;
+    FieldOutputs out;
+    explicit AllOutputs(size_t n) : inside(n) {
+        out.inside = inside.data();
+        for (const Attribute& a : attributeTable()) {
+            values.emplace_back(n * a.components(), -1.0f);  // -1: not written
+            out.add(a, values.back().data());
+        }
+    }
+    /// The value at point i equals the field's point sample s, bit for bit (as store rounds it).
+    void expectEqual(size_t i, const WoodSample& s) const {
+        ASSERT_EQ(inside[i], s.inside ? 1 : 0) << "point " << i;
+        size_t k = 0;
+        for (const Attribute& a : attributeTable()) {
+            float expected[3] = {0, 0, 0};
+            if (s.inside) a.value(s, expected);
+            for (int c = 0; c < a.components(); ++c)
+                ASSERT_EQ(values[k][a.components() * i + c], expected[c]) << a.name << " at point " << i;
+            ++k;
+        }
+    }
+};
+
+TEST(Field, PointListAgreesWithPointSamples) {
+    // Points scattered through the log (and a few outside it), each with its own footprint: none,
+    // a voxel of the log frame, a voxel turned in the log, a pixel of a tilted plane.
+    LogConfig c = test::config(std::string(kEverything) +
+                               "[rays]\ndensity_per_mm2 = 1\nwidth_mm = 0.3\nheight_mm = 3\nlength_years = 10\n");
+    const WoodField field(c, std::nullopt, 0.3);
+    test::PointSampler ps(77);
+    std::vector<Vec3d> points;
+    std::vector<Footprint> footprints;
+    const Vec3d turned[3] = {normalize(Vec3d{1, 1, 0}) * 0.3, normalize(Vec3d{-1, 1, 1}) * 0.3,
+                             normalize(Vec3d{1, -1, 2}) * 0.3};
+    for (int i = 0; i < 700; ++i) {
+        Vec3d p = ps.inCylinder(0, 80, -5, 310);
+        // Runs of points on one column along the tree axis (they share it), and some repeats.
+        if (i % 7 == 3) p = Vec3d{points.back().x, points.back().y + 0.17, points.back().z};
+        if (i % 50 == 10) p = points.back();
+        points.push_back(p);
+        switch (i % 4) {
+            case 0: footprints.push_back(Footprint{}); break;
+            case 1: footprints.push_back(Footprint::voxel(0.3)); break;
+            case 2: footprints.push_back(Footprint::voxel(turned[0], turned[1], turned[2])); break;
+            default: footprints.push_back(Footprint{{turned[0] * 0.5, turned[2] * 0.5, Vec3d{}}}); break;
+        }
+    }
+    AllOutputs all(points.size());
+    field.sample(points.data(), footprints.data(), points.size(), all.out);
+    int insideCount = 0, partial = 0;
+    for (size_t i = 0; i < points.size(); ++i) {
+        const WoodSample s = field.sample(points[i], footprints[i]);
+        all.expectEqual(i, s);
+        insideCount += s.inside;
+        partial += s.vessel > 0 && s.vessel < 1;
+    }
+    EXPECT_GT(insideCount, 500);
+    EXPECT_LT(insideCount, 700) << "some points lie outside the log";
+    EXPECT_GT(partial, 0) << "some footprints straddle a vessel's edge";
+    // Without footprints every point is a point sample.
+    AllOutputs bare(points.size());
+    field.sample(points.data(), nullptr, points.size(), bare.out);
+    for (size_t i = 0; i < points.size(); i += 5) bare.expectEqual(i, field.sample(points[i]));
+}
+
+TEST(Field, PointListOfALatticeGivesTheLattice) {
+    // A lattice's points as a list, in the lattice's order (columns along the tree axis
+    // innermost) and in another: the same values as the lattice, whatever the order.
+    LogConfig c = test::config(std::string(kEverything) +
+                               "[rays]\ndensity_per_mm2 = 1\nwidth_mm = 0.3\nheight_mm = 3\nlength_years = 10\n");
+    const double voxel = 0.4;
+    const WoodField field(c, std::nullopt, voxel);
+    Lattice lat;
+    lat.origin = {20.2, 50.0, -7.6};
+    lat.step[0] = {voxel, 0, 0};
+    lat.step[1] = {0, voxel, 0};
+    lat.step[2] = {0, 0, voxel};
+    lat.count[0] = 13, lat.count[1] = 11, lat.count[2] = 9;
+    lat.stride[0] = 11 * 9, lat.stride[1] = 9, lat.stride[2] = 1;
+    const size_t n = 13 * 11 * 9;
+    AllOutputs fromLattice(n);
+    field.sample(lat, Footprint::voxel(voxel), fromLattice.out);
+    for (int order = 0; order < 2; ++order) {
+        std::vector<Vec3d> points(n);
+        std::vector<size_t> index(n);
+        size_t k = 0;
+        for (int i = 0; i < 13; ++i)
+            for (int a = 0; a < 11 * 9; ++a) {
+                // order 0: y innermost (the lattice's columns); 1: z innermost.
+                const int j = order == 0 ? a % 11 : a / 9, kk = order == 0 ? a / 11 : a % 9;
+                index[k] = i * lat.stride[0] + j * lat.stride[1] + kk * lat.stride[2];
+                points[k++] = lat.point(i, j, kk);
+            }
+        const std::vector<Footprint> fps(n, Footprint::voxel(voxel));
+        AllOutputs fromList(n);
+        field.sample(points.data(), fps.data(), n, fromList.out);
+        for (size_t q = 0; q < n; ++q) {
+            ASSERT_EQ(fromList.inside[q], fromLattice.inside[index[q]]);
+            for (size_t a = 0; a < fromList.values.size(); ++a) {
+                const int comps = attributeTable()[a].components();
+                for (int cc = 0; cc < comps; ++cc)
+                    ASSERT_EQ(fromList.values[a][comps * q + cc], fromLattice.values[a][comps * index[q] + cc])
+                        << attributeTable()[a].name << " at " << q << ", order " << order;
+            }
+        }
+    }
 }
 
 TEST(Field, OutsideTheLogIsOutside) {

@@ -408,7 +408,7 @@ TEST(ImageProfile, BadInputIsAnInputError) {
     q.heightMm = 10;
     q.widthPx = 40;
     s.plane = makePlane(q, source->bounds());
-    s.channels = {Channel::Reflectance};
+    s.channels = {SliceChannel::of(attribute("reflectance"))};
     test::TempPath exr("radial_no_dive.exr");
     writeExr(exr.path(), slice(*source, s).image, sliceAttributes(*source, s));
     EXPECT_NE(message(exr.path(), {}).find("dive.V"), std::string::npos);

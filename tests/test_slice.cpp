@@ -142,7 +142,7 @@ TEST(Slice, RadialFaceOfWavyGrainShowsTheAnalyticDiveAngle) {
     q.widthPx = 240;
     o.plane = makePlane(q, source->bounds());
     o.spp = 1;
-    o.channels = {Channel::Dive};
+    o.channels = {SliceChannel::dive()};
     const SliceResult r = slice(*source, o);
     const float* dive = r.image.find("dive.V");
     ASSERT_NE(dive, nullptr);
@@ -183,11 +183,12 @@ TEST(Slice, AConfigAndItsBakeAgreeWhereTheGridsResolveTheField) {
     SliceOptions o;
     o.plane = makePlane(q, cfg->bounds());
     o.spp = 1;
-    o.channels = {Channel::Age, Channel::Fiber, Channel::Reflectance};
+    o.channels = {SliceChannel::of(attribute("age")), SliceChannel::of(attribute("fiber")),
+                  SliceChannel::of(attribute("reflectance"))};
     // Bake the plane's neighbourhood.
     BakeOptions b = bakeOptionsFrom(c);
     b.units = WorldUnits::Millimetres;
-    b.grids = {GridKind::Age, GridKind::Fiber, GridKind::Reflectance};
+    b.grids = {&attribute("age"), &attribute("fiber"), &attribute("reflectance")};
     b.regionMm = BoxMm{o.plane.origin - Vec3d{16, 16, 16}, o.plane.origin + Vec3d{16, 16, 16}};
     const BakeResult baked = bake(c, b);
     const auto dir = std::filesystem::temp_directory_path() / "xylo_test_slice";

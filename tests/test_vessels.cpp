@@ -59,7 +59,7 @@ radius_sd_mm = 0.02
     lat.stride[2] = 0;
     std::vector<float> vessel(static_cast<size_t>(n) * n);
     FieldOutputs out;
-    out.vessel = vessel.data();
+    out.add(attribute("vessel"), vessel.data());
     field.sample(lat, Footprint{}, out);
     double inside = 0;
     for (float v : vessel) inside += v;

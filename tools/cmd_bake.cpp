@@ -91,7 +91,7 @@ int runBake(const BakeArgs& a) {
     const BakeEstimate est = estimateBake(config, options);
     const double available = availableMemoryBytes();
     std::string gridList;
-    for (GridKind k : options.grids) gridList += (gridList.empty() ? "" : ",") + std::string(gridName(k));
+    for (const Attribute* g : options.grids) gridList += (gridList.empty() ? "" : ",") + std::string(g->name);
 
     if (a.dryRun) {
         std::cout << "# resolved config (" << loaded.sourceName << ")\n" << toToml(config) << "\n\n";

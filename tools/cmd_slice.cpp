@@ -101,11 +101,10 @@ int runSlice(const SliceArgs& a) {
     if (!a.channels.empty()) {
         std::stringstream ss(a.channels);
         for (std::string name; std::getline(ss, name, ',');) {
-            const auto c = channelFromName(name);
+            const auto c = sliceChannelFromName(name);
             if (!c)
-                throw InputError("--channels: unknown channel \"" + name +
-                                 "\" (expected some of shaded, reflectance, color, density, vessel, age, ray, fiber, "
-                                 "dive, flow)");
+                throw InputError("--channels: unknown channel \"" + name + "\" (expected some of " +
+                                 sliceChannelNames() + ")");
             o.channels.push_back(*c);
         }
     }

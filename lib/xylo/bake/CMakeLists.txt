@@ -1,6 +1,7 @@
 # Baking the field into sparse OpenVDB grids; .vdb files written whole, read with clear errors.
 add_library(xylo_bake STATIC
   bake.cpp
+  leaf_bake.cpp
   estimate.cpp
   vdb_io.cpp
   info.cpp)

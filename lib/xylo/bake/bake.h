@@ -14,6 +14,7 @@
 
 #include <openvdb/openvdb.h>
 
+#include "xylo/config/attributes.h"
 #include "xylo/config/config.h"
 #include "xylo/core/vec.h"
 
@@ -27,7 +28,7 @@ double mmPerUnit(WorldUnits units);
 struct BakeOptions {
     double voxelMm = 1.0;
     std::optional<BoxMm> regionMm;   ///< log frame; unset: the whole log
-    std::vector<GridKind> grids;     ///< the grids to make (never empty once resolved)
+    std::vector<const Attribute*> grids;  ///< the grids to make, rows of attributeTable() or any (never empty once resolved)
     bool half = false;               ///< store float grids as half (never `age`)
     WorldUnits units = WorldUnits::Metres;
     int threads = 0;                 ///< 0: all cores

@@ -97,8 +97,8 @@ BakeEstimate estimateBake(const LogConfig& config, const BakeOptions& o) {
     static const double vecNode2 = static_cast<double>(
         std::make_unique<openvdb::Vec3STree::RootNodeType::ChildNodeType>(openvdb::Coord(0), openvdb::Vec3s(0.0f))
             ->memUsage());
-    for (GridKind k : o.grids) {
-        const bool vec = k == GridKind::Color || k == GridKind::Fiber;
+    for (const Attribute* a : o.grids) {
+        const bool vec = a->components() == 3;
         e.gridBytes += leaves * (vec ? vecLeaf : floatLeaf) + internal1 * (vec ? vecNode1 : floatNode1) +
                        internal2 * (vec ? vecNode2 : floatNode2);
     }

@@ -10,6 +10,7 @@ add_custom_command(
   COMMENT "Embedding configs/default.toml")
 
 add_library(xylo_config STATIC
+  attributes.cpp
   config.cpp
   load.cpp
   toml_reader.cpp

@@ -110,16 +110,12 @@ struct DensityParams {
     double latewoodGcm3 = 0.82;
 };
 
-/// Grid names of a bake, in the order they are written.
-enum class GridKind { Density, Color, Reflectance, Vessel, Fiber, Age, Ray };
-inline constexpr int kGridKindCount = 7;
-const char* gridName(GridKind kind);
-std::optional<GridKind> gridFromName(const std::string& name);
+struct Attribute;  // a row of the table of the field's attributes (attributes.h)
 
 struct BakeParams {
     double voxelMm = 1.0;
     std::optional<std::array<double, 6>> regionMm;  ///< x0, y0, z0, x1, y1, z1 in the log frame
-    std::vector<GridKind> grids;                    ///< empty: every grid whose effect is on
+    std::vector<const Attribute*> grids;            ///< rows of attributeTable(); empty: every grid whose effect is on
     bool half = false;                              ///< save float grids as half (never `age`)
     int samples = 8;                                ///< subsamples per voxel for vessel and ray occupancy
 };
@@ -139,8 +135,6 @@ struct LogConfig {
 
     bool raysOn() const { return rays.densityPerMm2 > 0; }
     bool vesselsOn() const { return vessels.kind != VesselKind::None; }
-    /// The grids a bake writes by default: all, with `vessel` and `ray` only when their effect is on.
-    std::vector<GridKind> defaultGrids() const;
 };
 
 const char* vesselKindName(VesselKind kind);

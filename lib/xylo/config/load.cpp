@@ -8,6 +8,7 @@
 #include <limits>
 #include <sstream>
 
+#include "xylo/config/attributes.h"
 #include "xylo/config/toml_reader.h"
 #include "xylo/core/error.h"
 
@@ -264,29 +265,23 @@ struct Schema {
             names = r.strings("bake.grids");
         }
         if (names) {
-            std::string all;
-            for (int i = 0; i < kGridKindCount; ++i) all += (i ? ", " : "") + std::string(gridName(GridKind(i)));
             for (const std::string& name : *names) {
-                const auto kind = gridFromName(name);
-                if (!kind) {
-                    r.error("bake.grids", "unknown grid \"" + name + "\" (expected some of " + all + ")");
+                const Attribute* a = findAttribute(name);
+                if (!a) {
+                    r.error("bake.grids", "unknown grid \"" + name + "\" (expected some of " + attributeNames() + ")");
                     break;
                 }
-                if (std::find(p.grids.begin(), p.grids.end(), *kind) != p.grids.end()) {
+                if (std::find(p.grids.begin(), p.grids.end(), a) != p.grids.end()) {
                     r.error("bake.grids", "grid \"" + name + "\" named twice");
                     break;
                 }
-                if (*kind == GridKind::Vessel && !c.vesselsOn()) {
-                    r.error("bake.grids", "grid \"vessel\" needs vessels (vessels.kind is \"none\")");
+                if (!a->availableIn(c)) {
+                    r.error("bake.grids", "grid \"" + name + "\" needs " + a->requirement);
                     break;
                 }
-                if (*kind == GridKind::Ray && !c.raysOn()) {
-                    r.error("bake.grids", "grid \"ray\" needs rays (rays.density_per_mm2 is 0)");
-                    break;
-                }
-                p.grids.push_back(*kind);
+                p.grids.push_back(a);
             }
-            if (names->empty()) r.error("bake.grids", "expected at least one grid name (" + all + ")");
+            if (names->empty()) r.error("bake.grids", "expected at least one grid name (" + attributeNames() + ")");
         }
         p.half = r.boolean("bake.half", p.half);
         p.samples = static_cast<int>(r.integer("bake.samples", p.samples, 1, 256));
@@ -474,7 +469,7 @@ std::string toToml(const LogConfig& c) {
     w.number("voxel_mm", c.bake.voxelMm);
     if (c.bake.regionMm) w.numbers("region_mm", *c.bake.regionMm);
     std::vector<std::string> grids;
-    for (GridKind k : c.bake.grids.empty() ? c.defaultGrids() : c.bake.grids) grids.push_back(gridName(k));
+    for (const Attribute* a : c.bake.grids.empty() ? defaultAttributes(c) : c.bake.grids) grids.push_back(a->name);
     w.strings("grids", grids);
     w.boolean("half", c.bake.half);
     w.integer("samples", c.bake.samples);

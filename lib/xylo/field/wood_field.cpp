@@ -7,6 +7,8 @@
 #include <atomic>
 #include <cmath>
 #include <cstring>
+#include <limits>
+#include <stdexcept>
 
 namespace xylo {
 
@@ -15,6 +17,10 @@ namespace {
 constexpr double kPithMm = 1e-6;
 constexpr int kBlockDim = 8;
 constexpr int kBlockPoints = kBlockDim * kBlockDim * kBlockDim;
+/// A point list's block holds at most this many columns (runs of points with one x and z): as
+/// many as a lattice block's, so that a list of a leaf's columns is one block, while a list of
+/// scattered points (texels) gathers rays and vessels over a small window.
+constexpr int kListColumns = kBlockDim * kBlockDim;
 
 float clamp01f(double v) { return static_cast<float>(std::clamp(v, 0.0, 1.0)); }
 
@@ -30,11 +36,26 @@ struct WoodField::Column {
     Rings::Cache cache;    ///< table rows of this direction (pure; see Rings::Cache)
 };
 
+/// The subsample pattern of every footprint that is not a point (bake.samples subsamples).
 struct WoodField::Subsamples {
-    int n = 0;  ///< 0: point sample
+    int n = 0;
+    int patternFor = -1;  ///< the sample count `pattern` was filled for
+    SubsamplePattern pattern;
+};
+
+/// A footprint's half-axes, ready to project gradients onto.
+struct WoodField::FootprintAxes {
+    bool point = true;  ///< a point sample: no subsamples
     Vec3d halfAxis[3];
     bool axisAligned = false;  ///< halfAxis[k] = halfSize[k]·e_k (a voxel): dots are products
     double halfSize[3] = {0, 0, 0};
+    explicit FootprintAxes(const Footprint& fp) {
+        point = fp.isPoint();
+        for (int k = 0; k < 3; ++k) halfAxis[k] = fp.halfAxis[k];
+        axisAligned = fp.halfAxis[0].y == 0 && fp.halfAxis[0].z == 0 && fp.halfAxis[1].x == 0 &&
+                      fp.halfAxis[1].z == 0 && fp.halfAxis[2].x == 0 && fp.halfAxis[2].y == 0;
+        for (int k = 0; k < 3; ++k) halfSize[k] = fp.halfAxis[k][k];
+    }
     /// (v·halfAxis[0], v·halfAxis[1], v·halfAxis[2]).
     void project(const Vec3d& v, double out[3]) const {
         if (axisAligned) {
@@ -45,8 +66,6 @@ struct WoodField::Subsamples {
             for (int k = 0; k < 3; ++k) out[k] = dot(v, halfAxis[k]);
         }
     }
-    int patternFor = -1;  ///< the sample count `pattern` was filled for
-    SubsamplePattern pattern;
 };
 
 /// Stage one's result for one point: where it sits in (t, θ0) and how those change.
@@ -61,6 +80,7 @@ struct WoodField::PointState {
     /// the pith): the rays and vessels are both looked up there.
     double axisT[3], axisTheta[3], axisY[3];
     Rays::Reach reach;
+    bool area;  ///< anti-aliased over its footprint (set with the axes; false at the pith)
 };
 
 struct WoodField::RayList {
@@ -179,12 +199,8 @@ void WoodField::columnAt(double x, double z, Column& c) const {
     c.cache = Rings::Cache{};
 }
 
-void WoodField::makeSubsamples(const Footprint& fp, Subsamples& s) const {
-    for (int k = 0; k < 3; ++k) s.halfAxis[k] = fp.halfAxis[k];
-    s.axisAligned = fp.halfAxis[0].y == 0 && fp.halfAxis[0].z == 0 && fp.halfAxis[1].x == 0 &&
-                    fp.halfAxis[1].z == 0 && fp.halfAxis[2].x == 0 && fp.halfAxis[2].y == 0;
-    for (int k = 0; k < 3; ++k) s.halfSize[k] = fp.halfAxis[k][k];
-    s.n = fp.isPoint() ? 0 : std::clamp(mConfig.bake.samples, 1, kMaxSubsamples);
+void WoodField::makeSubsamples(Subsamples& s) const {
+    s.n = std::clamp(mConfig.bake.samples, 1, kMaxSubsamples);
     if (s.patternFor == s.n) return;
     s.patternFor = s.n;
     s.pattern.n = s.n;
@@ -257,7 +273,7 @@ void WoodField::vesselsNear(const Window& w, double thetaRef, std::vector<uint32
     mVessels.near(w.tLo - eps, w.tHi + eps, thetaRef + 0.5 * (w.dLo + w.dHi), 0.5 * (w.dHi - w.dLo) + eps, out);
 }
 
-void WoodField::attributes(const PointState& p, const Subsamples* sub, const RayList& rays,
+void WoodField::attributes(const PointState& p, const Subsamples& sub, const RayList& rays,
                            const std::vector<uint32_t>* vessels, FiberCells::Cache& cells, WoodSample& s) const {
     s.inside = p.inside;
     if (!p.inside) return;
@@ -275,7 +291,7 @@ void WoodField::attributes(const PointState& p, const Subsamples* sub, const Ray
         if (d.y < 0) d = -d;
         if (d != Vec3d{}) s.fiber = d;
     }
-    const bool footprint = sub && sub->n > 0 && !p.pith;  // (then p's axes are set)
+    const bool footprint = p.area;  // (then p's axes are set)
 
     // Ring profile and the fibre cell's brightness shift (§6).
     s.latewood = mProfile.latewood(t);
@@ -283,7 +299,7 @@ void WoodField::attributes(const PointState& p, const Subsamples* sub, const Ray
     s.fiberShift = mCells.shift(p.meanR, p.theta0, p.y, cells);
     double refl = std::clamp(s.ringReflectance + s.fiberShift, 0.0, 1.0);
 
-    const SubsamplePattern& pattern = footprint ? sub->pattern : kPointPattern;
+    const SubsamplePattern& pattern = footprint ? sub.pattern : kPointPattern;
 
     // Rays: occupancy over the footprint, linearised in (t, θ0, y).
     s.ray = 0;
@@ -312,13 +328,14 @@ void WoodField::attributes(const PointState& p, const Subsamples* sub, const Ray
     s.densityGcm3 = mProfile.densityGcm3(s.latewood) * (1.0 - s.vessel);
 }
 
-void WoodField::projectFootprint(const Subsamples* sub, PointState& p) {
+void WoodField::projectFootprint(const FootprintAxes& axes, const Subsamples& sub, PointState& p) {
     for (int k = 0; k < 3; ++k) p.axisT[k] = p.axisTheta[k] = p.axisY[k] = 0;
     p.reach = Rays::Reach{0, 0, 0};
-    if (!p.inside || !sub || sub->n == 0 || p.pith) return;
-    sub->project(p.gradT, p.axisT);
-    sub->project(p.gradTheta0, p.axisTheta);
-    sub->project(Vec3d{0, 1, 0}, p.axisY);
+    p.area = p.inside && !axes.point && sub.n > 0 && !p.pith;
+    if (!p.area) return;
+    axes.project(p.gradT, p.axisT);
+    axes.project(p.gradTheta0, p.axisTheta);
+    axes.project(Vec3d{0, 1, 0}, p.axisY);
     for (int k = 0; k < 3; ++k) {
         p.reach.dt += std::fabs(p.axisT[k]);
         p.reach.dTheta += std::fabs(p.axisTheta[k]);
@@ -349,30 +366,29 @@ void WoodField::gatherRays(const Window& w, double thetaMid, RayList& list) cons
     mRays.gather(w.tLo, w.tHi, thetaMid, std::max(w.dHi, -w.dLo), w.yLo, w.yHi, w.rMin, list.rays);
 }
 
-WoodSample WoodField::sample(const Vec3d& pLog, const Footprint& footprint) const {
-    Column c;
-    columnAt(pLog.x, pLog.z, c);
-    auto subHolder = std::make_unique<Subsamples>();
-    Subsamples& sub = *subHolder;
-    makeSubsamples(footprint, sub);
-    PointState p;
-    p.column = 0;
-    locate(c, pLog.y, mGrain.axial(pLog.y), true, p);
-    projectFootprint(&sub, p);
-    RayList rays;
-    double thetaMid;
-    if (mRays.enabled() && firstTheta0(&p, 1, thetaMid)) {
-        Window w;
-        window(&p, 1, thetaMid, w);
-        gatherRays(w, thetaMid, rays);
-    }
-    WoodSample s;
-    FiberCells::Cache cells;
-    attributes(p, &sub, rays, nullptr, cells, s);
-    return s;
+FieldOutputs& FieldOutputs::add(const Attribute& attribute, float* data) {
+    if (count == kMaxAttributes) throw std::logic_error("FieldOutputs: more than 16 attributes asked for");
+    outputs[count++] = {&attribute, data};
+    const double inf = std::numeric_limits<double>::infinity();
+    const int three = attribute.components() == 3 ? 1 : 0;
+    mStore[three][mStoreCount[three]++] = {data, attribute.sampleOffset, attribute.clamp01 ? 0.0 : -inf,
+                                           attribute.clamp01 ? 1.0 : inf};
+    return *this;
 }
 
-void WoodField::sample(const Lattice& lat, const Footprint& footprint, const FieldOutputs& out) const {
+float* FieldOutputs::find(const Attribute& attribute) const {
+    for (int i = 0; i < count; ++i)
+        if (outputs[i].attribute == &attribute) return outputs[i].data;
+    return nullptr;
+}
+
+bool FieldOutputs::needsGradients() const {
+    for (int i = 0; i < count; ++i)
+        if (outputs[i].attribute->needsGradients) return true;
+    return false;
+}
+
+WoodField::Scratch& WoodField::scratch() const {
     static thread_local std::unique_ptr<Scratch> tls;
     if (!tls) tls = std::make_unique<Scratch>();
     Scratch& sc = *tls;
@@ -380,10 +396,78 @@ void WoodField::sample(const Lattice& lat, const Footprint& footprint, const Fie
         sc.validColumns = 0;
         sc.columnsOf = mId;
     }
-    Subsamples& sub = sc.sub;
-    makeSubsamples(footprint, sub);
-    const bool wantGradients =
-        out.fiber != nullptr || (!footprint.isPoint() && (mVessels.enabled() || mRays.enabled()));
+    makeSubsamples(sc.sub);
+    return sc;
+}
+
+template <typename Sink>
+void WoodField::finishBlock(Scratch& sc, int np, Sink&& sink) const {
+    // Stage two: each column's window in (t, θ0, y), relative to the block's ray reference (the
+    // first point inside; without rays, the column's own first point), and the rays near the
+    // block, once: the block's window is their union.
+    double blockRef = 0;
+    const bool rays = mRays.enabled() && firstTheta0(sc.points, np, blockRef);
+    int columns = 0;
+    Window blockWindow;
+    for (int i = 0; i < np; ++columns) {
+        int end = i + 1;
+        while (end < np && sc.points[end].column == sc.points[i].column) ++end;
+        sc.columnStart[columns] = i;
+        sc.columnRef[columns] = blockRef;
+        if (!mRays.enabled()) firstTheta0(sc.points + i, end - i, sc.columnRef[columns]);
+        // (Every column stage three may look at: selection and vessel test need two points.)
+        if (rays || (end - i > 1 && (mRays.enabled() || mVessels.enabled()))) {
+            Window& w = sc.windows[columns];
+            window(sc.points + i, end - i, sc.columnRef[columns], w);
+            if (rays) blockWindow.add(w);
+        }
+        i = end;
+    }
+    sc.columnStart[columns] = np;
+    sc.rays.rays.clear();
+    sc.rays.thetaMid = 0;
+    if (rays) gatherRays(blockWindow, blockRef, sc.rays);
+    // Stage three: the attributes, a column at a time. A column's points see only a few of the
+    // block's rays (a block is 8 columns wide in θ): select those once.
+    WoodSample s;
+    for (int c = 0; c < columns; ++c) {
+        int i = sc.columnStart[c];
+        const int end = sc.columnStart[c + 1];
+        const bool select = end - i > 1 && mRays.enabled();
+        const bool vesselTest = end - i > 1 && mVessels.enabled();
+        const Window& w = sc.windows[c];
+        if (select) selectRays(w, sc.rays, sc.columnRays);
+        // The vessels near the column, once (most columns of ring-porous wood have none).
+        if (vesselTest) vesselsNear(w, sc.columnRef[c], sc.columnVessels);
+        for (; i < end; ++i) {
+            // attributes() sets every field store() reads for a point inside.
+            attributes(sc.points[i], sc.sub, select ? sc.columnRays : sc.rays,
+                       vesselTest ? &sc.columnVessels : nullptr, sc.cells, s);
+            sink(s, i);
+        }
+    }
+}
+
+WoodSample WoodField::sample(const Vec3d& pLog, const Footprint& footprint) const {
+    // A block of one point, in this thread's scratch (its column slot 0 is rewritten, memo and all).
+    Scratch& sc = scratch();
+    columnAt(pLog.x, pLog.z, sc.columns[0]);
+    sc.columnX[0] = pLog.x;
+    sc.columnZ[0] = pLog.z;
+    sc.validColumns = std::max(sc.validColumns, 1);
+    PointState& p = sc.points[0];
+    p.column = 0;
+    locate(sc.columns[0], pLog.y, mGrain.axial(pLog.y), true, p);
+    projectFootprint(FootprintAxes(footprint), sc.sub, p);
+    WoodSample out;
+    finishBlock(sc, 1, [&](const WoodSample& s, int) { out = s; });
+    return out;
+}
+
+void WoodField::sample(const Lattice& lat, const Footprint& footprint, const FieldOutputs& out) const {
+    Scratch& sc = scratch();
+    const FootprintAxes axes(footprint);
+    const bool wantGradients = out.needsGradients() || (!footprint.isPoint() && (mVessels.enabled() || mRays.enabled()));
     // Iterate the axis along the tree axis innermost (if there is one): its points share r, θ.
     int inner = -1;
     for (int k = 0; k < 3; ++k)
@@ -392,8 +476,11 @@ void WoodField::sample(const Lattice& lat, const Footprint& footprint, const Fie
             inner = k;
     if (inner < 0) inner = 2;
     const int a = (inner + 1) % 3, b = (inner + 2) % 3;
+    // Then every point of a column has the same x and z, bit for bit (the inner step adds zeros).
     const bool shareColumn = lat.step[inner].x == 0 && lat.step[inner].z == 0;
+    auto store = [&](const WoodSample& s, int i) { WoodField::store(s, sc.outIndex[i], out); };
 
+    int ijk[3];
     for (int a0 = 0; a0 < lat.count[a]; a0 += kBlockDim)
         for (int b0 = 0; b0 < lat.count[b]; b0 += kBlockDim)
             for (int i0 = 0; i0 < lat.count[inner]; i0 += kBlockDim) {
@@ -403,8 +490,11 @@ void WoodField::sample(const Lattice& lat, const Footprint& footprint, const Fie
                 int np = 0, nc = 0;
                 for (int ia = a0; ia < a1; ++ia)
                     for (int ib = b0; ib < b1; ++ib) {
-                        const Vec3d base = lat.origin + lat.step[a] * ia + lat.step[b] * ib;
+                        ijk[a] = ia;
+                        ijk[b] = ib;
                         if (shareColumn) {
+                            ijk[inner] = i0;
+                            const Vec3d base = lat.point(ijk[0], ijk[1], ijk[2]);
                             if (nc >= sc.validColumns || std::memcmp(&sc.columnX[nc], &base.x, sizeof(double)) != 0 ||
                                 std::memcmp(&sc.columnZ[nc], &base.z, sizeof(double)) != 0) {
                                 columnAt(base.x, base.z, sc.columns[nc]);
@@ -415,7 +505,8 @@ void WoodField::sample(const Lattice& lat, const Footprint& footprint, const Fie
                             ++nc;
                         }
                         for (int ii = i0; ii < i1; ++ii) {
-                            const Vec3d p = base + lat.step[inner] * ii;
+                            ijk[inner] = ii;
+                            const Vec3d p = lat.point(ijk[0], ijk[1], ijk[2]);
                             if (!shareColumn) {
                                 columnAt(p.x, p.z, sc.columns[nc++]);
                                 sc.validColumns = 0;  // not kept: the slots now hold other points' columns
@@ -423,81 +514,80 @@ void WoodField::sample(const Lattice& lat, const Footprint& footprint, const Fie
                             PointState& ps = sc.points[np];
                             ps.column = nc - 1;
                             locate(sc.columns[nc - 1], p.y, sc.axial[ii - i0].at(mGrain, p.y), wantGradients, ps);
-                            projectFootprint(&sub, ps);
-                            sc.outIndex[np] = ia * lat.stride[a] + ib * lat.stride[b] + ii * lat.stride[inner];
+                            projectFootprint(axes, sc.sub, ps);
+                            sc.outIndex[np] = ijk[0] * lat.stride[0] + ijk[1] * lat.stride[1] + ijk[2] * lat.stride[2];
                             ++np;
                         }
                     }
-                // Stage two: each column's window in (t, θ0, y), relative to the block's ray
-                // reference (the first point inside; without rays, the column's own first point),
-                // and the rays near the block, once: the block's window is their union.
-                double blockRef = 0;
-                const bool rays = mRays.enabled() && firstTheta0(sc.points, np, blockRef);
-                int columns = 0;
-                Window blockWindow;
-                for (int i = 0; i < np; ++columns) {
-                    int end = i + 1;
-                    while (end < np && sc.points[end].column == sc.points[i].column) ++end;
-                    sc.columnStart[columns] = i;
-                    sc.columnRef[columns] = blockRef;
-                    if (!mRays.enabled()) firstTheta0(sc.points + i, end - i, sc.columnRef[columns]);
-                    // (Every column stage three may look at: selection and vessel test need two points.)
-                    if (rays || (end - i > 1 && (mRays.enabled() || mVessels.enabled()))) {
-                        Window& w = sc.windows[columns];
-                        window(sc.points + i, end - i, sc.columnRef[columns], w);
-                        if (rays) blockWindow.add(w);
-                    }
-                    i = end;
-                }
-                sc.columnStart[columns] = np;
-                sc.rays.rays.clear();
-                sc.rays.thetaMid = 0;
-                if (rays) gatherRays(blockWindow, blockRef, sc.rays);
-                // Stage three: the attributes, a column at a time. A column's points see only a
-                // few of the block's rays (a block is 8 columns wide in θ): select those once.
-                WoodSample s;
-                for (int c = 0; c < columns; ++c) {
-                    int i = sc.columnStart[c];
-                    const int end = sc.columnStart[c + 1];
-                    const bool select = end - i > 1 && mRays.enabled();
-                    const bool vesselTest = end - i > 1 && mVessels.enabled();
-                    const Window& w = sc.windows[c];
-                    if (select) selectRays(w, sc.rays, sc.columnRays);
-                    // The vessels near the column, once (most columns of ring-porous wood have none).
-                    if (vesselTest) vesselsNear(w, sc.columnRef[c], sc.columnVessels);
-                    for (; i < end; ++i) {
-                        // attributes() sets every field store() reads for a point inside.
-                        attributes(sc.points[i], &sub, select ? sc.columnRays : sc.rays,
-                                   vesselTest ? &sc.columnVessels : nullptr, sc.cells, s);
-                        store(s, sc.outIndex[i], out);
-                    }
-                }
+                finishBlock(sc, np, store);
             }
+}
+
+void WoodField::sample(const Vec3d* points, const Footprint* footprints, size_t count, const FieldOutputs& out) const {
+    Scratch& sc = scratch();
+    const FootprintAxes pointAxes{Footprint{}};
+    const bool effects = mVessels.enabled() || mRays.enabled();
+    const bool gradients = out.needsGradients();
+    auto store = [&](const WoodSample& s, int i) { WoodField::store(s, sc.outIndex[i], out); };
+    for (size_t start = 0; start < count;) {
+        // A block: up to kBlockPoints points in up to kListColumns columns, a column being a run
+        // of consecutive points with the same x and z (bit for bit), which share r, θ and the
+        // ring rows of their direction.
+        int np = 0, nc = 0, run = 0;
+        while (start + np < count && np < kBlockPoints) {
+            const Vec3d& p = points[start + np];
+            if (nc == 0 || std::memcmp(&sc.columnX[nc - 1], &p.x, sizeof(double)) != 0 ||
+                std::memcmp(&sc.columnZ[nc - 1], &p.z, sizeof(double)) != 0) {
+                if (nc == kListColumns) break;
+                // Slot nc may still hold this column (the memo: slots [0, nc) hold this block's).
+                if (nc >= sc.validColumns || std::memcmp(&sc.columnX[nc], &p.x, sizeof(double)) != 0 ||
+                    std::memcmp(&sc.columnZ[nc], &p.z, sizeof(double)) != 0) {
+                    columnAt(p.x, p.z, sc.columns[nc]);
+                    sc.columnX[nc] = p.x;
+                    sc.columnZ[nc] = p.z;
+                    sc.validColumns = std::max(sc.validColumns, nc + 1);
+                }
+                ++nc;
+                run = 0;
+            }
+            const Footprint* fp = footprints ? &footprints[start + np] : nullptr;
+            const FootprintAxes axes = fp ? FootprintAxes(*fp) : pointAxes;
+            PointState& ps = sc.points[np];
+            ps.column = nc - 1;
+            locate(sc.columns[nc - 1], p.y, sc.axial[run % kBlockDim].at(mGrain, p.y),
+                   gradients || (!axes.point && effects), ps);
+            projectFootprint(axes, sc.sub, ps);
+            sc.outIndex[np] = static_cast<int64_t>(start) + np;
+            ++np;
+            ++run;
+        }
+        finishBlock(sc, np, store);
+        start += static_cast<size_t>(np);
+    }
 }
 
 void WoodField::store(const WoodSample& s, int64_t o, const FieldOutputs& out) {
     if (out.inside) out.inside[o] = s.inside ? 1 : 0;
     if (!s.inside) {
-        if (out.age) out.age[o] = 0;
-        if (out.reflectance) out.reflectance[o] = 0;
-        if (out.density) out.density[o] = 0;
-        if (out.vessel) out.vessel[o] = 0;
-        if (out.ray) out.ray[o] = 0;
-        if (out.color) out.color[3 * o] = out.color[3 * o + 1] = out.color[3 * o + 2] = 0;
-        if (out.fiber) out.fiber[3 * o] = out.fiber[3 * o + 1] = out.fiber[3 * o + 2] = 0;
+        for (int i = 0; i < out.mStoreCount[0]; ++i) out.mStore[0][i].data[o] = 0.0f;
+        for (int i = 0; i < out.mStoreCount[1]; ++i) {
+            float* dst = out.mStore[1][i].data + 3 * o;
+            dst[0] = dst[1] = dst[2] = 0.0f;
+        }
         return;
     }
-    if (out.age) out.age[o] = static_cast<float>(s.ageYears);
-    if (out.reflectance) out.reflectance[o] = clamp01f(s.reflectance);
-    if (out.density) out.density[o] = static_cast<float>(s.densityGcm3);
-    if (out.vessel) out.vessel[o] = clamp01f(s.vessel);
-    if (out.ray) out.ray[o] = clamp01f(s.ray);
-    if (out.color)
-        for (int i = 0; i < 3; ++i) out.color[3 * o + i] = static_cast<float>(s.color[i]);
-    if (out.fiber) {
-        out.fiber[3 * o] = static_cast<float>(s.fiber.x);
-        out.fiber[3 * o + 1] = static_cast<float>(s.fiber.y);
-        out.fiber[3 * o + 2] = static_cast<float>(s.fiber.z);
+    // As Attribute::value(), inline: the double(s) at the output's offset, clamped to its bounds
+    // (std::clamp's: ±∞ returns the value as it is), rounded to float.
+    const char* base = reinterpret_cast<const char*>(&s);
+    for (int i = 0; i < out.mStoreCount[0]; ++i) {
+        const FieldOutputs::Store& q = out.mStore[0][i];
+        q.data[o] = static_cast<float>(std::clamp(*reinterpret_cast<const double*>(base + q.sampleOffset), q.lo, q.hi));
+    }
+    for (int i = 0; i < out.mStoreCount[1]; ++i) {
+        const FieldOutputs::Store& q = out.mStore[1][i];
+        const double* v = reinterpret_cast<const double*>(base + q.sampleOffset);
+        float* dst = q.data + 3 * o;
+        for (int c = 0; c < 3; ++c) dst[c] = static_cast<float>(std::clamp(v[c], q.lo, q.hi));
     }
 }
 

@@ -13,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "xylo/config/attributes.h"
 #include "xylo/config/config.h"
 #include "xylo/core/vec.h"
 #include "xylo/model/fiber_cells.h"
@@ -29,52 +30,62 @@ namespace xylo {
 /// zero third. All zero: a point sample. Vessel and ray occupancy average subsamples over it.
 struct Footprint {
     Vec3d halfAxis[3];
+    /// A voxel of the log frame's axes, `voxelMm` on a side.
     static Footprint voxel(double voxelMm) {
         const double h = 0.5 * voxelMm;
         return {{Vec3d{h, 0, 0}, Vec3d{0, h, 0}, Vec3d{0, 0, h}}};
     }
+    /// A voxel whose edges are these vectors (mm, log frame): a voxel of a grid rotated in the
+    /// log. With the log frame's axes it is voxel(edge length), bit for bit.
+    static Footprint voxel(const Vec3d& edge0, const Vec3d& edge1, const Vec3d& edge2) {
+        return {{edge0 * 0.5, edge1 * 0.5, edge2 * 0.5}};
+    }
     bool isPoint() const { return halfAxis[0] == Vec3d{} && halfAxis[1] == Vec3d{} && halfAxis[2] == Vec3d{}; }
 };
 
-/// Everything the field knows at one point, in double precision.
-struct WoodSample {
-    bool inside = false;        ///< inside the log (0 <= y <= length, r <= bark radius)
-    double ageYears = 0;        ///< growth time t
-    double theta0Rad = 0;       ///< end-face angle of the fibre through the point, [0, 2π)
-    double meanRadiusMm = 0;    ///< R̄(t)
-    double grainSlope = 0;      ///< G(t, y)
-    double latewood = 0;        ///< λ in [0, 1]
-    double ringReflectance = 0; ///< the ring profile before shift, rays and vessels
-    double fiberShift = 0;      ///< brightness shift of the fibre cell
-    double reflectance = 0;     ///< the paper's value, in [0, 1]
-    Rgb color{0, 0, 0};         ///< linear RGB albedo
-    double densityGcm3 = 0;
-    double vessel = 0;          ///< occupancy in [0, 1]
-    double ray = 0;             ///< occupancy in [0, 1]
-    Vec3d fiber{0, 1, 0};       ///< unit fibre direction, log frame, y component >= 0
-    Vec3d gradAge, gradTheta0;  ///< ∇t (years/mm) and ∇θ0 (rad/mm)
-};
-
-/// A lattice of points origin + i·step[0] + j·step[1] + k·step[2]; the result for (i, j, k)
-/// goes to index i·stride[0] + j·stride[1] + k·stride[2] of each output array.
+/// A lattice of points: point (i, j, k) is origin + step[0]·i + step[1]·j + step[2]·k, summed
+/// in that order (point(), which the field uses too); its result goes to index
+/// i·stride[0] + j·stride[1] + k·stride[2] of each output array.
 struct Lattice {
     Vec3d origin;
     Vec3d step[3];
     int count[3] = {1, 1, 1};
     int64_t stride[3] = {0, 0, 0};
+    Vec3d point(int i, int j, int k) const { return origin + step[0] * i + step[1] * j + step[2] * k; }
 };
 
-/// Output arrays of a lattice evaluation; null pointers are not computed. Points outside the
-/// log get inside = 0 and zeros everywhere.
+/// Where a query's results go: the attributes asked for, each into an array of
+/// attribute.components() floats per point, and (optionally) whether each point is inside the
+/// log. Points outside the log get inside = 0 and zeros in every array.
 struct FieldOutputs {
+    static constexpr int kMaxAttributes = 16;
+    struct Output {
+        const Attribute* attribute;
+        float* data;
+    };
     uint8_t* inside = nullptr;
-    float* age = nullptr;
-    float* reflectance = nullptr;
-    float* density = nullptr;
-    float* vessel = nullptr;
-    float* ray = nullptr;
-    float* color = nullptr;  ///< 3 floats per point
-    float* fiber = nullptr;  ///< 3 floats per point
+    Output outputs[kMaxAttributes];
+    int count = 0;
+
+    /// Asks for `attribute` into `data`; std::logic_error past kMaxAttributes outputs.
+    FieldOutputs& add(const Attribute& attribute, float* data);
+    /// The array an attribute goes to, or null.
+    float* find(const Attribute& attribute) const;
+    /// Whether some attribute asked for needs the gradients of t and θ0 (the fibre does).
+    bool needsGradients() const;
+
+private:
+    friend class WoodField;
+    /// The outputs as the field stores them for every point (a branch-free loop each for those
+    /// of one component and those of three): where the value is in WoodSample, the bounds it
+    /// is clamped to ([0, 1], or ±∞ for none). Kept by add().
+    struct Store {
+        float* data;
+        size_t sampleOffset;
+        double lo, hi;
+    };
+    Store mStore[2][kMaxAttributes];
+    int mStoreCount[2] = {0, 0};
 };
 
 class WoodField {
@@ -105,6 +116,15 @@ public:
     /// The attributes the outputs ask for, at every point of the lattice.
     void sample(const Lattice& lattice, const Footprint& footprint, const FieldOutputs& out) const;
 
+    /// The attributes the outputs ask for at a list of points, each with its own footprint
+    /// (texels on a surface): the result for points[i] goes to index i of each output array.
+    /// `footprints` null: every point is a point sample. Results are those of sample(points[i],
+    /// footprints[i]), whatever the list; points near each other in the list share look-ups
+    /// (ring rows, rays, vessels), and runs of points with the same x and z (a column along the
+    /// tree axis) share their column, so a coherent order (a texture's rows, a leaf's columns)
+    /// is as fast per point as a lattice.
+    void sample(const Vec3d* pointsLog, const Footprint* footprints, size_t count, const FieldOutputs& out) const;
+
     /// Bytes the field's tables take (for the memory estimate of a bake).
     size_t memoryBytes() const;
     /// Bytes the tables of a field over `domain` would take, without building them.
@@ -117,6 +137,7 @@ public:
 private:
     struct Column;
     struct Subsamples;
+    struct FootprintAxes;
     struct PointState;
     struct Scratch;
     struct RayList;
@@ -149,16 +170,24 @@ private:
     static bool firstTheta0(const PointState* points, int count, double& theta0);
     /// The rays of a block's list that some point of a window (a column of it) can reach.
     void selectRays(const Window& window, const RayList& block, RayList& out) const;
-    /// A located point's footprint in (t, θ0, y): its half-axes and how far it reaches.
-    static void projectFootprint(const Subsamples* sub, PointState& p);
+    /// A located point's footprint in (t, θ0, y): its half-axes and how far it reaches (none for a
+    /// point sample, or when the pattern has no subsamples).
+    static void projectFootprint(const FootprintAxes& axes, const Subsamples& sub, PointState& p);
     /// The vessels that can reach some point of a column window (relative to thetaRef).
     void vesselsNear(const Window& window, double thetaRef, std::vector<uint32_t>& out) const;
     /// Stage three: every attribute of one located point; `vessels`, if given, lists every
     /// vessel that can reach it.
-    void attributes(const PointState& p, const Subsamples* sub, const RayList& rays,
+    void attributes(const PointState& p, const Subsamples& sub, const RayList& rays,
                     const std::vector<uint32_t>* vessels, FiberCells::Cache& cells, WoodSample& s) const;
+    /// Stages two and three for the located points sc.points[0, count) of a block, whose runs of
+    /// equal column index are its columns; `sink(sample, i)` takes each point's attributes.
+    template <typename Sink>
+    void finishBlock(Scratch& sc, int count, Sink&& sink) const;
     static void store(const WoodSample& s, int64_t index, const FieldOutputs& out);
-    void makeSubsamples(const Footprint& footprint, Subsamples& out) const;
+    /// This thread's scratch, its column memo cleared if it last served another field.
+    Scratch& scratch() const;
+    /// The subsample pattern of the config's bake.samples (kept while that does not change).
+    void makeSubsamples(Subsamples& out) const;
 
     LogConfig mConfig;
     Rings mRings;

@@ -1,6 +1,7 @@
 // The slicing loop: row blocks in parallel, k × k samples per pixel, shading per sample.
 #include "xylo/slice/slice.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -15,52 +16,63 @@ namespace xylo {
 
 namespace {
 
-struct ChannelInfo {
-    Channel channel;
-    const char* name;
-    std::vector<const char*> planes;
-};
+constexpr int kRowsPerTask = 4;
 
-const ChannelInfo kChannels[kChannelCount] = {
-    {Channel::Shaded, "shaded", {"R", "G", "B", "A"}},
-    {Channel::Reflectance, "reflectance", {"reflectance.V"}},
-    {Channel::Color, "color", {"color.R", "color.G", "color.B"}},
-    {Channel::Density, "density", {"density.V"}},
-    {Channel::Vessel, "vessel", {"vessel.V"}},
-    {Channel::Age, "age", {"age.V"}},
-    {Channel::Ray, "ray", {"ray.V"}},
-    {Channel::Fiber, "fiber", {"fiber.X", "fiber.Y", "fiber.Z"}},
-    {Channel::Dive, "dive", {"dive.V"}},
-    {Channel::Flow, "flow", {"flow.U", "flow.V"}},
-};
-
-/// The grids a channel needs from a source.
-std::vector<GridKind> needs(Channel c, bool grey) {
-    switch (c) {
-        case Channel::Shaded: return {GridKind::Fiber, grey ? GridKind::Reflectance : GridKind::Color};
-        case Channel::Reflectance: return {GridKind::Reflectance};
-        case Channel::Color: return {GridKind::Color};
-        case Channel::Density: return {GridKind::Density};
-        case Channel::Vessel: return {GridKind::Vessel};
-        case Channel::Age: return {GridKind::Age};
-        case Channel::Ray: return {GridKind::Ray};
-        case Channel::Fiber:
-        case Channel::Dive:
-        case Channel::Flow: return {GridKind::Fiber};
+/// The attributes a channel group needs from a source.
+std::vector<const Attribute*> needs(const SliceChannel& c, bool grey) {
+    switch (c.kind) {
+        case SliceChannel::Kind::Shaded: return {&attribute("fiber"), &attribute(grey ? "reflectance" : "color")};
+        case SliceChannel::Kind::Attribute: return {c.attribute};
+        case SliceChannel::Kind::Dive:
+        case SliceChannel::Kind::Flow: return {&attribute("fiber")};
     }
     return {};
 }
 
-constexpr int kRowsPerTask = 4;
-
 }  // namespace
 
-const char* channelName(Channel c) { return kChannels[static_cast<int>(c)].name; }
+std::string SliceChannel::name() const {
+    switch (kind) {
+        case Kind::Shaded: return "shaded";
+        case Kind::Attribute: return attribute->name;
+        case Kind::Dive: return "dive";
+        case Kind::Flow: return "flow";
+    }
+    return "?";
+}
 
-std::optional<Channel> channelFromName(const std::string& name) {
-    for (const ChannelInfo& i : kChannels)
-        if (name == i.name) return i.channel;
+std::vector<std::string> SliceChannel::planes() const {
+    switch (kind) {
+        case Kind::Shaded: return {"R", "G", "B", "A"};
+        case Kind::Attribute: {
+            std::vector<std::string> out;
+            for (int c = 0; c < attribute->components(); ++c) out.push_back(attribute->channel(c));
+            return out;
+        }
+        case Kind::Dive: return {"dive.V"};
+        case Kind::Flow: return {"flow.U", "flow.V"};
+    }
+    return {};
+}
+
+std::vector<SliceChannel> sliceChannels() {
+    std::vector<SliceChannel> all = {SliceChannel::shaded()};
+    for (const Attribute& a : attributeTable()) all.push_back(SliceChannel::of(a));
+    all.push_back(SliceChannel::dive());
+    all.push_back(SliceChannel::flow());
+    return all;
+}
+
+std::optional<SliceChannel> sliceChannelFromName(const std::string& name) {
+    for (const SliceChannel& c : sliceChannels())
+        if (c.name() == name) return c;
     return std::nullopt;
+}
+
+std::string sliceChannelNames() {
+    std::string all;
+    for (const SliceChannel& c : sliceChannels()) all += (all.empty() ? "" : ", ") + c.name();
+    return all;
 }
 
 Vec3d lightAtIncidenceDeg(const SlicePlane& plane, double deltaDeg) {
@@ -74,34 +86,74 @@ SliceResult slice(const SliceSource& source, const SliceOptions& o) {
     if (o.spp < 1 || k * k != o.spp || k > 16)
         throw InputError("--spp: expected a square number of samples per pixel (1, 4, 9, 16, … 256), got " +
                          std::to_string(o.spp));
-    // Channels: the asked ones (each must be available), or all available.
-    bool want[kChannelCount] = {};
+    const bool grey = o.shading.greyAlbedo;
+    // The channel groups: the asked ones (each must be available), or all available; in the
+    // order of sliceChannels() (then of the asked list, for attributes outside the table).
+    std::vector<SliceChannel> groups;
+    auto wanted = [&](const SliceChannel& c) { return std::find(groups.begin(), groups.end(), c) != groups.end(); };
     if (o.channels.empty()) {
-        for (const ChannelInfo& i : kChannels) {
+        for (const SliceChannel& c : sliceChannels()) {
             bool ok = true;
-            for (GridKind g : needs(i.channel, o.shading.greyAlbedo)) ok = ok && source.has(g);
-            want[static_cast<int>(i.channel)] = ok;
+            for (const Attribute* a : needs(c, grey)) ok = ok && source.has(*a);
+            if (ok) groups.push_back(c);
         }
     } else {
-        for (Channel c : o.channels) {
-            for (GridKind g : needs(c, o.shading.greyAlbedo))
-                if (!source.has(g))
-                    throw InputError(source.description() + ": channel \"" + channelName(c) + "\" needs the \"" +
-                                     gridName(g) + "\" grid, which the source does not have");
-            want[static_cast<int>(c)] = true;
+        for (const SliceChannel& c : o.channels) {
+            for (const Attribute* a : needs(c, grey))
+                if (!source.has(*a))
+                    throw InputError(source.description() + ": channel \"" + c.name() + "\" needs the \"" + a->name +
+                                     "\" grid, which the source does not have");
         }
+        for (const SliceChannel& c : sliceChannels())
+            if (std::find(o.channels.begin(), o.channels.end(), c) != o.channels.end()) groups.push_back(c);
+        for (const SliceChannel& c : o.channels)
+            if (!wanted(c)) groups.push_back(c);
     }
-    const bool anyFiber = want[int(Channel::Shaded)] || want[int(Channel::Fiber)] || want[int(Channel::Dive)] ||
-                          want[int(Channel::Flow)];
-    if (want[int(Channel::Shaded)] && o.lights.empty()) throw InputError("slice: shading needs a light");
+    const bool shade = wanted(SliceChannel::shaded());
+    if (shade && o.lights.empty()) throw InputError("slice: shading needs a light");
+    const Attribute& fiberAttr = attribute("fiber");
+    const Attribute& albedoAttr = attribute(grey ? "reflectance" : "color");
+    const bool anyFiber = shade || wanted(SliceChannel::of(fiberAttr)) || wanted(SliceChannel::dive()) ||
+                          wanted(SliceChannel::flow());
+
+    // What the source evaluates: the attribute groups, and what shading, dive and flow need.
+    std::vector<const Attribute*> evaluated;
+    auto evaluate = [&](const Attribute* a) {
+        if (std::find(evaluated.begin(), evaluated.end(), a) == evaluated.end()) evaluated.push_back(a);
+    };
+    for (const SliceChannel& c : groups)
+        for (const Attribute* a : needs(c, grey)) evaluate(a);
+    auto slot = [&](const Attribute& a) {
+        return static_cast<int>(std::find(evaluated.begin(), evaluated.end(), &a) - evaluated.begin());
+    };
+    const int fiberSlot = anyFiber ? slot(fiberAttr) : -1;
+    const int albedoSlot = shade ? slot(albedoAttr) : -1;
 
     SliceResult result;
     result.image = ImageF(plane.widthPx, plane.heightPx);
     ImageF& img = result.image;
-    std::vector<float*> planeOf[kChannelCount];
-    for (const ChannelInfo& i : kChannels)
-        if (want[static_cast<int>(i.channel)])
-            for (const char* name : i.planes) planeOf[static_cast<int>(i.channel)].push_back(img.add(name));
+    // Each attribute group's planes, with its slot and where its sums sit in a pixel's.
+    struct DataGroup {
+        const Attribute* attribute;
+        int slot, sum;
+        std::vector<float*> planes;
+    };
+    std::vector<DataGroup> data;
+    std::vector<float*> shadedPlanes, divePlanes, flowPlanes;
+    int sums = 0;
+    for (const SliceChannel& c : groups) {
+        std::vector<float*> planes;
+        for (const std::string& name : c.planes()) planes.push_back(img.add(name));
+        switch (c.kind) {
+            case SliceChannel::Kind::Shaded: shadedPlanes = planes; break;
+            case SliceChannel::Kind::Dive: divePlanes = planes; break;
+            case SliceChannel::Kind::Flow: flowPlanes = planes; break;
+            case SliceChannel::Kind::Attribute:
+                data.push_back({c.attribute, slot(*c.attribute), sums, planes});
+                sums += c.attribute->components();
+                break;
+        }
+    }
     const size_t extraLights = o.lights.size() > 1 ? o.lights.size() - 1 : 0;
     result.frames.assign(extraLights, std::vector<float>(3 * img.pixels(), 0.0f));
 
@@ -122,31 +174,23 @@ SliceResult slice(const SliceSource& source, const SliceOptions& o) {
     std::atomic<uint64_t> inside{0};
     auto body = [&](const tbb::blocked_range<int>& range) {
         const int cols = plane.widthPx * k;
-        std::vector<float> refl, dens, vess, age, ray, color, fiber;
+        std::vector<std::vector<float>> values(evaluated.size());
         std::vector<uint8_t> in;
-        std::vector<double> extra(3 * extraLights);
+        std::vector<double> sum(sums), extra(3 * extraLights);
         for (int task = range.begin(); task != range.end(); ++task) {
             if (o.interrupt && o.interrupt->load(std::memory_order_relaxed)) break;
             const int r0 = task * kRowsPerTask, r1 = std::min(plane.heightPx, r0 + kRowsPerTask);
             const int rows = (r1 - r0) * k;
             const size_t n = static_cast<size_t>(cols) * rows;
             in.resize(n);
-            auto sized = [&](std::vector<float>& v, bool on, int comps) -> float* {
-                if (!on) return nullptr;
-                v.resize(n * comps);
-                return v.data();
-            };
-            const bool shadeColor = want[int(Channel::Shaded)] && !o.shading.greyAlbedo;
-            const bool shadeGrey = want[int(Channel::Shaded)] && o.shading.greyAlbedo;
             FieldOutputs out;
             out.inside = in.data();
-            out.reflectance = sized(refl, want[int(Channel::Reflectance)] || shadeGrey, 1);
-            out.density = sized(dens, want[int(Channel::Density)], 1);
-            out.vessel = sized(vess, want[int(Channel::Vessel)], 1);
-            out.age = sized(age, want[int(Channel::Age)], 1);
-            out.ray = sized(ray, want[int(Channel::Ray)], 1);
-            out.color = sized(color, want[int(Channel::Color)] || shadeColor, 3);
-            out.fiber = sized(fiber, anyFiber, 3);
+            for (size_t j = 0; j < evaluated.size(); ++j) {
+                values[j].resize(n * evaluated[j]->components());
+                out.add(*evaluated[j], values[j].data());
+            }
+            const float* fiber = fiberSlot >= 0 ? values[fiberSlot].data() : nullptr;
+            const float* albedoValues = albedoSlot >= 0 ? values[albedoSlot].data() : nullptr;
             Lattice lat;
             lat.origin = plane.at(0.5 / k, r0 + 0.5 / k);
             lat.step[0] = plane.right * step;
@@ -164,32 +208,29 @@ SliceResult slice(const SliceSource& source, const SliceOptions& o) {
             for (int row = r0; row < r1; ++row)
                 for (int col = 0; col < plane.widthPx; ++col) {
                     const size_t pix = static_cast<size_t>(row) * plane.widthPx + col;
-                    double sum[16] = {};
+                    std::fill(sum.begin(), sum.end(), 0.0);
+                    double dive = 0, flowU = 0, flowV = 0;
                     double shaded[3] = {0, 0, 0};
                     std::fill(extra.begin(), extra.end(), 0.0);
-                    Vec3d fiberSum;
                     int m = 0;
                     for (int sy = 0; sy < k; ++sy)
                         for (int sx = 0; sx < k; ++sx) {
                             const size_t s = static_cast<size_t>((row - r0) * k + sy) * cols + col * k + sx;
                             if (!in[s]) continue;
                             ++m;
-                            if (out.reflectance) sum[0] += refl[s];
-                            if (out.density) sum[1] += dens[s];
-                            if (out.vessel) sum[2] += vess[s];
-                            if (out.age) sum[3] += age[s];
-                            if (out.ray) sum[4] += ray[s];
-                            if (out.color)
-                                for (int q = 0; q < 3; ++q) sum[5 + q] += color[3 * s + q];
+                            for (const DataGroup& g : data) {
+                                const int c = g.attribute->components();
+                                const float* v = values[g.slot].data() + c * s;
+                                for (int q = 0; q < c; ++q) sum[g.sum + q] += v[q];
+                            }
                             if (!anyFiber) continue;
                             const Vec3d d{fiber[3 * s], fiber[3 * s + 1], fiber[3 * s + 2]};
-                            fiberSum += d;
-                            sum[8] += diveAngle(d, plane.normal);
-                            sum[9] += dot(d, plane.right);
-                            sum[10] += dot(d, plane.up);
-                            if (!want[int(Channel::Shaded)]) continue;
+                            dive += diveAngle(d, plane.normal);
+                            flowU += dot(d, plane.right);
+                            flowV += dot(d, plane.up);
+                            if (!shade) continue;
                             double albedo[3];
-                            for (int q = 0; q < 3; ++q) albedo[q] = o.shading.greyAlbedo ? refl[s] : color[3 * s + q];
+                            for (int q = 0; q < 3; ++q) albedo[q] = grey ? albedoValues[s] : albedoValues[3 * s + q];
                             for (size_t li = 0; li < o.lights.size(); ++li) {
                                 double diffuse, colored, white;  // × albedo, × albedo, × 1
                                 if (o.shading.model == ShadingModel::Phong) {
@@ -216,27 +257,27 @@ SliceResult slice(const SliceSource& source, const SliceOptions& o) {
                     if (m == 0) continue;
                     ++insideHere;
                     const double inv = 1.0 / m, cover = static_cast<double>(m) / (k * k);
-                    auto setPlanes = [&](Channel c, std::initializer_list<double> values) {
-                        auto& planes = planeOf[static_cast<int>(c)];
-                        if (planes.empty()) return;
-                        int q = 0;
-                        for (double v : values) planes[q++][pix] = static_cast<float>(v);
-                    };
-                    setPlanes(Channel::Reflectance, {sum[0] * inv});
-                    setPlanes(Channel::Density, {sum[1] * inv});
-                    setPlanes(Channel::Vessel, {sum[2] * inv});
-                    setPlanes(Channel::Age, {sum[3] * inv});
-                    setPlanes(Channel::Ray, {sum[4] * inv});
-                    setPlanes(Channel::Color, {sum[5] * inv, sum[6] * inv, sum[7] * inv});
-                    if (anyFiber) {
-                        const Vec3d d = normalize(fiberSum);
-                        setPlanes(Channel::Fiber, {d.x, d.y, d.z});
-                        setPlanes(Channel::Dive, {sum[8] * inv});
-                        setPlanes(Channel::Flow, {sum[9] * inv, sum[10] * inv});
+                    // Data: the mean of the samples inside the log; a direction's mean renormalised.
+                    for (const DataGroup& g : data) {
+                        if (g.attribute->kind == AttributeKind::Direction) {
+                            const Vec3d d = normalize(Vec3d{sum[g.sum], sum[g.sum + 1], sum[g.sum + 2]});
+                            for (int q = 0; q < 3; ++q) g.planes[q][pix] = static_cast<float>(d[q]);
+                        } else {
+                            for (size_t q = 0; q < g.planes.size(); ++q)
+                                g.planes[q][pix] = static_cast<float>(sum[g.sum + q] * inv);
+                        }
+                    }
+                    if (!divePlanes.empty()) divePlanes[0][pix] = static_cast<float>(dive * inv);
+                    if (!flowPlanes.empty()) {
+                        flowPlanes[0][pix] = static_cast<float>(flowU * inv);
+                        flowPlanes[1][pix] = static_cast<float>(flowV * inv);
                     }
                     // Shaded colour: premultiplied by the fraction of the pixel inside the log.
                     const double w = 1.0 / (k * k);
-                    setPlanes(Channel::Shaded, {shaded[0] * w, shaded[1] * w, shaded[2] * w, cover});
+                    if (!shadedPlanes.empty()) {
+                        for (int q = 0; q < 3; ++q) shadedPlanes[q][pix] = static_cast<float>(shaded[q] * w);
+                        shadedPlanes[3][pix] = static_cast<float>(cover);
+                    }
                     for (size_t li = 0; li < extraLights; ++li)
                         for (int q = 0; q < 3; ++q)
                             result.frames[li][3 * pix + q] = static_cast<float>(extra[3 * li + q] * w);

@@ -27,27 +27,38 @@ struct ShadingOptions {
     bool greyAlbedo = false;                    ///< shade the reflectance (the paper's grey) instead of the colour
 };
 
-/// Channel groups of a slice (EXR names in brackets).
-enum class Channel {
-    Shaded,       ///< [R, G, B, A] shaded colour, premultiplied by A = the fraction inside the log
-    Reflectance,  ///< [reflectance.V]
-    Color,        ///< [color.R, color.G, color.B] albedo
-    Density,      ///< [density.V]
-    Vessel,       ///< [vessel.V]
-    Age,          ///< [age.V]
-    Ray,          ///< [ray.V]
-    Fiber,        ///< [fiber.X, fiber.Y, fiber.Z] log frame
-    Dive,         ///< [dive.V] radians
-    Flow,         ///< [flow.U, flow.V] fibre projected into the image (U right, V up)
+/// A channel group of a slice: the shaded colour, one of the field's attributes, or what the
+/// fibre direction shows in the face. EXR channels:
+///  - shaded: R, G, B, A, the colour premultiplied by A = the fraction of the pixel inside the log;
+///  - an attribute: its channels (attributes.h), "density.V", "color.R", …, "fiber.X", …;
+///  - dive: dive.V, the fibre's dive angle α in radians;
+///  - flow: flow.U, flow.V, the fibre projected into the image (U right, V up).
+struct SliceChannel {
+    enum class Kind { Shaded, Attribute, Dive, Flow };
+    Kind kind = Kind::Shaded;
+    const Attribute* attribute = nullptr;  ///< the row, for Kind::Attribute
+
+    static SliceChannel shaded() { return {Kind::Shaded, nullptr}; }
+    static SliceChannel of(const Attribute& a) { return {Kind::Attribute, &a}; }
+    static SliceChannel dive() { return {Kind::Dive, nullptr}; }
+    static SliceChannel flow() { return {Kind::Flow, nullptr}; }
+    /// "shaded", the attribute's name, "dive" or "flow".
+    std::string name() const;
+    /// Its EXR channels.
+    std::vector<std::string> planes() const;
+    bool operator==(const SliceChannel& o) const { return kind == o.kind && attribute == o.attribute; }
 };
-inline constexpr int kChannelCount = 10;
-const char* channelName(Channel c);
-std::optional<Channel> channelFromName(const std::string& name);
+/// Every channel group, in order: shaded, the table's attributes, dive, flow.
+std::vector<SliceChannel> sliceChannels();
+/// The group of that name (as name() gives it), or nullopt.
+std::optional<SliceChannel> sliceChannelFromName(const std::string& name);
+/// "shaded, density, …, flow" for messages.
+std::string sliceChannelNames();
 
 struct SliceOptions {
     SlicePlane plane;
     int spp = 4;                    ///< samples per pixel: 1, 4, 9, 16, … (a k × k sub-grid)
-    std::vector<Channel> channels;  ///< empty: every channel the source can give
+    std::vector<SliceChannel> channels;  ///< empty: every channel group of sliceChannels() the source can give
     std::vector<Vec3d> lights;      ///< toward the light, log frame; [0] shades R, G, B
     ShadingOptions shading;
     int threads = 0;

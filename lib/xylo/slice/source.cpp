@@ -2,6 +2,7 @@
 #include "xylo/slice/source.h"
 
 #include <cmath>
+#include <map>
 
 #include <openvdb/tools/Interpolation.h>
 
@@ -21,11 +22,7 @@ public:
     void sample(const Lattice& lattice, const Footprint& footprint, const FieldOutputs& out) const override {
         mField.sample(lattice, footprint, out);
     }
-    bool has(GridKind kind) const override {
-        if (kind == GridKind::Vessel) return mField.config().vesselsOn();
-        if (kind == GridKind::Ray) return mField.config().raysOn();
-        return true;
-    }
+    bool has(const Attribute& a) const override { return a.availableIn(mField.config()); }
     std::string description() const override { return "config " + mName; }
     std::string configToml() const override { return toToml(mField.config()); }
     BoxMm bounds() const override { return mField.logBounds(); }
@@ -44,18 +41,21 @@ public:
         if (auto m = c.metadata->getMetadata<openvdb::StringMetadata>("xylo:config")) mConfig = m->value();
         mMmPerUnit = units == "mm" ? 1.0 : 1000.0;
         for (const auto& g : c.grids) {
-            const auto kind = gridFromName(g->getName());
-            if (!kind) continue;
-            if (auto f = openvdb::GridBase::grid<openvdb::FloatGrid>(g)) mFloat[static_cast<int>(*kind)] = f;
-            else if (auto v = openvdb::GridBase::grid<openvdb::Vec3SGrid>(g)) mVec[static_cast<int>(*kind)] = v;
+            if (auto f = openvdb::GridBase::grid<openvdb::FloatGrid>(g)) mFloat[g->getName()] = f;
+            else if (auto v = openvdb::GridBase::grid<openvdb::Vec3SGrid>(g)) mVec[g->getName()] = v;
         }
-        // The grid that says where the log is: a dense one (vessel and ray are sparse).
-        for (GridKind k : {GridKind::Age, GridKind::Density, GridKind::Reflectance})
-            if (!mReference && mFloat[static_cast<int>(k)]) mReference = mFloat[static_cast<int>(k)];
-        for (GridKind k : {GridKind::Color, GridKind::Fiber})
-            if (!mReference && !mReferenceVec && mVec[static_cast<int>(k)]) mReferenceVec = mVec[static_cast<int>(k)];
-        if (!mReference && !mReferenceVec)
-            throw InputError(path + ": holds none of xylo's dense grids (age, density, reflectance, color, fiber)");
+        // The grid that says where the log is: a dense attribute's (vessel and ray are sparse),
+        // a float one if there is one.
+        std::string dense;
+        for (const Attribute& a : attributeTable()) {
+            if (a.sparse) continue;
+            dense += (dense.empty() ? "" : ", ") + std::string(a.name);
+            if (!mReference && a.components() == 1 && has(a)) mReference = mFloat.at(a.name);
+        }
+        for (const Attribute& a : attributeTable())
+            if (!mReference && !mReferenceVec && !a.sparse && a.components() == 3 && has(a))
+                mReferenceVec = mVec.at(a.name);
+        if (!mReference && !mReferenceVec) throw InputError(path + ": holds none of xylo's dense grids (" + dense + ")");
         const openvdb::GridBase& ref = mReference ? static_cast<const openvdb::GridBase&>(*mReference)
                                                   : static_cast<const openvdb::GridBase&>(*mReferenceVec);
         mVoxelWorld = ref.voxelSize()[0];
@@ -64,9 +64,8 @@ public:
         mBounds = {{lo.x(), lo.y(), lo.z()}, {hi.x(), hi.y(), hi.z()}};
     }
 
-    bool has(GridKind kind) const override {
-        const int k = static_cast<int>(kind);
-        return mFloat[k] || mVec[k];
+    bool has(const Attribute& a) const override {
+        return a.components() == 1 ? mFloat.count(a.name) > 0 : mVec.count(a.name) > 0;
     }
     std::string description() const override { return "vdb " + mPath; }
     std::string configToml() const override { return mConfig; }
@@ -75,19 +74,17 @@ public:
     void sample(const Lattice& lat, const Footprint&, const FieldOutputs& out) const override {
         using FloatAcc = openvdb::FloatGrid::ConstAccessor;
         using VecAcc = openvdb::Vec3SGrid::ConstAccessor;
-        auto floatAcc = [&](GridKind k) -> std::optional<FloatAcc> {
-            const auto& g = mFloat[static_cast<int>(k)];
-            if (!g) return std::nullopt;
-            return g->getConstAccessor();
-        };
-        auto vecAcc = [&](GridKind k) -> std::optional<VecAcc> {
-            const auto& g = mVec[static_cast<int>(k)];
-            if (!g) return std::nullopt;
-            return g->getConstAccessor();
-        };
-        auto age = floatAcc(GridKind::Age), refl = floatAcc(GridKind::Reflectance),
-             dens = floatAcc(GridKind::Density), vess = floatAcc(GridKind::Vessel), ray = floatAcc(GridKind::Ray);
-        auto color = vecAcc(GridKind::Color), fiber = vecAcc(GridKind::Fiber);
+        // An accessor per output (none where the file lacks the grid: zeros).
+        std::vector<std::optional<FloatAcc>> floats(out.count);
+        std::vector<std::optional<VecAcc>> vecs(out.count);
+        for (int q = 0; q < out.count; ++q) {
+            const Attribute& a = *out.outputs[q].attribute;
+            if (a.components() == 1) {
+                if (const auto it = mFloat.find(a.name); it != mFloat.end()) floats[q] = it->second->getConstAccessor();
+            } else if (const auto it = mVec.find(a.name); it != mVec.end()) {
+                vecs[q] = it->second->getConstAccessor();
+            }
+        }
         std::optional<FloatAcc> refF;
         std::optional<VecAcc> refV;
         if (mReference) refF = mReference->getConstAccessor();
@@ -96,7 +93,7 @@ public:
         for (int i = 0; i < lat.count[0]; ++i)
             for (int j = 0; j < lat.count[1]; ++j)
                 for (int k = 0; k < lat.count[2]; ++k) {
-                    const Vec3d p = lat.origin + lat.step[0] * i + lat.step[1] * j + lat.step[2] * k;
+                    const Vec3d p = lat.point(i, j, k);
                     const int64_t o = i * lat.stride[0] + j * lat.stride[1] + k * lat.stride[2];
                     const openvdb::Vec3d x(p.x * toIndex, p.y * toIndex, p.z * toIndex);
                     const openvdb::Coord nearest(static_cast<int32_t>(std::lround(x.x())),
@@ -104,26 +101,21 @@ public:
                                                  static_cast<int32_t>(std::lround(x.z())));
                     const bool inside = refF ? refF->isValueOn(nearest) : refV->isValueOn(nearest);
                     if (out.inside) out.inside[o] = inside ? 1 : 0;
-                    auto put = [&](float* dst, std::optional<FloatAcc>& acc) {
-                        if (!dst) return;
-                        dst[o] = (inside && acc) ? openvdb::tools::BoxSampler::sample(*acc, x) : 0.0f;
-                    };
-                    put(out.age, age);
-                    put(out.reflectance, refl);
-                    put(out.density, dens);
-                    put(out.vessel, vess);
-                    put(out.ray, ray);
-                    if (out.color) {
-                        const openvdb::Vec3s c = (inside && color) ? openvdb::tools::BoxSampler::sample(*color, x)
-                                                                   : openvdb::Vec3s(0.0f);
-                        for (int q = 0; q < 3; ++q) out.color[3 * o + q] = c[q];
-                    }
-                    if (out.fiber) {
-                        openvdb::Vec3s d = (inside && fiber) ? openvdb::tools::BoxSampler::sample(*fiber, x)
-                                                             : openvdb::Vec3s(0.0f);
-                        const float len = d.length();
-                        d = len > 0 ? d / len : openvdb::Vec3s(0, inside ? 1.0f : 0.0f, 0);
-                        for (int q = 0; q < 3; ++q) out.fiber[3 * o + q] = d[q];
+                    for (int q = 0; q < out.count; ++q) {
+                        const Attribute& a = *out.outputs[q].attribute;
+                        float* dst = out.outputs[q].data;
+                        if (a.components() == 1) {
+                            dst[o] = (inside && floats[q]) ? openvdb::tools::BoxSampler::sample(*floats[q], x) : 0.0f;
+                            continue;
+                        }
+                        openvdb::Vec3s v = (inside && vecs[q]) ? openvdb::tools::BoxSampler::sample(*vecs[q], x)
+                                                               : openvdb::Vec3s(0.0f);
+                        if (a.kind == AttributeKind::Direction) {
+                            // Interpolated directions are renormalised; +y (the pith's) where none is.
+                            const float len = v.length();
+                            v = len > 0 ? v / len : openvdb::Vec3s(0, inside ? 1.0f : 0.0f, 0);
+                        }
+                        for (int c = 0; c < 3; ++c) dst[3 * o + c] = v[c];
                     }
                 }
     }
@@ -131,8 +123,8 @@ public:
 private:
     std::string mPath, mConfig;
     double mMmPerUnit = 1000, mVoxelWorld = 1;
-    openvdb::FloatGrid::ConstPtr mFloat[kGridKindCount];
-    openvdb::Vec3SGrid::ConstPtr mVec[kGridKindCount];
+    std::map<std::string, openvdb::FloatGrid::ConstPtr> mFloat;
+    std::map<std::string, openvdb::Vec3SGrid::ConstPtr> mVec;
     openvdb::FloatGrid::ConstPtr mReference;
     openvdb::Vec3SGrid::ConstPtr mReferenceVec;
     BoxMm mBounds;

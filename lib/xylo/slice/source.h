@@ -19,8 +19,8 @@ public:
     /// get inside = 0 and zeros) at every point of the lattice; `footprint` is the sample's
     /// extent, for anti-aliased vessel and ray occupancy.
     virtual void sample(const Lattice& lattice, const Footprint& footprint, const FieldOutputs& out) const = 0;
-    /// Whether the source can give this output (a .vdb has only the grids it was baked with).
-    virtual bool has(GridKind kind) const = 0;
+    /// Whether the source can give this attribute (a .vdb has only the grids it was baked with).
+    virtual bool has(const Attribute& attribute) const = 0;
     /// "config oak.toml" or "vdb oak.vdb"; the resolved config as TOML.
     virtual std::string description() const = 0;
     virtual std::string configToml() const = 0;
@@ -31,8 +31,9 @@ public:
 /// A config's field. `domain` bounds the tables (the plane's box); `footprintMm` tunes them.
 std::unique_ptr<SliceSource> configSource(const LogConfig& config, const std::string& name, const BoxMm& domain,
                                           double footprintMm);
-/// A baked .vdb (any of xylo's grids; world units from xylo:units). Throws InputError for a
-/// file that is not a readable .vdb or holds none of xylo's grids.
+/// A baked .vdb (any of its grids named as an attribute, of that attribute's type; world units
+/// from xylo:units). Throws InputError for a file that is not a readable .vdb or holds none of
+/// the dense attributes' grids (which say where the log is).
 std::unique_ptr<SliceSource> vdbSource(const std::string& path);
 
 }  // namespace xylo

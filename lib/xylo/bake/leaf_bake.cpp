@@ -1,0 +1,259 @@
+// The leaf bake: leaves evaluated in parallel straight into leaf buffers, then assembled into trees.
+#include "xylo/bake/leaf_bake.h"
+
+#include <cstring>
+#include <memory>
+
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include "xylo/core/error.h"
+#include "xylo/core/progress.h"
+
+namespace xylo {
+
+namespace {
+
+using FloatLeaf = openvdb::FloatTree::LeafNodeType;
+using Vec3Leaf = openvdb::Vec3STree::LeafNodeType;
+using VoxelMask = openvdb::util::NodeMask<3>;
+constexpr int kLeafDim = 8;
+constexpr int kLeafVoxels = kLeafDim * kLeafDim * kLeafDim;
+/// Leaves per task: enough to amortise TBB's scheduling, few enough to balance two cores.
+constexpr size_t kLeavesPerTask = 4;
+
+/// One attribute's leaves while the bake runs, by leaf index (null: no leaf there).
+struct Leaves {
+    std::vector<std::unique_ptr<FloatLeaf>> floats;
+    std::vector<std::unique_ptr<Vec3Leaf>> vecs;
+};
+
+/// The voxels of the leaf at `origin` the plan asks for, and whether any.
+bool planned(const LeafPlan& plan, const openvdb::Coord& origin, openvdb::CoordBBox& box, VoxelMask& mask,
+             bool& masked) {
+    box = openvdb::CoordBBox(origin, origin.offsetBy(kLeafDim - 1));
+    box.intersect(plan.clip);
+    masked = false;
+    if (box.empty()) return false;
+    if (!plan.mask) return true;
+    if (const auto* leaf = plan.mask->probeConstLeaf(origin)) {
+        mask = leaf->getValueMask();
+        masked = !mask.isOn();
+        if (mask.isOff()) return false;
+        // Only the mask's bounding box within the leaf is evaluated.
+        openvdb::CoordBBox on;
+        leaf->evalActiveBoundingBox(on, /*visitVoxels=*/true);
+        box.intersect(on);
+        return !box.empty();
+    }
+    return plan.mask->isValueOn(origin);  // a tile: all or nothing
+}
+
+}  // namespace
+
+VoxelFrame VoxelFrame::aligned(double voxelMm) {
+    return {Vec3d{}, {Vec3d{voxelMm, 0, 0}, Vec3d{0, voxelMm, 0}, Vec3d{0, 0, voxelMm}}};
+}
+
+Lattice VoxelFrame::lattice(const openvdb::Coord& first, const openvdb::Coord& count) const {
+    Lattice lat;
+    lat.origin = originMm + axisMm[0] * first.x() + axisMm[1] * first.y() + axisMm[2] * first.z();
+    for (int k = 0; k < 3; ++k) {
+        lat.step[k] = axisMm[k];
+        lat.count[k] = count[k];
+    }
+    return lat;
+}
+
+LeafPlan LeafPlan::fromMask(const VoxelFrame& frame, openvdb::MaskTree::ConstPtr mask) {
+    LeafPlan plan;
+    plan.frame = frame;
+    plan.mask = mask;
+    for (auto it = mask->cbeginLeaf(); it; ++it) plan.leaves.push_back(it->origin());
+    // Active tiles: every leaf they cover.
+    for (auto it = mask->cbeginValueOn(); it; ++it) {
+        if (it.isVoxelValue()) continue;
+        const openvdb::CoordBBox tile = it.getBoundingBox();
+        for (int x = tile.min().x(); x <= tile.max().x(); x += kLeafDim)
+            for (int y = tile.min().y(); y <= tile.max().y(); y += kLeafDim)
+                for (int z = tile.min().z(); z <= tile.max().z(); z += kLeafDim) plan.leaves.emplace_back(x, y, z);
+    }
+    return plan;
+}
+
+openvdb::GridBase::Ptr makeAttributeGrid(const Attribute& a, bool half) {
+    openvdb::GridBase::Ptr g;
+    if (a.components() == 3) {
+        auto v = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
+        v->setVectorType(a.kind == AttributeKind::Direction ? openvdb::VEC_CONTRAVARIANT_RELATIVE
+                                                            : openvdb::VEC_INVARIANT);
+        g = v;
+    } else {
+        g = openvdb::FloatGrid::create(0.0f);
+    }
+    g->setName(a.name);
+    g->setGridClass(a.fogVolume ? openvdb::GRID_FOG_VOLUME : openvdb::GRID_UNKNOWN);
+    g->setSaveFloatAsHalf(half && a.halfAllowed);
+    g->insertMeta("xylo:unit", openvdb::StringMetadata(a.unit));
+    return g;
+}
+
+LeafBakeResult bakeLeaves(const WoodField& field, const LeafPlan& plan, const std::vector<const Attribute*>& attrs,
+                          const LeafBakeOptions& o) {
+    const size_t n = plan.leaves.size(), na = attrs.size();
+    if (na > static_cast<size_t>(FieldOutputs::kMaxAttributes))
+        throw InputError("bake: at most " + std::to_string(FieldOutputs::kMaxAttributes) + " grids at once");
+    LeafBakeResult result;
+    for (const Attribute* a : attrs) result.grids.push_back(makeAttributeGrid(*a, o.half));
+    std::vector<Leaves> leaves(na);
+    for (size_t j = 0; j < na; ++j) {
+        if (attrs[j]->components() == 3) leaves[j].vecs.resize(n);
+        else leaves[j].floats.resize(n);
+    }
+    const Footprint footprint = plan.frame.footprint();
+    std::atomic<uint64_t> activeTotal{0};
+    Progress progress(o.label, n, o.progress);
+
+    // Dense attributes get their leaves up front and the field writes straight into their
+    // buffers (OpenVDB's leaf offset is (x << 6) + (y << 3) + z); the sparse ones (vessel, ray)
+    // are evaluated into scratch and get a leaf only when some voxel is above zero (no
+    // allocate-then-free).
+    auto body = [&](const tbb::blocked_range<size_t>& range) {
+        uint8_t inside[kLeafVoxels];
+        std::vector<float> sparse[FieldOutputs::kMaxAttributes];
+        for (size_t j = 0; j < na; ++j)
+            if (attrs[j]->sparse) sparse[j].resize(static_cast<size_t>(kLeafVoxels) * attrs[j]->components());
+        std::unique_ptr<FloatLeaf> fl[FieldOutputs::kMaxAttributes];
+        std::unique_ptr<Vec3Leaf> vl[FieldOutputs::kMaxAttributes];
+        uint64_t active = 0;
+        for (size_t li = range.begin(); li != range.end(); ++li) {
+            if (o.interrupt && o.interrupt->load(std::memory_order_relaxed)) break;
+            const openvdb::Coord origin = plan.leaves[li];
+            openvdb::CoordBBox sub;
+            VoxelMask wanted;
+            bool masked = false;
+            if (!planned(plan, origin, sub, wanted, masked)) {
+                progress.add();
+                continue;
+            }
+            // Only the leaf's voxels in the planned sub-box are evaluated (a lattice over it,
+            // writing at its offset in the leaf); the others stay outside, at the background.
+            const openvdb::Coord d = sub.min() - origin;
+            const int base = (d.x() << 6) | (d.y() << 3) | d.z();
+            const bool whole = sub == openvdb::CoordBBox(origin, origin.offsetBy(kLeafDim - 1));
+            if (!whole) std::memset(inside, 0, sizeof inside);
+            FieldOutputs out;
+            out.inside = inside + base;
+            for (size_t j = 0; j < na; ++j) {
+                const int c = attrs[j]->components();
+                float* data;
+                if (attrs[j]->sparse) {
+                    data = sparse[j].data();
+                } else if (c == 3) {
+                    vl[j] = std::make_unique<Vec3Leaf>(origin, openvdb::Vec3s(0.0f), false);
+                    data = reinterpret_cast<float*>(vl[j]->buffer().data());
+                } else {
+                    fl[j] = std::make_unique<FloatLeaf>(origin, 0.0f, false);
+                    data = fl[j]->buffer().data();
+                }
+                out.add(*attrs[j], data + c * base);
+            }
+            Lattice lat = plan.frame.lattice(sub.min(), sub.dim());
+            lat.stride[0] = kLeafDim * kLeafDim;
+            lat.stride[1] = kLeafDim;
+            lat.stride[2] = 1;
+            field.sample(lat, footprint, out);
+            // The active mask: evaluated, asked for and inside the log.
+            VoxelMask mask;
+            for (int off = 0; off < kLeafVoxels; ++off)
+                if (inside[off]) mask.setOn(off);
+            if (masked) {
+                // Voxels of the sub-box the plan's mask leaves out: back to the background.
+                for (auto it = mask.beginOn(); it; ++it) {
+                    if (wanted.isOn(it.pos())) continue;
+                    for (size_t j = 0; j < na; ++j) {
+                        const int c = attrs[j]->components();
+                        float* data = attrs[j]->sparse ? sparse[j].data()
+                                      : c == 3        ? reinterpret_cast<float*>(vl[j]->buffer().data())
+                                                      : fl[j]->buffer().data();
+                        for (int q = 0; q < c; ++q) data[c * it.pos() + q] = 0.0f;
+                    }
+                }
+                mask &= wanted;
+            }
+            const uint64_t count = mask.countOn();
+            progress.add();
+            if (count == 0) {
+                for (size_t j = 0; j < na; ++j) fl[j].reset(), vl[j].reset();
+                continue;
+            }
+            active += count;
+            // Inactive voxels hold the background, 0, as in any OpenVDB tree: those outside the
+            // sub-box were never written, and the field gives zeros outside the log.
+            for (size_t j = 0; j < na; ++j) {
+                const Attribute& a = *attrs[j];
+                const int c = a.components();
+                if (!a.sparse) {
+                    if (c == 3) {
+                        vl[j]->setValueMask(mask);
+                        leaves[j].vecs[li] = std::move(vl[j]);
+                    } else {
+                        fl[j]->setValueMask(mask);
+                        leaves[j].floats[li] = std::move(fl[j]);
+                    }
+                    continue;
+                }
+                // Sparse: active only where some component is above zero.
+                const float* values = sparse[j].data();
+                VoxelMask some;
+                for (auto it = mask.beginOn(); it; ++it)
+                    for (int q = 0; q < c; ++q)
+                        if (values[c * it.pos() + q] > 0) {
+                            some.setOn(it.pos());
+                            break;
+                        }
+                if (some.isOff()) continue;
+                float* data;
+                if (c == 3) {
+                    vl[j] = std::make_unique<Vec3Leaf>(origin, openvdb::Vec3s(0.0f), false);
+                    data = reinterpret_cast<float*>(vl[j]->buffer().data());
+                } else {
+                    fl[j] = std::make_unique<FloatLeaf>(origin, 0.0f, false);
+                    data = fl[j]->buffer().data();
+                }
+                for (auto it = some.beginOn(); it; ++it)
+                    for (int q = 0; q < c; ++q) data[c * it.pos() + q] = values[c * it.pos() + q];
+                if (c == 3) {
+                    vl[j]->setValueMask(some);
+                    leaves[j].vecs[li] = std::move(vl[j]);
+                } else {
+                    fl[j]->setValueMask(some);
+                    leaves[j].floats[li] = std::move(fl[j]);
+                }
+            }
+        }
+        activeTotal += active;
+    };
+
+    tbb::task_arena arena(o.threads > 0 ? o.threads : tbb::task_arena::automatic);
+    arena.execute([&] { tbb::parallel_for(tbb::blocked_range<size_t>(0, n, kLeavesPerTask), body); });
+    progress.finish();
+    if (o.interrupt && o.interrupt->load()) throw Interrupted();
+
+    // Assemble the trees in leaf order (addLeaf is not thread-safe, and cheap).
+    for (size_t j = 0; j < na; ++j) {
+        if (attrs[j]->components() == 3) {
+            auto& tree = openvdb::gridPtrCast<openvdb::Vec3SGrid>(result.grids[j])->tree();
+            for (auto& leaf : leaves[j].vecs)
+                if (leaf) tree.addLeaf(leaf.release());
+        } else {
+            auto& tree = openvdb::gridPtrCast<openvdb::FloatGrid>(result.grids[j])->tree();
+            for (auto& leaf : leaves[j].floats)
+                if (leaf) tree.addLeaf(leaf.release());
+        }
+    }
+    result.activeVoxels = activeTotal.load();
+    return result;
+}
+
+}  // namespace xylo

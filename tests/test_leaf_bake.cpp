@@ -1,0 +1,249 @@
+// The leaf bake any caller can drive: the log frame's own plan gives the bake, voxel for voxel;
+// a plan turned in the log gives the field's point samples at its voxels' centres; a mask keeps
+// only its voxels.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "test_util.h"
+#include "xylo/bake/bake.h"
+#include "xylo/bake/leaf_bake.h"
+#include "xylo/bake/vdb_io.h"
+#include "xylo/field/wood_field.h"
+
+namespace xylo {
+namespace {
+
+// Every effect on, small: a 30 mm section of a 10-year log.
+const char* kLog = R"(xylo = 1
+seed = 4
+[log]
+length_mm = 30
+[rings]
+years = 10
+width_mm = 2.5
+width_jitter = 0.3
+fluctuation = 0.15
+fluctuation_years = 3
+eccentricity = 0.1
+taper_mm_per_m = 20
+[grain]
+spiral = 0.05
+[grain.wavy]
+amplitude = 0.15
+wavelength_mm = 20
+[grain.noise]
+max = 0.02
+scale_mm = 10
+[fiber]
+shift = 0.2
+cell_mm = 0.3
+length_mm = 2
+[vessels]
+kind = "semi-ring"
+per_mm = 2
+density_per_mm2 = 10
+radius_mm = 0.1
+radius_sd_mm = 0.02
+band = 0.2
+latewood_radius_mm = 0.05
+latewood_density_per_mm2 = 4
+[rays]
+density_per_mm2 = 0.3
+width_mm = 0.25
+height_mm = 3
+length_years = 5
+[bake]
+voxel_mm = 0.5
+)";
+
+struct Init {
+    Init() { initVdb(); }
+} gInit;
+
+/// The leaves of every voxel of an index box.
+std::vector<openvdb::Coord> leavesOf(const openvdb::CoordBBox& box) {
+    std::vector<openvdb::Coord> out;
+    for (int x = box.min().x() & ~7; x <= box.max().x(); x += 8)
+        for (int y = box.min().y() & ~7; y <= box.max().y(); y += 8)
+            for (int z = box.min().z() & ~7; z <= box.max().z(); z += 8) out.emplace_back(x, y, z);
+    return out;
+}
+
+/// The same active voxels with the same values, bit for bit; returns how many.
+template <typename GridT>
+uint64_t expectIdentical(const GridT& a, const GridT& b) {
+    EXPECT_EQ(a.activeVoxelCount(), b.activeVoxelCount()) << a.getName();
+    EXPECT_EQ(a.tree().leafCount(), b.tree().leafCount()) << a.getName();
+    auto acc = b.getConstAccessor();
+    uint64_t n = 0;
+    for (auto it = a.cbeginValueOn(); it; ++it, ++n) {
+        typename GridT::ValueType v;
+        if (!acc.probeValue(it.getCoord(), v) || std::memcmp(&v, &*it, sizeof v) != 0) {
+            ADD_FAILURE() << a.getName() << " differs at " << it.getCoord();
+            return n;
+        }
+    }
+    return n;
+}
+
+void expectIdenticalGrids(const openvdb::GridPtrVec& a, const openvdb::GridPtrVec& b) {
+    ASSERT_EQ(a.size(), b.size());
+    for (size_t i = 0; i < a.size(); ++i) {
+        ASSERT_EQ(a[i]->getName(), b[i]->getName());
+        EXPECT_EQ(a[i]->getGridClass(), b[i]->getGridClass());
+        EXPECT_EQ(a[i]->getVectorType(), b[i]->getVectorType());
+        uint64_t n;
+        if (auto f = openvdb::gridConstPtrCast<openvdb::FloatGrid>(a[i]))
+            n = expectIdentical(*f, *openvdb::gridConstPtrCast<openvdb::FloatGrid>(b[i]));
+        else
+            n = expectIdentical(*openvdb::gridConstPtrCast<openvdb::Vec3SGrid>(a[i]),
+                                *openvdb::gridConstPtrCast<openvdb::Vec3SGrid>(b[i]));
+        EXPECT_GT(n, 0u) << a[i]->getName();
+    }
+}
+
+TEST(LeafBake, TheLogFramesPlanIsTheBake) {
+    // A plan of every leaf over a region (the bake leaves out those beyond the bark), in the
+    // log frame's axes, written as an identity rotation applied to the voxel's edges: the bake's
+    // grids, voxel for voxel.
+    const LogConfig c = test::config(kLog);
+    BakeOptions o = bakeOptionsFrom(c);
+    o.regionMm = BoxMm{{-26, 2.2, -9.6}, {11.3, 27, 27}};
+    const BakeResult baked = bake(c, o);
+    const openvdb::CoordBBox box = bakeIndexBox(c, o);
+    const double s = o.voxelMm;
+    const double identity[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+    LeafPlan plan;
+    for (int k = 0; k < 3; ++k) {
+        const Vec3d edge{s * (k == 0), s * (k == 1), s * (k == 2)};
+        plan.frame.axisMm[k] = {identity[0][0] * edge.x + identity[0][1] * edge.y + identity[0][2] * edge.z,
+                                identity[1][0] * edge.x + identity[1][1] * edge.y + identity[1][2] * edge.z,
+                                identity[2][0] * edge.x + identity[2][1] * edge.y + identity[2][2] * edge.z};
+    }
+    plan.leaves = leavesOf(box);
+    plan.clip = box;
+    const WoodField field(c, std::nullopt, s);
+    LeafBakeOptions lo;
+    lo.threads = 2;
+    const LeafBakeResult mine = bakeLeaves(field, plan, o.grids, lo);
+    EXPECT_EQ(mine.activeVoxels, baked.stats.activeVoxels);
+    expectIdenticalGrids(mine.grids, baked.grids);
+    // VoxelFrame::aligned is that frame, bit for bit.
+    const VoxelFrame aligned = VoxelFrame::aligned(s);
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(aligned.axisMm[k], plan.frame.axisMm[k]);
+}
+
+/// A frame turned about (1, 2, 3) by 0.6 rad, so that no axis lies along the tree's.
+VoxelFrame turnedFrame(double voxelMm, const Vec3d& originMm) {
+    const Vec3d k = normalize(Vec3d{1, 2, 3});
+    const double c = std::cos(0.6), sn = std::sin(0.6);
+    VoxelFrame f;
+    f.originMm = originMm;
+    for (int i = 0; i < 3; ++i) {
+        const Vec3d e{voxelMm * (i == 0), voxelMm * (i == 1), voxelMm * (i == 2)};
+        f.axisMm[i] = e * c + cross(k, e) * sn + k * (dot(k, e) * (1 - c));
+    }
+    return f;
+}
+
+TEST(LeafBake, ATurnedPlanHoldsThePointSamplesAtItsVoxels) {
+    const LogConfig c = test::config(kLog);
+    const double s = 0.4;
+    const VoxelFrame frame = turnedFrame(s, Vec3d{20, 15, 4});
+    LeafPlan plan;
+    plan.frame = frame;
+    plan.clip = openvdb::CoordBBox(openvdb::Coord(-13, -21, -9), openvdb::Coord(18, 20, 11));  // not leaf-aligned
+    plan.leaves = leavesOf(plan.clip);
+    const WoodField field(c, std::nullopt, s);
+    const std::vector<const Attribute*> attrs = defaultAttributes(c);
+    const LeafBakeResult r = bakeLeaves(field, plan, attrs, LeafBakeOptions{});
+    // Every voxel of the clip: active where its centre is inside the log (sparse grids: and
+    // above zero), holding the field's point sample with the voxel's turned footprint.
+    uint64_t inside = 0, checked = 0, partial = 0;
+    for (const openvdb::Coord& origin : plan.leaves) {
+        openvdb::CoordBBox sub(origin, origin.offsetBy(7));
+        sub.intersect(plan.clip);
+        const Lattice lat = frame.lattice(sub.min(), sub.dim());
+        for (auto it = sub.begin(); it; ++it) {
+            const openvdb::Coord d = *it - sub.min();
+            const WoodSample sample = field.sample(lat.point(d.x(), d.y(), d.z()), frame.footprint());
+            inside += sample.inside;
+            for (size_t j = 0; j < attrs.size(); ++j) {
+                float expected[3] = {0, 0, 0};
+                if (sample.inside) attrs[j]->value(sample, expected);
+                const bool active = sample.inside && (!attrs[j]->sparse || expected[0] > 0);
+                if (attrs[j]->components() == 1) {
+                    const auto acc = openvdb::gridConstPtrCast<openvdb::FloatGrid>(r.grids[j])->getConstAccessor();
+                    ASSERT_EQ(acc.isValueOn(*it), active) << attrs[j]->name << " at " << *it;
+                    ASSERT_EQ(acc.getValue(*it), active ? expected[0] : 0.0f) << attrs[j]->name << " at " << *it;
+                } else {
+                    const auto acc = openvdb::gridConstPtrCast<openvdb::Vec3SGrid>(r.grids[j])->getConstAccessor();
+                    ASSERT_EQ(acc.isValueOn(*it), active) << attrs[j]->name << " at " << *it;
+                    const openvdb::Vec3s v = acc.getValue(*it);
+                    for (int q = 0; q < 3; ++q)
+                        ASSERT_EQ(v[q], active ? expected[q] : 0.0f) << attrs[j]->name << " at " << *it << " from " << sub.min();
+                }
+            }
+            partial += sample.vessel > 0 && sample.vessel < 1;
+            ++checked;
+        }
+    }
+    EXPECT_EQ(r.activeVoxels, inside);
+    EXPECT_GT(inside, 10000u);
+    EXPECT_LT(inside, checked) << "the region reaches past the log";
+    EXPECT_GT(partial, 0u) << "turned footprints straddle vessel edges";
+}
+
+TEST(LeafBake, AMaskKeepsOnlyItsVoxels) {
+    // A ball of voxels and an active tile of 128³ voxels (a quarter of the log): only their
+    // voxels inside the log are baked, with the values of an unmasked bake.
+    const LogConfig c = test::config(kLog);
+    const double s = 0.5;
+    auto mask = openvdb::MaskTree::Ptr(new openvdb::MaskTree(false));
+    const openvdb::Coord centre(3, 30, -5);
+    for (int x = -12; x <= 12; ++x)
+        for (int y = -12; y <= 12; ++y)
+            for (int z = -12; z <= 12; ++z)
+                if (x * x + y * y + z * z <= 121) mask->setValueOn(centre.offsetBy(x, y, z));
+    mask->addTile(2, openvdb::Coord(-128, 0, -128), true, true);  // a 128³ tile: x, z in [-128, 0), y in [0, 128)
+    const LeafPlan plan = LeafPlan::fromMask(VoxelFrame::aligned(s), mask);
+    EXPECT_GT(plan.leaves.size(), 4096u) << "the tile's leaves are listed";
+    const WoodField field(c, std::nullopt, s);
+    const std::vector<const Attribute*> attrs = {&attribute("age"), &attribute("fiber"), &attribute("vessel")};
+    const LeafBakeResult r = bakeLeaves(field, plan, attrs, LeafBakeOptions{});
+    // The same voxels of an unmasked bake of the log frame.
+    BakeOptions o = bakeOptionsFrom(c);
+    o.grids = attrs;
+    const BakeResult whole = bake(c, o);
+    const auto age = openvdb::gridConstPtrCast<openvdb::FloatGrid>(r.grids[0]);
+    const auto wholeAge = openvdb::gridConstPtrCast<openvdb::FloatGrid>(whole.grids[0])->getConstAccessor();
+    const openvdb::MaskTree& m = *mask;
+    uint64_t n = 0;
+    for (auto it = age->cbeginValueOn(); it; ++it, ++n) {
+        ASSERT_TRUE(m.isValueOn(it.getCoord())) << it.getCoord();
+        ASSERT_TRUE(wholeAge.isValueOn(it.getCoord()));
+        ASSERT_EQ(*it, wholeAge.getValue(it.getCoord()));
+    }
+    // Every voxel of the mask inside the log is there; inactive voxels hold 0.
+    uint64_t expected = 0;
+    for (auto it = openvdb::gridConstPtrCast<openvdb::FloatGrid>(whole.grids[0])->cbeginValueOn(); it; ++it)
+        expected += m.isValueOn(it.getCoord());
+    EXPECT_EQ(n, expected);
+    EXPECT_EQ(r.activeVoxels, expected);
+    EXPECT_GT(expected, 3000u);
+    for (const auto& g : r.grids) {
+        if (auto f = openvdb::gridConstPtrCast<openvdb::FloatGrid>(g)) {
+            for (auto leaf = f->tree().cbeginLeaf(); leaf; ++leaf)
+                for (auto it = leaf->cbeginValueOff(); it; ++it) ASSERT_EQ(*it, 0.0f) << g->getName();
+        } else {
+            auto v = openvdb::gridConstPtrCast<openvdb::Vec3SGrid>(g);
+            for (auto leaf = v->tree().cbeginLeaf(); leaf; ++leaf)
+                for (auto it = leaf->cbeginValueOff(); it; ++it) ASSERT_EQ(*it, openvdb::Vec3s(0.0f));
+        }
+    }
+}
+
+}  // namespace
+}  // namespace xylo
