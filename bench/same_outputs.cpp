@@ -61,6 +61,7 @@ void compareTrees(const std::string& name, const GridT& a, const GridT& b) {
                " leaves");
     if (a.tree().activeTileCount() != b.tree().activeTileCount()) differ(name + ": active tiles differ");
     size_t leaves = 0, values = 0;
+    openvdb::CoordBBox where;  // of the values that differ
     for (auto it = a.tree().cbeginLeaf(); it; ++it) {
         const LeafT* lb = b.tree().probeConstLeaf(it->origin());
         if (!lb) {
@@ -72,7 +73,11 @@ void compareTrees(const std::string& name, const GridT& a, const GridT& b) {
         const auto* vb = lb->buffer().data();
         if (std::memcmp(va, vb, sizeof(*va) * LeafT::SIZE) != 0) {
             int n = 0;
-            for (openvdb::Index i = 0; i < LeafT::SIZE; ++i) n += std::memcmp(&va[i], &vb[i], sizeof(*va)) != 0;
+            for (openvdb::Index i = 0; i < LeafT::SIZE; ++i)
+                if (std::memcmp(&va[i], &vb[i], sizeof(*va)) != 0) {
+                    ++n;
+                    where.expand(it->offsetToGlobalCoord(i));
+                }
             values += n;
             differ(name + ": " + std::to_string(n) + " values of the leaf at " + str(it->origin()));
         }
@@ -80,7 +85,9 @@ void compareTrees(const std::string& name, const GridT& a, const GridT& b) {
     }
     for (auto it = b.tree().cbeginLeaf(); it; ++it)
         if (!a.tree().probeConstLeaf(it->origin())) differ(name + ": leaf at " + str(it->origin()) + " only in B");
-    std::printf("  %s: %zu leaves compared, %zu values differ\n", name.c_str(), leaves, values);
+    std::printf("  %s: %zu leaves compared, %zu values differ", name.c_str(), leaves, values);
+    if (values) std::printf(", all in the index box %s .. %s", str(where.min()).c_str(), str(where.max()).c_str());
+    std::printf("\n");
 }
 
 void compareVdb(const std::string& pa, const std::string& pb) {

@@ -157,6 +157,33 @@ TEST(Field, LatticeAgreesWithPointSamples) {
     EXPECT_GT(partial, 0) << "the footprint anti-aliases some vessel edges";
 }
 
+TEST(Field, ALatticeAroundThePithAgreesWithPointSamples) {
+    // A block around the pith spans every θ0, so some of its points and rays lie on either side
+    // of the angle half a turn from the block's reference: their difference is wrapped.
+    LogConfig c = test::config(std::string(kEverything) +
+                               "[rays]\ndensity_per_mm2 = 3\nwidth_mm = 0.3\nheight_mm = 3\nlength_years = 10\n");
+    const double voxel = 0.25;
+    const WoodField field(c, std::nullopt, voxel);
+    Lattice lat;
+    lat.origin = {-1.9, 40.0, -2.1};
+    for (int k = 0; k < 3; ++k) lat.step[k] = Vec3d{voxel * (k == 0), voxel * (k == 1), voxel * (k == 2)};
+    lat.count[0] = lat.count[1] = lat.count[2] = 16;
+    lat.stride[0] = 256, lat.stride[1] = 16, lat.stride[2] = 1;
+    std::vector<float> ray(4096);
+    FieldOutputs out;
+    out.add(attribute("ray"), ray.data());
+    field.sample(lat, Footprint::voxel(voxel), out);
+    int some = 0;
+    for (int i = 0; i < 16; ++i)
+        for (int j = 0; j < 16; ++j)
+            for (int k = 0; k < 16; ++k) {
+                const WoodSample s = field.sample(lat.point(i, j, k), Footprint::voxel(voxel));
+                ASSERT_EQ(ray[i * 256 + j * 16 + k], static_cast<float>(s.ray)) << i << " " << j << " " << k;
+                some += s.ray > 0;
+            }
+    EXPECT_GT(some, 100);
+}
+
 /// Every attribute of the table into its own array of `n` points, and inside.
 struct AllOutputs {
     std::vector<std::vector<float>> values;

@@ -151,10 +151,10 @@ VoxelFrame turnedFrame(double voxelMm, const Vec3d& originMm) {
 TEST(LeafBake, ATurnedPlanHoldsThePointSamplesAtItsVoxels) {
     const LogConfig c = test::config(kLog);
     const double s = 0.4;
-    const VoxelFrame frame = turnedFrame(s, Vec3d{20, 15, 4});
+    const VoxelFrame frame = turnedFrame(s, Vec3d{8, 15, -3});  // its box holds the pith
     LeafPlan plan;
     plan.frame = frame;
-    plan.clip = openvdb::CoordBBox(openvdb::Coord(-13, -21, -9), openvdb::Coord(18, 20, 11));  // not leaf-aligned
+    plan.clip = openvdb::CoordBBox(openvdb::Coord(-13, -21, -9), openvdb::Coord(45, 20, 11));  // not leaf-aligned
     plan.leaves = leavesOf(plan.clip);
     const WoodField field(c, std::nullopt, s);
     const std::vector<const Attribute*> attrs = defaultAttributes(c);

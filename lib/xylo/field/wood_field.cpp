@@ -22,7 +22,6 @@ constexpr int kBlockPoints = kBlockDim * kBlockDim * kBlockDim;
 /// scattered points (texels) gathers rays and vessels over a small window.
 constexpr int kListColumns = kBlockDim * kBlockDim;
 
-float clamp01f(double v) { return static_cast<float>(std::clamp(v, 0.0, 1.0)); }
 
 const SubsamplePattern kPointPattern{};  // n = 0: a point sample
 }  // namespace
@@ -85,6 +84,7 @@ struct WoodField::PointState {
 
 struct WoodField::RayList {
     double thetaMid = 0;  ///< the gather's reference angle
+    bool wraps = false;   ///< a point and a ray may be more than half a turn apart (Rays::gather)
     std::vector<Rays::Ray> rays;
 };
 
@@ -304,7 +304,7 @@ void WoodField::attributes(const PointState& p, const Subsamples& sub, const Ray
     // Rays: occupancy over the footprint, linearised in (t, θ0, y).
     s.ray = 0;
     if (mRays.enabled()) {
-        s.ray = Rays::occupancy(rays.rays.data(), static_cast<int>(rays.rays.size()), t,
+        s.ray = Rays::occupancy(rays.rays.data(), static_cast<int>(rays.rays.size()), rays.wraps, t,
                                 wrapPi(p.theta0 - rays.thetaMid), p.y, p.meanR, p.axisT, p.axisTheta, p.axisY,
                                 pattern, p.reach);
         refl += (mConfig.rays.reflectance - refl) * s.ray;
@@ -345,6 +345,7 @@ void WoodField::projectFootprint(const FootprintAxes& axes, const Subsamples& su
 
 void WoodField::selectRays(const Window& w, const RayList& block, RayList& out) const {
     out.thetaMid = block.thetaMid;
+    out.wraps = block.wraps;
     out.rays.clear();
     if (block.rays.empty()) return;
     // The points' range in (t, θ0 relative to the block's centre, y), each widened by its reach.
@@ -363,7 +364,7 @@ bool WoodField::firstTheta0(const PointState* points, int count, double& theta0)
 void WoodField::gatherRays(const Window& w, double thetaMid, RayList& list) const {
     // The angles within max(dHi, −dLo) = max |θ0 − thetaMid| + reach.
     list.thetaMid = thetaMid;
-    mRays.gather(w.tLo, w.tHi, thetaMid, std::max(w.dHi, -w.dLo), w.yLo, w.yHi, w.rMin, list.rays);
+    list.wraps = mRays.gather(w.tLo, w.tHi, thetaMid, std::max(w.dHi, -w.dLo), w.yLo, w.yHi, w.rMin, list.rays);
 }
 
 FieldOutputs& FieldOutputs::add(const Attribute& attribute, float* data) {
@@ -426,6 +427,7 @@ void WoodField::finishBlock(Scratch& sc, int np, Sink&& sink) const {
     sc.columnStart[columns] = np;
     sc.rays.rays.clear();
     sc.rays.thetaMid = 0;
+    sc.rays.wraps = false;
     if (rays) gatherRays(blockWindow, blockRef, sc.rays);
     // Stage three: the attributes, a column at a time. A column's points see only a few of the
     // block's rays (a block is 8 columns wide in θ): select those once.

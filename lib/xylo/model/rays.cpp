@@ -14,7 +14,16 @@ namespace xylo {
 namespace {
 // Each ray's width and height vary uniformly in [0.6, 1.4] × the mean.
 constexpr double kSizeLo = 0.6, kSizeSpan = 0.8, kSizeHi = kSizeLo + kSizeSpan;
+
+/// The angle from a ray to a point, both relative to the gather's centre (each in [−π, π]):
+/// their difference as it is when it is within [−π, π] — always, for points narrower than π
+/// in θ0 — and wrapped once when not: a block around the pith spans every θ0, and a point near
+/// +π is near a ray near −π.
+double fromRay(double dPoint, double dRay) {
+    const double d = dPoint - dRay;
+    return d > kPi ? d - kTwoPi : d < -kPi ? d + kTwoPi : d;
 }
+}  // namespace
 
 Rays::Rays(const RayParams& p, const Rings& rings, uint64_t seed)
     : mOn(p.densityPerMm2 > 0),
@@ -44,12 +53,15 @@ const Rays::Row* Rays::row(int64_t i) const {
     return i >= 0 && i < static_cast<int64_t>(mRows.size()) ? &mRows[static_cast<size_t>(i)] : nullptr;
 }
 
-void Rays::gather(double tLo, double tHi, double thetaMid, double thetaHalf, double yLo, double yHi,
+bool Rays::gather(double tLo, double tHi, double thetaMid, double thetaHalf, double yLo, double yHi,
                   double minMeanRadius, std::vector<Ray>& out) const {
-    if (!mOn) return;
+    if (!mOn) return false;
     const double halfL = 0.5 * mLengthYears;
     const double rBar = std::max(minMeanRadius, 1e-9);
     const double maxHalfW = 0.5 * kSizeHi * mWidth, maxHalfH = 0.5 * kSizeHi * mHeight;
+    // A point lies within thetaHalf of thetaMid and a kept ray within halfW / R̄ + thetaHalf:
+    // they are at most that sum apart (with a margin far above rounding).
+    const bool wraps = 2 * thetaHalf + maxHalfW / rBar >= kPi * (1 - 1e-9);
     const int64_t i0 = floorToInt(((tLo - halfL) / mLengthYears));
     const int64_t i1 = floorToInt(((tHi + halfL) / mLengthYears));
     const int64_t k0 = floorToInt(((yLo - maxHalfH) / mTileY));
@@ -105,6 +117,7 @@ void Rays::gather(double tLo, double tHi, double thetaMid, double thetaHalf, dou
             }
         }
     }
+    return wraps;
 }
 
 void Rays::select(const std::vector<Ray>& list, double tLo, double tHi, double dLo, double dHi, double yLo,
@@ -125,19 +138,20 @@ void Rays::select(const std::vector<Ray>& list, double tLo, double tHi, double d
         if (k.yc + k.halfH < yLo - my || k.yc - k.halfH > yHi + my) continue;
         const double w = k.halfW * invRBar;
         const double md = kMargin * (1 + std::fabs(k.dTheta) + w + std::fabs(dLo) + std::fabs(dHi));
-        if (k.dTheta + w < dLo - md || k.dTheta - w > dHi + md) continue;
+        // The ray where it is, or a turn away (occupancy() wraps: a window around the pith).
+        auto reaches = [&](double d) { return !(d + w < dLo - md || d - w > dHi + md); };
+        if (!reaches(k.dTheta) && !reaches(k.dTheta - kTwoPi) && !reaches(k.dTheta + kTwoPi)) continue;
         out.push_back(k);
     }
 }
 
-double Rays::occupancy(const Ray* list, int count, double t, double dTheta0, double y, double rBar,
+double Rays::occupancy(const Ray* list, int count, bool wraps, double t, double dTheta0, double y, double rBar,
                        const double axisT[3], const double axisTheta[3], const double axisY[3],
                        const SubsamplePattern& pattern, const Reach& reach) {
     const int n = pattern.n;
     if (count == 0) return 0.0;
     rBar = std::max(rBar, 1e-9);
-    // Keep the rays some subsample can reach. Angles are relative to the gather's centre, so a
-    // difference needs no wrapping (a block spans far less than π).
+    // Keep the rays some subsample can reach. Angles are relative to the gather's centre.
     constexpr int kMax = 64;
     struct Near {
         const Ray* ray;
@@ -146,15 +160,19 @@ double Rays::occupancy(const Ray* list, int count, double t, double dTheta0, dou
     Near near[kMax];
     int m = 0;
     bool overflow = false;
-    for (int c = 0; c < count; ++c) {
-        const Ray& k = list[c];
-        if (std::fabs(t - k.tc) > k.halfL + reach.dt) continue;
-        if (std::fabs(y - k.yc) > k.halfH + reach.dy) continue;
-        const double d = dTheta0 - k.dTheta;
-        if (std::fabs(rBar * d) > k.halfW + rBar * reach.dTheta) continue;
-        if (m < kMax) near[m++] = {&k, d};
-        else overflow = true;
-    }
+    auto collect = [&](auto difference) {
+        for (int c = 0; c < count; ++c) {
+            const Ray& k = list[c];
+            if (std::fabs(t - k.tc) > k.halfL + reach.dt) continue;
+            if (std::fabs(y - k.yc) > k.halfH + reach.dy) continue;
+            const double d = difference(k);
+            if (std::fabs(rBar * d) > k.halfW + rBar * reach.dTheta) continue;
+            if (m < kMax) near[m++] = {&k, d};
+            else overflow = true;
+        }
+    };
+    if (wraps) collect([&](const Ray& k) { return fromRay(dTheta0, k.dTheta); });
+    else collect([&](const Ray& k) { return dTheta0 - k.dTheta; });
     if (m == 0) return 0.0;
     auto inside = [&](const Ray& k, double d, double ts, double ys) {
         if (std::fabs(ts - k.tc) > k.halfL) return false;
@@ -169,7 +187,7 @@ double Rays::occupancy(const Ray* list, int count, double t, double dTheta0, dou
             return 0.0;
         }
         for (int c = 0; c < count; ++c)
-            if (inside(list[c], dTheta0 - list[c].dTheta, t, y)) return 1.0;
+            if (inside(list[c], fromRay(dTheta0, list[c].dTheta), t, y)) return 1.0;
         return 0.0;
     }
     // The subsamples' offsets in (t, θ0, y), then one branch-free pass per near ray, two
@@ -195,7 +213,7 @@ double Rays::occupancy(const Ray* list, int count, double t, double dTheta0, dou
         for (int c = 0; c < m; ++c) mark(*near[c].ray, near[c].dThetaFromCentre);
     } else {
         // More near rays than the short list holds: test the whole list (the answer is the same).
-        for (int c = 0; c < count; ++c) mark(list[c], dTheta0 - list[c].dTheta);
+        for (int c = 0; c < count; ++c) mark(list[c], fromRay(dTheta0, list[c].dTheta));
     }
     if (n & 1) hit[n >> 6] &= ~(uint64_t(1) << (n & 63));  // the padding sample
     int hits = 0;

@@ -35,8 +35,10 @@ public:
     };
 
     /// Appends the rays that can reach some point with t in [tLo, tHi], θ0 within thetaHalf of
-    /// thetaMid (radians) and y in [yLo, yHi], where R̄(t) >= minMeanRadiusMm.
-    void gather(double tLo, double tHi, double thetaMid, double thetaHalf, double yLo, double yHi,
+    /// thetaMid (radians) and y in [yLo, yHi], where R̄(t) >= minMeanRadiusMm. Returns whether
+    /// such a point and such a ray may lie more than half a turn apart relative to thetaMid (a
+    /// window about the pith, which spans every θ0): occupancy() must then wrap their difference.
+    bool gather(double tLo, double tHi, double thetaMid, double thetaHalf, double yLo, double yHi,
                 double minMeanRadiusMm, std::vector<Ray>& out) const;
 
     /// Appends the rays of `list` that some point with t in [tLo, tHi], θ0 − thetaMid (the
@@ -49,9 +51,10 @@ public:
 
     /// Fraction of a footprint inside the rays of `list`, the footprint linearised in (t, θ0, y);
     /// pattern.n = 0 is the point query (0 or 1). `meanRadiusMm` is R̄(t) at the point;
-    /// `dTheta0` is θ0 − thetaMid of the gather, wrapped into (−π, π].
+    /// `dTheta0` is θ0 − thetaMid of the gather, wrapped into (−π, π]; `wraps` is what gather()
+    /// returned (with it, a difference from a ray beyond ±π is taken a turn the other way).
     /// The footprint's half-axis k changes (t, θ0, y) by (axisT[k], axisTheta[k], axisY[k]).
-    static double occupancy(const Ray* list, int count, double tYears, double dTheta0, double yMm,
+    static double occupancy(const Ray* list, int count, bool wraps, double tYears, double dTheta0, double yMm,
                             double meanRadiusMm, const double axisT[3], const double axisTheta[3],
                             const double axisY[3], const SubsamplePattern& pattern, const Reach& reach);
 
