@@ -11,6 +11,7 @@
 #include "test_util.h"
 #include "xylo/core/error.h"
 #include "xylo/fit/fit.h"
+#include "xylo/fit/report.h"
 #include "xylo/fit/periodogram.h"
 #include "xylo/fit/residuals.h"
 

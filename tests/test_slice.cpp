@@ -2,6 +2,7 @@
 // and the EXR a slice writes.
 #include <gtest/gtest.h>
 
+#include <cstddef>
 #include <filesystem>
 
 #include "test_util.h"
@@ -256,6 +257,118 @@ TEST(Slice, TheExrReadsBackWithItsChannelsAndPlane) {
     EXPECT_TRUE(pixel);
     EXPECT_TRUE(face);
     std::filesystem::remove_all(dir);
+}
+
+TEST(Plane, TheHeaderRoundTripsThroughAnExr) {
+    // A rift face turned about every axis, written into an EXR's header and read back: the
+    // same plane, bit for bit; the tree axis in image axes agrees with the plane's axes.
+    PlaneRequest q;
+    q.preset = "rift";
+    q.angleDeg = 33;
+    q.azimuthDeg = 71;
+    q.distanceMm = 17.3;
+    q.height = 123.4;
+    q.widthMm = 31;
+    q.heightMm = 19;
+    q.widthPx = 62;
+    q.up = Vec3d{0.2, 1, -0.3};
+    const SlicePlane p = makePlane(q, BoxMm{{-60, 0, -60}, {60, 300, 60}});
+    ImageAttributes attrs;
+    addPlaneAttributes(p, attrs);
+    ImageF image(p.widthPx, p.heightPx);
+    image.add("V");
+    test::TempPath exr("plane.exr");
+    writeExr(exr.path(), image, attrs);
+    ImageAttributes back;
+    readExr(exr.path(), &back);
+    const std::optional<SlicePlane> r = planeFromAttributes(back, p.widthPx, p.heightPx, exr.path());
+    ASSERT_TRUE(r.has_value());
+    EXPECT_EQ(r->origin, p.origin);
+    EXPECT_EQ(r->normal, p.normal);
+    EXPECT_EQ(r->up, p.up);
+    EXPECT_EQ(r->right, p.right);
+    EXPECT_EQ(r->widthPx, p.widthPx);
+    EXPECT_EQ(r->heightPx, p.heightPx);
+    EXPECT_EQ(r->pixelMm, p.pixelMm);
+    EXPECT_EQ(r->face, "rift");
+    bool axis = false;
+    for (const auto& [k, v] : back.vectors)
+        if (k == "xylo:plane:tree_axis") axis = v[0] == p.right.y && v[1] == p.up.y && v[2] == p.normal.y;
+    EXPECT_TRUE(axis);
+    // No xylo:plane:* at all: no plane. Part of it, or a size the pixels do not have: refused,
+    // naming the file and the key.
+    EXPECT_FALSE(planeFromAttributes(ImageAttributes{}, 4, 4, "none.exr").has_value());
+    ImageAttributes partial = attrs;
+    partial.numbers.clear();
+    try {
+        planeFromAttributes(partial, p.widthPx, p.heightPx, "partial.exr");
+        ADD_FAILURE() << "an incomplete header was accepted";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("partial.exr: incomplete xylo header: no xylo:plane:pixel_mm"),
+                  std::string::npos)
+            << e.what();
+    }
+    EXPECT_THROW(planeFromAttributes(attrs, p.widthPx + 1, p.heightPx, "wrong.exr"), InputError);
+}
+
+// A row of the test's own: the grain slope G(t, y), which the field knows at every point but
+// the table does not list. Nothing else is edited: the bake makes its grid, a slice its channel,
+// and a .vdb source reads the grid back.
+const Attribute kSlope{"grain_slope", AttributeKind::Scalar, "grain slope G", false, false, true, false,
+                       nullptr, "", offsetof(WoodSample, grainSlope), false};
+
+TEST(Attributes, ARowOfItsOwnFlowsToAGridAndASliceChannel) {
+    const LogConfig c = test::config(test::kWavyLog);  // G = 0.15 sin(2πy/20 + 0.4)
+    BakeOptions b = bakeOptionsFrom(c);
+    b.units = WorldUnits::Millimetres;
+    b.voxelMm = 0.5;
+    b.grids = {&attribute("age"), &kSlope};
+    b.regionMm = BoxMm{{10, 40, -6}, {16, 60, 6}};
+    const BakeResult baked = bake(c, b);
+    ASSERT_EQ(baked.grids.size(), 2u);
+    const auto slope = openvdb::gridConstPtrCast<openvdb::FloatGrid>(baked.grids[1]);
+    ASSERT_NE(slope, nullptr);
+    EXPECT_EQ(slope->getName(), "grain_slope");
+    EXPECT_EQ(slope->metaValue<std::string>("xylo:unit"), "grain slope G");
+    EXPECT_EQ(slope->activeVoxelCount(), baked.grids[0]->activeVoxelCount());
+    const WoodField field(c);
+    uint64_t n = 0;
+    for (auto it = slope->cbeginValueOn(); it; ++it, ++n) {
+        const Vec3d p = Vec3d(it.getCoord().x(), it.getCoord().y(), it.getCoord().z()) * 0.5;
+        ASSERT_EQ(*it, static_cast<float>(field.sample(p, Footprint::voxel(0.5)).grainSlope));
+        ASSERT_NEAR(*it, 0.15 * std::sin(2 * kPi * p.y / 20 + 0.4), 1e-6);  // the analytic wavy grain
+    }
+    EXPECT_GT(n, 1000u);
+
+    // A slice of the config and one of the bake: a grain_slope.V channel each.
+    const auto config = configSource(c, "wavy", WoodField::logBounds(Rings(c.rings, c.seed), c), 0.5);
+    SliceOptions o;
+    PlaneRequest q;
+    q.origin = Vec3d{13, 50, 0};
+    q.normal = Vec3d{1, 0, 0};
+    q.widthMm = 8;
+    q.heightMm = 16;
+    q.widthPx = 16;
+    o.plane = makePlane(q, config->bounds());
+    o.spp = 1;
+    o.channels = {SliceChannel::of(kSlope)};
+    const SliceResult fromConfig = slice(*config, o);
+    const float* v = fromConfig.image.find("grain_slope.V");
+    ASSERT_NE(v, nullptr);
+    for (int row = 0; row < o.plane.heightPx; ++row)
+        for (int col = 0; col < o.plane.widthPx; ++col)
+            ASSERT_EQ(v[row * o.plane.widthPx + col],
+                      static_cast<float>(field.sample(o.plane.at(col + 0.5, row + 0.5)).grainSlope));
+    test::TempPath vdb("own_row.vdb");
+    writeVdbAtomic(vdb.path(), baked.grids, baked.metadata);
+    const auto fromVdb = vdbSource(vdb.path());
+    EXPECT_TRUE(fromVdb->has(kSlope));
+    const SliceResult sampled = slice(*fromVdb, o);
+    const float* w = sampled.image.find("grain_slope.V");
+    ASSERT_NE(w, nullptr);
+    // Trilinear in 0.5 mm voxels of a sinusoid of period 20 mm: within its curvature's bound,
+    // A·(2π/L)²·h²/8 = 0.15 · 0.099 · 0.031 ≈ 4.6e-4.
+    for (size_t i = 0; i < sampled.image.pixels(); ++i) ASSERT_NEAR(w[i], v[i], 5e-4);
 }
 
 }  // namespace

@@ -1,23 +1,19 @@
 // `xylo bake CONFIG -o OUT.vdb`: load and resolve the config, estimate, bake, write atomically.
-#include <chrono>
+#include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <sstream>
-
-#include <nlohmann/json.hpp>
 
 #include "commands.h"
 #include "args.h"
 #include "interrupt.h"
 #include "xylo/bake/bake.h"
 #include "xylo/bake/estimate.h"
-#include "xylo/bake/vdb_io.h"
+#include "xylo/bake/vdb_io.h"  // checkWritable
 #include "xylo/config/load.h"
 #include "xylo/core/error.h"
 #include "xylo/core/format.h"
 #include "xylo/core/progress.h"
-#include "xylo/field/wood_field.h"
 
 namespace xylo::cli {
 
@@ -81,13 +77,7 @@ int runBake(const BakeArgs& a) {
     options.interrupt = nullptr;  // set once the handler is installed, just before the work
     bakeTransform(options.voxelMm, units);  // refuse unrepresentable voxels before anything else
 
-    if (bakeIndexBox(config, options).empty()) {
-        const BoxMm log = WoodField::logBounds(Rings(config.rings, config.seed), config);
-        auto mm = [](double v) { return formatNumber(std::round(v * 1000) / 1000); };
-        throw InputError("bake.region_mm: the region misses the log (which spans x, z in [" + mm(log.lo.x) + ", " +
-                         mm(log.hi.x) + "] mm and y in [0, " + mm(log.hi.y) + "] mm), or holds no voxel centre at " +
-                         formatNumber(options.voxelMm) + " mm");
-    }
+    requireVoxels(config, options);
     const BakeEstimate est = estimateBake(config, options);
     const double available = availableMemoryBytes();
     std::string gridList;
@@ -102,46 +92,19 @@ int runBake(const BakeArgs& a) {
         return 0;
     }
     if (a.output.empty()) throw InputError("bake: expected -o OUT.vdb (or --dry-run)");
-    if (available > 0 && est.totalBytes > available)
-        throw InputError("bake needs about " + formatBytes(est.totalBytes) + " (" + std::to_string(est.activeVoxels) +
-                         " voxels × " + std::to_string(options.grids.size()) + " grids) but " +
-                         formatBytes(available) +
-                         " is available; shrink it with a larger --voxel (doubling it divides memory by 8), a "
-                         "smaller --region, or fewer --grids");
+    requireMemory(est, options, available);
     checkWritable(a.output);
+    if (!a.report.empty()) checkWritable(a.report);
 
     options.interrupt = installInterruptHandler();
-    const auto start = std::chrono::steady_clock::now();
-    BakeResult result = bake(config, options);
-    const auto writeStart = std::chrono::steady_clock::now();
-    if (options.progress) std::fprintf(stderr, "writing %s ...", a.output.c_str()), std::fflush(stderr);
-    const uint64_t bytes = writeVdbAtomic(a.output, result.grids, result.metadata, options.interrupt);
-    if (options.progress) std::fprintf(stderr, "\r\033[K");
-    const auto end = std::chrono::steady_clock::now();
-    const double writeSeconds = std::chrono::duration<double>(end - writeStart).count();
-    const double totalSeconds = std::chrono::duration<double>(end - start).count();
-
-    if (!a.report.empty()) {
-        nlohmann::json j;
-        j["output"] = a.output;
-        j["active_voxels"] = result.stats.activeVoxels;
-        j["leaves"] = result.stats.leaves;
-        j["grids"] = options.grids.size();
-        j["grid_bytes"] = result.stats.gridBytes;
-        j["file_bytes"] = bytes;
-        j["setup_seconds"] = result.stats.setupSeconds;
-        j["compute_seconds"] = result.stats.computeSeconds;
-        j["write_seconds"] = writeSeconds;
-        j["total_seconds"] = totalSeconds;
-        j["estimated_bytes"] = est.totalBytes;
-        std::ofstream(a.report) << j.dump(2) << "\n";
-    }
+    const BakeFile baked = bakeToFile(config, options, a.output);
+    if (!a.report.empty()) writeBakeReport(a.report, a.output, baked, est.totalBytes);
     if (!a.quiet) {
         char line[512];
         std::snprintf(line, sizeof line, "wrote %s: %llu voxels, %zu grids (%s), %s, %.2f s (compute %.2f s, write %.2f s)",
-                      a.output.c_str(), static_cast<unsigned long long>(result.stats.activeVoxels), options.grids.size(),
-                      gridList.c_str(), formatBytes(static_cast<double>(bytes)).c_str(), totalSeconds,
-                      result.stats.setupSeconds + result.stats.computeSeconds, writeSeconds);
+                      a.output.c_str(), static_cast<unsigned long long>(baked.stats.activeVoxels), options.grids.size(),
+                      gridList.c_str(), formatBytes(static_cast<double>(baked.fileBytes)).c_str(), baked.totalSeconds,
+                      baked.stats.setupSeconds + baked.stats.computeSeconds, baked.writeSeconds);
         std::cout << line << "\n";
     }
     return 0;

@@ -1,21 +1,17 @@
 // `xylo fit PROFILE.csv -o FIT.toml [--plot FIT.png]` and `xylo fit --image FACE.exr`: grain
 // parameters fitted to measurements, written as config keys `xylo bake --patch` merges.
-#include <algorithm>
-#include <cmath>
-#include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <iostream>
 
 #include <glog/logging.h>
 
 #include "commands.h"
-#include "xylo/core/atomic_file.h"
+#include "xylo/core/atomic_file.h"  // checkWritable
 #include "xylo/core/error.h"
 #include "xylo/core/progress.h"
 #include "xylo/fit/fit.h"
 #include "xylo/fit/image_profile.h"
 #include "xylo/fit/plot.h"
+#include "xylo/fit/report.h"
 
 namespace xylo::cli {
 
@@ -79,10 +75,7 @@ int runFit(const FitArgs& a) {
         const FaceProfile face = profileFromImage(a.image, fo);
         profile = face.profile;
         method = face.face + " face, " + face.method;
-        // Streaks mostly across the tree axis: the axis is probably given wrong.
-        if (face.steepFraction > 0.5)
-            std::cerr << "xylo: warning: " << a.image << ": the streaks lean more than 45° from the tree axis in "
-                      << std::lround(100 * face.steepFraction) << " % of the face: is the tree axis (--axis) right?\n";
+        for (const std::string& w : face.warnings) std::cerr << "xylo: warning: " << w << "\n";
         if (!a.saveProfile.empty()) writeProfileCsv(a.saveProfile, profile, "measured by xylo fit in " + a.image + " (" + method + ")");
     }
     FitOptions o;
@@ -91,48 +84,8 @@ int runFit(const FitArgs& a) {
     o.outlierSigma = a.outlierSigma;
     const FitReport r = fitProfile(profile, o);
 
-    if (!a.output.empty()) {
-        AtomicFile file(a.output);
-        {
-            std::ofstream out(file.tempPath());
-            out << fitToToml(r, profile, a.image.empty() ? "" : method);
-            if (!out) throw RuntimeError(a.output + ": writing failed");
-        }
-        file.commit();
-    }
-    if (!a.plot.empty()) {
-        FitPlot p;
-        const bool byTime = r.model == FitModel::Interlocked;
-        p.title = "xylo fit: " + std::string(fitModelName(r.model)) + " (" +
-                  std::filesystem::path(profile.source).filename().string() + ", " + method + ")";
-        p.xLabel = byTime ? "growth time t (years)" : "y (mm)";
-        p.yLabel = r.kind == ProfileKind::Slope ? "grain slope G = tan(angle)" : "tangential offset (mm)";
-        p.residualLabel = "residual";
-        double lo = 1e300, hi = -1e300;
-        for (size_t i = 0; i < profile.points.size(); ++i) {
-            const ProfilePoint& q = profile.points[i];
-            const double x = byTime ? q.tYears.value_or(0) : q.yMm;
-            lo = std::min(lo, x), hi = std::max(hi, x);
-            PlotSeries& s = r.inlier[i] ? p.points : p.outliers;
-            s.x.push_back(x);
-            s.y.push_back(q.value);
-            if (r.inlier[i]) {
-                p.residuals.x.push_back(x);
-                p.residuals.y.push_back(q.value - r.predict(q.yMm, q.tYears.value_or(0)));
-            }
-        }
-        // The model, densely: along y at the mean growth time, or along t.
-        double tMean = 0;
-        for (const ProfilePoint& q : profile.points) tMean += q.tYears.value_or(0);
-        tMean /= profile.points.size();
-        for (int k = 0; k <= 2000; ++k) {
-            const double x = lo + (hi - lo) * k / 2000.0;
-            p.curve.x.push_back(x);
-            p.curve.y.push_back(byTime ? r.predict(0, x) : r.predict(x, tMean));
-        }
-        p.notes = fitSummary(r);
-        writeFitPlot(a.plot, p);
-    }
+    if (!a.output.empty()) writeFitToml(a.output, r, profile, a.image.empty() ? "" : method);
+    if (!a.plot.empty()) writeFitPlot(a.plot, fitPlot(r, profile, method));
     if (!a.quiet) {
         if (!a.image.empty())
             std::cout << "measured " << profile.points.size() << " bands of " << a.image << " (" << method << ")\n";

@@ -9,15 +9,11 @@
 #include "args.h"
 #include "commands.h"
 #include "interrupt.h"
-#include "xylo/config/load.h"
-#include "xylo/core/atomic_file.h"
+#include "xylo/core/atomic_file.h"  // checkWritable
 #include "xylo/core/error.h"
 #include "xylo/core/format.h"
 #include "xylo/core/progress.h"
 #include "xylo/image/exr.h"
-#include "xylo/image/gif.h"
-#include "xylo/image/lic.h"
-#include "xylo/image/png.h"
 #include "xylo/slice/slice.h"
 
 namespace xylo::cli {
@@ -63,35 +59,10 @@ int runSlice(const SliceArgs& a) {
     request.distanceMm = a.distance;
     request.angleDeg = a.angle;
 
-    const std::string ext = std::filesystem::path(a.source).extension().string();
-    std::unique_ptr<SliceSource> source;
-    SlicePlane plane;
-    if (ext == ".vdb") {
-        if (!a.sets.empty() || !a.patches.empty())
-            throw InputError("--set/--patch: only a .toml source can be changed; a .vdb is already baked");
-        source = vdbSource(a.source);
-        plane = makePlane(request, source->bounds());
-    } else if (ext == ".toml") {
-        ConfigSources src;
-        src.path = a.source;
-        src.patches = a.patches;
-        for (const std::string& s : a.sets) src.overrides.push_back(parseSetOption(s));
-        const LoadedConfig loaded = loadConfig(src);
-        for (const std::string& w : loaded.warnings) std::cerr << "xylo: warning: " << w << "\n";
-        plane = makePlane(request, WoodField::logBounds(Rings(loaded.config.rings, loaded.config.seed), loaded.config));
-        // The vessel tables need only the plane's box (padded by a pixel).
-        BoxMm box{plane.origin, plane.origin};
-        for (double c : {0.0, 1.0})
-            for (double r : {0.0, 1.0}) {
-                const Vec3d p = plane.at(c * plane.widthPx, r * plane.heightPx);
-                box.lo = {std::min(box.lo.x, p.x), std::min(box.lo.y, p.y), std::min(box.lo.z, p.z)};
-                box.hi = {std::max(box.hi.x, p.x), std::max(box.hi.y, p.y), std::max(box.hi.z, p.z)};
-            }
-        const Vec3d pad{plane.pixelMm, plane.pixelMm, plane.pixelMm};
-        source = configSource(loaded.config, a.source, {box.lo - pad, box.hi + pad}, plane.pixelMm / 2);
-    } else {
-        throw InputError(a.source + ": expected a .toml config or a baked .vdb");
-    }
+    const OpenedSource opened = openSliceSource(a.source, a.patches, a.sets, request);
+    for (const std::string& w : opened.warnings) std::cerr << "xylo: warning: " << w << "\n";
+    const SliceSource& source = *opened.source;
+    const SlicePlane& plane = opened.plane;
 
     SliceOptions o;
     o.plane = plane;
@@ -154,59 +125,22 @@ int runSlice(const SliceArgs& a) {
         sweepSteps = static_cast<int>(s[2]);
         if (s[2] != sweepSteps || sweepSteps < 2 || sweepSteps > 1000)
             throw InputError("--sweep: expected a whole number of steps in [2, 1000], got " + formatNumber(s[2]));
-        for (int i = 0; i < sweepSteps; ++i)
-            o.lights.push_back(lightAtIncidenceDeg(plane, s[0] + (s[1] - s[0]) * i / (sweepSteps - 1)));
+        for (const Vec3d& l : sweepLights(plane, s[0], s[1], sweepSteps)) o.lights.push_back(l);
     }
 
     o.interrupt = installInterruptHandler();
-    SliceResult r = slice(*source, o);
-    const ImageF& img = r.image;
-    const int w = img.width(), h = img.height();
-    if (!a.output.empty()) writeExr(a.output, img, sliceAttributes(*source, o));
-    auto preview = [&](const float* R, const float* G, const float* B) { return toSrgb8(R, G, B, w, h); };
-    if (!a.png.empty()) {
-        if (!img.find("R")) throw InputError("--png: needs the shaded channel");
-        writePng(a.png, w, h, preview(img.find("R"), img.find("G"), img.find("B")).data());
-    }
-    if (sweepSteps > 0) {
-        const std::string stem = stemOf(a.png.empty() ? (a.output.empty() ? a.lic : a.output) : a.png) + "-sweep";
-        std::vector<std::vector<uint8_t>> frames;
-        std::vector<float> planes(3 * img.pixels());
-        for (size_t f = 0; f < r.frames.size(); ++f) {
-            for (size_t i = 0; i < img.pixels(); ++i)
-                for (int q = 0; q < 3; ++q) planes[q * img.pixels() + i] = r.frames[f][3 * i + q];
-            frames.push_back(preview(&planes[0], &planes[img.pixels()], &planes[2 * img.pixels()]));
-            char name[32];
-            std::snprintf(name, sizeof name, "-%03zu.png", f);
-            writePng(stem + name, w, h, frames.back().data());
-        }
-        writeGif(stem + ".gif", w, h, frames, a.delay, true);
-    }
-    if (!a.lic.empty()) {
-        if (!img.find("flow.U")) throw InputError("--lic: needs the flow channel (the fiber grid)");
-        const std::vector<float> grey = lineIntegralConvolution(img.find("flow.U"), img.find("flow.V"), w, h,
-                                                                a.licLength, 1);
-        std::vector<uint8_t> rgb(3 * img.pixels());
-        for (size_t i = 0; i < img.pixels(); ++i)
-            rgb[3 * i] = rgb[3 * i + 1] = rgb[3 * i + 2] = static_cast<uint8_t>(std::lround(255 * grey[i]));
-        writePng(a.lic, w, h, rgb.data());
-    }
-    if (!a.report.empty()) {
-        AtomicFile file(a.report);
-        std::FILE* f = std::fopen(file.tempPath().c_str(), "w");
-        if (!f) throw RuntimeError(a.report + ": cannot write");
-        std::fprintf(f, "{\"width_px\": %d, \"height_px\": %d, \"spp\": %d, \"samples\": %llu, \"inside_pixels\": %llu, "
-                        "\"slice_seconds\": %.6f}\n",
-                     w, h, o.spp, static_cast<unsigned long long>(r.samples),
-                     static_cast<unsigned long long>(r.insidePixels), r.seconds);
-        std::fclose(f);
-        file.commit();
-    }
+    const SliceResult r = slice(source, o);
+    if (!a.output.empty()) writeExr(a.output, r.image, sliceAttributes(source, o));
+    if (!a.png.empty()) writeSlicePng(a.png, r);
+    if (sweepSteps > 0) writeSweep(stemOf(a.png.empty() ? (a.output.empty() ? a.lic : a.output) : a.png) + "-sweep", r, a.delay);
+    if (!a.lic.empty()) writeFlowPicture(a.lic, r, a.licLength);
+    if (!a.report.empty()) writeSliceReport(a.report, r, o);
     if (!a.quiet) {
         char line[512];
         std::snprintf(line, sizeof line, "sliced %s: %d × %d px at %s mm, %zu channels, %.0f %% inside, %.2f s",
-                      source->description().c_str(), w, h, formatNumber(plane.pixelMm).c_str(), img.planes().size(),
-                      100.0 * r.insidePixels / img.pixels(), r.seconds);
+                      source.description().c_str(), r.image.width(), r.image.height(),
+                      formatNumber(plane.pixelMm).c_str(), r.image.planes().size(),
+                      100.0 * r.insidePixels / r.image.pixels(), r.seconds);
         std::cout << line << "\n";
     }
     return 0;

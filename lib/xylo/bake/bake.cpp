@@ -2,8 +2,12 @@
 #include "xylo/bake/bake.h"
 
 #include "xylo/bake/leaf_bake.h"
+#include "xylo/bake/vdb_io.h"
 
 #include <chrono>
+#include <cstdio>
+
+#include <nlohmann/json.hpp>
 #include <cmath>
 #include <cstring>
 #include <memory>
@@ -73,6 +77,46 @@ openvdb::CoordBBox bakeIndexBox(const LogConfig& config, const BakeOptions& o) {
             throw InputError("bake.voxel_mm: " + formatNumber(s) + " mm makes over 1e9 voxels along an axis");
     return openvdb::CoordBBox(openvdb::Coord(lower(box.lo.x), lower(box.lo.y), lower(box.lo.z)),
                               openvdb::Coord(upper(box.hi.x), upper(box.hi.y), upper(box.hi.z)));
+}
+
+void requireVoxels(const LogConfig& config, const BakeOptions& o) {
+    if (!bakeIndexBox(config, o).empty()) return;
+    const BoxMm log = WoodField::logBounds(Rings(config.rings, config.seed), config);
+    auto mm = [](double v) { return formatNumber(std::round(v * 1000) / 1000); };
+    throw InputError("bake.region_mm: the region misses the log (which spans x, z in [" + mm(log.lo.x) + ", " +
+                     mm(log.hi.x) + "] mm and y in [0, " + mm(log.hi.y) + "] mm), or holds no voxel centre at " +
+                     formatNumber(o.voxelMm) + " mm");
+}
+
+BakeFile bakeToFile(const LogConfig& config, const BakeOptions& o, const std::string& path) {
+    const auto start = std::chrono::steady_clock::now();
+    BakeResult result = bake(config, o);
+    const auto writeStart = std::chrono::steady_clock::now();
+    if (o.progress) std::fprintf(stderr, "writing %s ...", path.c_str()), std::fflush(stderr);
+    BakeFile out;
+    out.fileBytes = writeVdbAtomic(path, result.grids, result.metadata, o.interrupt);
+    if (o.progress) std::fprintf(stderr, "\r\033[K");
+    out.stats = result.stats;
+    out.grids = o.grids;
+    out.writeSeconds = seconds(writeStart);
+    out.totalSeconds = seconds(start);
+    return out;
+}
+
+void writeBakeReport(const std::string& path, const std::string& output, const BakeFile& b, double estimatedBytes) {
+    nlohmann::json j;
+    j["output"] = output;
+    j["active_voxels"] = b.stats.activeVoxels;
+    j["leaves"] = b.stats.leaves;
+    j["grids"] = b.grids.size();
+    j["grid_bytes"] = b.stats.gridBytes;
+    j["file_bytes"] = b.fileBytes;
+    j["setup_seconds"] = b.stats.setupSeconds;
+    j["compute_seconds"] = b.stats.computeSeconds;
+    j["write_seconds"] = b.writeSeconds;
+    j["total_seconds"] = b.totalSeconds;
+    j["estimated_bytes"] = estimatedBytes;
+    writeFileAtomic(path, j.dump(2) + "\n");
 }
 
 BakeResult bake(const LogConfig& config, const BakeOptions& o) {

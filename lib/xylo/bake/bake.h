@@ -64,4 +64,25 @@ struct BakeResult {
 /// Bakes `config` with `options`. Throws InputError (bad options), Interrupted.
 BakeResult bake(const LogConfig& config, const BakeOptions& options);
 
+/// Throws InputError (naming bake.region_mm and the log's extent) when the bake would hold no
+/// voxel: its region misses the log, or holds no voxel centre at the voxel size.
+void requireVoxels(const LogConfig& config, const BakeOptions& options);
+
+/// A bake written to a .vdb.
+struct BakeFile {
+    BakeStats stats;
+    std::vector<const Attribute*> grids;
+    uint64_t fileBytes = 0;
+    double writeSeconds = 0, totalSeconds = 0;
+};
+
+/// Bakes and writes the grids to `path` whole or not at all (writeVdbAtomic; "writing PATH ..."
+/// on stderr while it writes, with options.progress). Throws as bake() and writeVdbAtomic().
+BakeFile bakeToFile(const LogConfig& config, const BakeOptions& options, const std::string& path);
+
+/// The bake's statistics as JSON, written to `path` whole or not at all: output, active_voxels,
+/// leaves, grids, grid_bytes, file_bytes, setup/compute/write/total_seconds, estimated_bytes.
+void writeBakeReport(const std::string& path, const std::string& output, const BakeFile& bake,
+                     double estimatedBytes);
+
 }  // namespace xylo

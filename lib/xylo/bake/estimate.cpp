@@ -8,6 +8,7 @@
 #include <memory>
 #include <string>
 
+#include "xylo/core/error.h"
 #include "xylo/field/wood_field.h"
 #include "xylo/model/rings.h"
 
@@ -30,6 +31,14 @@ std::string formatBytes(double b) {
     else if (b >= 1e3) std::snprintf(buf, sizeof buf, "%.1f kB", b / 1e3);
     else std::snprintf(buf, sizeof buf, "%.0f B", b);
     return buf;
+}
+
+void requireMemory(const BakeEstimate& est, const BakeOptions& o, double available) {
+    if (available > 0 && est.totalBytes > available)
+        throw InputError("bake needs about " + formatBytes(est.totalBytes) + " (" + std::to_string(est.activeVoxels) +
+                         " voxels × " + std::to_string(o.grids.size()) + " grids) but " + formatBytes(available) +
+                         " is available; shrink it with a larger --voxel (doubling it divides memory by 8), a "
+                         "smaller --region, or fewer --grids");
 }
 
 BakeEstimate estimateBake(const LogConfig& config, const BakeOptions& o) {

@@ -19,6 +19,10 @@ struct BakeEstimate {
 
 BakeEstimate estimateBake(const LogConfig& config, const BakeOptions& options);
 
+/// Throws InputError when the estimate is over `availableBytes` (0: unknown, never refused),
+/// saying how much it needs and how to shrink it.
+void requireMemory(const BakeEstimate& estimate, const BakeOptions& options, double availableBytes);
+
 /// Memory the machine can give now (MemAvailable), bytes; 0 if unknown.
 double availableMemoryBytes();
 

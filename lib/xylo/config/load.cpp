@@ -143,15 +143,15 @@ struct Schema {
     void readRings(RingsParams& p) {
         p.years = static_cast<int>(r.integer("rings.years", p.years, 1, 5000));
         p.widthMm = r.number("rings.width_mm", p.widthMm, 0, 1000, true);
-        p.widthJitter = r.number("rings.width_jitter", 0, 0, 1, false, true);
-        p.juvenile = r.number("rings.juvenile", 0, -1, 100, true);
+        p.widthJitter = r.number("rings.width_jitter", p.widthJitter, 0, 1, false, true);
+        p.juvenile = r.number("rings.juvenile", p.juvenile, -1, 100, true);
         p.juvenileYears = companion("rings.juvenile_years", p.juvenile != 0, "rings.juvenile");
-        p.fluctuation = r.number("rings.fluctuation", 0, 0, 1, false, true);
+        p.fluctuation = r.number("rings.fluctuation", p.fluctuation, 0, 1, false, true);
         p.fluctuationYears = companion("rings.fluctuation_years", p.fluctuation > 0, "rings.fluctuation");
         p.fluctuationHarmonics =
             static_cast<int>(r.integer("rings.fluctuation_harmonics", p.fluctuationHarmonics, 1, 32));
-        p.eccentricity = r.number("rings.eccentricity", 0, 0, 1, false, true);
-        p.eccentricityAzimuthDeg = r.number("rings.eccentricity_azimuth_deg", 0, -1e6, 1e6);
+        p.eccentricity = r.number("rings.eccentricity", p.eccentricity, 0, 1, false, true);
+        p.eccentricityAzimuthDeg = r.number("rings.eccentricity_azimuth_deg", p.eccentricityAzimuthDeg, -1e6, 1e6);
         if (p.fluctuation + p.eccentricity >= 1)
             r.error(r.has("rings.eccentricity") ? "rings.eccentricity" : "rings.fluctuation",
                     "expected rings.fluctuation + rings.eccentricity < 1 (so that every ring grows), got " +
@@ -164,35 +164,35 @@ struct Schema {
                                             formatNumber(maxTransition) + ", got " + formatNumber(p.transition));
         p.earlywoodReflectance = r.number("rings.earlywood_reflectance", p.earlywoodReflectance, 0, 1, true);
         p.latewoodReflectance = r.number("rings.latewood_reflectance", p.latewoodReflectance, 0, 1, true);
-        p.taperMmPerM = r.number("rings.taper_mm_per_m", 0, 0, 1000);
+        p.taperMmPerM = r.number("rings.taper_mm_per_m", p.taperMmPerM, 0, 1000);
         p.sapwoodYears = static_cast<int>(r.integer("rings.sapwood_years", std::min(p.sapwoodYears, p.years), 0, p.years));
         p.heartwoodTransitionYears =
             r.number("rings.heartwood_transition_years", p.heartwoodTransitionYears, 0, 1000);
     }
 
     void readGrain(GrainParams& p) {
-        p.spiral = r.number("grain.spiral", 0, -5, 5);
-        p.spiralPerYear = r.number("grain.spiral_per_year", 0, -1, 1);
-        p.wavy.amplitude = r.number("grain.wavy.amplitude", 0, 0, 5);
+        p.spiral = r.number("grain.spiral", p.spiral, -5, 5);
+        p.spiralPerYear = r.number("grain.spiral_per_year", p.spiralPerYear, -1, 1);
+        p.wavy.amplitude = r.number("grain.wavy.amplitude", p.wavy.amplitude, 0, 5);
         p.wavy.wavelengthMm = companion("grain.wavy.wavelength_mm", p.wavy.amplitude > 0, "grain.wavy.amplitude");
-        p.wavy.phase = r.number("grain.wavy.phase", 0, -1e3, 1e3);
-        p.interlocked.amplitude = r.number("grain.interlocked.amplitude", 0, 0, 5);
+        p.wavy.phase = r.number("grain.wavy.phase", p.wavy.phase, -1e3, 1e3);
+        p.interlocked.amplitude = r.number("grain.interlocked.amplitude", p.interlocked.amplitude, 0, 5);
         p.interlocked.periodYears = companion("grain.interlocked.period_years", p.interlocked.amplitude > 0,
                                               "grain.interlocked.amplitude");
-        p.interlocked.phase = r.number("grain.interlocked.phase", 0, -1e3, 1e3);
-        p.noise.max = r.number("grain.noise.max", 0, 0, 5);
+        p.interlocked.phase = r.number("grain.interlocked.phase", p.interlocked.phase, -1e3, 1e3);
+        p.noise.max = r.number("grain.noise.max", p.noise.max, 0, 5);
         p.noise.scaleMm = companion("grain.noise.scale_mm", p.noise.max > 0, "grain.noise.max");
         p.noise.octaves = static_cast<int>(r.integer("grain.noise.octaves", p.noise.octaves, 1, 8));
     }
 
     void readFiber(FiberParams& p) {
-        p.shift = r.number("fiber.shift", 0, 0, 1);
+        p.shift = r.number("fiber.shift", p.shift, 0, 1);
         p.cellMm = companion("fiber.cell_mm", p.shift > 0, "fiber.shift");
-        p.lengthMm = r.number("fiber.length_mm", 0, 0, 1e6);
+        p.lengthMm = r.number("fiber.length_mm", p.lengthMm, 0, 1e6);
     }
 
     void readVessels(VesselParams& p) {
-        const std::string kind = r.choice("vessels.kind", "none", {"none", "diffuse", "ring", "semi-ring"});
+        const std::string kind = r.choice("vessels.kind", vesselKindName(p.kind), {"none", "diffuse", "ring", "semi-ring"});
         p.kind = kind == "diffuse" ? VesselKind::Diffuse
                : kind == "ring"    ? VesselKind::Ring
                : kind == "semi-ring" ? VesselKind::SemiRing
@@ -211,12 +211,12 @@ struct Schema {
         p.radiusMm = needed("vessels.radius_mm", on, 100);
         p.densityPerMm2 = needed("vessels.density_per_mm2", diffuse, 1e6);
         p.perMm = needed("vessels.per_mm", ring, 1e4);
-        p.radiusSdMm = r.number("vessels.radius_sd_mm", 0, 0, 100);
-        p.band = r.number("vessels.band", 0, 0, 1);
-        p.jitter = r.number("vessels.jitter", 0, 0, 0.5);
+        p.radiusSdMm = r.number("vessels.radius_sd_mm", p.radiusSdMm, 0, 100);
+        p.band = r.number("vessels.band", p.band, 0, 1);
+        p.jitter = r.number("vessels.jitter", p.jitter, 0, 0.5);
         const bool semi = p.kind == VesselKind::SemiRing;
-        p.latewoodRadiusMm = r.number("vessels.latewood_radius_mm", 0, 0, 100);
-        p.latewoodDensityPerMm2 = r.number("vessels.latewood_density_per_mm2", 0, 0, 1e6);
+        p.latewoodRadiusMm = r.number("vessels.latewood_radius_mm", p.latewoodRadiusMm, 0, 100);
+        p.latewoodDensityPerMm2 = r.number("vessels.latewood_density_per_mm2", p.latewoodDensityPerMm2, 0, 1e6);
         for (const char* key : {"vessels.latewood_radius_mm", "vessels.latewood_density_per_mm2"}) {
             if (semi && !r.has(key)) r.errorAt("vessels.kind", key, "required (a number >= 0) with " + because);
             if (!semi && on && r.has(key)) warnings.push_back(std::string(key) + " has no effect with " + because);
@@ -225,7 +225,7 @@ struct Schema {
     }
 
     void readRays(RayParams& p, const RingsParams& rings) {
-        p.densityPerMm2 = r.number("rays.density_per_mm2", 0, 0, 1e4);
+        p.densityPerMm2 = r.number("rays.density_per_mm2", p.densityPerMm2, 0, 1e4);
         const bool on = p.densityPerMm2 > 0;
         p.widthMm = companion("rays.width_mm", on, "rays.density_per_mm2", 0, 100);
         p.heightMm = companion("rays.height_mm", on, "rays.density_per_mm2", 0, 1e4);

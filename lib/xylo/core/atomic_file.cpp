@@ -2,6 +2,7 @@
 #include "xylo/core/atomic_file.h"
 
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fcntl.h>
@@ -56,6 +57,17 @@ AtomicFile::AtomicFile(std::string path) : mPath(std::move(path)), mTemp(tempora
 
 AtomicFile::~AtomicFile() {
     if (!mCommitted) ::unlink(mTemp.c_str());
+}
+
+void writeFileAtomic(const std::string& path, const std::string& contents) {
+    AtomicFile file(path);
+    std::FILE* f = std::fopen(file.tempPath().c_str(), "wb");
+    if (!f) throw RuntimeError(path + ": cannot create: " + std::strerror(errno));
+    const bool written = std::fwrite(contents.data(), 1, contents.size(), f) == contents.size();
+    const int err = errno;
+    const bool closed = std::fclose(f) == 0;
+    if (!written || !closed) throw RuntimeError(path + ": writing failed: " + std::strerror(written ? errno : err));
+    file.commit();
 }
 
 void AtomicFile::commit(const std::atomic<bool>* interrupt) {

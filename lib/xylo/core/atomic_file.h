@@ -1,4 +1,5 @@
-// Files written whole or not at all: write to a temporary in the same folder, then commit.
+// Files written whole or not at all: write to a temporary in the same folder, then commit;
+// and the one writer of text files (reports, TOML, CSV, SVG) on top of it.
 #pragma once
 
 #include <atomic>
@@ -29,5 +30,10 @@ private:
     std::string mPath, mTemp;
     bool mCommitted = false;
 };
+
+/// Writes `contents` to `path` whole or not at all (an AtomicFile): every byte written and
+/// checked, then committed. Throws RuntimeError naming the path when writing fails; an existing
+/// file at `path` is then left as it was.
+void writeFileAtomic(const std::string& path, const std::string& contents);
 
 }  // namespace xylo

@@ -24,4 +24,11 @@ inline std::string formatNumber(double value) {
     return buf;
 }
 
+/// A number to `digits` significant digits, for messages ("0.00415"; formatNumber keeps every digit).
+inline std::string formatSignificant(double value, int digits) {
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%.*g", digits, value);
+    return buf;
+}
+
 }  // namespace xylo

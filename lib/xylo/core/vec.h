@@ -77,7 +77,15 @@ inline double wrapTwoPi(double a) {
     return w;
 }
 
-/// Wraps an angle difference into [−π, π).
-inline double wrapPi(double a) { return wrapTwoPi(a + kPi) - kPi; }
+/// Wraps an angle difference (a sinusoid's phase) into [−π, π); one already there is returned
+/// as it is.
+inline double wrapPi(double a) {
+    if (a >= -kPi && a < kPi) return a;
+    double w = a - kTwoPi * fastFloor((a + kPi) / kTwoPi);
+    if (w < -kPi) w += kTwoPi;  // rounding at the edges of a period
+    if (w >= kPi) w -= kTwoPi;
+    if (w < -kPi || w >= kPi) w = -kPi;
+    return w;
+}
 
 }  // namespace xylo

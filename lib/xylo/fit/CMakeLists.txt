@@ -2,7 +2,9 @@
 add_library(xylo_fit STATIC
   profile.cpp
   periodogram.cpp
+  stats.cpp
   fit.cpp
+  report.cpp
   plot.cpp
   image_profile.cpp)
 target_link_libraries(xylo_fit PUBLIC xylo_config xylo_image Ceres::ceres PRIVATE PkgConfig::CAIRO TBB::tbb)

@@ -1,5 +1,6 @@
 // The fit: periodogram start, linear a·sin + b·cos first, a robust Ceres solve with bounds,
-// outlier rejection, a least-squares refit with covariance, and model choice by AICc.
+// outlier rejection, a least-squares refit with covariance, and model choice by AICc. (The
+// statistics beneath it are in stats.cpp, the reports of a fit in report.cpp.)
 #include "xylo/fit/fit.h"
 
 #include <algorithm>
@@ -11,33 +12,23 @@
 
 #include <ceres/ceres.h>
 
-#include "xylo/config/load.h"
 #include "xylo/core/error.h"
 #include "xylo/core/format.h"
+#include "xylo/core/vec.h"
 #include "xylo/fit/periodogram.h"
 #include "xylo/fit/residuals.h"
+#include "xylo/fit/stats.h"
 
 namespace xylo {
 
 namespace {
 
-constexpr double kTwoPi = fit::kTwoPiD;
 
 enum Term : int { kSpiral = 1, kTrend = 2, kWavy = 4, kInter = 8 };
 
 /// auto leaves out wavy models whose periodogram peak noise alone makes this often or more.
 constexpr double kMaxFalseAlarm = 0.01;
-/// Residuals with a correlation time τ of at least this many points are treated as correlated:
-/// the errors are widened (Newey–West) and auto's criterion becomes QAICc. Below it (white
-/// noise gives τ ≈ 1 ± 0.2 at a few hundred points) least squares' errors stand.
-constexpr double kCorrelated = 1.5;
-
-/// A number to `digits` significant digits, for messages (formatNumber keeps every digit).
-std::string significant(double v, int digits) {
-    char buf[40];
-    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-    return buf;
-}
+constexpr double kCorrelated = kCorrelatedResiduals;
 
 int parameterCount(int terms, ProfileKind kind) {
     int k = 0;
@@ -47,53 +38,6 @@ int parameterCount(int terms, ProfileKind kind) {
     if (terms & kWavy) k += 3;
     if (terms & kInter) k += 3;
     return k;
-}
-
-double median(std::vector<double> v) {
-    if (v.empty()) return 0;
-    const size_t m = v.size() / 2;
-    std::nth_element(v.begin(), v.begin() + m, v.end());
-    return v[m];
-}
-
-/// 1.4826 · median |r|: σ of normal residuals, unmoved by a few gross outliers.
-double robustSigma(const std::vector<double>& r) {
-    std::vector<double> a(r.size());
-    for (size_t i = 0; i < r.size(); ++i) a[i] = std::fabs(r[i]);
-    return 1.4826 * median(a);
-}
-
-/// Weighted linear least squares: coefficients of the columns (normal equations, tiny k).
-std::vector<double> linearFit(const std::vector<std::vector<double>>& cols, const std::vector<double>& z,
-                              const std::vector<double>& w) {
-    const size_t k = cols.size(), n = z.size();
-    std::vector<double> m(k * k, 0.0), rhs(k, 0.0);
-    for (size_t i = 0; i < n; ++i)
-        for (size_t a = 0; a < k; ++a) {
-            rhs[a] += w[i] * cols[a][i] * z[i];
-            for (size_t b = 0; b < k; ++b) m[a * k + b] += w[i] * cols[a][i] * cols[b][i];
-        }
-    // Gaussian elimination with partial pivoting (k <= 4).
-    std::vector<double> x(k, 0.0);
-    for (size_t c = 0; c < k; ++c) {
-        size_t piv = c;
-        for (size_t r = c + 1; r < k; ++r)
-            if (std::fabs(m[r * k + c]) > std::fabs(m[piv * k + c])) piv = r;
-        if (std::fabs(m[piv * k + c]) < 1e-300) return x;
-        for (size_t j = 0; j < k; ++j) std::swap(m[c * k + j], m[piv * k + j]);
-        std::swap(rhs[c], rhs[piv]);
-        for (size_t r = c + 1; r < k; ++r) {
-            const double f = m[r * k + c] / m[c * k + c];
-            for (size_t j = c; j < k; ++j) m[r * k + j] -= f * m[c * k + j];
-            rhs[r] -= f * rhs[c];
-        }
-    }
-    for (size_t c = k; c-- > 0;) {
-        double s = rhs[c];
-        for (size_t j = c + 1; j < k; ++j) s -= m[c * k + j] * x[j];
-        x[c] = s / m[c * k + c];
-    }
-    return x;
 }
 
 /// The parameters of one model in Ceres' blocks.
@@ -162,32 +106,13 @@ std::vector<size_t> orderedInliers(const Problem& pr, const std::vector<bool>& i
     return order;
 }
 
-/// How many neighbouring points move together: the integrated autocorrelation time
-/// τ = 1 + 2 Σ ρ_k of the weighted inlier residuals ordered by (t, y), summed while ρ_k stays
-/// above 0.05 (and k below a tenth of the points). 1 for independent residuals; a profile
-/// measured in an image (bands overlapping through the smoothing, streaks crossing many bands,
-/// grain the model does not describe) gives tens. Least squares assumes 1, so its standard
-/// errors are too small by √τ.
+/// The residuals' correlation time (stats.h) along the profile: the weighted inlier residuals
+/// ordered by (t, y).
 double correlationTime(const Problem& pr, const std::vector<double>& r, const std::vector<bool>& inlier) {
     const std::vector<size_t> order = orderedInliers(pr, inlier);
-    const size_t n = order.size();
-    if (n < 20) return 1;
-    std::vector<double> e(n);
-    double mean = 0;
-    for (size_t i = 0; i < n; ++i) mean += e[i] = r[order[i]] * std::sqrt(pr.w[order[i]]);
-    mean /= n;
-    double c0 = 0;
-    for (double& v : e) v -= mean, c0 += v * v;
-    if (!(c0 > 0)) return 1;
-    double tau = 1;
-    for (size_t k = 1; k < n / 10; ++k) {
-        double ck = 0;
-        for (size_t i = 0; i + k < n; ++i) ck += e[i] * e[i + k];
-        const double rho = ck / c0;
-        if (rho < 0.05) break;
-        tau += 2 * rho;
-    }
-    return tau;
+    std::vector<double> e(order.size());
+    for (size_t i = 0; i < order.size(); ++i) e[i] = r[order[i]] * std::sqrt(pr.w[order[i]]);
+    return fit::correlationTime(e);
 }
 
 /// Starting values: linear terms by least squares, then the wavy (interlocked) frequency from
@@ -207,7 +132,7 @@ void initialise(const Problem& pr, int terms, Blocks& b, bool& tooShort, double&
     }
     std::vector<double> rest = pr.z;
     if (!cols.empty()) {
-        const auto x = linearFit(cols, pr.z, pr.w);
+        const auto x = fit::linearFit(cols, pr.z, pr.w);
         for (size_t i = 0; i < n; ++i)
             for (size_t c = 0; c < cols.size(); ++c) rest[i] -= x[c] * cols[c][i];
         if (offset) {
@@ -233,7 +158,7 @@ void initialise(const Problem& pr, int terms, Blocks& b, bool& tooShort, double&
         std::vector<std::vector<double>> all = cols;
         all.push_back(s);
         all.push_back(c);
-        const auto x = linearFit(all, pr.z, pr.w);
+        const auto x = fit::linearFit(all, pr.z, pr.w);
         const double as = x[x.size() - 2], bc = x[x.size() - 1];
         b.wavy[1] = 1.0 / f;
         if (!offset) {
@@ -266,7 +191,7 @@ void initialise(const Problem& pr, int terms, Blocks& b, bool& tooShort, double&
         const double om = kTwoPi * f;
         std::vector<double> s(n), c(n);
         for (size_t i = 0; i < n; ++i) s[i] = std::sin(om * pr.t[i]), c[i] = std::cos(om * pr.t[i]);
-        const auto x = linearFit({std::vector<double>(n, 1.0), s, c}, r, pr.w);
+        const auto x = fit::linearFit({std::vector<double>(n, 1.0), s, c}, r, pr.w);
         b.inter[0] = std::hypot(x[1], x[2]);
         b.inter[1] = 1.0 / f;
         b.inter[2] = std::atan2(x[2], x[1]);
@@ -343,31 +268,6 @@ void solve(const Problem& pr, int terms, const std::vector<bool>& inlier, const 
     }
 }
 
-/// Inverts a small symmetric positive definite matrix (p × p, row-major) in place by
-/// Gauss–Jordan with partial pivoting; false if it is singular.
-bool invertSmall(std::vector<double>& m, size_t p) {
-    std::vector<double> inv(p * p, 0.0);
-    for (size_t i = 0; i < p; ++i) inv[i * p + i] = 1;
-    double scale = 0;
-    for (double v : m) scale = std::max(scale, std::fabs(v));
-    for (size_t c = 0; c < p; ++c) {
-        size_t piv = c;
-        for (size_t r = c + 1; r < p; ++r)
-            if (std::fabs(m[r * p + c]) > std::fabs(m[piv * p + c])) piv = r;
-        if (!(std::fabs(m[piv * p + c]) > 1e-14 * scale)) return false;
-        for (size_t j = 0; j < p; ++j) std::swap(m[c * p + j], m[piv * p + j]), std::swap(inv[c * p + j], inv[piv * p + j]);
-        const double d = m[c * p + c];
-        for (size_t j = 0; j < p; ++j) m[c * p + j] /= d, inv[c * p + j] /= d;
-        for (size_t r = 0; r < p; ++r) {
-            if (r == c) continue;
-            const double f = m[r * p + c];
-            for (size_t j = 0; j < p; ++j) m[r * p + j] -= f * m[c * p + j], inv[r * p + j] -= f * inv[c * p + j];
-        }
-    }
-    m = inv;
-    return true;
-}
-
 /// How much the residuals' correlation widens each reported parameter's error: the ratio of
 /// the Newey–West (HAC) sandwich variance (JᵀJ)⁻¹ S (JᵀJ)⁻¹, S = Σ_|k|≤K (1 − |k|/(K+1)) Σ_i
 /// g_i g_{i+k}ᵀ with g_i = J_iᵀ e_i along (t, y), to least squares' σ²(JᵀJ)⁻¹, for every free
@@ -426,7 +326,7 @@ std::vector<double> correlationFactors(const Problem& pr, int terms, const std::
             g[k * p + a] = jac[k * p + a] * e[k];
             for (size_t c = 0; c < p; ++c) bread[a * p + c] += jac[k * p + a] * jac[k * p + c];
         }
-    if (!invertSmall(bread, p)) return ones;
+    if (!fit::invertSmall(bread, p)) return ones;
     const size_t bandwidth = std::min(n / 5, static_cast<size_t>(std::ceil(4 * tau)));
     for (size_t lag = 0; lag <= bandwidth; ++lag) {
         const double wk = lag == 0 ? 1.0 : 2.0 * (1.0 - static_cast<double>(lag) / (bandwidth + 1));
@@ -520,9 +420,6 @@ std::vector<double> standardErrors(const Problem& pr, int terms, const std::vect
     return out;
 }
 
-/// Wraps a sinusoid's phase into [−π, π).
-double wrapPhase(double p) { return p - kTwoPi * std::floor((p + M_PI) / kTwoPi); }
-
 Candidate fitTerms(const Problem& pr, int terms, const FitOptions& o, const std::vector<bool>* fixedInliers) {
     Candidate c;
     c.terms = terms;
@@ -530,7 +427,7 @@ Candidate fitTerms(const Problem& pr, int terms, const FitOptions& o, const std:
     const size_t n = pr.z.size();
     std::vector<double> r0 = residuals(pr, c.b, terms);
     for (size_t i = 0; i < n; ++i) r0[i] *= std::sqrt(pr.w[i]);  // the loss sees weighted residuals
-    double scale = std::max(robustSigma(r0), 1e-12);
+    double scale = std::max(fit::robustSigma(r0), 1e-12);
     std::vector<bool> all(n, true);
     if (fixedInliers) all = *fixedInliers;
     // Robust first, from the linear start...
@@ -542,7 +439,7 @@ Candidate fitTerms(const Problem& pr, int terms, const FitOptions& o, const std:
     } else {
         std::vector<double> kept;
         for (size_t i = 0; i < n; ++i) kept.push_back(r[i] * std::sqrt(pr.w[i]));
-        const double sigma = robustSigma(kept);
+        const double sigma = fit::robustSigma(kept);
         c.inlier.assign(n, true);
         if (sigma > 0)
             for (size_t i = 0; i < n; ++i) c.inlier[i] = std::fabs(r[i]) * std::sqrt(pr.w[i]) <= o.outlierSigma * sigma;
@@ -575,12 +472,12 @@ Candidate fitTerms(const Problem& pr, int terms, const FitOptions& o, const std:
     c.aicc = c.fitTerm + c.penalty;
     if (terms & kWavy) {
         if (c.b.wavy[1] > 0.9 * pr.record || c.b.wavy[1] >= 2.0 * pr.record * 0.999) c.tooShort = true;
-        c.b.wavy[2] = wrapPhase(c.b.wavy[2]);
+        c.b.wavy[2] = wrapPi(c.b.wavy[2]);
     }
     if (terms & kInter) {
         const double span = pr.tHi - pr.tLo;
         if (c.b.inter[1] > 0.9 * span || c.b.inter[1] >= (2.0 * span + 1.0) * 0.999) c.interTooShort = true;
-        c.b.inter[2] = wrapPhase(c.b.inter[2]);
+        c.b.inter[2] = wrapPi(c.b.inter[2]);
     }
     return c;
 }
@@ -614,7 +511,7 @@ FitReport reportOf(const Problem& pr, const Candidate& c, FitModel model) {
     r.g1PerYear = c.b.spiral[1];
     r.a = c.b.wavy[0], r.l = c.b.wavy[1];
     // Back from y − yShift to the log's y.
-    r.phi = wrapPhase(c.b.wavy[2] - kTwoPi * pr.yShift / c.b.wavy[1]);
+    r.phi = wrapPi(c.b.wavy[2] - kTwoPi * pr.yShift / c.b.wavy[1]);
     r.c = c.b.linear[0] - r.g1 * pr.yShift +
           ((c.terms & kWavy) ? r.a * r.l / kTwoPi * (std::cos(c.b.wavy[2]) - std::cos(r.phi)) : 0.0);
     r.b = c.b.inter[0], r.p = c.b.inter[1], r.psi = c.b.inter[2];
@@ -668,7 +565,7 @@ std::string interTooShortMessage(const Problem& pr, double period) {
 /// a period on a bound.
 std::vector<std::string> doubts(const Problem& pr, const Candidate& c) {
     std::vector<std::string> out;
-    auto fap = [](double p) { return significant(p, 2); };
+    auto fap = [](double p) { return formatSignificant(p, 2); };
     if ((c.terms & kWavy) && c.falseAlarm > kMaxFalseAlarm)
         out.push_back("warning: the wavy term could be noise: its periodogram peak's false-alarm probability is " +
                       fap(c.falseAlarm) + " (auto would leave it out)");
@@ -759,7 +656,7 @@ FitReport fitProfile(const Profile& prof, const FitOptions& o) {
         ts.erase(std::unique(ts.begin(), ts.end()), ts.end());
         std::vector<double> tgaps;
         for (size_t i = 1; i < ts.size(); ++i) tgaps.push_back(ts[i] - ts[i - 1]);
-        pr.tNyquistPeriod = 2.0 * std::max(median(tgaps), 1e-6);
+        pr.tNyquistPeriod = 2.0 * std::max(fit::median(tgaps), 1e-6);
     }
     // A growth-time trend of the slope; an offset profile has none (its model is ∫G dy).
     const bool trend = pr.hasT && pr.tHi > pr.tLo && prof.kind == ProfileKind::Slope;
@@ -770,7 +667,7 @@ FitReport fitProfile(const Profile& prof, const FitOptions& o) {
     std::vector<double> gaps;
     for (size_t i = 1; i < ys.size(); ++i)
         if (ys[i] > ys[i - 1]) gaps.push_back(ys[i] - ys[i - 1]);
-    pr.nyquistPeriod = 2.0 * std::max(median(gaps), pr.record * 1e-6);
+    pr.nyquistPeriod = 2.0 * std::max(fit::median(gaps), pr.record * 1e-6);
 
     auto check = [&](FitModel m) {
         const int k = parameterCount(termsOf(m, trend), prof.kind);
@@ -782,7 +679,7 @@ FitReport fitProfile(const Profile& prof, const FitOptions& o) {
         if (!trend) throw InputError(prof.source + ": the interlocked model needs t_years (or r_mm) with several values");
         if (prof.kind == ProfileKind::Offset) throw InputError(prof.source + ": the interlocked model fits slopes (angle_deg), not offsets");
     }
-    const std::string flatMessage = prof.source + ": every value is " + significant(pr.z.front(), 6) +
+    const std::string flatMessage = prof.source + ": every value is " + formatSignificant(pr.z.front(), 6) +
                                     ": there is no wave to fit (--model spiral fits a constant slope)";
     if (o.model != FitModel::Auto) {
         check(o.model);
@@ -848,7 +745,7 @@ FitReport fitProfile(const Profile& prof, const FitOptions& o) {
             notes.push_back(std::string("auto: left out ") + fitModelName(m) + ": its best period (" +
                             formatNumber(std::round(period * 100) / 100) + " " + unit +
                             ") could be noise (the periodogram peak's false-alarm probability " +
-                            significant(falseAlarm, 2) + " is above " + formatNumber(kMaxFalseAlarm) + ")");
+                            formatSignificant(falseAlarm, 2) + " is above " + formatNumber(kMaxFalseAlarm) + ")");
         };
         if ((c.terms & kInter) && c.interFalseAlarm > kMaxFalseAlarm) {
             noise(c.b.inter[1], "years", c.interFalseAlarm);
@@ -876,72 +773,6 @@ FitReport fitProfile(const Profile& prof, const FitOptions& o) {
     FitReport r = reportOf(pr, chosen, best);
     r.notes.insert(r.notes.begin(), notes.begin(), notes.end());
     return r;
-}
-
-std::string fitToToml(const FitReport& r, const Profile& prof, const std::string& method) {
-    // The fitted keys, and the grain terms the model held at zero: a bake of the patched config
-    // has the measured grain, not the fit plus whatever the base config had.
-    struct Entry {
-        std::string key, value, comment;
-    };
-    std::vector<Entry> entries;
-    auto number = [](double v) {
-        std::string text = formatNumber(v);
-        if (text.find_first_of(".eEn") == std::string::npos) text += ".0";
-        return text;
-    };
-    for (const FitParameter& p : r.params)
-        entries.push_back({p.key, number(p.value),
-                           "± " + (std::isfinite(p.stdError) ? formatNumber(p.stdError) : std::string("undetermined"))});
-    const char* model = fitModelName(r.model);
-    for (const char* key : {"grain.spiral", "grain.spiral_per_year", "grain.wavy.amplitude", "grain.interlocked.amplitude"})
-        if (std::none_of(r.params.begin(), r.params.end(), [&](const FitParameter& p) { return p.key == key; }))
-            entries.push_back({key, "0.0", std::string("held at zero by the ") + model + " model"});
-    // Every value must be one a config accepts (e.g. |spiral| <= 5): check against the default.
-    std::vector<Override> overrides;
-    for (const Entry& e : entries) overrides.push_back({e.key, e.value, "xylo fit: " + e.key + " = " + e.value});
-    try {
-        parseConfig(defaultConfigText(), "<default>", overrides);
-    } catch (const InputError& e) {
-        throw InputError(prof.source + ": the fitted grain is outside what a log config accepts (" +
-                         std::string(e.what()) + "): check the profile's units (mm, degrees) and sign");
-    }
-    std::ostringstream os;
-    const std::string rms = significant(r.rms, 3);
-    os << "# xylo fit of " << prof.source << (method.empty() ? "" : " (" + method + ")") << ": model " << model << ", "
-       << r.used << " points used, " << r.outliers << " rejected as outliers, RMS residual " << rms << "\n";
-    os << "# each value ± its standard error (Ceres' covariance, scaled by the residual variance";
-    if (r.correlation >= kCorrelated) os << ", widened for correlated residuals";
-    os << ")\n";
-    for (const std::string& n : r.notes) os << "# " << n << "\n";
-    for (const char* table : {"grain", "grain.wavy", "grain.interlocked"}) {
-        bool first = true;
-        for (const Entry& e : entries) {
-            const size_t dot = e.key.rfind('.');
-            if (e.key.substr(0, dot) != table) continue;
-            if (first) os << "\n[" << table << "]\n";
-            first = false;
-            os << e.key.substr(dot + 1) << " = " << e.value << "  # " << e.comment << "\n";
-        }
-    }
-    return os.str();
-}
-
-std::vector<std::string> fitSummary(const FitReport& r) {
-    std::vector<std::string> lines;
-    lines.push_back(std::string("model ") + fitModelName(r.model) + ": " + std::to_string(r.used) + " points used, " +
-                    std::to_string(r.outliers) + (r.outliers == 1 ? " outlier" : " outliers") + " rejected, RMS " +
-                    significant(r.rms, 3));
-    for (const FitParameter& p : r.params) {
-        char buf[160];
-        if (std::isfinite(p.stdError))
-            std::snprintf(buf, sizeof buf, "%s = %.6g ± %.2g", p.key.c_str(), p.value, p.stdError);
-        else
-            std::snprintf(buf, sizeof buf, "%s = %.6g ± undetermined", p.key.c_str(), p.value);
-        lines.push_back(buf);
-    }
-    for (const std::string& n : r.notes) lines.push_back(n);
-    return lines;
 }
 
 }  // namespace xylo

@@ -1,6 +1,6 @@
 // Fitting grain parameters to a measured profile with Ceres: spiral, wavy, wavy + spiral, and
 // interlocked (with growth times), started from a periodogram, robust to outliers, with standard
-// errors, and written as config keys a bake can merge (`xylo bake --patch FIT.toml`).
+// errors. Its reports (the TOML a bake can merge, a summary, a plot) are in report.h.
 #pragma once
 
 #include <optional>
@@ -47,16 +47,14 @@ struct FitReport {
     double value(const std::string& key) const;
 };
 
+/// Residuals whose correlation time τ is at least this many points are treated as correlated:
+/// the errors are widened (Newey–West) and auto's criterion becomes QAICc. Below it (white noise
+/// gives τ ≈ 1 ± 0.2 at a few hundred points) least squares' errors stand.
+inline constexpr double kCorrelatedResiduals = 1.5;
+
 /// Fits the profile. Throws InputError for too few points, all points at one y (or, for the
 /// interlocked model, one growth time), or a record shorter than about one period of the wavy
 /// grain it asks for (the period cannot be determined: a confident wrong answer is refused).
 FitReport fitProfile(const Profile& profile, const FitOptions& options);
-
-/// The fit as a TOML fragment of the config's own keys, with the errors in comments; `method`
-/// (e.g. "tangential face, structure tensor") goes into the first comment.
-std::string fitToToml(const FitReport& report, const Profile& profile, const std::string& method = "");
-
-/// A few lines describing the fit (model, parameters ± errors, RMS, points, auto's choice).
-std::vector<std::string> fitSummary(const FitReport& report);
 
 }  // namespace xylo

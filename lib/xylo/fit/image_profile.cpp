@@ -77,64 +77,6 @@ double parseAxisRad(const std::string& path, const std::string& text) {
     return deg * kDeg;
 }
 
-template <class T>
-const T* findAttribute(const std::vector<std::pair<std::string, T>>& list, const std::string& name) {
-    for (const auto& [k, v] : list)
-        if (k == name) return &v;
-    return nullptr;
-}
-
-Vec3d toVec(const std::array<double, 3>& a) { return {a[0], a[1], a[2]}; }
-
-/// The plane from xylo's header (all of xylo:plane:*), or nullopt when the file has none of it.
-std::optional<SlicePlane> planeFromHeader(const std::string& path, const ImageAttributes& attrs, int width,
-                                          int height) {
-    bool any = false;
-    auto anyIn = [&](const auto& list) {
-        for (const auto& kv : list) any |= kv.first.rfind("xylo:plane:", 0) == 0;
-    };
-    anyIn(attrs.strings);
-    anyIn(attrs.numbers);
-    anyIn(attrs.vectors);
-    if (!any) return std::nullopt;
-    auto missing = [&](const std::string& name) {
-        return InputError(path + ": incomplete xylo header: no " + name +
-                          " (a face from `xylo slice` has the whole xylo:plane:* set)");
-    };
-    SlicePlane p;
-    const char* vectors[4] = {"xylo:plane:origin", "xylo:plane:normal", "xylo:plane:up", "xylo:plane:right"};
-    Vec3d* fields[4] = {&p.origin, &p.normal, &p.up, &p.right};
-    for (int i = 0; i < 4; ++i) {
-        const auto* v = findAttribute(attrs.vectors, vectors[i]);
-        if (!v) throw missing(vectors[i]);
-        *fields[i] = toVec(*v);
-        for (double c : *v)
-            if (!std::isfinite(c)) throw InputError(path + ": " + vectors[i] + " is not finite");
-    }
-    const double* px = findAttribute(attrs.numbers, std::string("xylo:plane:pixel_mm"));
-    if (!px) throw missing("xylo:plane:pixel_mm");
-    const std::string* face = findAttribute(attrs.strings, std::string("xylo:plane:face"));
-    if (!face) throw missing("xylo:plane:face");
-    if (!(*px > 0) || !std::isfinite(*px))
-        throw InputError(path + ": xylo:plane:pixel_mm: expected a size > 0, got " + formatNumber(*px));
-    for (const Vec3d* v : {&p.normal, &p.up, &p.right})
-        if (std::fabs(length(*v) - 1) > 1e-6)
-            throw InputError(path + ": xylo:plane:normal, up and right must be unit vectors");
-    if (length(p.right - cross(p.up, p.normal)) > 1e-6)
-        throw InputError(path + ": xylo:plane:right is not up × normal");
-    p.widthPx = width;
-    p.heightPx = height;
-    p.pixelMm = *px;
-    p.face = *face;
-    const double* w = findAttribute(attrs.numbers, std::string("xylo:plane:width_mm"));
-    const double* h = findAttribute(attrs.numbers, std::string("xylo:plane:height_mm"));
-    if ((w && std::fabs(*w - p.widthMm()) > 1e-6 * p.widthMm()) ||
-        (h && std::fabs(*h - p.heightMm()) > 1e-6 * p.heightMm()))
-        throw InputError(path + ": the header's xylo:plane:width_mm/height_mm do not match " + std::to_string(width) +
-                         " × " + std::to_string(height) + " pixels of " + formatNumber(*px) + " mm");
-    return p;
-}
-
 const char* const kFaces[] = {"tangential", "radial", "rift", "custom", "end"};
 
 /// The geometry from the header, or from the options for a PNG or header-less EXR.
@@ -606,7 +548,7 @@ FaceProfile profileFromImage(const std::string& path, const FaceImageOptions& o)
         exr = readExr(path, &attrs, &needed);
         w = exr.width();
         h = exr.height();
-        plane = planeFromHeader(path, attrs, w, h);
+        plane = planeFromAttributes(attrs, w, h, path);
         const size_t n = exr.pixels();
         inside.assign(n, 1);
         covered.assign(n, 1);
@@ -655,6 +597,11 @@ FaceProfile profileFromImage(const std::string& path, const FaceImageOptions& o)
                                           : ": no usable band: no texture inside the log at least " +
                                                 std::to_string(margin) + " pixels from its edges and the image's"));
     }
+    // Streaks mostly across the tree axis: the axis is probably given wrong.
+    if (result.steepFraction > 0.5)
+        result.warnings.push_back(path + ": the streaks lean more than 45° from the tree axis in " +
+                                  std::to_string(std::lround(100 * result.steepFraction)) +
+                                  " % of the face: is the tree axis (--axis) right?");
     return result;
 }
 

@@ -4,6 +4,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "xylo/fit/profile.h"
 
@@ -45,6 +46,9 @@ struct FaceProfile {
     /// Structure tensor: the share (by coherence²) of pixels whose streaks lean more than 45°
     /// from the tree axis (|G| > 1). Over a half says the axis is probably given wrong.
     double steepFraction = 0;
+    /// What the caller should tell the user (a steep fraction over a half: "is the tree axis
+    /// (--axis) right?"), each naming the file.
+    std::vector<std::string> warnings;
 };
 
 /// The slope of grain G along the tree axis from a face image; `path` ends in .png or .exr

@@ -718,13 +718,7 @@ void writeSvg(const std::string& path, const FitPlot& plot, int widthPx, int hei
     svg.insert(tagEnd + 1, svgMetadata(plot));
     svg = renumberSurfaceIds(svg);
 
-    AtomicFile file(path);
-    FILE* fp = std::fopen(file.tempPath().c_str(), "wb");
-    if (!fp) throw RuntimeError(path + ": cannot create the SVG file: " + std::strerror(errno));
-    const bool written = std::fwrite(svg.data(), 1, svg.size(), fp) == svg.size();
-    const bool closed = std::fclose(fp) == 0;
-    if (!written || !closed) throw RuntimeError(path + ": cannot write the SVG file: " + std::strerror(errno));
-    file.commit();
+    writeFileAtomic(path, svg);
 }
 
 void writePngPlot(const std::string& path, const FitPlot& plot, int widthPx, int heightPx) {

@@ -129,29 +129,23 @@ void writeProfileCsv(const std::string& path, const Profile& profile, const std:
     bool anyT = false;
     for (const ProfilePoint& q : profile.points) anyT = anyT || q.tYears.has_value();
     const bool slope = profile.kind == ProfileKind::Slope;
-    AtomicFile file(path);
-    {
-        std::ofstream out(file.tempPath());
-        out << "# " << comment << "\n";
-        out << "y_mm," << (slope ? "angle_deg" : "offset_mm") << (anyT ? ",t_years" : "") << ",weight\n";
-        char line[160];
-        size_t steep = 0;
-        for (const ProfilePoint& q : profile.points) {
-            const double value = slope ? std::atan(q.value) * 180.0 / kPi : q.value;
-            if (slope && std::fabs(value) >= 89.0) {  // what readProfileCsv refuses
-                ++steep;
-                continue;
-            }
-            int n = std::snprintf(line, sizeof line, "%.17g,%.17g", q.yMm, value);
-            if (anyT) n += std::snprintf(line + n, sizeof line - n, ",%.17g", q.tYears.value_or(0.0));
-            std::snprintf(line + n, sizeof line - n, ",%.17g\n", q.weight);
-            out << line;
+    std::string out = "# " + comment + "\n";
+    out += std::string("y_mm,") + (slope ? "angle_deg" : "offset_mm") + (anyT ? ",t_years" : "") + ",weight\n";
+    char line[160];
+    size_t steep = 0;
+    for (const ProfilePoint& q : profile.points) {
+        const double value = slope ? std::atan(q.value) * 180.0 / kPi : q.value;
+        if (slope && std::fabs(value) >= 89.0) {  // what readProfileCsv refuses
+            ++steep;
+            continue;
         }
-        if (steep) out << "# " << steep << " points steeper than 89 degrees left out\n";
-        out.flush();
-        if (!out) throw RuntimeError(path + ": writing failed");
+        int n = std::snprintf(line, sizeof line, "%.17g,%.17g", q.yMm, value);
+        if (anyT) n += std::snprintf(line + n, sizeof line - n, ",%.17g", q.tYears.value_or(0.0));
+        std::snprintf(line + n, sizeof line - n, ",%.17g\n", q.weight);
+        out += line;
     }
-    file.commit();
+    if (steep) out += "# " + std::to_string(steep) + " points steeper than 89 degrees left out\n";
+    writeFileAtomic(path, out);
 }
 
 }  // namespace xylo

@@ -1,6 +1,8 @@
-// Plane construction: the presets, the default up (the tree axis projected into the face), checks.
+// Plane construction: the presets, the default up (the tree axis projected into the face), checks;
+// and the plane in an image's header.
 #include "xylo/image/plane.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "xylo/core/error.h"
@@ -16,6 +18,15 @@ constexpr double kDeg = kPi / 180.0;
 std::string vecText(const Vec3d& v) {
     return formatNumber(v.x) + "," + formatNumber(v.y) + "," + formatNumber(v.z);
 }
+
+template <class T>
+const T* findAttribute(const std::vector<std::pair<std::string, T>>& list, const std::string& name) {
+    for (const auto& [k, v] : list)
+        if (k == name) return &v;
+    return nullptr;
+}
+
+Vec3d toVec(const std::array<double, 3>& a) { return {a[0], a[1], a[2]}; }
 
 }  // namespace
 
@@ -41,6 +52,80 @@ bool intersects(const SlicePlane& p, const BoxMm& box) {
             if (separated(cross(edge, a))) return false;
     return true;
 }
+
+BoxMm planeBounds(const SlicePlane& plane) {
+    BoxMm box{plane.origin, plane.origin};
+    for (double c : {0.0, 1.0})
+        for (double r : {0.0, 1.0}) {
+            const Vec3d p = plane.at(c * plane.widthPx, r * plane.heightPx);
+            box.lo = {std::min(box.lo.x, p.x), std::min(box.lo.y, p.y), std::min(box.lo.z, p.z)};
+            box.hi = {std::max(box.hi.x, p.x), std::max(box.hi.y, p.y), std::max(box.hi.z, p.z)};
+        }
+    return box;
+}
+
+void addPlaneAttributes(const SlicePlane& p, ImageAttributes& a) {
+    auto vec = [](const Vec3d& v) { return std::array<double, 3>{v.x, v.y, v.z}; };
+    a.vectors.push_back({"xylo:plane:origin", vec(p.origin)});
+    a.vectors.push_back({"xylo:plane:normal", vec(p.normal)});
+    a.vectors.push_back({"xylo:plane:up", vec(p.up)});
+    a.vectors.push_back({"xylo:plane:right", vec(p.right)});
+    // The tree axis (+y) in image axes (right, up), for tools that read the face.
+    a.vectors.push_back({"xylo:plane:tree_axis", {p.right.y, p.up.y, p.normal.y}});
+    a.numbers.push_back({"xylo:plane:width_mm", p.widthMm()});
+    a.numbers.push_back({"xylo:plane:height_mm", p.heightMm()});
+    a.numbers.push_back({"xylo:plane:pixel_mm", p.pixelMm});
+    a.strings.push_back({"xylo:plane:face", p.face});
+}
+
+std::optional<SlicePlane> planeFromAttributes(const ImageAttributes& attrs, int width, int height,
+                                              const std::string& path) {
+    bool any = false;
+    auto anyIn = [&](const auto& list) {
+        for (const auto& kv : list) any |= kv.first.rfind("xylo:plane:", 0) == 0;
+    };
+    anyIn(attrs.strings);
+    anyIn(attrs.numbers);
+    anyIn(attrs.vectors);
+    if (!any) return std::nullopt;
+    auto missing = [&](const std::string& name) {
+        return InputError(path + ": incomplete xylo header: no " + name +
+                          " (a face from `xylo slice` has the whole xylo:plane:* set)");
+    };
+    SlicePlane p;
+    const char* vectors[4] = {"xylo:plane:origin", "xylo:plane:normal", "xylo:plane:up", "xylo:plane:right"};
+    Vec3d* fields[4] = {&p.origin, &p.normal, &p.up, &p.right};
+    for (int i = 0; i < 4; ++i) {
+        const auto* v = findAttribute(attrs.vectors, vectors[i]);
+        if (!v) throw missing(vectors[i]);
+        *fields[i] = toVec(*v);
+        for (double c : *v)
+            if (!std::isfinite(c)) throw InputError(path + ": " + vectors[i] + " is not finite");
+    }
+    const double* px = findAttribute(attrs.numbers, std::string("xylo:plane:pixel_mm"));
+    if (!px) throw missing("xylo:plane:pixel_mm");
+    const std::string* face = findAttribute(attrs.strings, std::string("xylo:plane:face"));
+    if (!face) throw missing("xylo:plane:face");
+    if (!(*px > 0) || !std::isfinite(*px))
+        throw InputError(path + ": xylo:plane:pixel_mm: expected a size > 0, got " + formatNumber(*px));
+    for (const Vec3d* v : {&p.normal, &p.up, &p.right})
+        if (std::fabs(length(*v) - 1) > 1e-6)
+            throw InputError(path + ": xylo:plane:normal, up and right must be unit vectors");
+    if (length(p.right - cross(p.up, p.normal)) > 1e-6)
+        throw InputError(path + ": xylo:plane:right is not up × normal");
+    p.widthPx = width;
+    p.heightPx = height;
+    p.pixelMm = *px;
+    p.face = *face;
+    const double* w = findAttribute(attrs.numbers, std::string("xylo:plane:width_mm"));
+    const double* h = findAttribute(attrs.numbers, std::string("xylo:plane:height_mm"));
+    if ((w && std::fabs(*w - p.widthMm()) > 1e-6 * p.widthMm()) ||
+        (h && std::fabs(*h - p.heightMm()) > 1e-6 * p.heightMm()))
+        throw InputError(path + ": the header's xylo:plane:width_mm/height_mm do not match " + std::to_string(width) +
+                         " × " + std::to_string(height) + " pixels of " + formatNumber(*px) + " mm");
+    return p;
+}
+
 
 SlicePlane makePlane(const PlaneRequest& q, const BoxMm& log) {
     SlicePlane p;

@@ -7,10 +7,9 @@
 #include <string>
 
 #include "xylo/core/vec.h"
+#include "xylo/image/image.h"
 
 namespace xylo {
-
-struct BoxMm;
 
 /// A rectangle of the log frame cut into square pixels. Image right is up × normal, row 0 is
 /// the +up side; pixel (col, row) covers [col, col+1) × [row, row+1) in pixel units.
@@ -45,6 +44,23 @@ struct PlaneRequest {
 
 /// Whether the plane's rectangle meets the box (separating-axis test).
 bool intersects(const SlicePlane& plane, const BoxMm& box);
+
+/// The box of the plane's rectangle (its four corners), mm, log frame.
+BoxMm planeBounds(const SlicePlane& plane);
+
+/// The plane in an image's header, added to `out`: xylo:plane:origin, normal, up, right (log
+/// frame), tree_axis (the tree axis +y in image axes: right, up, normal), width_mm, height_mm,
+/// pixel_mm and face. Other tools read where the face lies from it; planeFromAttributes() reads
+/// it back.
+void addPlaneAttributes(const SlicePlane& plane, ImageAttributes& out);
+
+/// The plane an image's header records (addPlaneAttributes), for an image of widthPx × heightPx,
+/// or nullopt when the header has none of xylo:plane:*. Throws InputError naming `path` for an
+/// incomplete set, non-finite vectors, normal, up and right that are not unit vectors with
+/// right = up × normal, a pixel size not > 0, or a width or height in mm that disagrees with
+/// the pixels.
+std::optional<SlicePlane> planeFromAttributes(const ImageAttributes& attributes, int widthPx, int heightPx,
+                                              const std::string& path);
 
 /// Builds the plane; `log` is the log's bounding box (mm) for the defaults. Throws InputError
 /// for a zero normal or up, an up parallel to the normal, a bad size or pixel count.

@@ -3,13 +3,18 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include "xylo/core/atomic_file.h"
 #include "xylo/core/error.h"
 #include "xylo/core/progress.h"
+#include "xylo/image/gif.h"
+#include "xylo/image/lic.h"
+#include "xylo/image/png.h"
 #include "xylo/shade/shading.h"
 
 namespace xylo {
@@ -77,6 +82,56 @@ std::string sliceChannelNames() {
 
 Vec3d lightAtIncidenceDeg(const SlicePlane& plane, double deltaDeg) {
     return lightAtIncidence(plane.normal, plane.up, deltaDeg * kPi / 180.0);
+}
+
+std::vector<Vec3d> sweepLights(const SlicePlane& plane, double fromDeg, double toDeg, int steps) {
+    std::vector<Vec3d> lights;
+    for (int i = 0; i < steps; ++i) lights.push_back(lightAtIncidenceDeg(plane, fromDeg + (toDeg - fromDeg) * i / (steps - 1)));
+    return lights;
+}
+
+void writeSlicePng(const std::string& path, const SliceResult& r) {
+    const ImageF& img = r.image;
+    if (!img.find("R")) throw InputError("--png: needs the shaded channel");
+    writePng(path, img.width(), img.height(),
+             toSrgb8(img.find("R"), img.find("G"), img.find("B"), img.width(), img.height()).data());
+}
+
+void writeSweep(const std::string& stem, const SliceResult& r, int delay) {
+    const ImageF& img = r.image;
+    const int w = img.width(), h = img.height();
+    std::vector<std::vector<uint8_t>> frames;
+    std::vector<float> planes(3 * img.pixels());
+    for (size_t f = 0; f < r.frames.size(); ++f) {
+        for (size_t i = 0; i < img.pixels(); ++i)
+            for (int q = 0; q < 3; ++q) planes[q * img.pixels() + i] = r.frames[f][3 * i + q];
+        frames.push_back(toSrgb8(&planes[0], &planes[img.pixels()], &planes[2 * img.pixels()], w, h));
+        char name[32];
+        std::snprintf(name, sizeof name, "-%03zu.png", f);
+        writePng(stem + name, w, h, frames.back().data());
+    }
+    writeGif(stem + ".gif", w, h, frames, delay, true);
+}
+
+void writeFlowPicture(const std::string& path, const SliceResult& r, int halfLengthPx) {
+    const ImageF& img = r.image;
+    if (!img.find("flow.U")) throw InputError("--lic: needs the flow channel (the fiber grid)");
+    const std::vector<float> grey =
+        lineIntegralConvolution(img.find("flow.U"), img.find("flow.V"), img.width(), img.height(), halfLengthPx, 1);
+    std::vector<uint8_t> rgb(3 * img.pixels());
+    for (size_t i = 0; i < img.pixels(); ++i)
+        rgb[3 * i] = rgb[3 * i + 1] = rgb[3 * i + 2] = static_cast<uint8_t>(std::lround(255 * grey[i]));
+    writePng(path, img.width(), img.height(), rgb.data());
+}
+
+void writeSliceReport(const std::string& path, const SliceResult& r, const SliceOptions& o) {
+    char text[320];
+    std::snprintf(text, sizeof text,
+                  "{\"width_px\": %d, \"height_px\": %d, \"spp\": %d, \"samples\": %llu, \"inside_pixels\": %llu, "
+                  "\"slice_seconds\": %.6f}\n",
+                  r.image.width(), r.image.height(), o.spp, static_cast<unsigned long long>(r.samples),
+                  static_cast<unsigned long long>(r.insidePixels), r.seconds);
+    writeFileAtomic(path, text);
 }
 
 SliceResult slice(const SliceSource& source, const SliceOptions& o) {
@@ -302,27 +357,18 @@ SliceResult slice(const SliceSource& source, const SliceOptions& o) {
 ImageAttributes sliceAttributes(const SliceSource& source, const SliceOptions& o) {
     const SlicePlane& p = o.plane;
     ImageAttributes a;
+    addPlaneAttributes(p, a);
     auto vec = [](const Vec3d& v) { return std::array<double, 3>{v.x, v.y, v.z}; };
-    a.vectors = {{"xylo:plane:origin", vec(p.origin)},
-                 {"xylo:plane:normal", vec(p.normal)},
-                 {"xylo:plane:up", vec(p.up)},
-                 {"xylo:plane:right", vec(p.right)}};
-    // The tree axis (+y) in image axes (right, up), for tools that read the face.
-    a.vectors.push_back({"xylo:plane:tree_axis", {p.right.y, p.up.y, p.normal.y}});
-    a.numbers = {{"xylo:plane:width_mm", p.widthMm()},
-                 {"xylo:plane:height_mm", p.heightMm()},
-                 {"xylo:plane:pixel_mm", p.pixelMm},
-                 {"xylo:spp", static_cast<double>(o.spp)},
-                 {"xylo:shading:kd", o.shading.kd},
-                 {"xylo:shading:ks", o.shading.ks},
-                 {"xylo:shading:shininess", o.shading.shininess}};
+    a.numbers.push_back({"xylo:spp", static_cast<double>(o.spp)});
+    a.numbers.push_back({"xylo:shading:kd", o.shading.kd});
+    a.numbers.push_back({"xylo:shading:ks", o.shading.ks});
+    a.numbers.push_back({"xylo:shading:shininess", o.shading.shininess});
     if (!o.lights.empty()) a.vectors.push_back({"xylo:shading:light", vec(o.lights[0])});
     a.vectors.push_back({"xylo:shading:view", vec(normalize(o.shading.view.value_or(p.normal)))});
-    a.strings = {{"xylo:version", XYLO_VERSION},
-                 {"xylo:plane:face", p.face},
-                 {"xylo:source", source.description()},
-                 {"xylo:shading:model", o.shading.model == ShadingModel::Phong ? "phong" : "marschner"},
-                 {"xylo:config", source.configToml()}};
+    a.strings.push_back({"xylo:version", XYLO_VERSION});
+    a.strings.push_back({"xylo:source", source.description()});
+    a.strings.push_back({"xylo:shading:model", o.shading.model == ShadingModel::Phong ? "phong" : "marschner"});
+    a.strings.push_back({"xylo:config", source.configToml()});
     return a;
 }
 

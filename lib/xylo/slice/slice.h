@@ -86,4 +86,18 @@ ImageAttributes sliceAttributes(const SliceSource& source, const SliceOptions& o
 /// The light of incidence δ (degrees) in the plane of the face's normal and up direction.
 Vec3d lightAtIncidenceDeg(const SlicePlane& plane, double deltaDeg);
 
+/// A light sweep: `steps` lights of incidence fromDeg … toDeg, evenly spaced (steps >= 2).
+std::vector<Vec3d> sweepLights(const SlicePlane& plane, double fromDeg, double toDeg, int steps);
+
+/// The shaded colour (R, G, B) as an 8-bit sRGB PNG; InputError if the slice has no shaded channel.
+void writeSlicePng(const std::string& path, const SliceResult& result);
+/// The light sweep's frames (SliceResult::frames, lights[1..]) as STEM-000.png, STEM-001.png, …
+/// and the animated STEM.gif, `delay` hundredths of a second a frame, looping.
+void writeSweep(const std::string& stem, const SliceResult& result, int delay);
+/// A line-integral-convolution picture of the fibre flow (grey PNG, streamlines `halfLengthPx`
+/// pixels either way); InputError if the slice has no flow channel.
+void writeFlowPicture(const std::string& path, const SliceResult& result, int halfLengthPx);
+/// The slice's statistics as JSON: width_px, height_px, spp, samples, inside_pixels, slice_seconds.
+void writeSliceReport(const std::string& path, const SliceResult& result, const SliceOptions& options);
+
 }  // namespace xylo

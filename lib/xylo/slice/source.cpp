@@ -2,6 +2,7 @@
 #include "xylo/slice/source.h"
 
 #include <cmath>
+#include <filesystem>
 #include <map>
 
 #include <openvdb/tools/Interpolation.h>
@@ -138,5 +139,32 @@ std::unique_ptr<SliceSource> configSource(const LogConfig& config, const std::st
 }
 
 std::unique_ptr<SliceSource> vdbSource(const std::string& path) { return std::make_unique<VdbSource>(path); }
+
+OpenedSource openSliceSource(const std::string& path, const std::vector<std::string>& patches,
+                             const std::vector<std::string>& sets, const PlaneRequest& request) {
+    const std::string ext = std::filesystem::path(path).extension().string();
+    OpenedSource out;
+    if (ext == ".vdb") {
+        if (!patches.empty() || !sets.empty())
+            throw InputError("--set/--patch: only a .toml source can be changed; a .vdb is already baked");
+        out.source = vdbSource(path);
+        out.plane = makePlane(request, out.source->bounds());
+    } else if (ext == ".toml") {
+        ConfigSources src;
+        src.path = path;
+        src.patches = patches;
+        for (const std::string& s : sets) src.overrides.push_back(parseSetOption(s));
+        LoadedConfig loaded = loadConfig(src);
+        out.warnings = std::move(loaded.warnings);
+        out.plane = makePlane(request, WoodField::logBounds(Rings(loaded.config.rings, loaded.config.seed), loaded.config));
+        // The vessel tables need only the plane's box (padded by a pixel).
+        const BoxMm box = planeBounds(out.plane);
+        const Vec3d pad{out.plane.pixelMm, out.plane.pixelMm, out.plane.pixelMm};
+        out.source = configSource(loaded.config, path, {box.lo - pad, box.hi + pad}, out.plane.pixelMm / 2);
+    } else {
+        throw InputError(path + ": expected a .toml config or a baked .vdb");
+    }
+    return out;
+}
 
 }  // namespace xylo

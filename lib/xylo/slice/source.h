@@ -8,7 +8,9 @@
 #include <vector>
 
 #include "xylo/config/config.h"
+#include "xylo/config/load.h"
 #include "xylo/field/wood_field.h"
+#include "xylo/image/plane.h"
 
 namespace xylo {
 
@@ -35,5 +37,19 @@ std::unique_ptr<SliceSource> configSource(const LogConfig& config, const std::st
 /// from xylo:units). Throws InputError for a file that is not a readable .vdb or holds none of
 /// the dense attributes' grids (which say where the log is).
 std::unique_ptr<SliceSource> vdbSource(const std::string& path);
+
+/// A slice's source and its plane, from what `xylo slice` is given.
+struct OpenedSource {
+    std::unique_ptr<SliceSource> source;
+    SlicePlane plane;
+    std::vector<std::string> warnings;  ///< the config's keys that have no effect
+};
+/// `path` ending in .toml: a config (`patches` merged over it and `sets`, "key=value" as --set
+/// gives them, applied, as `xylo bake` takes them), its field's tables bounded by the plane's
+/// box padded by a pixel; ending in .vdb: a bake (which takes no patch or set). The plane is
+/// `request` made in the source's log. Throws InputError for another extension, a patch or set
+/// of a .vdb, and whatever loading the config or the file, or making the plane, throws.
+OpenedSource openSliceSource(const std::string& path, const std::vector<std::string>& patches,
+                             const std::vector<std::string>& sets, const PlaneRequest& request);
 
 }  // namespace xylo
