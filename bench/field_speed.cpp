@@ -14,7 +14,8 @@
 // and as lists of their points in the lattice's order (each point with its own footprint),
 // then the same leaves turned by a rotation that keeps no axis along the tree's (no column
 // shared: the texels of a surface). Reports ns per point of each, the medians of the
-// per-repeat ratios list / lattice, and whether the two gave the same values bit for bit.
+// per-repeat ratios list / lattice, and whether the two gave the same values bit for bit
+// (exit 1 if not).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -38,16 +39,21 @@ namespace {
 
 using namespace xylo;
 
+/// One leaf's outputs: every attribute of the table, as a bake of every grid asks for them.
 struct Buffers {
-    float age[512], refl[512], dens[512], vess[512], ray[512], color[1536], fiber[1536];
+    std::vector<std::vector<float>> values;
     uint8_t inside[512];
+    Buffers() {
+        for (const Attribute& a : attributeTable()) values.emplace_back(512 * a.components(), 0.0f);
+    }
     FieldOutputs out() {
         FieldOutputs o;
         o.inside = inside;
-        o.add(attribute("age"), age).add(attribute("reflectance"), refl).add(attribute("density"), dens);
-        o.add(attribute("vessel"), vess).add(attribute("ray"), ray).add(attribute("color"), color);
-        o.add(attribute("fiber"), fiber);
+        for (size_t k = 0; k < values.size(); ++k) o.add(attributeTable()[k], values[k].data());
         return o;
+    }
+    const float* of(const char* name) const {
+        return values[static_cast<size_t>(&attribute(name) - attributeTable().data())].data();
     }
 };
 
@@ -179,10 +185,11 @@ int main(int argc, char** argv) {
                     for (int yy = 0; yy < 8; ++yy)
                         for (int z = 0; z < 8; ++z) {
                             const int a = x * 64 + yy * 8 + z, b = x * 64 + z * 8 + yy;
-                            same = same && std::memcmp(&lat.refl[a], &lst.refl[b], sizeof(float)) == 0 &&
-                                   std::memcmp(&lat.vess[a], &lst.vess[b], sizeof(float)) == 0 &&
-                                   std::memcmp(&lat.ray[a], &lst.ray[b], sizeof(float)) == 0 &&
-                                   std::memcmp(&lat.fiber[3 * a], &lst.fiber[3 * b], 3 * sizeof(float)) == 0;
+                            for (size_t q = 0; q < lat.values.size(); ++q) {
+                                const int n = attributeTable()[q].components();
+                                same = same && std::memcmp(&lat.values[q][n * a], &lst.values[q][n * b],
+                                                           n * sizeof(float)) == 0;
+                            }
                         }
             }
             const double n = leaves * 512.0;
@@ -192,6 +199,7 @@ int main(int argc, char** argv) {
                         *std::min_element(tLat.begin(), tLat.end()) * 1e9 / n,
                         *std::min_element(tList.begin(), tList.end()) * 1e9 / n, repeats, median(ratio), repeats,
                         same ? "identical" : "DIFFERENT");
+            if (!same) return 1;
         }
         return 0;
     }
@@ -209,7 +217,7 @@ int main(int argc, char** argv) {
         for (int i = 0; i < leaves; ++i) {
             const double a = 6.283185307179586 * i / leaves;
             field.sample(leafAt({r * std::cos(a), y, r * std::sin(a)}, voxel), Footprint::voxel(voxel), out);
-            checksum += buf.refl[17] + buf.vess[300] + buf.ray[5];
+            checksum += buf.of("reflectance")[17] + buf.of("vessel")[300] + buf.of("ray")[5];
         }
         best = std::min(best, since(start));
     }

@@ -3,6 +3,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <set>
+#include <stdexcept>
 
 #include "test_util.h"
 #include "xylo/config/attributes.h"
@@ -44,6 +46,42 @@ TEST(Config, EffectsAreOffWhenLeftOut) {
     const std::vector<const Attribute*> expected = {&attribute("density"), &attribute("color"),
                                                     &attribute("reflectance"), &attribute("fiber"), &attribute("age")};
     EXPECT_EQ(defaultAttributes(c), expected);
+}
+
+TEST(Attributes, TheTableIsConsistent) {
+    std::set<std::string> names;
+    for (const Attribute& a : attributeTable()) {
+        EXPECT_TRUE(names.insert(a.name).second) << a.name << " is in the table twice";
+        EXPECT_EQ(findAttribute(a.name), &a);
+        // The value is whole doubles inside WoodSample.
+        EXPECT_EQ(a.sampleOffset % alignof(double), 0u) << a.name;
+        EXPECT_LE(a.sampleOffset + a.components() * sizeof(double), sizeof(WoodSample)) << a.name;
+        EXPECT_FALSE(std::string(a.unit).empty()) << a.name;
+        EXPECT_EQ(a.available == nullptr, std::string(a.requirement).empty()) << a.name << ": a condition says what it needs";
+    }
+    EXPECT_EQ(findAttribute("knot"), nullptr);
+    EXPECT_THROW(attribute("knot"), std::logic_error);
+    EXPECT_EQ(attribute("density").channel(0), "density.V");
+    EXPECT_EQ(attribute("color").channel(1), "color.G");
+    EXPECT_EQ(attribute("fiber").channel(2), "fiber.Z");
+    // value(): the member the row names, rounded to float, clamped where the row says.
+    WoodSample s;
+    s.reflectance = 1.7;
+    s.ageYears = 12.3;
+    s.fiber = {0.6, 0.8, 0};
+    float v[3];
+    attribute("reflectance").value(s, v);
+    EXPECT_EQ(v[0], 1.0f);
+    attribute("age").value(s, v);
+    EXPECT_EQ(v[0], 12.3f);
+    attribute("fiber").value(s, v);
+    EXPECT_EQ(v[0], 0.6f);
+    EXPECT_EQ(v[1], 0.8f);
+    EXPECT_EQ(v[2], 0.0f);
+    // Available only with its effect.
+    const LogConfig plain = test::config("xylo = 1\n");
+    EXPECT_FALSE(attribute("vessel").availableIn(plain));
+    EXPECT_TRUE(attribute("density").availableIn(plain));
 }
 
 TEST(Config, UnknownKeySuggestsNearest) {

@@ -295,6 +295,42 @@ TEST(Field, PointListOfALatticeGivesTheLattice) {
     }
 }
 
+TEST(Field, TwoFieldsOnOneThreadKeepTheirOwnValues) {
+    // The per-thread scratch remembers fibre cells, grain terms and columns by position; a field
+    // must never see another's (two logs of one config but their seeds: the same cells and
+    // heights, other shifts and grain noise).
+    LogConfig ca = test::config(kEverything), cb = ca;
+    cb.seed = ca.seed + 1;
+    const WoodField a(ca), b(cb);
+    const Vec3d p{21.3, 140.2, -9.7};
+    const WoodSample fresh = b.sample(p);
+    const WoodSample other = a.sample(p);
+    ASSERT_NE(other.fiberShift, fresh.fiberShift) << "the seeds give other shifts";
+    const WoodSample again = b.sample(p);
+    EXPECT_EQ(again.fiberShift, fresh.fiberShift);
+    EXPECT_EQ(again.reflectance, fresh.reflectance);
+    EXPECT_EQ(again.theta0Rad, fresh.theta0Rad);
+    // Lattices at the same heights, one field after the other: each its own point samples.
+    Lattice lat;
+    lat.origin = {20.0, 100.0, -8.0};
+    for (int k = 0; k < 3; ++k) lat.step[k] = Vec3d{0.3 * (k == 0), 0.3 * (k == 1), 0.3 * (k == 2)};
+    lat.count[0] = lat.count[1] = lat.count[2] = 8;
+    lat.stride[0] = 64, lat.stride[1] = 8, lat.stride[2] = 1;
+    std::vector<float> refl(512), fiber(3 * 512);
+    FieldOutputs out;
+    out.add(attribute("reflectance"), refl.data()).add(attribute("fiber"), fiber.data());
+    for (const WoodField* f : {&a, &b, &a}) {
+        f->sample(lat, Footprint{}, out);
+        for (int i = 0; i < 8; ++i)
+            for (int j = 0; j < 8; ++j)
+                for (int k = 0; k < 8; ++k) {
+                    const WoodSample s = f->sample(lat.point(i, j, k));
+                    ASSERT_EQ(refl[i * 64 + j * 8 + k], static_cast<float>(s.reflectance));
+                    ASSERT_EQ(fiber[3 * (i * 64 + j * 8 + k)], static_cast<float>(s.fiber.x));
+                }
+    }
+}
+
 TEST(Field, OutsideTheLogIsOutside) {
     const WoodField field(test::config(kEverything));
     EXPECT_FALSE(field.sample({0, -0.01, 0}).inside);

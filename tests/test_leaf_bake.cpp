@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <stdexcept>
 
 #include "test_util.h"
 #include "xylo/bake/bake.h"
@@ -243,6 +244,52 @@ TEST(LeafBake, AMaskKeepsOnlyItsVoxels) {
                 for (auto it = leaf->cbeginValueOff(); it; ++it) ASSERT_EQ(*it, openvdb::Vec3s(0.0f));
         }
     }
+}
+
+TEST(LeafBake, AMaskedPlanHoldsTheUnmaskedValues) {
+    // At 0.1 mm, where i·0.1 + j·0.1 and (i + j)·0.1 round differently, so that a leaf must be
+    // computed from the same first voxel with the mask as without.
+    const LogConfig c = test::config(kLog);
+    const double s = 0.1;
+    auto mask = openvdb::MaskTree::Ptr(new openvdb::MaskTree(false));
+    const openvdb::Coord centre(37, 150, -41);
+    for (int x = -9; x <= 9; ++x)
+        for (int y = -9; y <= 9; ++y)
+            for (int z = -9; z <= 9; ++z)
+                if (x * x + y * y + z * z <= 81 && (x + y + z) % 3 != 0) mask->setValueOn(centre.offsetBy(x, y, z));
+    LeafPlan masked = LeafPlan::fromMask(VoxelFrame::aligned(s), mask);
+    LeafPlan whole = masked;
+    whole.mask.reset();
+    const WoodField field(c, std::nullopt, s);
+    const std::vector<const Attribute*> attrs = {&attribute("reflectance"), &attribute("color")};
+    const LeafBakeResult a = bakeLeaves(field, masked, attrs, LeafBakeOptions{});
+    const LeafBakeResult b = bakeLeaves(field, whole, attrs, LeafBakeOptions{});
+    for (size_t j = 0; j < attrs.size(); ++j) {
+        uint64_t n = 0;
+        if (auto f = openvdb::gridConstPtrCast<openvdb::FloatGrid>(a.grids[j])) {
+            const auto acc = openvdb::gridConstPtrCast<openvdb::FloatGrid>(b.grids[j])->getConstAccessor();
+            for (auto it = f->cbeginValueOn(); it; ++it, ++n) {
+                ASSERT_TRUE(mask->isValueOn(it.getCoord()));
+                ASSERT_EQ(*it, acc.getValue(it.getCoord()));
+            }
+        } else {
+            const auto v = openvdb::gridConstPtrCast<openvdb::Vec3SGrid>(a.grids[j]);
+            const auto acc = openvdb::gridConstPtrCast<openvdb::Vec3SGrid>(b.grids[j])->getConstAccessor();
+            for (auto it = v->cbeginValueOn(); it; ++it, ++n) ASSERT_EQ(*it, acc.getValue(it.getCoord()));
+        }
+        EXPECT_EQ(n, mask->activeVoxelCount()) << "the ball lies inside the log";
+    }
+}
+
+TEST(LeafBake, APlanOfBadLeavesIsRefused) {
+    const LogConfig c = test::config(kLog);
+    const WoodField field(c, std::nullopt, 0.5);
+    LeafPlan plan;
+    plan.frame = VoxelFrame::aligned(0.5);
+    plan.leaves = {openvdb::Coord(0, 0, 0), openvdb::Coord(8, 3, 0)};
+    EXPECT_THROW(bakeLeaves(field, plan, {&attribute("age")}, LeafBakeOptions{}), std::invalid_argument);
+    plan.leaves = {openvdb::Coord(0, 0, 0), openvdb::Coord(-8, 0, 0), openvdb::Coord(0, 0, 0)};
+    EXPECT_THROW(bakeLeaves(field, plan, {&attribute("age")}, LeafBakeOptions{}), std::invalid_argument);
 }
 
 }  // namespace

@@ -1,4 +1,5 @@
-// The bake: candidate leaves, parallel evaluation straight into leaf buffers, grid assembly.
+// The bake of the log frame: its index box and transform, the candidate leaves of the log and
+// region (evaluated by leaf_bake.cpp), the metadata; and the bake written to a file.
 #include "xylo/bake/bake.h"
 
 #include "xylo/bake/leaf_bake.h"

@@ -28,8 +28,11 @@ double mmPerUnit(WorldUnits units);
 struct BakeOptions {
     double voxelMm = 1.0;
     std::optional<BoxMm> regionMm;   ///< log frame; unset: the whole log
-    std::vector<const Attribute*> grids;  ///< the grids to make, rows of attributeTable() or any (never empty once resolved)
-    bool half = false;               ///< store float grids as half (never `age`)
+    /// The grids to make (never empty once resolved): rows of attributeTable(), or rows of the
+    /// caller's own (recorded by name in xylo:config, which loadConfig then refuses: only the
+    /// table's rows are a config's).
+    std::vector<const Attribute*> grids;
+    bool half = false;               ///< store float grids as half where their attribute allows it
     WorldUnits units = WorldUnits::Metres;
     int threads = 0;                 ///< 0: all cores
     bool progress = false;           ///< draw a progress bar on stderr

@@ -1,8 +1,10 @@
 // The leaf bake: leaves evaluated in parallel straight into leaf buffers, then assembled into trees.
 #include "xylo/bake/leaf_bake.h"
 
+#include <algorithm>
 #include <cstring>
 #include <memory>
+#include <stdexcept>
 
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
@@ -28,7 +30,9 @@ struct Leaves {
     std::vector<std::unique_ptr<Vec3Leaf>> vecs;
 };
 
-/// The voxels of the leaf at `origin` the plan asks for, and whether any.
+/// The voxels of the leaf at `origin` the plan evaluates (the leaf within the clip: the mask
+/// does not narrow it, so that a voxel is computed alike with a mask or without) and, when the
+/// mask keeps only some of them, which; whether there are any.
 bool planned(const LeafPlan& plan, const openvdb::Coord& origin, openvdb::CoordBBox& box, VoxelMask& mask,
              bool& masked) {
     box = openvdb::CoordBBox(origin, origin.offsetBy(kLeafDim - 1));
@@ -39,12 +43,7 @@ bool planned(const LeafPlan& plan, const openvdb::Coord& origin, openvdb::CoordB
     if (const auto* leaf = plan.mask->probeConstLeaf(origin)) {
         mask = leaf->getValueMask();
         masked = !mask.isOn();
-        if (mask.isOff()) return false;
-        // Only the mask's bounding box within the leaf is evaluated.
-        openvdb::CoordBBox on;
-        leaf->evalActiveBoundingBox(on, /*visitVoxels=*/true);
-        box.intersect(on);
-        return !box.empty();
+        return !mask.isOff();
     }
     return plan.mask->isValueOn(origin);  // a tile: all or nothing
 }
@@ -71,6 +70,13 @@ LeafPlan LeafPlan::fromMask(const VoxelFrame& frame, openvdb::MaskTree::ConstPtr
     plan.mask = mask;
     for (auto it = mask->cbeginLeaf(); it; ++it) plan.leaves.push_back(it->origin());
     // Active tiles: every leaf they cover.
+    constexpr double kMaxLeaves = 16777216.0;
+    double tileLeaves = 0;
+    for (auto it = mask->cbeginValueOn(); it; ++it)
+        if (!it.isVoxelValue()) tileLeaves += static_cast<double>(it.getBoundingBox().volume()) / kLeafVoxels;
+    if (tileLeaves + static_cast<double>(plan.leaves.size()) > kMaxLeaves)
+        throw InputError("mask: its active tiles cover " + std::to_string(static_cast<uint64_t>(tileLeaves)) +
+                         " leaves of 8³ voxels, over the 2^24 a plan may have");
     for (auto it = mask->cbeginValueOn(); it; ++it) {
         if (it.isVoxelValue()) continue;
         const openvdb::CoordBBox tile = it.getBoundingBox();
@@ -101,6 +107,17 @@ openvdb::GridBase::Ptr makeAttributeGrid(const Attribute& a, bool half) {
 LeafBakeResult bakeLeaves(const WoodField& field, const LeafPlan& plan, const std::vector<const Attribute*>& attrs,
                           const LeafBakeOptions& o) {
     const size_t n = plan.leaves.size(), na = attrs.size();
+    {
+        std::vector<openvdb::Coord> sorted = plan.leaves;
+        for (const openvdb::Coord& c : sorted)
+            if ((c.x() | c.y() | c.z()) & (kLeafDim - 1))
+                throw std::invalid_argument("bakeLeaves: leaf origin " + std::to_string(c.x()) + "," +
+                                            std::to_string(c.y()) + "," + std::to_string(c.z()) +
+                                            " is not a multiple of 8");
+        std::sort(sorted.begin(), sorted.end());
+        if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end())
+            throw std::invalid_argument("bakeLeaves: a leaf is listed twice");
+    }
     if (na > static_cast<size_t>(FieldOutputs::kMaxAttributes))
         throw InputError("bake: at most " + std::to_string(FieldOutputs::kMaxAttributes) + " grids at once");
     LeafBakeResult result;
@@ -206,12 +223,14 @@ LeafBakeResult bakeLeaves(const WoodField& field, const LeafPlan& plan, const st
                 // Sparse: active only where some component is above zero.
                 const float* values = sparse[j].data();
                 VoxelMask some;
-                for (auto it = mask.beginOn(); it; ++it)
-                    for (int q = 0; q < c; ++q)
-                        if (values[c * it.pos() + q] > 0) {
+                if (c == 1) {
+                    for (auto it = mask.beginOn(); it; ++it)
+                        if (values[it.pos()] > 0) some.setOn(it.pos());
+                } else {
+                    for (auto it = mask.beginOn(); it; ++it)
+                        if (values[3 * it.pos()] > 0 || values[3 * it.pos() + 1] > 0 || values[3 * it.pos() + 2] > 0)
                             some.setOn(it.pos());
-                            break;
-                        }
+                }
                 if (some.isOff()) continue;
                 float* data;
                 if (c == 3) {

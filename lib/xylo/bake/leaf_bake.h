@@ -31,20 +31,25 @@ struct VoxelFrame {
     Footprint footprint() const { return Footprint::voxel(axisMm[0], axisMm[1], axisMm[2]); }
     /// The lattice of the voxels of the box [first, first + count): its origin is first's
     /// centre and its steps the axes, so voxel ijk is evaluated at
-    /// centre(first) + Σ axisMm[k]·(ijk − first)[k] (Lattice::point).
+    /// centre(first) + Σ axisMm[k]·(ijk − first)[k] (Lattice::point). bakeLeaves() evaluates a
+    /// leaf from its first voxel within the clip: with axes that are not multiples of a power
+    /// of two (0.1 mm), a voxel's centre can round differently, in the last bit, in plans whose
+    /// clips start at other voxels of its leaf.
     Lattice lattice(const openvdb::Coord& first, const openvdb::Coord& count) const;
 };
 
-/// The leaves to visit and the voxels of each to evaluate: those inside `clip` and, if `mask` is
-/// given, active in it (its active tiles count as wholly active). A voxel is kept when it is
-/// also inside the log.
+/// The leaves to visit and the voxels of each to keep: those inside `clip` and, if `mask` is
+/// given, active in it (its active tiles count as wholly active), and inside the log. Each leaf
+/// is evaluated within the clip, whatever the mask (see VoxelFrame::lattice): a masked plan
+/// holds the unmasked one's values at the voxels it keeps.
 struct LeafPlan {
     VoxelFrame frame;
-    std::vector<openvdb::Coord> leaves;  ///< leaf origins: multiples of 8, each once
+    std::vector<openvdb::Coord> leaves;  ///< leaf origins: multiples of 8, each once (bakeLeaves checks)
     openvdb::CoordBBox clip = openvdb::CoordBBox::inf();
     openvdb::MaskTree::ConstPtr mask;
 
-    /// The leaves of every active voxel of `mask` (clip left infinite).
+    /// The leaves of every active voxel of `mask` (clip left infinite). Throws InputError when its
+    /// active tiles would make more than 2^24 leaves (a part of 1024³ voxels).
     static LeafPlan fromMask(const VoxelFrame& frame, openvdb::MaskTree::ConstPtr mask);
 };
 
@@ -69,7 +74,8 @@ openvdb::GridBase::Ptr makeAttributeGrid(const Attribute& attribute, bool half);
 /// wherever some voxel of it is inside the log, active where inside; sparse ones (occupancies)
 /// only where some value is above zero, active there. Inactive voxels hold the background, 0.
 /// Each voxel is a pure function of its centre and footprint, so the grids do not depend on
-/// threads or on the order of the leaves. Throws Interrupted if options.interrupt is set.
+/// threads or on the order of the leaves. Throws Interrupted if options.interrupt is set;
+/// std::invalid_argument for a plan whose leaves are not multiples of 8 or repeat one.
 LeafBakeResult bakeLeaves(const WoodField& field, const LeafPlan& plan, const std::vector<const Attribute*>& attributes,
                           const LeafBakeOptions& options);
 

@@ -70,6 +70,7 @@ inline double fastFloor(double x) { return static_cast<double>(floorToInt(x)); }
 inline double wrapTwoPi(double a) {
     // Already there (most calls): the general path below returns a itself, a − 2π·0.
     if (a >= 0 && a < kTwoPi) return a;
+    if (!std::isfinite(a)) return a;  // NaN and ±∞ stay what they are (floorToInt would not)
     double w = a - kTwoPi * fastFloor(a * kInvTwoPi);
     if (w < 0) w += kTwoPi;    // rounding at the edges of a period
     if (w >= kTwoPi) w -= kTwoPi;
@@ -81,6 +82,7 @@ inline double wrapTwoPi(double a) {
 /// as it is.
 inline double wrapPi(double a) {
     if (a >= -kPi && a < kPi) return a;
+    if (!std::isfinite(a)) return a;
     double w = a - kTwoPi * fastFloor((a + kPi) / kTwoPi);
     if (w < -kPi) w += kTwoPi;  // rounding at the edges of a period
     if (w >= kPi) w -= kTwoPi;

@@ -7,7 +7,6 @@
 #include <atomic>
 #include <cmath>
 #include <cstring>
-#include <limits>
 #include <stdexcept>
 
 namespace xylo {
@@ -21,7 +20,13 @@ constexpr int kBlockPoints = kBlockDim * kBlockDim * kBlockDim;
 /// many as a lattice block's, so that a list of a leaf's columns is one block, while a list of
 /// scattered points (texels) gathers rays and vessels over a small window.
 constexpr int kListColumns = kBlockDim * kBlockDim;
+/// ... and no point farther along an axis from its first than the larger of these: a few mm, or
+/// 16 of the first point's footprints (a leaf of 8 voxels fits with room to spare).
+constexpr double kListBlockMm = 4.0;
+constexpr double kListBlockFootprints = 16.0;
 
+
+float clamp01f(double v) { return static_cast<float>(std::clamp(v, 0.0, 1.0)); }
 
 const SubsamplePattern kPointPattern{};  // n = 0: a point sample
 }  // namespace
@@ -89,7 +94,8 @@ struct WoodField::RayList {
 };
 
 /// Grain::axial() of the last height met at one position along a block's inner axis: the
-/// block's columns share their heights (compared bit for bit: the terms are a pure function of y).
+/// block's columns share their heights (compared bit for bit: the terms are a pure function of
+/// y, for one field; scratch() clears it for another).
 struct WoodField::AxialMemo {
     bool valid = false;
     double y = 0;
@@ -111,7 +117,7 @@ struct WoodField::Scratch {
     /// (compared bit for bit: a column is a pure function of (x, z)).
     double columnX[kBlockPoints], columnZ[kBlockPoints];
     int validColumns = 0;
-    uint64_t columnsOf = 0;  ///< the id of the field they belong to (the scratch is per thread)
+    uint64_t columnsOf = 0;  ///< the id of the field the memos belong to (the scratch is per thread)
     PointState points[kBlockPoints];
     int64_t outIndex[kBlockPoints];
     RayList rays;
@@ -285,12 +291,13 @@ void WoodField::attributes(const PointState& p, const Subsamples& sub, const Ray
     s.gradAge = p.gradT;
     s.gradTheta0 = p.gradTheta0;
     // The fibre keeps t and θ0 constant: its direction is ∇t × ∇θ0, oriented up the tree.
-    s.fiber = {0, 1, 0};
+    Vec3d fiber{0, 1, 0};
     if (!p.pith) {
         Vec3d d = normalize(cross(p.gradT, p.gradTheta0));
         if (d.y < 0) d = -d;
-        if (d != Vec3d{}) s.fiber = d;
+        if (d != Vec3d{}) fiber = d;
     }
+    s.fiber = fiber;
     const bool footprint = p.area;  // (then p's axes are set)
 
     // Ring profile and the fibre cell's brightness shift (§6).
@@ -328,10 +335,10 @@ void WoodField::attributes(const PointState& p, const Subsamples& sub, const Ray
     s.densityGcm3 = mProfile.densityGcm3(s.latewood) * (1.0 - s.vessel);
 }
 
-void WoodField::projectFootprint(const FootprintAxes& axes, const Subsamples& sub, PointState& p) {
+void WoodField::projectFootprint(const FootprintAxes& axes, PointState& p) {
     for (int k = 0; k < 3; ++k) p.axisT[k] = p.axisTheta[k] = p.axisY[k] = 0;
     p.reach = Rays::Reach{0, 0, 0};
-    p.area = p.inside && !axes.point && sub.n > 0 && !p.pith;
+    p.area = p.inside && !axes.point && !p.pith;  // (sub.n >= 1: makeSubsamples)
     if (!p.area) return;
     axes.project(p.gradT, p.axisT);
     axes.project(p.gradTheta0, p.axisTheta);
@@ -349,7 +356,7 @@ void WoodField::selectRays(const Window& w, const RayList& block, RayList& out) 
     out.rays.clear();
     if (block.rays.empty()) return;
     // The points' range in (t, θ0 relative to the block's centre, y), each widened by its reach.
-    if (w.any) Rays::select(block.rays, w.tLo, w.tHi, w.dLo, w.dHi, w.yLo, w.yHi, w.rMin, out.rays);
+    if (w.any) Rays::select(block.rays, block.wraps, w.tLo, w.tHi, w.dLo, w.dHi, w.yLo, w.yHi, w.rMin, out.rays);
 }
 
 bool WoodField::firstTheta0(const PointState* points, int count, double& theta0) {
@@ -370,10 +377,8 @@ void WoodField::gatherRays(const Window& w, double thetaMid, RayList& list) cons
 FieldOutputs& FieldOutputs::add(const Attribute& attribute, float* data) {
     if (count == kMaxAttributes) throw std::logic_error("FieldOutputs: more than 16 attributes asked for");
     outputs[count++] = {&attribute, data};
-    const double inf = std::numeric_limits<double>::infinity();
-    const int three = attribute.components() == 3 ? 1 : 0;
-    mStore[three][mStoreCount[three]++] = {data, attribute.sampleOffset, attribute.clamp01 ? 0.0 : -inf,
-                                           attribute.clamp01 ? 1.0 : inf};
+    const int kind = (attribute.components() == 3 ? kThree : kOne) + (attribute.clamp01 ? 1 : 0);
+    mStore[kind][mStoreCount[kind]++] = {data, attribute.sampleOffset};
     return *this;
 }
 
@@ -394,15 +399,27 @@ WoodField::Scratch& WoodField::scratch() const {
     if (!tls) tls = std::make_unique<Scratch>();
     Scratch& sc = *tls;
     if (sc.columnsOf != mId) {
+        // Every memo is a pure function of its key for one field; another field's are not ours.
         sc.validColumns = 0;
+        for (AxialMemo& m : sc.axial) m.valid = false;
+        sc.cells = FiberCells::Cache{};
         sc.columnsOf = mId;
     }
     makeSubsamples(sc.sub);
     return sc;
 }
 
-template <typename Sink>
-void WoodField::finishBlock(Scratch& sc, int np, Sink&& sink) const {
+void WoodField::keptColumn(Scratch& sc, int slot, double x, double z) const {
+    if (slot < sc.validColumns && std::memcmp(&sc.columnX[slot], &x, sizeof(double)) == 0 &&
+        std::memcmp(&sc.columnZ[slot], &z, sizeof(double)) == 0)
+        return;
+    columnAt(x, z, sc.columns[slot]);
+    sc.columnX[slot] = x;
+    sc.columnZ[slot] = z;
+    sc.validColumns = std::max(sc.validColumns, slot + 1);
+}
+
+void WoodField::finishBlock(Scratch& sc, int np, const FieldOutputs* out, WoodSample* keep) const {
     // Stage two: each column's window in (t, θ0, y), relative to the block's ray reference (the
     // first point inside; without rays, the column's own first point), and the rays near the
     // block, once: the block's window is their union.
@@ -445,7 +462,8 @@ void WoodField::finishBlock(Scratch& sc, int np, Sink&& sink) const {
             // attributes() sets every field store() reads for a point inside.
             attributes(sc.points[i], sc.sub, select ? sc.columnRays : sc.rays,
                        vesselTest ? &sc.columnVessels : nullptr, sc.cells, s);
-            sink(s, i);
+            if (keep) *keep = s;
+            else store(s, sc.outIndex[i], *out);
         }
     }
 }
@@ -460,9 +478,9 @@ WoodSample WoodField::sample(const Vec3d& pLog, const Footprint& footprint) cons
     PointState& p = sc.points[0];
     p.column = 0;
     locate(sc.columns[0], pLog.y, mGrain.axial(pLog.y), true, p);
-    projectFootprint(FootprintAxes(footprint), sc.sub, p);
+    projectFootprint(FootprintAxes(footprint), p);
     WoodSample out;
-    finishBlock(sc, 1, [&](const WoodSample& s, int) { out = s; });
+    finishBlock(sc, 1, nullptr, &out);
     return out;
 }
 
@@ -480,7 +498,6 @@ void WoodField::sample(const Lattice& lat, const Footprint& footprint, const Fie
     const int a = (inner + 1) % 3, b = (inner + 2) % 3;
     // Then every point of a column has the same x and z, bit for bit (the inner step adds zeros).
     const bool shareColumn = lat.step[inner].x == 0 && lat.step[inner].z == 0;
-    auto store = [&](const WoodSample& s, int i) { WoodField::store(s, sc.outIndex[i], out); };
 
     int ijk[3];
     for (int a0 = 0; a0 < lat.count[a]; a0 += kBlockDim)
@@ -497,14 +514,7 @@ void WoodField::sample(const Lattice& lat, const Footprint& footprint, const Fie
                         if (shareColumn) {
                             ijk[inner] = i0;
                             const Vec3d base = lat.point(ijk[0], ijk[1], ijk[2]);
-                            if (nc >= sc.validColumns || std::memcmp(&sc.columnX[nc], &base.x, sizeof(double)) != 0 ||
-                                std::memcmp(&sc.columnZ[nc], &base.z, sizeof(double)) != 0) {
-                                columnAt(base.x, base.z, sc.columns[nc]);
-                                sc.columnX[nc] = base.x;
-                                sc.columnZ[nc] = base.z;
-                                sc.validColumns = std::max(sc.validColumns, nc + 1);
-                            }
-                            ++nc;
+                            keptColumn(sc, nc++, base.x, base.z);
                         }
                         for (int ii = i0; ii < i1; ++ii) {
                             ijk[inner] = ii;
@@ -516,12 +526,12 @@ void WoodField::sample(const Lattice& lat, const Footprint& footprint, const Fie
                             PointState& ps = sc.points[np];
                             ps.column = nc - 1;
                             locate(sc.columns[nc - 1], p.y, sc.axial[ii - i0].at(mGrain, p.y), wantGradients, ps);
-                            projectFootprint(axes, sc.sub, ps);
+                            projectFootprint(axes, ps);
                             sc.outIndex[np] = ijk[0] * lat.stride[0] + ijk[1] * lat.stride[1] + ijk[2] * lat.stride[2];
                             ++np;
                         }
                     }
-                finishBlock(sc, np, store);
+                finishBlock(sc, np, &out, nullptr);
             }
 }
 
@@ -530,26 +540,27 @@ void WoodField::sample(const Vec3d* points, const Footprint* footprints, size_t 
     const FootprintAxes pointAxes{Footprint{}};
     const bool effects = mVessels.enabled() || mRays.enabled();
     const bool gradients = out.needsGradients();
-    auto store = [&](const WoodSample& s, int i) { WoodField::store(s, sc.outIndex[i], out); };
     for (size_t start = 0; start < count;) {
         // A block: up to kBlockPoints points in up to kListColumns columns, a column being a run
         // of consecutive points with the same x and z (bit for bit), which share r, θ and the
-        // ring rows of their direction.
+        // ring rows of their direction; and no point farther than `reach` from the first along
+        // any axis, so that scattered points do not gather the rays and vessels of half the log.
+        const Vec3d first = points[start];
+        double edge = 0;
+        if (footprints)
+            for (const Vec3d& h : footprints[start].halfAxis) edge = std::max(edge, 2 * length(h));
+        const double reach = std::max(kListBlockMm, kListBlockFootprints * edge);
         int np = 0, nc = 0, run = 0;
         while (start + np < count && np < kBlockPoints) {
             const Vec3d& p = points[start + np];
+            if (!(std::fabs(p.x - first.x) <= reach && std::fabs(p.y - first.y) <= reach &&
+                  std::fabs(p.z - first.z) <= reach) &&
+                np > 0)
+                break;
             if (nc == 0 || std::memcmp(&sc.columnX[nc - 1], &p.x, sizeof(double)) != 0 ||
                 std::memcmp(&sc.columnZ[nc - 1], &p.z, sizeof(double)) != 0) {
                 if (nc == kListColumns) break;
-                // Slot nc may still hold this column (the memo: slots [0, nc) hold this block's).
-                if (nc >= sc.validColumns || std::memcmp(&sc.columnX[nc], &p.x, sizeof(double)) != 0 ||
-                    std::memcmp(&sc.columnZ[nc], &p.z, sizeof(double)) != 0) {
-                    columnAt(p.x, p.z, sc.columns[nc]);
-                    sc.columnX[nc] = p.x;
-                    sc.columnZ[nc] = p.z;
-                    sc.validColumns = std::max(sc.validColumns, nc + 1);
-                }
-                ++nc;
+                keptColumn(sc, nc++, p.x, p.z);  // (slots [0, nc) hold this block's columns)
                 run = 0;
             }
             const Footprint* fp = footprints ? &footprints[start + np] : nullptr;
@@ -558,38 +569,51 @@ void WoodField::sample(const Vec3d* points, const Footprint* footprints, size_t 
             ps.column = nc - 1;
             locate(sc.columns[nc - 1], p.y, sc.axial[run % kBlockDim].at(mGrain, p.y),
                    gradients || (!axes.point && effects), ps);
-            projectFootprint(axes, sc.sub, ps);
+            projectFootprint(axes, ps);
             sc.outIndex[np] = static_cast<int64_t>(start) + np;
             ++np;
             ++run;
         }
-        finishBlock(sc, np, store);
+        finishBlock(sc, np, &out, nullptr);
         start += static_cast<size_t>(np);
     }
 }
 
 void WoodField::store(const WoodSample& s, int64_t o, const FieldOutputs& out) {
+    using F = FieldOutputs;
     if (out.inside) out.inside[o] = s.inside ? 1 : 0;
     if (!s.inside) {
-        for (int i = 0; i < out.mStoreCount[0]; ++i) out.mStore[0][i].data[o] = 0.0f;
-        for (int i = 0; i < out.mStoreCount[1]; ++i) {
-            float* dst = out.mStore[1][i].data + 3 * o;
-            dst[0] = dst[1] = dst[2] = 0.0f;
-        }
+        for (int kind : {F::kOne, F::kOneClamped})
+            for (int i = 0; i < out.mStoreCount[kind]; ++i) out.mStore[kind][i].data[o] = 0.0f;
+        for (int kind : {F::kThree, F::kThreeClamped})
+            for (int i = 0; i < out.mStoreCount[kind]; ++i) {
+                float* dst = out.mStore[kind][i].data + 3 * o;
+                dst[0] = dst[1] = dst[2] = 0.0f;
+            }
         return;
     }
-    // As Attribute::value(), inline: the double(s) at the output's offset, clamped to its bounds
-    // (std::clamp's: ±∞ returns the value as it is), rounded to float.
+    // As Attribute::value(), inline: the double(s) at each output's offset, (clamped and) rounded.
     const char* base = reinterpret_cast<const char*>(&s);
-    for (int i = 0; i < out.mStoreCount[0]; ++i) {
-        const FieldOutputs::Store& q = out.mStore[0][i];
-        q.data[o] = static_cast<float>(std::clamp(*reinterpret_cast<const double*>(base + q.sampleOffset), q.lo, q.hi));
+    auto at = [&](const F::Store& q) { return reinterpret_cast<const double*>(base + q.sampleOffset); };
+    for (int i = 0; i < out.mStoreCount[F::kOne]; ++i) {
+        const F::Store& q = out.mStore[F::kOne][i];
+        q.data[o] = static_cast<float>(*at(q));
     }
-    for (int i = 0; i < out.mStoreCount[1]; ++i) {
-        const FieldOutputs::Store& q = out.mStore[1][i];
-        const double* v = reinterpret_cast<const double*>(base + q.sampleOffset);
+    for (int i = 0; i < out.mStoreCount[F::kOneClamped]; ++i) {
+        const F::Store& q = out.mStore[F::kOneClamped][i];
+        q.data[o] = clamp01f(*at(q));
+    }
+    for (int i = 0; i < out.mStoreCount[F::kThree]; ++i) {
+        const F::Store& q = out.mStore[F::kThree][i];
+        const double* v = at(q);
         float* dst = q.data + 3 * o;
-        for (int c = 0; c < 3; ++c) dst[c] = static_cast<float>(std::clamp(v[c], q.lo, q.hi));
+        for (int c = 0; c < 3; ++c) dst[c] = static_cast<float>(v[c]);
+    }
+    for (int i = 0; i < out.mStoreCount[F::kThreeClamped]; ++i) {
+        const F::Store& q = out.mStore[F::kThreeClamped][i];
+        const double* v = at(q);
+        float* dst = q.data + 3 * o;
+        for (int c = 0; c < 3; ++c) dst[c] = clamp01f(v[c]);
     }
 }
 

@@ -76,16 +76,16 @@ struct FieldOutputs {
 
 private:
     friend class WoodField;
-    /// The outputs as the field stores them for every point (a branch-free loop each for those
-    /// of one component and those of three): where the value is in WoodSample, the bounds it
-    /// is clamped to ([0, 1], or ±∞ for none). Kept by add().
+    /// The outputs as the field stores them for every point, a branch-free loop for each kind:
+    /// one component or three, clamped to [0, 1] or not; where the value is in WoodSample. Kept
+    /// by add().
     struct Store {
         float* data;
         size_t sampleOffset;
-        double lo, hi;
     };
-    Store mStore[2][kMaxAttributes];
-    int mStoreCount[2] = {0, 0};
+    enum { kOne, kOneClamped, kThree, kThreeClamped, kStoreKinds };
+    Store mStore[kStoreKinds][kMaxAttributes];
+    int mStoreCount[kStoreKinds] = {0, 0, 0, 0};
 };
 
 class WoodField {
@@ -119,10 +119,11 @@ public:
     /// The attributes the outputs ask for at a list of points, each with its own footprint
     /// (texels on a surface): the result for points[i] goes to index i of each output array.
     /// `footprints` null: every point is a point sample. Results are those of sample(points[i],
-    /// footprints[i]), whatever the list; points near each other in the list share look-ups
-    /// (ring rows, rays, vessels), and runs of points with the same x and z (a column along the
-    /// tree axis) share their column, so a coherent order (a texture's rows, a leaf's columns)
-    /// is as fast per point as a lattice.
+    /// footprints[i]) (the tests check it bit for bit, for scattered points and for a lattice's
+    /// points in any order). Points near each other in the list share look-ups (ring rows,
+    /// rays, vessels), and runs of points with the same x and z (a column along the tree axis)
+    /// share their column, so a coherent order (a texture's rows, a leaf's columns) is as fast
+    /// per point as a lattice; a scattered order is as right, and slower.
     void sample(const Vec3d* pointsLog, const Footprint* footprints, size_t count, const FieldOutputs& out) const;
 
     /// Bytes the field's tables take (for the memory estimate of a bake).
@@ -143,6 +144,9 @@ private:
     struct RayList;
     struct AxialMemo;
     void columnAt(double x, double z, Column& c) const;
+    /// Column slot `slot` of the scratch made to hold (x, z)'s column: kept if it already does
+    /// (the memo, compared bit for bit), else filled. Slots below `slot` must be valid.
+    void keptColumn(Scratch& sc, int slot, double x, double z) const;
     /// Stage one: inside?, t, θ0 and (if asked) their gradients.
     void locate(Column& c, double y, const Grain::Axial& axial, bool wantGradients, PointState& p) const;
     /// Where some points (a block, or a column of it) lie in (t, θ0 − thetaRef, y), each widened
@@ -172,7 +176,7 @@ private:
     void selectRays(const Window& window, const RayList& block, RayList& out) const;
     /// A located point's footprint in (t, θ0, y): its half-axes and how far it reaches (none for a
     /// point sample, or when the pattern has no subsamples).
-    static void projectFootprint(const FootprintAxes& axes, const Subsamples& sub, PointState& p);
+    static void projectFootprint(const FootprintAxes& axes, PointState& p);
     /// The vessels that can reach some point of a column window (relative to thetaRef).
     void vesselsNear(const Window& window, double thetaRef, std::vector<uint32_t>& out) const;
     /// Stage three: every attribute of one located point; `vessels`, if given, lists every
@@ -180,9 +184,10 @@ private:
     void attributes(const PointState& p, const Subsamples& sub, const RayList& rays,
                     const std::vector<uint32_t>* vessels, FiberCells::Cache& cells, WoodSample& s) const;
     /// Stages two and three for the located points sc.points[0, count) of a block, whose runs of
-    /// equal column index are its columns; `sink(sample, i)` takes each point's attributes.
-    template <typename Sink>
-    void finishBlock(Scratch& sc, int count, Sink&& sink) const;
+    /// equal column index are its columns: each point's attributes stored at sc.outIndex[i] of
+    /// `out`, or (`keep` given, a block of one point) kept there. One function for every query,
+    /// so that the compiler inlines the stages into it as it did when there was one query.
+    void finishBlock(Scratch& sc, int count, const FieldOutputs* out, WoodSample* keep) const;
     static void store(const WoodSample& s, int64_t index, const FieldOutputs& out);
     /// This thread's scratch, its column memo cleared if it last served another field.
     Scratch& scratch() const;

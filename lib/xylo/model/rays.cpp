@@ -120,8 +120,8 @@ bool Rays::gather(double tLo, double tHi, double thetaMid, double thetaHalf, dou
     return wraps;
 }
 
-void Rays::select(const std::vector<Ray>& list, double tLo, double tHi, double dLo, double dHi, double yLo,
-                  double yHi, double minMeanRadius, std::vector<Ray>& out) {
+void Rays::select(const std::vector<Ray>& list, bool wraps, double tLo, double tHi, double dLo, double dHi,
+                  double yLo, double yHi, double minMeanRadius, std::vector<Ray>& out) {
     // occupancy() keeps a ray for a point when |t − tc| <= halfL + reach.dt, |y − yc| <= halfH +
     // reach.dy and |R̄·d| <= halfW + R̄·reach.dθ, and a subsample it hits lies inside those too;
     // the caller's box holds every point widened by its reach. Each bound here is widened by a
@@ -138,9 +138,9 @@ void Rays::select(const std::vector<Ray>& list, double tLo, double tHi, double d
         if (k.yc + k.halfH < yLo - my || k.yc - k.halfH > yHi + my) continue;
         const double w = k.halfW * invRBar;
         const double md = kMargin * (1 + std::fabs(k.dTheta) + w + std::fabs(dLo) + std::fabs(dHi));
-        // The ray where it is, or a turn away (occupancy() wraps: a window around the pith).
-        auto reaches = [&](double d) { return !(d + w < dLo - md || d - w > dHi + md); };
-        if (!reaches(k.dTheta) && !reaches(k.dTheta - kTwoPi) && !reaches(k.dTheta + kTwoPi)) continue;
+        // The ray where it is, or (a list about the pith, where occupancy() wraps) a turn away.
+        auto misses = [&](double d) { return d + w < dLo - md || d - w > dHi + md; };
+        if (misses(k.dTheta) && (!wraps || (misses(k.dTheta - kTwoPi) && misses(k.dTheta + kTwoPi)))) continue;
         out.push_back(k);
     }
 }

@@ -27,7 +27,7 @@ public:
     };
 
     /// One ray: centre in (t, θ0, y), half extents (years; mm tangential; mm axial).
-    /// `dTheta` is the centre's angle relative to the gather's thetaMid, in (−π, π].
+    /// `dTheta` is the centre's angle relative to the gather's thetaMid, in [−π, π).
     struct Ray {
         double tc, thetaC, yc, halfL, halfW, halfH;
         double dTheta, invHalfW, invHalfH;
@@ -45,13 +45,14 @@ public:
     /// gather's) in [dLo, dHi] and y in [yLo, yHi], where R̄(t) >= minMeanRadiusMm, can reach: a
     /// pre-selection for the occupancy of a few nearby points (a lattice's column). The box is
     /// widened by a margin far above rounding, so occupancy() over the selection gives every
-    /// such point exactly the answer it gives over `list`.
-    static void select(const std::vector<Ray>& list, double tLo, double tHi, double dLo, double dHi, double yLo,
-                       double yHi, double minMeanRadiusMm, std::vector<Ray>& out);
+    /// such point exactly the answer it gives over `list`. `wraps`: what gather() returned for
+    /// `list` (then a ray a turn away from the box counts too).
+    static void select(const std::vector<Ray>& list, bool wraps, double tLo, double tHi, double dLo, double dHi,
+                       double yLo, double yHi, double minMeanRadiusMm, std::vector<Ray>& out);
 
     /// Fraction of a footprint inside the rays of `list`, the footprint linearised in (t, θ0, y);
     /// pattern.n = 0 is the point query (0 or 1). `meanRadiusMm` is R̄(t) at the point;
-    /// `dTheta0` is θ0 − thetaMid of the gather, wrapped into (−π, π]; `wraps` is what gather()
+    /// `dTheta0` is θ0 − thetaMid of the gather, wrapped into [−π, π); `wraps` is what gather()
     /// returned (with it, a difference from a ray beyond ±π is taken a turn the other way).
     /// The footprint's half-axis k changes (t, θ0, y) by (axisT[k], axisTheta[k], axisY[k]).
     static double occupancy(const Ray* list, int count, bool wraps, double tYears, double dTheta0, double yMm,

@@ -17,9 +17,9 @@ namespace xylo {
 class SliceSource {
 public:
     virtual ~SliceSource() = default;
-    /// Fills the outputs (FieldOutputs conventions: null arrays are skipped, outside points
-    /// get inside = 0 and zeros) at every point of the lattice; `footprint` is the sample's
-    /// extent, for anti-aliased vessel and ray occupancy.
+    /// Fills the outputs (FieldOutputs conventions: the attributes asked for, zeros and
+    /// inside = 0 at points outside the log) at every point of the lattice; `footprint` is the
+    /// sample's extent, for anti-aliased vessel and ray occupancy.
     virtual void sample(const Lattice& lattice, const Footprint& footprint, const FieldOutputs& out) const = 0;
     /// Whether the source can give this attribute (a .vdb has only the grids it was baked with).
     virtual bool has(const Attribute& attribute) const = 0;
