@@ -53,6 +53,10 @@ find_package(GIF REQUIRED)
 # Fit plots (xylo_fit): cairo draws the curves and, through fontconfig, the text.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+# Part meshes (xylo_cut): CGAL's mesh processing (fairing and bounding boxes need Eigen), glTF.
+find_package(CGAL CONFIG REQUIRED)
+find_package(Eigen3 CONFIG REQUIRED)
+find_package(TinyGLTF CONFIG REQUIRED)
 # OpenVDB recommends a concurrent allocator; a bake allocates hundreds of thousands of leaf
 # nodes from several threads. Linked into the programs (xylo and the benchmark's reference
 # tool alike), it replaces malloc process-wide.

@@ -10,10 +10,10 @@
 #   xylo_shade   shade/   dive angle, eq. 4, Marschner et al. 2005                  core
 #   xylo_slice   slice/   a plane of a config or a .vdb into images                 bake, image, shade
 #   xylo_fit     fit/     grain parameters from profiles and face images, plots     config, image, Ceres, cairo
+#   xylo_cut     cut/     part meshes in, placed in the log, baked to part grids    bake, image, CGAL, tinygltf
 #
-# Mesh cutting (CGAL, TetGen) will be a folder and library of its own, xylo_cut, linked by the
-# command line only: CGAL's headers take ~40 s and 1.4 GB per translation unit (NOTES.md), so
-# nothing else may include them.
+# xylo_cut is linked by the command line and its tests only: CGAL's headers take ~40 s and
+# 1.4 GB per translation unit (NOTES.md), so only its mesh_intake.cpp includes them.
 add_subdirectory(xylo/core)
 add_subdirectory(xylo/config)
 add_subdirectory(xylo/model)
@@ -23,3 +23,4 @@ add_subdirectory(xylo/image)
 add_subdirectory(xylo/shade)
 add_subdirectory(xylo/slice)
 add_subdirectory(xylo/fit)
+add_subdirectory(xylo/cut)

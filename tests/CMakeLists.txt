@@ -50,3 +50,11 @@ gtest_discover_tests(xylo_fit_tests DISCOVERY_TIMEOUT 60)
 add_executable(xylo_image_profile_tests test_image_profile.cpp)
 target_link_libraries(xylo_image_profile_tests PRIVATE xylo_fit xylo_slice xylo_image GTest::gtest_main)
 gtest_discover_tests(xylo_image_profile_tests DISCOVERY_TIMEOUT 60)
+
+# Part meshes: intake (read, clean, check, repair; CGAL inside xylo_cut) and cutting.
+add_executable(xylo_mesh_tests test_mesh_intake.cpp)
+target_link_libraries(xylo_mesh_tests PRIVATE xylo_cut GTest::gtest_main)
+gtest_discover_tests(xylo_mesh_tests DISCOVERY_TIMEOUT 60)
+add_executable(xylo_cut_tests test_cut.cpp)
+target_link_libraries(xylo_cut_tests PRIVATE xylo_cut GTest::gmock GTest::gtest_main)
+gtest_discover_tests(xylo_cut_tests DISCOVERY_TIMEOUT 60)

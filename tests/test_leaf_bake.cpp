@@ -261,7 +261,10 @@ TEST(LeafBake, AMaskedPlanHoldsTheUnmaskedValues) {
     LeafPlan whole = masked;
     whole.mask.reset();
     const WoodField field(c, std::nullopt, s);
-    const std::vector<const Attribute*> attrs = {&attribute("reflectance"), &attribute("color")};
+    // (Every kind of output: a leaf the ball keeps less than three quarters of is evaluated as a
+    // list of its kept voxels, the others as lattices.)
+    const std::vector<const Attribute*> attrs = {&attribute("reflectance"), &attribute("color"), &attribute("fiber"),
+                                                 &attribute("vessel"), &attribute("ray")};
     const LeafBakeResult a = bakeLeaves(field, masked, attrs, LeafBakeOptions{});
     const LeafBakeResult b = bakeLeaves(field, whole, attrs, LeafBakeOptions{});
     for (size_t j = 0; j < attrs.size(); ++j) {
@@ -277,7 +280,8 @@ TEST(LeafBake, AMaskedPlanHoldsTheUnmaskedValues) {
             const auto acc = openvdb::gridConstPtrCast<openvdb::Vec3SGrid>(b.grids[j])->getConstAccessor();
             for (auto it = v->cbeginValueOn(); it; ++it, ++n) ASSERT_EQ(*it, acc.getValue(it.getCoord()));
         }
-        EXPECT_EQ(n, mask->activeVoxelCount()) << "the ball lies inside the log";
+        if (!attrs[j]->sparse) EXPECT_EQ(n, mask->activeVoxelCount()) << "the ball lies inside the log";
+        else if (attrs[j]->name == std::string("vessel")) EXPECT_GT(n, 0u) << "some pores in the ball";
     }
 }
 

@@ -13,5 +13,6 @@ Runner addBake(CLI::App& app);
 Runner addInfo(CLI::App& app);
 Runner addSlice(CLI::App& app);
 Runner addFit(CLI::App& app);
+Runner addCut(CLI::App& app);
 
 }  // namespace xylo::cli

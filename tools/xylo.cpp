@@ -22,6 +22,8 @@ int main(int argc, char** argv) {
     commands.back().first = app.get_subcommand("slice");
     commands.emplace_back(nullptr, xylo::cli::addFit(app));
     commands.back().first = app.get_subcommand("fit");
+    commands.emplace_back(nullptr, xylo::cli::addCut(app));
+    commands.back().first = app.get_subcommand("cut");
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

@@ -120,19 +120,13 @@ void writeBakeReport(const std::string& path, const std::string& output, const B
     writeFileAtomic(path, j.dump(2) + "\n");
 }
 
-BakeResult bake(const LogConfig& config, const BakeOptions& o) {
-    const auto start = std::chrono::steady_clock::now();
-    if (o.grids.empty()) throw InputError("bake: no grids to make");
-    const openvdb::math::Transform::Ptr xform = bakeTransform(o.voxelMm, o.units);
-    const openvdb::CoordBBox box = bakeIndexBox(config, o);
-    const double s = o.voxelMm;
-
-    BakeResult result;
-    result.metadata.insertMeta("xylo:version", openvdb::StringMetadata(XYLO_VERSION));
-    result.metadata.insertMeta("xylo:schema", openvdb::Int32Metadata(kSchemaVersion));
-    result.metadata.insertMeta("xylo:seed", openvdb::Int64Metadata(static_cast<int64_t>(config.seed)));
-    result.metadata.insertMeta("xylo:units", openvdb::StringMetadata(unitsName(o.units)));
-    result.metadata.insertMeta("xylo:voxel_mm", openvdb::DoubleMetadata(s));
+openvdb::MetaMap bakeMetadata(const LogConfig& config, const BakeOptions& o) {
+    openvdb::MetaMap m;
+    m.insertMeta("xylo:version", openvdb::StringMetadata(XYLO_VERSION));
+    m.insertMeta("xylo:schema", openvdb::Int32Metadata(kSchemaVersion));
+    m.insertMeta("xylo:seed", openvdb::Int64Metadata(static_cast<int64_t>(config.seed)));
+    m.insertMeta("xylo:units", openvdb::StringMetadata(unitsName(o.units)));
+    m.insertMeta("xylo:voxel_mm", openvdb::DoubleMetadata(o.voxelMm));
     // The config as baked: the [bake] section says what these options were.
     LogConfig recorded = config;
     recorded.bake.voxelMm = o.voxelMm;
@@ -142,7 +136,19 @@ BakeResult bake(const LogConfig& config, const BakeOptions& o) {
                                                        o.regionMm->hi.x, o.regionMm->hi.y, o.regionMm->hi.z};
     recorded.bake.grids = o.grids;  // (any rows: toToml writes their names)
     recorded.bake.half = o.half;
-    result.metadata.insertMeta("xylo:config", openvdb::StringMetadata(toToml(recorded)));
+    m.insertMeta("xylo:config", openvdb::StringMetadata(toToml(recorded)));
+    return m;
+}
+
+BakeResult bake(const LogConfig& config, const BakeOptions& o) {
+    const auto start = std::chrono::steady_clock::now();
+    if (o.grids.empty()) throw InputError("bake: no grids to make");
+    const openvdb::math::Transform::Ptr xform = bakeTransform(o.voxelMm, o.units);
+    const openvdb::CoordBBox box = bakeIndexBox(config, o);
+    const double s = o.voxelMm;
+
+    BakeResult result;
+    result.metadata = bakeMetadata(config, o);
 
     auto finish = [&](const openvdb::GridPtrVec& grids) {
         for (const auto& g : grids) {

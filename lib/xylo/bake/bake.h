@@ -64,6 +64,10 @@ struct BakeResult {
     BakeStats stats;
 };
 
+/// The file metadata of a bake of `config` with `options`: xylo:version, xylo:schema, xylo:seed,
+/// xylo:units, xylo:voxel_mm and xylo:config (the config as baked, its [bake] section the options).
+openvdb::MetaMap bakeMetadata(const LogConfig& config, const BakeOptions& options);
+
 /// Bakes `config` with `options`. Throws InputError (bad options), Interrupted.
 BakeResult bake(const LogConfig& config, const BakeOptions& options);
 

@@ -143,6 +143,47 @@ LeafBakeResult bakeLeaves(const WoodField& field, const LeafPlan& plan, const st
         std::unique_ptr<FloatLeaf> fl[FieldOutputs::kMaxAttributes];
         std::unique_ptr<Vec3Leaf> vl[FieldOutputs::kMaxAttributes];
         uint64_t active = 0;
+        // The list path's buffers: the kept voxels' points, their offsets in the leaf, and
+        // compact outputs.
+        std::vector<Vec3d> points;
+        std::vector<int> offsets;
+        std::vector<Footprint> footprints(kLeafVoxels, footprint);
+        uint8_t listInside[kLeafVoxels];
+        std::vector<float> compact[FieldOutputs::kMaxAttributes];
+        for (size_t j = 0; j < na; ++j) compact[j].resize(static_cast<size_t>(kLeafVoxels) * attrs[j]->components());
+        auto evalListed = [&](const Lattice& lat, const openvdb::Coord& d, const VoxelMask& wanted,
+                              const FieldOutputs& leafOut) {
+            // The tree axis innermost when a step runs along it, as the lattice query goes, so that
+            // runs of points share their column.
+            int inner = 2;
+            for (int k = 0; k < 3; ++k)
+                if (lat.count[k] > 1 && lat.step[k].x == 0 && lat.step[k].z == 0) inner = k;
+            const int a = (inner + 1) % 3, b = (inner + 2) % 3;
+            points.clear();
+            offsets.clear();
+            int ijk[3];
+            for (ijk[a] = 0; ijk[a] < lat.count[a]; ++ijk[a])
+                for (ijk[b] = 0; ijk[b] < lat.count[b]; ++ijk[b])
+                    for (ijk[inner] = 0; ijk[inner] < lat.count[inner]; ++ijk[inner]) {
+                        const int off = ((d.x() + ijk[0]) << 6) | ((d.y() + ijk[1]) << 3) | (d.z() + ijk[2]);
+                        if (!wanted.isOn(off)) continue;
+                        points.push_back(lat.point(ijk[0], ijk[1], ijk[2]));
+                        offsets.push_back(off);
+                    }
+            FieldOutputs listOut;
+            listOut.inside = listInside;
+            for (size_t j = 0; j < na; ++j) listOut.add(*attrs[j], compact[j].data());
+            field.sample(points.data(), footprints.data(), points.size(), listOut);
+            // Into the leaf: leafOut's arrays start at the sub-box's offset `base`.
+            const int base = (d.x() << 6) | (d.y() << 3) | d.z();
+            for (size_t k = 0; k < points.size(); ++k) leafOut.inside[offsets[k] - base] = listInside[k];
+            for (size_t j = 0; j < na; ++j) {
+                const int c = attrs[j]->components();
+                float* dst = leafOut.find(*attrs[j]);
+                for (size_t k = 0; k < points.size(); ++k)
+                    for (int q = 0; q < c; ++q) dst[c * (offsets[k] - base) + q] = compact[j][c * k + q];
+            }
+        };
         for (size_t li = range.begin(); li != range.end(); ++li) {
             if (o.interrupt && o.interrupt->load(std::memory_order_relaxed)) break;
             const openvdb::Coord origin = plan.leaves[li];
@@ -158,7 +199,7 @@ LeafBakeResult bakeLeaves(const WoodField& field, const LeafPlan& plan, const st
             const openvdb::Coord d = sub.min() - origin;
             const int base = (d.x() << 6) | (d.y() << 3) | d.z();
             const bool whole = sub == openvdb::CoordBBox(origin, origin.offsetBy(kLeafDim - 1));
-            if (!whole) std::memset(inside, 0, sizeof inside);
+            if (!whole || masked) std::memset(inside, 0, sizeof inside);
             FieldOutputs out;
             out.inside = inside + base;
             for (size_t j = 0; j < na; ++j) {
@@ -179,7 +220,15 @@ LeafBakeResult bakeLeaves(const WoodField& field, const LeafPlan& plan, const st
             lat.stride[0] = kLeafDim * kLeafDim;
             lat.stride[1] = kLeafDim;
             lat.stride[2] = 1;
-            field.sample(lat, footprint, out);
+            if (masked && 4 * wanted.countOn() < 3 * sub.volume()) {
+                // A leaf the mask keeps less than three quarters of (a part's surface): only its
+                // kept voxels, as a list of the lattice's own points (the list query gives the
+                // lattice's values bit for bit), then put where the lattice would have put them.
+                evalListed(lat, d, wanted, out);
+                masked = false;  // every voxel evaluated is kept
+            } else {
+                field.sample(lat, footprint, out);
+            }
             // The active mask: evaluated, asked for and inside the log.
             VoxelMask mask;
             for (int off = 0; off < kLeafVoxels; ++off)

@@ -1,0 +1,19 @@
+# Cutting parts from the log: meshes read, cleaned, checked and repaired (CGAL, in
+# mesh_intake.cpp and obb.cpp only: its headers take ~40 s and 1.4 GB per translation unit), placed by
+# sawing pattern, baked into part grids, listed and drawn. Linked by the command line and the
+# cut tests only.
+add_library(xylo_cut STATIC
+  mesh.cpp
+  shapes.cpp
+  mesh_intake.cpp
+  mesh_read.cpp
+  mesh_rebuild.cpp
+  obb.cpp
+  placement.cpp
+  part_bake.cpp
+  layout.cpp
+  cut.cpp)
+target_link_libraries(xylo_cut PUBLIC xylo_bake PRIVATE CGAL::CGAL Eigen3::Eigen TinyGLTF::TinyGLTF PkgConfig::CAIRO
+                                                tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
+# Fairing (hole filling) and the oriented bounding box need Eigen (NOTES.md).
+target_compile_definitions(xylo_cut PRIVATE CGAL_EIGEN3_ENABLED)

@@ -1,0 +1,356 @@
+// `xylo cut` as one library call: intake, placement, part bakes, cutlist.json and the layout,
+// made in a staging folder and moved into place together.
+#include "xylo/cut/cut.h"
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <set>
+
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+#include <toml++/toml.h>
+
+#include "xylo/bake/vdb_io.h"
+#include "xylo/config/toml_reader.h"
+#include "xylo/core/atomic_file.h"
+#include "xylo/core/error.h"
+#include "xylo/core/format.h"
+#include "xylo/cut/layout.h"
+#include "xylo/field/wood_field.h"
+
+namespace xylo {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+double seconds(std::chrono::steady_clock::time_point since) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+}
+
+std::string mm(double v) { return formatNumber(std::round(v * 10) / 10); }
+
+/// The nearest of `names` to `name`, for "did you mean".
+std::string nearest(const std::string& name, const std::vector<std::string>& names) {
+    std::string best;
+    int bestD = 1 << 30;
+    for (const std::string& n : names) {
+        const int d = editDistance(name, n);
+        if (d < bestD) bestD = d, best = n;
+    }
+    return bestD <= std::max<int>(2, static_cast<int>(name.size()) / 3) ? best : std::string();
+}
+
+PlacementRequest readRequest(TomlReader& r, const std::string& prefix) {
+    PlacementRequest q;
+    if (r.has(prefix + "sawing")) {
+        const std::string s = r.choice(prefix + "sawing", "flat", {"flat", "quarter", "rift"});
+        q.sawing = sawingFromName(s, prefix + "sawing");
+    }
+    q.pithDistanceMm = r.optionalNumber(prefix + "pith_distance_mm", 0, 1e6);
+    q.heightMm = r.optionalNumber(prefix + "height_mm", -1e6, 1e6);
+    q.azimuthDeg = r.optionalNumber(prefix + "azimuth_deg", -360, 360);
+    q.place = r.numbers<6>(prefix + "place", -1e6, 1e6);
+    if (q.place && (q.sawing || q.pithDistanceMm || q.heightMm || q.azimuthDeg))
+        r.error(prefix + "place", "place = [x, y, z, rx, ry, rz] says everything: leave out sawing, pith_distance_mm, "
+                                  "height_mm and azimuth_deg beside it");
+    return q;
+}
+
+/// The request of a part: the cutting list's entry, each unset field from the command line's.
+PlacementRequest merged(const PlacementRequest& entry, const PlacementRequest& cli) {
+    if (entry.place) return entry;
+    PlacementRequest q = entry;
+    if (!q.sawing) q.sawing = cli.sawing;
+    if (!q.pithDistanceMm) q.pithDistanceMm = cli.pithDistanceMm;
+    if (!q.heightMm) q.heightMm = cli.heightMm;
+    if (!q.azimuthDeg) q.azimuthDeg = cli.azimuthDeg;
+    return q;
+}
+
+/// A folder inside outDir that holds the files until every one is made; removed on failure.
+class Staging {
+public:
+    explicit Staging(const fs::path& outDir)
+        : mDir(outDir / (".xylo-cut-" + std::to_string(getpid()))) {
+        std::error_code ec;
+        fs::remove_all(mDir, ec);
+        if (!fs::create_directory(mDir, ec) || ec)
+            throw RuntimeError(mDir.string() + ": cannot make the staging folder: " + ec.message());
+    }
+    ~Staging() {
+        std::error_code ec;
+        fs::remove_all(mDir, ec);
+    }
+    std::string path(const std::string& name) const { return (mDir / name).string(); }
+    /// Moves every staged file into outDir (renames within one file system).
+    void commit(const fs::path& outDir, const std::vector<std::string>& names) {
+        for (const std::string& n : names) {
+            std::error_code ec;
+            fs::rename(mDir / n, outDir / n, ec);
+            if (ec) throw RuntimeError((outDir / n).string() + ": cannot move into place: " + ec.message());
+        }
+    }
+
+private:
+    fs::path mDir;
+};
+
+/// A file name for a part: its name with anything but letters, digits, '-', '_' and '.' made '_'.
+std::string fileNameOf(const std::string& part) {
+    std::string s = part;
+    for (char& c : s)
+        if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.')) c = '_';
+    return s + ".vdb";
+}
+
+}  // namespace
+
+Cutlist readCutlist(const std::string& path) {
+    toml::table root;
+    try {
+        root = toml::parse_file(path);
+    } catch (const toml::parse_error& e) {
+        throw InputError(describeSource(e.source()) + ": " + std::string(e.description()));
+    } catch (const std::exception& e) {
+        throw InputError(path + ": cannot read the cutting list: " + e.what());
+    }
+    Cutlist list;
+    list.path = path;
+    TomlReader r(root, path);
+    const int64_t version = r.integer("xylo_cutlist", 1, 1, 1);
+    (void)version;
+    const fs::path folder = fs::path(path).parent_path();
+    if (auto meshes = r.strings("meshes"))
+        for (const std::string& m : *meshes) list.meshes.push_back(fs::path(m).is_absolute() ? m : (folder / m).string());
+    if (r.has("mesh_units")) list.meshUnits = r.choice("mesh_units", "mm", {"mm", "cm", "m", "in"});
+    list.kerfMm = r.optionalNumber("kerf_mm", 0, 100);
+    if (const toml::node* parts = r.find("part")) {
+        const toml::array* arr = parts->as_array();
+        if (!arr || !arr->is_array_of_tables()) {
+            r.error("part", "expected [[part]] tables, one per part");
+        } else {
+            for (size_t i = 0; i < arr->size(); ++i) {
+                const toml::table& t = *arr->get(i)->as_table();
+                TomlReader pr(t, path);
+                Cutlist::Entry e;
+                e.where = describeSource(t.source());
+                const toml::node* name = pr.find("name");
+                if (!name || !name->is_string()) {
+                    throw InputError(e.where + ": part: expected name = \"PART\" (a part's name: its mesh file's stem, or stem-2, stem-3, ...)");
+                }
+                e.name = name->as_string()->get();
+                e.request = readRequest(pr, "");
+                try {
+                    pr.finish();
+                } catch (const InputError& err) {
+                    throw InputError(std::string(err.what()) + " (in [[part]] " + e.name + ")");
+                }
+                list.entries.push_back(e);
+            }
+        }
+    }
+    r.finish();
+    std::set<std::string> seen;
+    for (const auto& e : list.entries)
+        if (!seen.insert(e.name).second) throw InputError(e.where + ": part " + e.name + " is listed twice");
+    return list;
+}
+
+CutResult cutParts(const LogConfig& config, const CutOptions& o, const std::function<void(const std::string&)>& say) {
+    const auto start = std::chrono::steady_clock::now();
+    CutResult result;
+    if (o.outDir.empty()) throw InputError("cut: expected -o DIR (the folder for the part grids and cutlist.json)");
+    {
+        std::error_code ec;
+        if (!fs::is_directory(o.outDir, ec)) {
+            if (fs::exists(o.outDir, ec)) throw InputError(o.outDir + ": -o must name a folder, and this is a file");
+            if (!fs::create_directories(o.outDir, ec))
+                throw InputError(o.outDir + ": cannot make the output folder: " + ec.message());
+        }
+    }
+    if (!o.layout.empty()) checkLayoutPath(o.layout);
+    if (!o.report.empty()) checkWritable(o.report);
+
+    // The meshes: the command line's, then the cutting list's.
+    Cutlist list;
+    if (!o.cutlist.empty()) list = readCutlist(o.cutlist);
+    std::vector<std::string> meshes = o.meshes;
+    meshes.insert(meshes.end(), list.meshes.begin(), list.meshes.end());
+    if (meshes.empty()) throw InputError("cut: no meshes: give --mesh FILE (repeatable) or a cutting list's meshes = [...]");
+    MeshIntakeOptions intake = o.intake;
+    if (!o.unitsGiven && list.meshUnits) intake.mmPerUnit = mmPerMeshUnit(*list.meshUnits);
+
+    std::vector<MeshPart> parts;
+    std::set<std::string> names;
+    for (const std::string& path : meshes) {
+        MeshIntake in = readMeshParts(path, intake);
+        for (const std::string& c : in.cleaning) result.cleaning.push_back(path + ": " + c), say(path + ": " + c);
+        for (const std::string& w : in.warnings) result.warnings.push_back(w);
+        for (MeshPart& p : in.parts) {
+            if (!names.insert(p.name).second)
+                throw InputError(path + ": its part " + p.name + " has the name of a part of an earlier mesh; rename one file");
+            for (const std::string& rep : p.repairs) say(path + ": part " + p.name + ": " + rep);
+            parts.push_back(std::move(p));
+        }
+    }
+    std::vector<std::string> allNames;
+    for (const MeshPart& p : parts) allNames.push_back(p.name);
+    auto unknown = [&](const std::string& name, const std::string& where) {
+        const std::string near = nearest(name, allNames);
+        std::string list;
+        for (const std::string& n : allNames) list += (list.empty() ? "" : ", ") + n;
+        return InputError(where + ": there is no part " + name + (near.empty() ? "" : " (did you mean " + near + "?)") +
+                          "; the parts read are " + list);
+    };
+    if (!o.only.empty()) {
+        std::vector<MeshPart> kept;
+        for (const std::string& n : o.only) {
+            auto it = std::find_if(parts.begin(), parts.end(), [&](const MeshPart& p) { return p.name == n; });
+            if (it == parts.end()) throw unknown(n, "--part");
+            kept.push_back(*it);
+        }
+        parts = std::move(kept);
+    }
+    if (o.place.place && parts.size() > 1)
+        throw InputError("--place: " + std::to_string(parts.size()) +
+                         " parts were read; --place places one (select it with --part, or give each part "
+                         "place = [...] in a --cutlist)");
+    std::vector<PlacementRequest> requests(parts.size(), o.place);
+    for (const Cutlist::Entry& e : list.entries) {
+        auto it = std::find_if(parts.begin(), parts.end(), [&](const MeshPart& p) { return p.name == e.name; });
+        if (it == parts.end()) {
+            if (std::find(allNames.begin(), allNames.end(), e.name) != allNames.end()) continue;  // not selected
+            throw unknown(e.name, e.where);
+        }
+        requests[it - parts.begin()] = merged(e.request, o.place);
+    }
+    result.intakeSeconds = seconds(start);
+
+    // Placement: bark and ends only (a field over no domain builds no vessel tables).
+    const auto placeStart = std::chrono::steady_clock::now();
+    PackOptions pack = o.pack;
+    if (!o.kerfGiven && list.kerfMm) pack.kerfMm = *list.kerfMm;
+    const WoodField logField(config, BoxMm{Vec3d{0, 0, 0}, Vec3d{0, 0, 0}}, o.bake.voxelMm);
+    const std::vector<PlacedPart> placed = placeParts(logField, parts, requests, pack);
+    result.placeSeconds = seconds(placeStart);
+    for (size_t i = 0; i < parts.size(); ++i) {
+        const PlacedPart& p = placed[i];
+        say("part " + parts[i].name + ": " + (p.explicitPlace ? "placed as asked, " : "") + "sawn " + sawingName(p.sawing) +
+            ", " + mm(p.pithDistanceMm) + " mm from the pith at " + mm(p.azimuthDeg) + "°, centre " + mm(p.heightMm) +
+            " mm up the log");
+    }
+
+    // The part grids, each to the staging folder.
+    Staging staging(o.outDir);
+    std::vector<std::string> staged;
+    for (size_t i = 0; i < parts.size(); ++i) {
+        CutPart cp;
+        cp.part = parts[i];
+        cp.placed = placed[i];
+        cp.file = fileNameOf(parts[i].name);
+        const BoxMm box = logBoxOf(placed[i]);
+        const double pad = 2 * o.bake.voxelMm;
+        const auto setupStart = std::chrono::steady_clock::now();
+        const WoodField field(config, BoxMm{box.lo - Vec3d{pad, pad, pad}, box.hi + Vec3d{pad, pad, pad}}, o.bake.voxelMm);
+        cp.setupSeconds = seconds(setupStart);
+        PartBakeResult baked = bakePart(field, parts[i], placed[i], o.bake);
+        cp.activeVoxels = baked.activeVoxels;
+        cp.massKg = baked.massKg;
+        cp.voxelVolumeMm3 = baked.voxelVolumeMm3;
+        cp.maskSeconds = baked.maskSeconds;
+        cp.computeSeconds = baked.computeSeconds;
+        const auto writeStart = std::chrono::steady_clock::now();
+        if (o.bake.progress) std::fprintf(stderr, "writing %s ...", cp.file.c_str()), std::fflush(stderr);
+        writeVdbAtomic(staging.path(cp.file), baked.grids, baked.metadata, o.bake.interrupt);
+        if (o.bake.progress) std::fprintf(stderr, "\r\033[K");
+        cp.writeSeconds = seconds(writeStart);
+        staged.push_back(cp.file);
+        say("wrote " + cp.file + ": " + std::to_string(cp.activeVoxels) + " voxels, " + formatNumber(std::round(cp.massKg * 1000) / 1000) +
+            " kg");
+        result.parts.push_back(std::move(cp));
+    }
+
+    // cutlist.json: every part, its placement, volume, mass, repairs and file.
+    nlohmann::json j;
+    j["xylo"] = XYLO_VERSION;
+    j["seed"] = config.seed;
+    j["voxel_mm"] = o.bake.voxelMm;
+    j["units"] = unitsName(o.bake.units);
+    j["log"] = {{"length_mm", config.log.lengthMm}, {"max_radius_mm", logField.maxRadius()}};
+    j["kerf_mm"] = pack.kerfMm;
+    j["cleaning"] = result.cleaning;
+    j["warnings"] = result.warnings;
+    nlohmann::json list_ = nlohmann::json::array();
+    for (const CutPart& cp : result.parts) {
+        nlohmann::json p;
+        p["name"] = cp.part.name;
+        p["source"] = cp.part.source;
+        p["file"] = cp.file;
+        p["sawing"] = sawingName(cp.placed.sawing);
+        p["placed_as_asked"] = cp.placed.explicitPlace;
+        p["pith_distance_mm"] = cp.placed.pithDistanceMm;
+        p["height_mm"] = cp.placed.heightMm;
+        p["azimuth_deg"] = cp.placed.azimuthDeg;
+        p["placement"] = cp.placed.placement.matrix();
+        p["box_mm"] = {2 * cp.placed.box.halfMm[0], 2 * cp.placed.box.halfMm[1], 2 * cp.placed.box.halfMm[2]};
+        p["volume_mm3"] = cp.part.volumeMm3;
+        p["voxel_volume_mm3"] = cp.voxelVolumeMm3;
+        p["active_voxels"] = cp.activeVoxels;
+        p["mass_kg"] = cp.massKg;
+        p["repairs"] = cp.part.repairs;
+        if (!cp.part.repairs.empty()) {
+            p["volume_before_repair_mm3"] = cp.part.volumeBeforeRepairMm3;
+            p["max_displacement_mm"] = cp.part.maxDisplacementMm;
+        }
+        list_.push_back(p);
+    }
+    j["parts"] = list_;
+    std::vector<std::string> files = staged;
+    files.push_back("cutlist.json");
+    if (!o.layout.empty()) files.push_back(o.layout);
+    j["files"] = files;
+    writeFileAtomic(staging.path("cutlist.json"), j.dump(2) + "\n");
+    staged.push_back("cutlist.json");
+
+    // The layout goes where asked (anywhere), the rest into outDir, all at the end.
+    if (!o.layout.empty()) {
+        std::vector<LayoutPart> lp;
+        for (const CutPart& cp : result.parts) lp.push_back({cp.part.name, cp.placed});
+        const std::string layoutStaged = staging.path("layout" + fs::path(o.layout).extension().string());
+        writeLayout(layoutStaged, logField, lp);
+        staging.commit(o.outDir, staged);
+        std::error_code ec;
+        fs::rename(layoutStaged, o.layout, ec);
+        if (ec) writeLayout(o.layout, logField, lp);  // another file system: drawn again, written whole there
+    } else {
+        staging.commit(o.outDir, staged);
+    }
+    for (const std::string& f : staged) result.files.push_back((fs::path(o.outDir) / f).string());
+    if (!o.layout.empty()) result.files.push_back(o.layout);
+    result.totalSeconds = seconds(start);
+    if (!o.report.empty()) {
+        // Where the time went (not in cutlist.json, which says only what was made).
+        nlohmann::json r;
+        r["intake_seconds"] = result.intakeSeconds;
+        r["place_seconds"] = result.placeSeconds;
+        r["total_seconds"] = result.totalSeconds;
+        nlohmann::json ps = nlohmann::json::array();
+        for (const CutPart& cp : result.parts)
+            ps.push_back({{"name", cp.part.name},
+                          {"triangles", cp.part.mesh.triangles.size()},
+                          {"active_voxels", cp.activeVoxels},
+                          {"setup_seconds", cp.setupSeconds},
+                          {"mask_seconds", cp.maskSeconds},
+                          {"compute_seconds", cp.computeSeconds},
+                          {"write_seconds", cp.writeSeconds}});
+        r["parts"] = ps;
+        writeFileAtomic(o.report, r.dump(2) + "\n");
+    }
+    return result;
+}
+
+}  // namespace xylo

@@ -1,0 +1,83 @@
+// `xylo cut`: part meshes taken in, placed in the log and baked to part grids, with the cutting
+// list (cutlist.json) and its picture. The command line parses into CutOptions and calls cutParts.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "xylo/config/config.h"
+#include "xylo/cut/mesh_intake.h"
+#include "xylo/cut/part_bake.h"
+#include "xylo/cut/placement.h"
+
+namespace xylo {
+
+/// A cutting list file (TOML): the meshes and each part's placement.
+///
+///     xylo_cutlist = 1
+///     meshes = ["seat.obj", "legs.obj"]   # relative to the cutting list's folder
+///     mesh_units = "mm"                    # mm, cm, m, in
+///     kerf_mm = 3                          # the least gap between two parts
+///     [[part]]
+///     name = "legs"                        # a part's name: its file's stem, stem-2, ...
+///     sawing = "quarter"                   # flat, quarter, rift
+///     pith_distance_mm = 60                # of its box centre
+///     height_mm = 500                      # of its box centre above the log's bottom end
+///     azimuth_deg = 90                     # the side of the log
+///     # or place = [x, y, z, rx, ry, rz]   # as --place
+struct Cutlist {
+    std::string path;
+    std::vector<std::string> meshes;  ///< resolved against the list's folder
+    std::optional<std::string> meshUnits;
+    std::optional<double> kerfMm;
+    struct Entry {
+        std::string name;
+        PlacementRequest request;
+        std::string where;  ///< "chair.toml:12", for messages
+    };
+    std::vector<Entry> entries;
+};
+/// Reads a cutting list; InputError naming the file, line and key for anything wrong.
+Cutlist readCutlist(const std::string& path);
+
+struct CutOptions {
+    std::vector<std::string> meshes;  ///< --mesh files, then the cutting list's
+    MeshIntakeOptions intake;
+    bool unitsGiven = false;          ///< --mesh-units or --scale (else the cutting list's units)
+    std::vector<std::string> only;    ///< --part: the parts to cut (empty: all)
+    PlacementRequest place;           ///< --sawing, --pith-distance, --height, --azimuth, --place
+    std::string cutlist;              ///< --cutlist
+    PackOptions pack;
+    bool kerfGiven = false;
+    PartBakeOptions bake;
+    std::string outDir;               ///< -o: one PART.vdb per part and cutlist.json
+    std::string layout;               ///< --layout PNG or SVG ("" none)
+    std::string report;               ///< --report: where the time went, as JSON ("" none)
+};
+
+struct CutPart {
+    MeshPart part;
+    PlacedPart placed;
+    std::string file;  ///< the .vdb, in outDir
+    uint64_t activeVoxels = 0;
+    double massKg = 0, voxelVolumeMm3 = 0, setupSeconds = 0, maskSeconds = 0, computeSeconds = 0, writeSeconds = 0;
+};
+
+struct CutResult {
+    std::vector<std::string> cleaning;  ///< "legs.obj: merged 24 duplicate points", ...
+    std::vector<std::string> warnings;
+    std::vector<CutPart> parts;
+    std::vector<std::string> files;     ///< every file written, outDir's cutlist.json last but the layout
+    double intakeSeconds = 0, placeSeconds = 0, totalSeconds = 0;
+};
+
+/// Everything `xylo cut` does: intake of every mesh, placement (the cutting list's entries over
+/// the command line's), the part grids baked and written to outDir with cutlist.json and the
+/// layout. The files are made in a folder of their own inside outDir and moved into place only
+/// when every one is complete: a failure leaves outDir as it was. `say` hears each step's line
+/// (what intake did, each part placed and written). Throws InputError, RuntimeError, Interrupted.
+CutResult cutParts(const LogConfig& config, const CutOptions& options,
+                   const std::function<void(const std::string&)>& say);
+
+}  // namespace xylo

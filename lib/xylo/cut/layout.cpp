@@ -1,0 +1,284 @@
+// The cutting list's picture, drawn with cairo: end face and side view of the log with the parts.
+#include "xylo/cut/layout.h"
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+
+#include <cairo-svg.h>
+#include <cairo.h>
+
+#include "xylo/core/atomic_file.h"
+#include "xylo/core/error.h"
+#include "xylo/core/format.h"
+#include "xylo/field/wood_field.h"
+
+namespace xylo {
+
+namespace {
+
+constexpr int kWidthPx = 1500, kHeightPx = 820;
+
+struct P2 {
+    double x, y;
+};
+
+/// The convex hull of a few points (the 8 corners of a box, projected), counter-clockwise.
+std::vector<P2> hull(std::vector<P2> pts) {
+    std::sort(pts.begin(), pts.end(), [](const P2& a, const P2& b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
+    auto turn = [](const P2& o, const P2& a, const P2& b) { return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x); };
+    std::vector<P2> h(2 * pts.size());
+    size_t k = 0;
+    for (size_t i = 0; i < pts.size(); ++i) {
+        while (k >= 2 && turn(h[k - 2], h[k - 1], pts[i]) <= 0) --k;
+        h[k++] = pts[i];
+    }
+    for (size_t i = pts.size() - 1, t = k + 1; i > 0; --i) {
+        while (k >= t && turn(h[k - 2], h[k - 1], pts[i - 1]) <= 0) --k;
+        h[k++] = pts[i - 1];
+    }
+    h.resize(k > 1 ? k - 1 : k);
+    return h;
+}
+
+std::vector<Vec3d> corners(const PlacedPart& p) {
+    std::vector<Vec3d> out;
+    for (int c = 0; c < 8; ++c) {
+        Vec3d q = p.box.centre;
+        for (int k = 0; k < 3; ++k) q += p.box.axis[k] * (((c >> k) & 1 ? 1.0 : -1.0) * p.box.halfMm[k]);
+        out.push_back(p.placement.toLog(q));
+    }
+    return out;
+}
+
+/// A colour per part: hues spread by the golden angle (distinct for neighbours in the list).
+void partColour(cairo_t* cr, size_t i, double alpha) {
+    const double h = std::fmod(0.08 + 0.618034 * static_cast<double>(i), 1.0) * 6.0;
+    const double x = 1 - std::fabs(std::fmod(h, 2.0) - 1);
+    double r = 0, g = 0, b = 0;
+    switch (static_cast<int>(h)) {
+        case 0: r = 1, g = x; break;
+        case 1: r = x, g = 1; break;
+        case 2: g = 1, b = x; break;
+        case 3: g = x, b = 1; break;
+        case 4: r = x, b = 1; break;
+        default: r = 1, b = x; break;
+    }
+    cairo_set_source_rgba(cr, 0.15 + 0.7 * r, 0.15 + 0.7 * g, 0.15 + 0.7 * b, alpha);
+}
+
+void label(cairo_t* cr, double x, double y, const std::string& text, double size) {
+    cairo_set_font_size(cr, size);
+    cairo_text_extents_t e;
+    cairo_text_extents(cr, text.c_str(), &e);
+    const double tx = x - e.width / 2 - e.x_bearing, ty = y - e.height / 2 - e.y_bearing;
+    cairo_set_source_rgba(cr, 1, 1, 1, 0.75);
+    cairo_rectangle(cr, tx + e.x_bearing - 2, ty + e.y_bearing - 2, e.width + 4, e.height + 4);
+    cairo_fill(cr);
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    cairo_move_to(cr, tx, ty);
+    cairo_show_text(cr, text.c_str());
+}
+
+void draw(cairo_t* cr, const WoodField& field, const std::vector<LayoutPart>& parts) {
+    cairo_set_source_rgb(cr, 1, 1, 1);
+    cairo_paint(cr);
+    cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+    const Rings& rings = field.rings();
+    const double lengthMm = field.config().log.lengthMm, yMid = lengthMm / 2;
+    const double rMax = field.maxRadius();
+    const int years = static_cast<int>(std::floor(rings.years()));
+
+    // Left: the end face at mid-height, +x to the right, +z down (θ grows clockwise from above,
+    // MODEL.md: seen from above, looking down −y).
+    const double margin = 50, top = 70;
+    const double faceSize = kHeightPx - top - margin;
+    const double s = faceSize / (2.05 * rMax);
+    const double cx = margin + faceSize / 2, cy = top + faceSize / 2;
+    auto face = [&](double x, double z) { return P2{cx + s * x, cy + s * z}; };
+    cairo_set_font_size(cr, 18);
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    cairo_move_to(cr, margin, 32);
+    const std::string title = "cutting list: " + std::to_string(parts.size()) + " part" + (parts.size() == 1 ? "" : "s") +
+                              " from a log " + formatNumber(std::round(lengthMm)) + " mm long, " +
+                              formatNumber(std::round(2 * rMax)) + " mm across";
+    cairo_show_text(cr, title.c_str());
+    cairo_set_font_size(cr, 13);
+    cairo_move_to(cr, margin, 54);
+    cairo_show_text(cr, ("end face: the rings at y = " + formatNumber(std::round(yMid)) +
+                         " mm, seen from above; every part's box as seen from above").c_str());
+    // Rings: each year's layer, then the bark.
+    for (int t = 1; t <= years + 1; ++t) {
+        const bool bark = t == years + 1;
+        for (int i = 0; i <= 360; ++i) {
+            const double th = kTwoPi * i / 360.0;
+            const double r = bark ? field.barkRadius(th, yMid)
+                                  : rings.radius(static_cast<double>(t), rings.angle(th)) - rings.taper() * yMid;
+            if (r <= 0) continue;
+            const P2 p = face(r * std::cos(th), r * std::sin(th));
+            i == 0 ? cairo_move_to(cr, p.x, p.y) : cairo_line_to(cr, p.x, p.y);
+        }
+        cairo_close_path(cr);
+        if (bark) {
+            cairo_set_source_rgb(cr, 0.35, 0.2, 0.1);
+            cairo_set_line_width(cr, 2.5);
+        } else {
+            cairo_set_source_rgba(cr, 0.55, 0.4, 0.25, t % 5 == 0 ? 0.8 : 0.4);
+            cairo_set_line_width(cr, t % 5 == 0 ? 1.2 : 0.7);
+        }
+        cairo_stroke(cr);
+    }
+    cairo_set_source_rgb(cr, 0.35, 0.2, 0.1);
+    const P2 pith = face(0, 0);
+    cairo_arc(cr, pith.x, pith.y, 3, 0, kTwoPi);
+    cairo_fill(cr);
+
+    // Right: the side view, unrolled: a column per part (in the order of their sides of the log),
+    // each bar the part's span of heights against the log's length, labelled below.
+    const double sideLeft = margin + faceSize + 110, sideWidth = kWidthPx - sideLeft - margin;
+    const double sideTop = top, sideBottom = top + faceSize - 40;
+    const double yScale = (sideBottom - sideTop) / lengthMm;
+    auto sideY = [&](double y) { return sideBottom - yScale * y; };
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    cairo_set_font_size(cr, 13);
+    cairo_move_to(cr, sideLeft, 54);
+    cairo_show_text(cr, "side view: each part's heights in the log (y, mm)");
+    cairo_set_source_rgb(cr, 0.96, 0.92, 0.85);
+    cairo_rectangle(cr, sideLeft, sideY(lengthMm), sideWidth, sideY(0) - sideY(lengthMm));
+    cairo_fill(cr);
+    cairo_set_source_rgb(cr, 0.35, 0.2, 0.1);
+    cairo_set_line_width(cr, 2);
+    cairo_rectangle(cr, sideLeft, sideY(lengthMm), sideWidth, sideY(0) - sideY(lengthMm));
+    cairo_stroke(cr);
+    // Height ticks every 100 mm.
+    cairo_set_font_size(cr, 11);
+    cairo_set_line_width(cr, 1);
+    for (double y = 0; y <= lengthMm + 1e-9; y += 100) {
+        cairo_set_source_rgba(cr, 0.35, 0.2, 0.1, 0.35);
+        cairo_move_to(cr, sideLeft, sideY(y));
+        cairo_line_to(cr, sideLeft + sideWidth, sideY(y));
+        cairo_stroke(cr);
+        cairo_set_source_rgb(cr, 0, 0, 0);
+        const std::string t = formatNumber(y);
+        cairo_text_extents_t e;
+        cairo_text_extents(cr, t.c_str(), &e);
+        cairo_move_to(cr, sideLeft - 8 - e.width, sideY(y) + 4);
+        cairo_show_text(cr, t.c_str());
+    }
+    std::vector<size_t> columns(parts.size());
+    for (size_t i = 0; i < parts.size(); ++i) columns[i] = i;
+    std::stable_sort(columns.begin(), columns.end(), [&](size_t a, size_t b) {
+        return parts[a].placed.azimuthDeg < parts[b].placed.azimuthDeg;
+    });
+    const double colWidth = parts.empty() ? 0 : sideWidth / static_cast<double>(parts.size());
+    for (size_t c = 0; c < columns.size(); ++c) {
+        const size_t i = columns[c];
+        double yLo = 1e300, yHi = -1e300;
+        for (const Vec3d& q : corners(parts[i].placed)) yLo = std::min(yLo, q.y), yHi = std::max(yHi, q.y);
+        const double x0 = sideLeft + colWidth * (c + 0.2), w = colWidth * 0.6;
+        cairo_rectangle(cr, x0, sideY(yHi), w, sideY(yLo) - sideY(yHi));
+        partColour(cr, i, 0.45);
+        cairo_fill_preserve(cr);
+        partColour(cr, i, 1.0);
+        cairo_set_line_width(cr, 1.5);
+        cairo_stroke(cr);
+        // The name, turned, under the log.
+        cairo_save(cr);
+        cairo_move_to(cr, x0 + w / 2 + 4, sideY(0) + 8);
+        cairo_rotate(cr, kPi / 2);
+        cairo_set_source_rgb(cr, 0, 0, 0);
+        cairo_set_font_size(cr, 11);
+        cairo_show_text(cr, parts[i].name.c_str());
+        cairo_restore(cr);
+    }
+
+    // The parts, in both views.
+    for (size_t i = 0; i < parts.size(); ++i) {
+        const std::vector<Vec3d> c = corners(parts[i].placed);
+        std::vector<P2> endPts;
+        for (const Vec3d& q : c) endPts.push_back(face(q.x, q.z));
+        for (const std::vector<P2>* poly : {&endPts}) {
+            const std::vector<P2> h = hull(*poly);
+            for (size_t k = 0; k < h.size(); ++k) k == 0 ? cairo_move_to(cr, h[k].x, h[k].y) : cairo_line_to(cr, h[k].x, h[k].y);
+            cairo_close_path(cr);
+            partColour(cr, i, 0.45);
+            cairo_fill_preserve(cr);
+            partColour(cr, i, 1.0);
+            cairo_set_line_width(cr, 1.5);
+            cairo_stroke(cr);
+        }
+        const Vec3d m = parts[i].placed.placement.toLog(parts[i].placed.box.centre);
+        const P2 e = face(m.x, m.z);
+        label(cr, e.x, e.y, parts[i].name, 12);
+        const P2 under = face(m.x, m.z);
+        cairo_set_font_size(cr, 10);
+        cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
+        const std::string how = sawingName(parts[i].placed.sawing);
+        cairo_move_to(cr, under.x - 3.0 * how.size(), under.y + 16);
+        cairo_show_text(cr, how.c_str());
+    }
+    // A scale bar of 100 mm under the end face.
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    cairo_set_line_width(cr, 2);
+    const P2 b0{margin, kHeightPx - 20.0};
+    cairo_move_to(cr, b0.x, b0.y);
+    cairo_line_to(cr, b0.x + 100 * s, b0.y);
+    cairo_stroke(cr);
+    cairo_set_font_size(cr, 12);
+    cairo_move_to(cr, b0.x + 100 * s + 8, b0.y + 4);
+    cairo_show_text(cr, "100 mm");
+}
+
+bool isSvg(const std::string& path) {
+    std::string ext = path.size() >= 4 ? path.substr(path.size() - 4) : "";
+    for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    return ext == ".svg";
+}
+
+cairo_status_t appendTo(void* closure, const unsigned char* data, unsigned int length) {
+    static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
+    return CAIRO_STATUS_SUCCESS;
+}
+
+}  // namespace
+
+void checkLayoutPath(const std::string& path) {
+    std::string ext = path.size() >= 4 ? path.substr(path.size() - 4) : "";
+    for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    if (ext != ".png" && ext != ".svg") throw InputError("--layout " + path + ": expected a .png or .svg file");
+    checkWritable(path);
+}
+
+void writeLayout(const std::string& path, const WoodField& field, const std::vector<LayoutPart>& parts) {
+    using SurfacePtr = std::unique_ptr<cairo_surface_t, decltype(&cairo_surface_destroy)>;
+    using ContextPtr = std::unique_ptr<cairo_t, decltype(&cairo_destroy)>;
+    if (isSvg(path)) {
+        std::string svg;
+        {
+            SurfacePtr surface(cairo_svg_surface_create_for_stream(appendTo, &svg, kWidthPx, kHeightPx),
+                               &cairo_surface_destroy);
+            cairo_svg_surface_set_document_unit(surface.get(), CAIRO_SVG_UNIT_PX);
+            ContextPtr cr(cairo_create(surface.get()), &cairo_destroy);
+            draw(cr.get(), field, parts);
+            if (cairo_status(cr.get()) != CAIRO_STATUS_SUCCESS)
+                throw RuntimeError(path + ": cairo: " + cairo_status_to_string(cairo_status(cr.get())));
+            cairo_surface_finish(surface.get());
+        }
+        writeFileAtomic(path, svg);
+        return;
+    }
+    SurfacePtr surface(cairo_image_surface_create(CAIRO_FORMAT_RGB24, kWidthPx, kHeightPx), &cairo_surface_destroy);
+    {
+        ContextPtr cr(cairo_create(surface.get()), &cairo_destroy);
+        draw(cr.get(), field, parts);
+        if (cairo_status(cr.get()) != CAIRO_STATUS_SUCCESS)
+            throw RuntimeError(path + ": cairo: " + cairo_status_to_string(cairo_status(cr.get())));
+    }
+    cairo_surface_flush(surface.get());
+    AtomicFile file(path);
+    if (cairo_surface_write_to_png(surface.get(), file.tempPath().c_str()) != CAIRO_STATUS_SUCCESS)
+        throw RuntimeError(path + ": cannot write the PNG");
+    file.commit();
+}
+
+}  // namespace xylo

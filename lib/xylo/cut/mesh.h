@@ -1,0 +1,43 @@
+// Part meshes as xylo keeps them once read: triangles over shared points, millimetres, and what
+// was done to them on the way in. Plain types (no CGAL): the rest of xylo_cut and the command
+// line use these; only mesh_intake.cpp sees CGAL.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "xylo/core/vec.h"
+
+namespace xylo {
+
+/// A triangle mesh in millimetres of the part's own frame (the file's coordinates times the
+/// units' scale). Once it has passed intake: closed, manifold, free of self-intersections,
+/// every triangle's vertices counter-clockwise seen from outside (outward normals).
+struct TriangleMesh {
+    std::vector<Vec3d> points;
+    std::vector<std::array<uint32_t, 3>> triangles;
+};
+
+/// The mesh's axis-aligned bounding box (empty for no points).
+BoxMm bounds(const TriangleMesh& mesh);
+/// The enclosed volume, mm³ (divergence theorem; positive for outward triangles of a closed mesh).
+double signedVolume(const TriangleMesh& mesh);
+/// The total area of the triangles, mm².
+double surfaceArea(const TriangleMesh& mesh);
+
+/// One part: a connected component of a file (or the whole file) after intake.
+struct MeshPart {
+    std::string name;       ///< the file's stem, with "-2", "-3", ... for its further components
+    std::string source;     ///< the file it came from
+    TriangleMesh mesh;      ///< mm, the part's frame
+    double volumeMm3 = 0;   ///< after intake (and repair)
+    /// What --repair changed, as a person reads it ("filled 2 holes (38 triangles)", ...);
+    /// empty when nothing needed repair.
+    std::vector<std::string> repairs;
+    double volumeBeforeRepairMm3 = 0;  ///< the volume as read (holes closed flat) when repaired
+    double maxDisplacementMm = 0;      ///< the repair's largest move of the surface (Hausdorff)
+};
+
+}  // namespace xylo

@@ -1,0 +1,168 @@
+// A part's grids: OpenVDB's level set of the mesh gives the voxels inside it, the leaf bake
+// evaluates the field there in the part's frame turned into the log.
+#include "xylo/cut/part_bake.h"
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include <openvdb/tools/LevelSetUtil.h>
+#include <openvdb/tools/MeshToVolume.h>
+#include <openvdb/tools/ValueTransformer.h>
+
+#include "xylo/bake/leaf_bake.h"
+#include "xylo/bake/vdb_io.h"
+#include "xylo/core/error.h"
+#include "xylo/core/format.h"
+#include "xylo/field/wood_field.h"
+
+namespace xylo {
+
+namespace {
+
+double seconds(std::chrono::steady_clock::time_point since) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+}
+
+std::string mm(double v) { return formatNumber(std::round(v * 10) / 10); }
+
+}  // namespace
+
+BoxMm logBoxOf(const PlacedPart& placed) {
+    constexpr double inf = std::numeric_limits<double>::infinity();
+    BoxMm b{Vec3d{inf, inf, inf}, Vec3d{-inf, -inf, -inf}};
+    for (int c = 0; c < 8; ++c) {
+        Vec3d p = placed.box.centre;
+        for (int k = 0; k < 3; ++k) p += placed.box.axis[k] * (((c >> k) & 1 ? 1.0 : -1.0) * placed.box.halfMm[k]);
+        const Vec3d q = placed.placement.toLog(p);
+        for (int k = 0; k < 3; ++k) b.lo[k] = std::min(b.lo[k], q[k]), b.hi[k] = std::max(b.hi[k], q[k]);
+    }
+    return b;
+}
+
+PartBakeResult bakePart(const WoodField& field, const MeshPart& part, const PlacedPart& placed,
+                        const PartBakeOptions& o) {
+    initVdb();
+    if (o.grids.empty()) throw InputError("cut: no grids to make");
+    const auto start = std::chrono::steady_clock::now();
+    const double s = o.voxelMm;
+    const openvdb::math::Transform::Ptr xform = bakeTransform(s, o.units);
+    PartBakeResult result;
+
+    // The part's inside: the level set's interior (voxel centres where the signed distance is
+    // below zero), in the part's own frame and the grids' world units.
+    const double toWorld = 1.0 / mmPerUnit(o.units);
+    std::vector<openvdb::Vec3s> points;
+    points.reserve(part.mesh.points.size());
+    for (const Vec3d& p : part.mesh.points)
+        points.emplace_back(static_cast<float>(p.x * toWorld), static_cast<float>(p.y * toWorld),
+                            static_cast<float>(p.z * toWorld));
+    std::vector<openvdb::Vec3I> triangles;
+    triangles.reserve(part.mesh.triangles.size());
+    for (const auto& t : part.mesh.triangles) triangles.emplace_back(t[0], t[1], t[2]);
+    openvdb::FloatGrid::Ptr surface =
+        openvdb::tools::meshToLevelSet<openvdb::FloatGrid>(*xform, points, triangles, o.surfaceHalfWidthVoxels);
+    surface->setName("surface");
+    surface->insertMeta("xylo:unit", openvdb::StringMetadata(unitsName(o.units)));
+    const openvdb::BoolGrid::Ptr interior = openvdb::tools::sdfInteriorMask(*surface);
+    const auto mask = std::make_shared<openvdb::MaskTree>(interior->tree(), false, openvdb::TopologyCopy());
+    result.partVoxels = mask->activeVoxelCount();
+    result.maskSeconds = seconds(start);
+
+    // The part's voxel frame in the log: voxel ijk at placement.toLog(ijk·s).
+    VoxelFrame frame;
+    frame.originMm = placed.placement.toLog(Vec3d{});
+    frame.axisMm[0] = placed.placement.dirToLog(Vec3d{s, 0, 0});
+    frame.axisMm[1] = placed.placement.dirToLog(Vec3d{0, s, 0});
+    frame.axisMm[2] = placed.placement.dirToLog(Vec3d{0, 0, s});
+    const LeafPlan plan = LeafPlan::fromMask(frame, mask);
+
+    // Density as well, for the mass (and the inside test: it is dense), if not asked for.
+    std::vector<const Attribute*> attrs = o.grids;
+    const Attribute& density = attribute("density");
+    bool densityAsked = false;
+    for (const Attribute* a : attrs) densityAsked = densityAsked || a == &density;
+    if (!densityAsked) attrs.push_back(&density);
+
+    const auto computeStart = std::chrono::steady_clock::now();
+    LeafBakeOptions lo;
+    lo.half = o.half;
+    lo.threads = o.threads;
+    lo.progress = o.progress;
+    lo.label = part.name;
+    lo.interrupt = o.interrupt;
+    LeafBakeResult baked = bakeLeaves(field, plan, attrs, lo);
+    result.computeSeconds = seconds(computeStart);
+    result.activeVoxels = baked.activeVoxels;
+    result.voxelVolumeMm3 = static_cast<double>(baked.activeVoxels) * s * s * s;
+
+    size_t densityIndex = 0;
+    while (attrs[densityIndex] != &density) ++densityIndex;
+    const auto densityGrid = openvdb::gridPtrCast<openvdb::FloatGrid>(baked.grids[densityIndex]);
+
+    // Every voxel inside the part must be inside the log: the placement checked the mesh's
+    // vertices, this checks its voxels (a bark that curves in between them, a config's cap).
+    if (result.activeVoxels != result.partVoxels) {
+        const auto acc = densityGrid->getConstAccessor();
+        Vec3d first;
+        for (auto it = mask->cbeginValueOn(); it; ++it)
+            if (!acc.isValueOn(it.getCoord())) {
+                const openvdb::Coord c = it.getCoord();
+                first = frame.originMm + frame.axisMm[0] * c.x() + frame.axisMm[1] * c.y() + frame.axisMm[2] * c.z();
+                break;
+            }
+        throw InputError("part " + part.name + ": " + std::to_string(result.partVoxels - result.activeVoxels) + " of its " +
+                         std::to_string(result.partVoxels) + " voxels lie outside the log (the first at (" + mm(first.x) +
+                         ", " + mm(first.y) + ", " + mm(first.z) + ") mm, log frame): place it farther inside");
+    }
+    // Mass: Σ density (g/cm³) × voxel (cm³), leaf by leaf in the tree's order (fixed).
+    double grams = 0;
+    const double voxelCm3 = s * s * s / 1000.0;
+    for (auto leaf = densityGrid->tree().cbeginLeaf(); leaf; ++leaf) {
+        double sum = 0;
+        for (auto v = leaf->cbeginValueOn(); v; ++v) sum += *v;
+        grams += sum * voxelCm3;
+    }
+    result.massKg = grams / 1000.0;
+    if (!densityAsked) baked.grids.pop_back();
+
+    // Directions into the part's frame (vectors of the log frame turned by Rᵀ).
+    for (size_t j = 0; j < o.grids.size(); ++j) {
+        if (o.grids[j]->kind != AttributeKind::Direction) continue;
+        const Placement pl = placed.placement;
+        openvdb::tools::foreach(openvdb::gridPtrCast<openvdb::Vec3SGrid>(baked.grids[j])->beginValueOn(),
+                                [pl](const openvdb::Vec3SGrid::ValueOnIter& it) {
+                                    const openvdb::Vec3s v = *it;
+                                    const Vec3d d = pl.dirToPart(Vec3d{v.x(), v.y(), v.z()});
+                                    it.setValue(openvdb::Vec3s(static_cast<float>(d.x), static_cast<float>(d.y),
+                                                               static_cast<float>(d.z)));
+                                });
+    }
+    for (const auto& g : baked.grids) {
+        g->setTransform(xform->copy());
+        result.grids.push_back(g);
+    }
+    result.grids.push_back(surface);
+
+    // The file's metadata: a bake's, with the part and where it sits in the log.
+    BakeOptions bo;
+    bo.voxelMm = s;
+    bo.grids = o.grids;
+    bo.half = o.half;
+    bo.units = o.units;
+    result.metadata = bakeMetadata(field.config(), bo);
+    const std::array<double, 16> m = placed.placement.matrix();
+    openvdb::Mat4d mat;
+    for (int i = 0; i < 4; ++i)
+        for (int j = 0; j < 4; ++j) mat(i, j) = m[4 * i + j];
+    result.metadata.insertMeta("xylo:frame", openvdb::StringMetadata("part"));
+    result.metadata.insertMeta("xylo:part", openvdb::StringMetadata(part.name));
+    result.metadata.insertMeta("xylo:placement", openvdb::Mat4DMetadata(mat));
+    result.metadata.insertMeta("xylo:sawing", openvdb::StringMetadata(sawingName(placed.sawing)));
+    result.metadata.insertMeta("xylo:pith_distance_mm", openvdb::DoubleMetadata(placed.pithDistanceMm));
+    result.metadata.insertMeta("xylo:height_mm", openvdb::DoubleMetadata(placed.heightMm));
+    result.metadata.insertMeta("xylo:mass_kg", openvdb::DoubleMetadata(result.massKg));
+    return result;
+}
+
+}  // namespace xylo

@@ -1,0 +1,389 @@
+// Placing parts in the log: sawing patterns, explicit placements checked against the bark and
+// the ends, and a deterministic first-fit packing of boxes that never come within the kerf.
+#include "xylo/cut/placement.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "xylo/core/error.h"
+#include "xylo/core/format.h"
+#include "xylo/field/wood_field.h"
+
+namespace xylo {
+
+namespace {
+
+constexpr double kDeg = kPi / 180.0;
+
+std::string mm(double v) { return formatNumber(std::round(v * 10) / 10); }
+std::string point(const Vec3d& p) { return "(" + mm(p.x) + ", " + mm(p.y) + ", " + mm(p.z) + ")"; }
+
+/// The end-face footprint's axes for a sawing pattern at azimuth φ: u1 (the box's middle axis)
+/// and u2 (its shortest, the widest face's normal), both horizontal. Flat: u2 radial; quarter:
+/// tangential; rift: half-way. cos and sin of the pattern's angle are written out, so that flat
+/// and quarter placements are exact.
+void sawingAxes(Sawing s, double phiRad, Vec3d& u1, Vec3d& u2) {
+    const double c = s == Sawing::Flat ? 1.0 : s == Sawing::Quarter ? 0.0 : std::sqrt(0.5);
+    const double sn = s == Sawing::Flat ? 0.0 : s == Sawing::Quarter ? 1.0 : std::sqrt(0.5);
+    const Vec3d radial{std::cos(phiRad), 0, std::sin(phiRad)}, tangential{-std::sin(phiRad), 0, std::cos(phiRad)};
+    u1 = tangential * c + radial * sn;
+    u2 = cross(Vec3d{0, 1, 0}, u1);  // = radial·c − tangential·s: horizontal, y exactly 0
+}
+
+/// R = U · Aᵀ: the box's axes A (part frame) onto U = (ŷ, u1, u2) (log frame).
+Placement placementFor(const PartBox& box, Sawing s, double phiRad, double distanceMm, double heightMm) {
+    Vec3d u[3];
+    u[0] = Vec3d{0, 1, 0};
+    sawingAxes(s, phiRad, u[1], u[2]);
+    Placement p;
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) {
+            double v = 0;
+            for (int k = 0; k < 3; ++k) v += u[k][i] * box.axis[k][j];
+            p.r[i][j] = v;
+        }
+    const Vec3d centre{distanceMm * std::cos(phiRad), heightMm, distanceMm * std::sin(phiRad)};
+    p.tMm = centre - p.dirToLog(box.centre);
+    return p;
+}
+
+/// R = Rz(rz) · Ry(ry) · Rx(rx), degrees.
+Placement explicitPlacement(const PartBox& box, const std::array<double, 6>& v) {
+    auto rot = [](int axis, double deg, double m[3][3]) {
+        const double c = std::cos(deg * kDeg), s = std::sin(deg * kDeg);
+        for (int i = 0; i < 3; ++i)
+            for (int j = 0; j < 3; ++j) m[i][j] = i == j ? 1.0 : 0.0;
+        const int a = (axis + 1) % 3, b = (axis + 2) % 3;
+        if (deg == 0) return;
+        m[a][a] = c, m[a][b] = -s, m[b][a] = s, m[b][b] = c;
+    };
+    auto mul = [](const double x[3][3], const double y[3][3], double out[3][3]) {
+        double t[3][3];
+        for (int i = 0; i < 3; ++i)
+            for (int j = 0; j < 3; ++j) t[i][j] = x[i][0] * y[0][j] + x[i][1] * y[1][j] + x[i][2] * y[2][j];
+        std::copy(&t[0][0], &t[0][0] + 9, &out[0][0]);
+    };
+    double rx[3][3], ry[3][3], rz[3][3];
+    rot(0, v[3], rx);
+    rot(1, v[4], ry);
+    rot(2, v[5], rz);
+    Placement p;
+    mul(ry, rx, p.r);
+    mul(rz, p.r, p.r);
+    p.tMm = Vec3d{v[0], v[1], v[2]} - p.dirToLog(box.centre);
+    return p;
+}
+
+/// The footprint's least distance from the pith: a box centred `d` from the pith along r̂ with
+/// half-extents h1 (along u1) and h2 (along u2); r̂·u1 = s, r̂·u2 = c (sawingAxes).
+double pithClearance(Sawing s, double d, double h1, double h2) {
+    const double c = s == Sawing::Flat ? 1.0 : s == Sawing::Quarter ? 0.0 : std::sqrt(0.5);
+    const double sn = s == Sawing::Flat ? 0.0 : s == Sawing::Quarter ? 1.0 : std::sqrt(0.5);
+    return std::hypot(std::max(d * sn - h1, 0.0), std::max(d * c - h2, 0.0));
+}
+
+/// The farthest corner's distance from the pith of a box centred `d` from it (sawingAxes' frame).
+double cornerRadius(Sawing s, double d, double h1, double h2) {
+    const double c = s == Sawing::Flat ? 1.0 : s == Sawing::Quarter ? 0.0 : std::sqrt(0.5);
+    const double sn = s == Sawing::Flat ? 0.0 : s == Sawing::Quarter ? 1.0 : std::sqrt(0.5);
+    double r = 0;
+    for (int a = -1; a <= 1; a += 2)
+        for (int b = -1; b <= 1; b += 2)
+            r = std::max(r, std::hypot(d + a * h1 * sn + b * h2 * c, a * h1 * c - b * h2 * sn));
+    return r;
+}
+
+/// The bark's radius at the box's two ends, less the margin, sampled around the circle: the
+/// quick bounds of the packing's bark test.
+struct Bark {
+    const WoodField& field;
+    double margin;
+    double minAt(double y) const {
+        double r = 1e300;
+        for (int i = 0; i < 720; ++i) r = std::min(r, field.barkRadius(i * kTwoPi / 720, y));
+        return r - margin;
+    }
+};
+
+/// The box's end-face outline (its edges sampled every 2 mm or closer) at both ends: how far the
+/// worst of its points lies beyond the bark less the margin (≤ 0: inside).
+double barkExcess(const WoodField& field, double margin, const Vec3d& centre, const Vec3d& a1, double h1,
+                  const Vec3d& a2, double h2, double yLo, double yHi) {
+    double worst = -1e300;
+    const int n1 = std::max(8, static_cast<int>(std::ceil(2 * h1 / 2.0))), n2 = std::max(8, static_cast<int>(std::ceil(2 * h2 / 2.0)));
+    auto test = [&](const Vec3d& p) {
+        const double r = std::hypot(p.x, p.z), theta = std::atan2(p.z, p.x);
+        for (double y : {yLo, yHi}) worst = std::max(worst, r - (field.barkRadius(wrapTwoPi(theta), y) - margin));
+    };
+    for (int i = 0; i <= n1; ++i) {
+        const double t = -h1 + 2 * h1 * i / n1;
+        test(centre + a1 * t + a2 * h2);
+        test(centre + a1 * t - a2 * h2);
+    }
+    for (int i = 0; i <= n2; ++i) {
+        const double t = -h2 + 2 * h2 * i / n2;
+        test(centre + a2 * t + a1 * h1);
+        test(centre + a2 * t - a1 * h1);
+    }
+    return worst;
+}
+
+Sawing classify(const Placement& p, const PartBox& box) {
+    // The widest face's normal against the radial direction at the box's centre, on the end face.
+    const Vec3d c = p.toLog(box.centre), n = p.dirToLog(box.axis[2]);
+    const double r = std::hypot(c.x, c.z);
+    if (r == 0) return Sawing::Flat;
+    const double radial = std::fabs(n.x * c.x + n.z * c.z) / r, tangential = std::fabs(-n.x * c.z + n.z * c.x) / r;
+    const double angle = std::atan2(tangential, radial) / kDeg;
+    return angle < 30 ? Sawing::Flat : angle > 60 ? Sawing::Quarter : Sawing::Rift;
+}
+
+void describe(PlacedPart& out) {
+    const Vec3d c = out.placement.toLog(out.box.centre);
+    out.pithDistanceMm = std::hypot(c.x, c.z);
+    out.heightMm = c.y;
+    out.azimuthDeg = out.pithDistanceMm > 0 ? wrapTwoPi(std::atan2(c.z, c.x)) / kDeg : 0;
+}
+
+}  // namespace
+
+const char* sawingName(Sawing s) {
+    switch (s) {
+        case Sawing::Flat: return "flat";
+        case Sawing::Quarter: return "quarter";
+        case Sawing::Rift: return "rift";
+    }
+    return "?";
+}
+
+Sawing sawingFromName(const std::string& name, const std::string& what) {
+    if (name == "flat" || name == "plain" || name == "flat-sawn" || name == "plain-sawn") return Sawing::Flat;
+    if (name == "quarter" || name == "quarter-sawn" || name == "quartersawn") return Sawing::Quarter;
+    if (name == "rift" || name == "rift-sawn") return Sawing::Rift;
+    throw InputError(what + ": expected flat, quarter or rift, got \"" + name + "\"");
+}
+
+std::array<double, 16> Placement::matrix() const {
+    return {r[0][0], r[0][1], r[0][2], tMm.x, r[1][0], r[1][1], r[1][2], tMm.y,
+            r[2][0], r[2][1], r[2][2], tMm.z, 0, 0, 0, 1};
+}
+
+bool boxesOverlap(const PlacedPart& a, const PlacedPart& b, double gapMm) {
+    Vec3d A[3], B[3];
+    double ha[3], hb[3];
+    for (int i = 0; i < 3; ++i) {
+        A[i] = a.placement.dirToLog(a.box.axis[i]);
+        B[i] = b.placement.dirToLog(b.box.axis[i]);
+        ha[i] = a.box.halfMm[i] + gapMm / 2;
+        hb[i] = b.box.halfMm[i] + gapMm / 2;
+    }
+    const Vec3d d = b.placement.toLog(b.box.centre) - a.placement.toLog(a.box.centre);
+    auto separates = [&](const Vec3d& axis) {
+        const double l = length(axis);
+        if (l < 1e-9) return false;  // parallel edges: covered by the face axes
+        const Vec3d n = axis / l;
+        double ra = 0, rb = 0;
+        for (int i = 0; i < 3; ++i) ra += ha[i] * std::fabs(dot(A[i], n)), rb += hb[i] * std::fabs(dot(B[i], n));
+        return std::fabs(dot(d, n)) > ra + rb;
+    };
+    for (int i = 0; i < 3; ++i)
+        if (separates(A[i]) || separates(B[i])) return false;
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j)
+            if (separates(cross(A[i], B[j]))) return false;
+    return true;
+}
+
+std::vector<PlacedPart> placeParts(const WoodField& field, const std::vector<MeshPart>& parts,
+                                   const std::vector<PlacementRequest>& requests, const PackOptions& o) {
+    if (requests.size() != parts.size()) throw std::invalid_argument("placeParts: one request per part");
+    const double lengthMm = field.config().log.lengthMm;
+    std::vector<PlacedPart> placed(parts.size());
+    std::vector<bool> done(parts.size(), false);
+    std::vector<size_t> fixed;  // indices placed so far, in placing order
+
+    // Explicit placements first, as given.
+    for (size_t i = 0; i < parts.size(); ++i) {
+        const PlacementRequest& q = requests[i];
+        if (!q.place) continue;
+        PlacedPart& p = placed[i];
+        p.part = i;
+        p.box = partBox(parts[i].mesh);
+        p.placement = explicitPlacement(p.box, *q.place);
+        p.explicitPlace = true;
+        p.sawing = classify(p.placement, p.box);
+        describe(p);
+        // Every vertex inside the log: between its ends, within the bark.
+        double worst = 0;
+        std::string what;
+        for (size_t v = 0; v < parts[i].mesh.points.size(); ++v) {
+            const Vec3d q3 = p.placement.toLog(parts[i].mesh.points[v]);
+            const double r = std::hypot(q3.x, q3.z);
+            const double bark = q3.y >= 0 && q3.y <= lengthMm ? field.barkRadius(wrapTwoPi(std::atan2(q3.z, q3.x)), q3.y) : 0;
+            const double below = -q3.y, above = q3.y - lengthMm, out = r - bark;
+            if (below > worst)
+                worst = below, what = "vertex " + std::to_string(v) + " lies " + mm(below) + " mm below the log's bottom end (at " + point(q3) + " mm, log frame)";
+            if (above > worst)
+                worst = above, what = "vertex " + std::to_string(v) + " lies " + mm(above) + " mm above the log's top end, y = " + mm(lengthMm) + " (at " + point(q3) + " mm, log frame)";
+            if (q3.y >= 0 && q3.y <= lengthMm && out > worst)
+                worst = out, what = "vertex " + std::to_string(v) + " lies " + mm(out) + " mm outside the bark (at radius " + mm(r) + " mm, the bark at " + mm(bark) + " mm; " + point(q3) + " mm, log frame)";
+        }
+        if (worst > 0) throw InputError("part " + parts[i].name + " leaves the log: " + what);
+        for (size_t j : fixed)
+            if (boxesOverlap(placed[j], p, 0.0))
+                throw InputError("parts " + parts[j].name + " and " + parts[i].name + " overlap where they are placed");
+        fixed.push_back(i);
+        done[i] = true;
+    }
+
+    // The others, longest first (then by volume, then by name: a fixed order).
+    std::vector<size_t> order;
+    for (size_t i = 0; i < parts.size(); ++i)
+        if (!done[i]) order.push_back(i);
+    std::vector<PartBox> boxes(parts.size());
+    for (size_t i : order) boxes[i] = partBox(parts[i].mesh);
+    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+        if (boxes[a].halfMm[0] != boxes[b].halfMm[0]) return boxes[a].halfMm[0] > boxes[b].halfMm[0];
+        if (parts[a].volumeMm3 != parts[b].volumeMm3) return parts[a].volumeMm3 > parts[b].volumeMm3;
+        return parts[a].name < parts[b].name;
+    });
+    const Bark bark{field, o.barkMarginMm};
+    for (size_t i : order) {
+        const PlacementRequest& q = requests[i];
+        const PartBox& box = boxes[i];
+        const Sawing s = q.sawing.value_or(Sawing::Flat);
+        const double h0 = box.halfMm[0], h1 = box.halfMm[1], h2 = box.halfMm[2];
+        const std::string& name = parts[i].name;
+        // Heights: asked, or from mid-log outward in 10 mm steps.
+        const double yLo = h0 + o.barkMarginMm, yHi = lengthMm - h0 - o.barkMarginMm;
+        std::vector<double> heights;
+        if (q.heightMm) {
+            if (*q.heightMm < yLo - 1e-9 || *q.heightMm > yHi + 1e-9)
+                throw InputError("part " + name + ": at height " + mm(*q.heightMm) + " mm its " + mm(2 * h0) +
+                                 " mm length leaves the log, which spans y in [0, " + mm(lengthMm) + "] mm");
+            heights.push_back(*q.heightMm);
+        } else {
+            if (yLo > yHi)
+                throw InputError("part " + name + " does not fit in the log: it is " + mm(2 * h0) + " mm long, the log " +
+                                 mm(lengthMm) + " mm (with " + mm(o.barkMarginMm) + " mm kept at each end): " +
+                                 mm(yLo - yHi) + " mm short");
+            const double mid = std::clamp(lengthMm / 2, yLo, yHi);
+            heights.push_back(mid);
+            for (int k = 1;; ++k) {
+                bool any = false;
+                for (double y : {mid + 10.0 * k, mid - 10.0 * k})
+                    if (y >= yLo && y <= yHi) heights.push_back(y), any = true;
+                if (!any) break;
+            }
+        }
+        // Distances: asked, or from the middle of the room there is (below).
+        double dMin = 0;
+        {
+            double lo = 0, hi = o.pithMarginMm + h1 + h2 + 1;
+            for (int it = 0; it < 60; ++it) {
+                const double m = (lo + hi) / 2;
+                (pithClearance(s, m, h1, h2) >= o.pithMarginMm ? hi : lo) = m;
+            }
+            dMin = hi;
+        }
+        std::vector<double> distances;
+        const double dFar = field.maxRadius() + 2 * (h1 + h2) + o.kerfMm;
+        if (q.pithDistanceMm) {
+            if (pithClearance(s, *q.pithDistanceMm, h1, h2) < o.pithMarginMm - 1e-9)
+                throw InputError("part " + name + ": at " + mm(*q.pithDistanceMm) + " mm from the pith its box comes within " +
+                                 mm(pithClearance(s, *q.pithDistanceMm, h1, h2)) + " mm of it (" + mm(o.pithMarginMm) +
+                                 " mm kept clear; at least " + mm(dMin) + " mm for this part sawn " + sawingName(s) + ")");
+            distances.push_back(*q.pithDistanceMm);
+        } else {
+            // Halfway between the least distance that clears the pith and the greatest that keeps
+            // the box inside the bark (at its narrowest): mature wood, clear of the juvenile core
+            // and of the sapwood under the bark, where a flat-sawn board's rings curve least
+            // across its face for the room there is; then alternately farther and nearer, 1 mm
+            // at a time.
+            const double rLeast = std::min(bark.minAt(0), bark.minAt(lengthMm));
+            double lo = dMin, hi = rLeast;
+            double dMax = dMin;
+            if (cornerRadius(s, dMin, h1, h2) <= rLeast) {
+                for (int it = 0; it < 60; ++it) {
+                    const double m = (lo + hi) / 2;
+                    (cornerRadius(s, m, h1, h2) <= rLeast ? lo : hi) = m;
+                }
+                dMax = lo;
+            }
+            const double mid = (dMin + dMax) / 2;
+            distances.push_back(mid);
+            for (int k = 1;; ++k) {
+                bool any = false;
+                for (double d : {mid + k, mid - k})
+                    if (d >= dMin && d <= dFar) distances.push_back(d), any = true;
+                if (!any) break;
+            }
+        }
+        std::vector<double> angles;
+        if (q.azimuthDeg) angles.push_back(*q.azimuthDeg);
+        else
+            for (int k = 0; k < 144; ++k) angles.push_back(2.5 * k);
+
+        PlacedPart cand;
+        cand.part = i;
+        cand.box = box;
+        cand.sawing = s;
+        bool found = false;
+        double leastExcess = 1e300;  // over free candidates beyond the bark: what the log lacks
+        for (double y : heights) {
+            const double rInside = std::min(bark.minAt(y - h0), bark.minAt(y + h0));
+            for (double d : distances) {
+                for (double phiDeg : angles) {
+                    cand.placement = placementFor(box, s, phiDeg * kDeg, d, y);
+                    bool free = true;
+                    for (size_t j : fixed)
+                        if (boxesOverlap(placed[j], cand, o.kerfMm)) {
+                            free = false;
+                            break;
+                        }
+                    if (!free) continue;
+                    Vec3d u1, u2;
+                    sawingAxes(s, phiDeg * kDeg, u1, u2);
+                    const Vec3d c{d * std::cos(phiDeg * kDeg), 0, d * std::sin(phiDeg * kDeg)};
+                    // The farthest corner: within the least bark radius of both ends, the box is
+                    // inside; beyond the largest anywhere, it is out by at least that much.
+                    double corner = 0;
+                    for (int a = -1; a <= 1; a += 2)
+                        for (int b = -1; b <= 1; b += 2) {
+                            const Vec3d p = c + u1 * (a * h1) + u2 * (b * h2);
+                            corner = std::max(corner, std::hypot(p.x, p.z));
+                        }
+                    if (corner > rInside) {
+                        const double atLeast = corner - (field.maxRadius() - o.barkMarginMm);
+                        if (atLeast >= leastExcess) continue;
+                        const double excess = barkExcess(field, o.barkMarginMm, c, u1, h1, u2, h2, y - h0, y + h0);
+                        if (excess > 0) {
+                            leastExcess = std::min(leastExcess, excess);
+                            continue;
+                        }
+                    }
+                    found = true;
+                    break;
+                }
+                if (found) break;
+            }
+            if (found) break;
+        }
+        if (!found) {
+            std::string beside;
+            for (size_t j : fixed) beside += (beside.empty() ? "" : ", ") + parts[j].name;
+            throw InputError("part " + name + " does not fit in the log" +
+                             (fixed.empty() ? std::string() : " beside the parts placed before it (" + beside + ")") +
+                             ": sawn " + sawingName(s) + ", its " + mm(2 * h1) + " × " + mm(2 * h2) +
+                             " mm end-face box lacks " + mm(leastExcess < 1e299 ? leastExcess : 0) +
+                             " mm of the log's radius" + (q.heightMm || q.pithDistanceMm || q.azimuthDeg ? " where asked" : ""));
+        }
+        describe(cand);
+        placed[i] = cand;
+        fixed.push_back(i);
+    }
+    return placed;
+}
+
+}  // namespace xylo

@@ -1,0 +1,357 @@
+// Cutting parts: part grids of solids with known volumes, the part frame, sawing patterns
+// measured from the growth-time gradient, packing without overlap, refusals.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include <openvdb/tools/Interpolation.h>
+
+#include "test_util.h"
+#include "xylo/bake/vdb_io.h"
+#include "xylo/core/error.h"
+#include "xylo/cut/part_bake.h"
+#include "xylo/cut/placement.h"
+#include "xylo/cut/shapes.h"
+#include "xylo/field/wood_field.h"
+
+namespace xylo {
+namespace {
+
+using ::testing::HasSubstr;
+
+/// A plain log 600 mm long, 120 mm in radius (40 rings of 3 mm), straight grain: the cut tests'.
+constexpr const char* kLog = R"(xylo = 1
+[log]
+length_mm = 600
+[rings]
+years = 40
+width_mm = 3
+)";
+
+MeshPart partOf(const std::string& name, TriangleMesh mesh) {
+    MeshPart p;
+    p.name = name;
+    p.mesh = std::move(mesh);
+    p.volumeMm3 = signedVolume(p.mesh);
+    return p;
+}
+
+PartBakeOptions options(double voxelMm, std::vector<const Attribute*> grids) {
+    PartBakeOptions o;
+    o.voxelMm = voxelMm;
+    o.grids = std::move(grids);
+    o.units = WorldUnits::Millimetres;
+    return o;
+}
+
+struct Baked {
+    PlacedPart placed;
+    PartBakeResult result;
+    openvdb::FloatGrid::Ptr surface() const {
+        return openvdb::gridPtrCast<openvdb::FloatGrid>(result.grids.back());
+    }
+    template <typename G>
+    typename G::Ptr grid(const std::string& name) const {
+        for (const auto& g : result.grids)
+            if (g->getName() == name) return openvdb::gridPtrCast<G>(g);
+        return nullptr;
+    }
+};
+
+Baked cutOne(const LogConfig& config, const MeshPart& part, const PlacementRequest& request, double voxelMm,
+             std::vector<const Attribute*> grids) {
+    initVdb();
+    const WoodField field(config);
+    Baked b;
+    b.placed = placeParts(field, {part}, {request}, PackOptions{}).at(0);
+    b.result = bakePart(field, part, b.placed, options(voxelMm, std::move(grids)));
+    return b;
+}
+
+/// Active volume against the solid's: voxels are counted by their centres, so the difference is at
+/// most the shell within half a voxel diagonal of the surface, area × (√3/2)·voxel. (The meshes'
+/// own volumes are exact for their polygons.)
+void expectVolume(const Baked& b, const MeshPart& part, double voxelMm) {
+    const double v = b.result.voxelVolumeMm3, exact = part.volumeMm3;
+    const double bound = surfaceArea(part.mesh) * std::sqrt(3.0) / 2 * voxelMm;
+    EXPECT_NEAR(v, exact, bound) << part.name;
+    // And much closer than that in fact (errors of both signs cancel over a face): a quarter of it.
+    EXPECT_NEAR(v, exact, bound / 4) << part.name;
+}
+
+TEST(Cut, SolidsOfKnownVolumeGiveTheirVolumeInActiveVoxels) {
+    const LogConfig config = test::config(kLog);
+    const double s = 1.0;
+    PlacementRequest q;
+    q.sawing = Sawing::Flat;
+    const MeshPart box = partOf("box", shapes::box({10.3, 20.6, 30.2}, {50.3, 130.6, 55.2}));
+    const MeshPart cyl = partOf("cylinder", shapes::cylinder({0.25, 0.4, 0.1}, 20, 150, 96));
+    const MeshPart tor = partOf("torus", shapes::torus({0, 0, 0}, 30, 10, 96, 48));
+    for (const MeshPart* p : {&box, &cyl, &tor}) {
+        ASSERT_GT(p->volumeMm3, 0) << p->name << ": outward triangles";
+        const Baked b = cutOne(config, *p, q, s, {&attribute("density")});
+        EXPECT_EQ(b.result.activeVoxels, b.result.partVoxels) << p->name;
+        expectVolume(b, *p, s);
+    }
+    // The analytic volumes, to the meshes' own accuracy (inscribed polygons: cos terms).
+    EXPECT_NEAR(box.volumeMm3, 40.0 * 110 * 25, 1e-6);
+    EXPECT_NEAR(cyl.volumeMm3, kPi * 400 * 150, kPi * 400 * 150 * 0.001);
+    // The torus: Pappus with the inscribed polygons' factors, sin(2π/n) / (2π/n) for each of the
+    // 96 steps around and 48 about the tube (the cross-section's area, the path's length).
+    auto sinc = [](int n) { return std::sin(kTwoPi / n) / (kTwoPi / n); };
+    EXPECT_NEAR(tor.volumeMm3, 2 * kPi * kPi * 30 * 100 * sinc(96) * sinc(48), 2 * kPi * kPi * 30 * 100 * 0.001);
+}
+
+TEST(Cut, VoxelsWellInsideAreActiveAndNoneOutside) {
+    // A box: inside and outside are known exactly. Voxel centres more than half a voxel inside are
+    // active, those more than half a voxel outside are not (between: either, by rounding of the
+    // level set at the faces); the level set is negative inside, positive outside.
+    const LogConfig config = test::config(kLog);
+    const double s = 0.7;
+    const Vec3d lo{-12.3, 5.1, 2.2}, hi{31.9, 95.4, 20.6};
+    const MeshPart box = partOf("box", shapes::box(lo, hi));
+    PlacementRequest q;
+    q.sawing = Sawing::Quarter;
+    const Baked b = cutOne(config, box, q, s, {&attribute("age")});
+    const auto age = b.grid<openvdb::FloatGrid>("age");
+    ASSERT_TRUE(age);
+    const auto acc = age->getConstAccessor();
+    const auto sdf = b.surface()->getConstAccessor();
+    int inside = 0, outside = 0;
+    for (int i = static_cast<int>(std::floor(lo.x / s)) - 3; i <= static_cast<int>(std::ceil(hi.x / s)) + 3; ++i)
+        for (int j = static_cast<int>(std::floor(lo.y / s)) - 3; j <= static_cast<int>(std::ceil(hi.y / s)) + 3; ++j)
+            for (int k = static_cast<int>(std::floor(lo.z / s)) - 3; k <= static_cast<int>(std::ceil(hi.z / s)) + 3; ++k) {
+                const Vec3d c{i * s, j * s, k * s};
+                double d = -1e300;  // signed distance to the box (negative inside), L∞ enough here
+                for (int a = 0; a < 3; ++a) d = std::max({d, lo[a] - c[a], c[a] - hi[a]});
+                const openvdb::Coord ijk(i, j, k);
+                if (d < -s / 2) {
+                    ++inside;
+                    ASSERT_TRUE(acc.isValueOn(ijk)) << i << "," << j << "," << k;
+                    ASSERT_LT(sdf.getValue(ijk), 0.0f);
+                } else if (d > s / 2) {
+                    ++outside;
+                    ASSERT_FALSE(acc.isValueOn(ijk)) << i << "," << j << "," << k;
+                    ASSERT_GT(sdf.getValue(ijk), 0.0f);
+                }
+            }
+    EXPECT_GT(inside, 50000);
+    EXPECT_GT(outside, 5000);
+}
+
+TEST(Cut, ThePartFrameLinesUpWithTheMesh) {
+    // Every vertex of the mesh lies on the part grid's surface: the level set at the voxel nearest
+    // to it is within half a voxel diagonal of zero (plus 5 % of a voxel: OpenVDB's band distances
+    // came within 0.023 mm of the exact ones at 0.5 mm here); the grid's transform maps index to
+    // the mesh's mm.
+    const LogConfig config = test::config(kLog);
+    const double s = 0.5;
+    const MeshPart tor = partOf("torus", shapes::torus({7, 3, -4}, 25, 8, 48, 24));
+    PlacementRequest q;
+    q.place = std::array<double, 6>{40, 300, -30, 20, 35, -10};
+    const Baked b = cutOne(config, tor, q, s, {&attribute("density")});
+    const auto surface = b.surface();
+    const auto& xform = surface->transform();
+    const auto acc = surface->getConstAccessor();
+    for (const Vec3d& p : tor.mesh.points) {
+        const openvdb::Coord ijk = openvdb::Coord::round(xform.worldToIndex(openvdb::Vec3d(p.x, p.y, p.z)));
+        EXPECT_LE(std::fabs(acc.getValue(ijk)), (std::sqrt(3.0) / 2 + 0.05) * s) << p.x << "," << p.y << "," << p.z;
+    }
+    // The metadata's placement is the one used: the box centre goes where --place said.
+    const Vec3d centre = b.placed.placement.toLog(b.placed.box.centre);
+    EXPECT_NEAR(centre.x, 40, 1e-9);
+    EXPECT_NEAR(centre.y, 300, 1e-9);
+    EXPECT_NEAR(centre.z, -30, 1e-9);
+    const auto m = b.result.metadata.metaValue<openvdb::Mat4d>("xylo:placement");
+    const auto mine = b.placed.placement.matrix();
+    for (int i = 0; i < 4; ++i)
+        for (int j = 0; j < 4; ++j) EXPECT_EQ(m(i, j), mine[4 * i + j]);
+}
+
+TEST(Cut, FibresAreTurnedIntoThePartsFrame) {
+    // Straight grain: the fibre is the tree axis, (0, 1, 0) in the log; in the part's frame it is
+    // Rᵀ·ŷ, whatever the placement.
+    const LogConfig config = test::config(kLog);
+    const MeshPart box = partOf("box", shapes::box({0, 0, 0}, {30, 20, 10}));
+    PlacementRequest q;
+    q.place = std::array<double, 6>{60, 300, 0, 90, 0, 30};
+    const Baked b = cutOne(config, box, q, 1.0, {&attribute("fiber")});
+    const auto fiber = b.grid<openvdb::Vec3SGrid>("fiber");
+    ASSERT_TRUE(fiber);
+    const Vec3d want = b.placed.placement.dirToPart(Vec3d{0, 1, 0});
+    int n = 0;
+    for (auto it = fiber->cbeginValueOn(); it; ++it, ++n) {
+        ASSERT_NEAR(it->x(), want.x, 1e-6);
+        ASSERT_NEAR(it->y(), want.y, 1e-6);
+        ASSERT_NEAR(it->z(), want.z, 1e-6);
+    }
+    EXPECT_GT(n, 5000);
+}
+
+/// The angle (degrees) between the rings and a board's widest face, from the growth-time gradient:
+/// the rings' normal is ∇t (central differences over the part grid's active voxels), the face's
+/// normal the box's shortest axis; 0° is parallel (flat-sawn), 90° perpendicular (quarter-sawn).
+double ringAngleToFace(const Baked& b) {
+    const auto age = b.grid<openvdb::FloatGrid>("age");
+    const auto acc = age->getConstAccessor();
+    const Vec3d n = b.placed.box.axis[2];
+    double sum = 0;
+    int count = 0;
+    for (auto it = age->cbeginValueOn(); it; ++it) {
+        const openvdb::Coord c = it.getCoord();
+        Vec3d g;
+        bool ok = true;
+        for (int k = 0; k < 3; ++k) {
+            openvdb::Coord a = c, bb = c;
+            a[k] += 1;
+            bb[k] -= 1;
+            if (!acc.isValueOn(a) || !acc.isValueOn(bb)) ok = false;
+            else g[k] = acc.getValue(a) - acc.getValue(bb);
+        }
+        if (!ok || length(g) == 0) continue;
+        sum += std::acos(std::min(1.0, std::fabs(dot(normalize(g), n)))) * 180 / kPi;
+        ++count;
+    }
+    return sum / count;
+}
+
+TEST(Cut, FlatSawnRingsRunAlongTheWidestFaceAndQuarterSawnAcrossIt) {
+    const LogConfig config = test::config(kLog);
+    const MeshPart board = partOf("board", shapes::box({0, 0, 0}, {90, 300, 22}));  // modelled lying along y
+    for (Sawing s : {Sawing::Flat, Sawing::Quarter, Sawing::Rift}) {
+        PlacementRequest q;
+        q.sawing = s;
+        const Baked b = cutOne(config, board, q, 1.0, {&attribute("age")});
+        EXPECT_EQ(b.placed.sawing, s);
+        // Longest axis along the tree axis.
+        EXPECT_NEAR(std::fabs(b.placed.placement.dirToLog(b.placed.box.axis[0]).y), 1.0, 1e-12);
+        const double angle = ringAngleToFace(b);
+        if (s == Sawing::Flat) {
+            EXPECT_LT(angle, 30) << "flat";
+        } else if (s == Sawing::Quarter) {
+            EXPECT_GT(angle, 60) << "quarter";
+        } else {
+            EXPECT_NEAR(angle, 45, 15) << "rift";
+        }
+        // Clear of the pith, inside the bark.
+        EXPECT_EQ(b.result.activeVoxels, b.result.partVoxels);
+    }
+}
+
+TEST(Cut, PackedPartsNeverOverlapVoxelByVoxel) {
+    // Six legs and four rails in one log: no voxel centre of one part lies inside another.
+    const LogConfig config = test::config(kLog);
+    initVdb();
+    const WoodField field(config);
+    std::vector<MeshPart> parts;
+    for (int i = 0; i < 6; ++i)
+        parts.push_back(partOf("leg-" + std::to_string(i), shapes::box({0, 0, 0}, {40, 250, 40})));
+    for (int i = 0; i < 4; ++i)
+        parts.push_back(partOf("rail-" + std::to_string(i), shapes::cylinder({0, 0, 0}, 12, 180, 24)));
+    const std::vector<PlacementRequest> requests(parts.size());
+    const std::vector<PlacedPart> placed = placeParts(field, parts, requests, PackOptions{});
+    std::vector<PartBakeResult> baked;
+    for (size_t i = 0; i < parts.size(); ++i) baked.push_back(bakePart(field, parts[i], placed[i], options(1.0, {&attribute("density")})));
+    for (size_t i = 0; i < parts.size(); ++i) {
+        const auto grid = openvdb::gridPtrCast<openvdb::FloatGrid>(baked[i].grids[0]);
+        EXPECT_EQ(baked[i].activeVoxels, baked[i].partVoxels) << parts[i].name << " inside the log";
+        for (size_t j = 0; j < parts.size(); ++j) {
+            if (i == j) continue;
+            const auto other = openvdb::gridPtrCast<openvdb::FloatGrid>(baked[j].grids.back());
+            openvdb::tools::GridSampler<openvdb::FloatGrid, openvdb::tools::BoxSampler> sampler(*other);
+            for (auto it = grid->cbeginValueOn(); it; ++it) {
+                const openvdb::Coord c = it.getCoord();
+                const Vec3d pLog = placed[i].placement.toLog(Vec3d{c.x() * 1.0, c.y() * 1.0, c.z() * 1.0});
+                const Vec3d pOther = placed[j].placement.toPart(pLog);
+                ASSERT_GT(sampler.wsSample(openvdb::Vec3d(pOther.x, pOther.y, pOther.z)), 0.0f)
+                    << parts[i].name << " voxel " << c << " inside " << parts[j].name;
+            }
+        }
+    }
+    for (size_t i = 0; i < placed.size(); ++i)
+        for (size_t j = i + 1; j < placed.size(); ++j) EXPECT_FALSE(boxesOverlap(placed[i], placed[j], 2.9));
+}
+
+TEST(Cut, APartTooBigForTheLogIsRefusedByName) {
+    const LogConfig config = test::config(kLog);
+    const WoodField field(config);
+    {
+        const MeshPart longLeg = partOf("long-leg", shapes::box({0, 0, 0}, {40, 700, 40}));
+        try {
+            placeParts(field, {longLeg}, {PlacementRequest{}}, PackOptions{});
+            FAIL() << "a 700 mm leg fit a 600 mm log";
+        } catch (const InputError& e) {
+            EXPECT_THAT(e.what(), HasSubstr("part long-leg does not fit"));
+            EXPECT_THAT(e.what(), HasSubstr("700 mm long, the log 600 mm"));
+        }
+    }
+    {
+        const MeshPart slab = partOf("slab", shapes::box({0, 0, 0}, {260, 300, 30}));
+        try {
+            placeParts(field, {slab}, {PlacementRequest{}}, PackOptions{});
+            FAIL() << "a 260 mm wide slab fit a log of 240 mm";
+        } catch (const InputError& e) {
+            EXPECT_THAT(e.what(), HasSubstr("part slab does not fit"));
+            EXPECT_THAT(e.what(), HasSubstr("mm of the log's radius"));
+        }
+    }
+    {
+        // Room for some legs, not for twenty.
+        std::vector<MeshPart> parts;
+        for (int i = 0; i < 20; ++i) parts.push_back(partOf("leg-" + std::to_string(i), shapes::box({0, 0, 0}, {50, 500, 50})));
+        try {
+            placeParts(field, parts, std::vector<PlacementRequest>(parts.size()), PackOptions{});
+            FAIL() << "twenty 50 mm legs fit a log of 240 mm";
+        } catch (const InputError& e) {
+            EXPECT_THAT(e.what(), HasSubstr("does not fit in the log beside the parts placed before it"));
+        }
+    }
+}
+
+TEST(Cut, AnExplicitPlacementThatLeavesTheLogIsRefusedWithTheDistance) {
+    const LogConfig config = test::config(kLog);
+    const WoodField field(config);
+    const MeshPart box = partOf("rail", shapes::box({0, 0, 0}, {40, 100, 20}));
+    PlacementRequest q;
+    q.place = std::array<double, 6>{110, 300, 0, 0, 0, 0};  // a corner at (130, y, ±10): radius 130.4, the bark at 120
+    try {
+        placeParts(field, {box}, {q}, PackOptions{});
+        FAIL();
+    } catch (const InputError& e) {
+        EXPECT_THAT(e.what(), HasSubstr("part rail leaves the log"));
+        EXPECT_THAT(e.what(), HasSubstr("10.4 mm outside the bark (at radius 130.4 mm, the bark at 120 mm"));
+    }
+    q.place = std::array<double, 6>{30, 580, 0, 0, 0, 0};  // reaches y = 630
+    try {
+        placeParts(field, {box}, {q}, PackOptions{});
+        FAIL();
+    } catch (const InputError& e) {
+        EXPECT_THAT(e.what(), HasSubstr("30 mm above the log's top end"));
+    }
+}
+
+TEST(Cut, APartBakesTheSameOnOneThreadAndTwo) {
+    const LogConfig config = test::config(std::string(kLog) + "[grain]\nspiral = 0.05\n[fiber]\nshift = 0.2\ncell_mm = 0.4\n");
+    initVdb();
+    const WoodField field(config);
+    const MeshPart tor = partOf("torus", shapes::torus({0, 0, 0}, 25, 9, 48, 24));
+    PlacementRequest q;
+    q.place = std::array<double, 6>{50, 200, 20, 10, 20, 30};
+    const PlacedPart placed = placeParts(field, {tor}, {q}, PackOptions{}).at(0);
+    PartBakeOptions o = options(0.6, {&attribute("reflectance"), &attribute("fiber")});
+    o.threads = 1;
+    const PartBakeResult a = bakePart(field, tor, placed, o);
+    o.threads = 2;
+    const PartBakeResult b = bakePart(field, tor, placed, o);
+    ASSERT_EQ(a.grids.size(), b.grids.size());
+    const auto ra = openvdb::gridPtrCast<openvdb::FloatGrid>(a.grids[0]);
+    const auto rb = openvdb::gridPtrCast<openvdb::FloatGrid>(b.grids[0]);
+    EXPECT_EQ(ra->activeVoxelCount(), rb->activeVoxelCount());
+    const auto accB = rb->getConstAccessor();
+    for (auto it = ra->cbeginValueOn(); it; ++it) ASSERT_EQ(*it, accB.getValue(it.getCoord()));
+    EXPECT_EQ(a.massKg, b.massKg);
+}
+
+}  // namespace
+}  // namespace xylo

@@ -1,0 +1,145 @@
+// `xylo cut [CONFIG] --mesh PART.obj ... -o DIR`: parts cut from the log into part grids.
+#include <cmath>
+#include <iostream>
+#include <sstream>
+
+#include "args.h"
+#include "commands.h"
+#include "interrupt.h"
+#include "xylo/bake/bake.h"
+#include "xylo/config/load.h"
+#include "xylo/core/error.h"
+#include "xylo/core/format.h"
+#include "xylo/core/progress.h"
+#include "xylo/cut/cut.h"
+
+namespace xylo::cli {
+
+namespace {
+
+struct CutArgs {
+    std::string config, output, voxel, grids, units = "m", meshUnits, scale, sawing, pithDistance, height, azimuth,
+        place, cutlist, layout, rebuildVoxel, kerf, report;
+    std::vector<std::string> meshes, parts, sets, patches;
+    int64_t seed = -1;
+    int threads = 0;
+    bool repair = false, quiet = false, gridsGiven = false;
+};
+
+double positive(const std::string& text, const std::string& option, bool allowZero = false) {
+    const double v = parseNumbers(text, 1, option, "a number")[0];
+    if (!(allowZero ? v >= 0 : v > 0)) throw InputError(option + ": expected a number " + (allowZero ? ">= 0" : "> 0") + ", got " + text);
+    return v;
+}
+
+int runCut(const CutArgs& a) {
+    ConfigSources sources;
+    sources.path = a.config;
+    sources.patches = a.patches;
+    for (const std::string& s : a.sets) sources.overrides.push_back(parseSetOption(s));
+    if (a.seed >= 0) sources.overrides.push_back({"seed", std::to_string(a.seed), "--seed"});
+    if (!a.voxel.empty()) {
+        positive(a.voxel, "--voxel");
+        sources.overrides.push_back({"bake.voxel_mm", a.voxel, "--voxel " + a.voxel});
+    }
+    if (a.gridsGiven) {
+        std::string list = "[";
+        std::stringstream ss(a.grids);
+        int i = 0;
+        for (std::string g; std::getline(ss, g, ',');)
+            if (!g.empty()) list += (i++ ? ", \"" : "\"") + g + "\"";
+        sources.overrides.push_back({"bake.grids", list + "]", "--grids " + a.grids});
+    }
+    CutOptions o;
+    if (a.units == "m") o.bake.units = WorldUnits::Metres;
+    else if (a.units == "mm") o.bake.units = WorldUnits::Millimetres;
+    else throw InputError("--units: expected m or mm, got " + a.units);
+    if (!a.meshUnits.empty() && !a.scale.empty()) throw InputError("--mesh-units and --scale: give one of them");
+    if (!a.meshUnits.empty()) o.intake.mmPerUnit = mmPerMeshUnit(a.meshUnits), o.unitsGiven = true;
+    if (!a.scale.empty()) o.intake.mmPerUnit = positive(a.scale, "--scale"), o.unitsGiven = true;
+    o.intake.repair = a.repair;
+    if (!a.rebuildVoxel.empty()) o.intake.rebuildVoxelMm = positive(a.rebuildVoxel, "--rebuild-voxel");
+    o.meshes = a.meshes;
+    o.only = a.parts;
+    o.cutlist = a.cutlist;
+    o.layout = a.layout;
+    o.report = a.report;
+    o.outDir = a.output;
+    if (!a.sawing.empty()) o.place.sawing = sawingFromName(a.sawing, "--sawing");
+    if (!a.pithDistance.empty()) o.place.pithDistanceMm = positive(a.pithDistance, "--pith-distance", true);
+    if (!a.height.empty()) o.place.heightMm = parseNumbers(a.height, 1, "--height", "a height in mm")[0];
+    if (!a.azimuth.empty()) o.place.azimuthDeg = parseNumbers(a.azimuth, 1, "--azimuth", "an angle in degrees")[0];
+    if (!a.place.empty()) {
+        if (o.place.sawing || o.place.pithDistanceMm || o.place.heightMm || o.place.azimuthDeg)
+            throw InputError("--place says everything: leave out --sawing, --pith-distance, --height and --azimuth beside it");
+        const std::vector<double> v = parseNumbers(a.place, 6, "--place", "x,y,z,rx,ry,rz (mm, degrees)");
+        o.place.place = std::array<double, 6>{v[0], v[1], v[2], v[3], v[4], v[5]};
+    }
+    if (!a.kerf.empty()) o.pack.kerfMm = positive(a.kerf, "--kerf", true), o.kerfGiven = true;
+
+    const LoadedConfig loaded = loadConfig(sources);
+    for (const std::string& w : loaded.warnings) std::cerr << "xylo: warning: " << w << "\n";
+    const BakeOptions bo = bakeOptionsFrom(loaded.config);
+    o.bake.voxelMm = bo.voxelMm;
+    o.bake.grids = bo.grids;
+    o.bake.half = bo.half;
+    o.bake.threads = a.threads;
+    o.bake.progress = !a.quiet && Progress::stderrIsTerminal();
+    bakeTransform(o.bake.voxelMm, o.bake.units);  // refuse unrepresentable voxels before anything else
+    o.bake.interrupt = installInterruptHandler();
+
+    const CutResult r = cutParts(loaded.config, o, [&](const std::string& line) {
+        if (!a.quiet) std::cout << line << "\n" << std::flush;
+    });
+    for (const std::string& w : r.warnings) std::cerr << "xylo: warning: " << w << "\n";
+    if (!a.quiet) {
+        double voxels = 0, compute = 0;
+        for (const CutPart& p : r.parts) voxels += static_cast<double>(p.activeVoxels), compute += p.computeSeconds;
+        std::cout << "cut " << r.parts.size() << " part" << (r.parts.size() == 1 ? "" : "s") << " into " << a.output << " ("
+                  << formatNumber(voxels) << " voxels) in " << formatNumber(std::round(r.totalSeconds * 100) / 100)
+                  << " s (intake " << formatNumber(std::round(r.intakeSeconds * 100) / 100) << " s, placing "
+                  << formatNumber(std::round(r.placeSeconds * 100) / 100) << " s, field "
+                  << formatNumber(std::round(compute * 100) / 100) << " s)\n";
+    }
+    return 0;
+}
+
+}  // namespace
+
+Runner addCut(CLI::App& app) {
+    auto* cmd = app.add_subcommand("cut", "Cut part meshes from the log into part grids, with a cutting list");
+    auto a = std::make_shared<CutArgs>();
+    cmd->add_option("CONFIG", a->config, "log config (.toml); default: the embedded configs/default.toml");
+    cmd->add_option("--mesh", a->meshes, "a part mesh: OBJ, PLY, OFF, STL, glTF/.glb (repeatable; each component is a part)")
+        ->expected(1)
+        ->take_all();
+    cmd->add_option("-o,--output", a->output, "the folder for PART.vdb and cutlist.json (appear only when all are complete)");
+    cmd->add_option("--mesh-units", a->meshUnits, "the meshes' units: mm (default), cm, m, in");
+    cmd->add_option("--scale", a->scale, "mm per mesh unit (instead of --mesh-units)");
+    cmd->add_flag("--repair", a->repair, "fix holes, self-intersections and worse, and say how much the shape changed");
+    cmd->add_option("--rebuild-voxel", a->rebuildVoxel, "the level-set rebuild's voxel in mm (default: the part's smallest extent / 64)");
+    cmd->add_option("--part", a->parts, "cut only this part (repeatable)")->expected(1)->take_all();
+    cmd->add_option("--sawing", a->sawing, "flat (default), quarter or rift");
+    cmd->add_option("--pith-distance", a->pithDistance, "the part's box centre's distance from the pith, mm");
+    cmd->add_option("--height", a->height, "the part's box centre's height above the log's bottom end, mm");
+    cmd->add_option("--azimuth", a->azimuth, "the side of the log the part is cut from, degrees (θ, from +x toward +z)");
+    cmd->add_option("--place", a->place,
+                    "x,y,z,rx,ry,rz: the part's box centre in the log (mm) and its rotations about the log's x, then y, "
+                    "then z axis (degrees)");
+    cmd->add_option("--cutlist", a->cutlist, "a TOML cutting list: meshes and each part's placement");
+    cmd->add_option("--kerf", a->kerf, "the least gap between two parts, mm (default 3)");
+    cmd->add_option("--layout", a->layout, "draw the cutting list: the end face and a side view (.png or .svg)");
+    cmd->add_option("--report", a->report, "also write where the time went as JSON to this file");
+    cmd->add_option("--voxel", a->voxel, "voxel size in mm (bake.voxel_mm)");
+    cmd->add_option("--grids", a->grids, "comma-separated grid names (bake.grids)")
+        ->each([a](const std::string&) { a->gridsGiven = true; });
+    cmd->add_option("--units", a->units, "world units of the grids: m (default) or mm");
+    cmd->add_option("--set", a->sets, "override a config key (repeatable)")->expected(1)->take_all();
+    cmd->add_option("--patch", a->patches, "merge a TOML fragment over the config (repeatable)")->expected(1)->take_all();
+    cmd->add_option("--seed", a->seed, "override the config's seed");
+    cmd->add_option("--threads", a->threads, "worker threads (default: all cores)");
+    cmd->add_flag("-q,--quiet", a->quiet, "no progress bar and no summary");
+    return [a] { return runCut(*a); };
+}
+
+}  // namespace xylo::cli
