@@ -10,5 +10,6 @@ ctest --test-dir build --output-on-failure -j"$(nproc)" --timeout 900
 # full run are in the README; the machine is shared, so nothing here asserts on times).
 /usr/bin/python3 bench/bench_bake.py --build build --quick --repeats 1 >/dev/null
 build/bench/fit_speed --quick >/dev/null
+/usr/bin/python3 bench/bench_cut.py --build build --quick >/dev/null
 build/bench/field_speed configs/default.toml 1 1 list >/dev/null  # the point list gives the lattice's values
 echo "test.sh: all tests passed"

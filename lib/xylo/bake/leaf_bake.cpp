@@ -147,10 +147,13 @@ LeafBakeResult bakeLeaves(const WoodField& field, const LeafPlan& plan, const st
         // compact outputs.
         std::vector<Vec3d> points;
         std::vector<int> offsets;
-        std::vector<Footprint> footprints(kLeafVoxels, footprint);
+        std::vector<Footprint> footprints;
         uint8_t listInside[kLeafVoxels];
         std::vector<float> compact[FieldOutputs::kMaxAttributes];
-        for (size_t j = 0; j < na; ++j) compact[j].resize(static_cast<size_t>(kLeafVoxels) * attrs[j]->components());
+        if (plan.mask) {  // (only a masked plan takes the list path: a bake of the log allocates nothing)
+            footprints.assign(kLeafVoxels, footprint);
+            for (size_t j = 0; j < na; ++j) compact[j].resize(static_cast<size_t>(kLeafVoxels) * attrs[j]->components());
+        }
         auto evalListed = [&](const Lattice& lat, const openvdb::Coord& d, const VoxelMask& wanted,
                               const FieldOutputs& leafOut) {
             // The tree axis innermost when a step runs along it, as the lattice query goes, so that

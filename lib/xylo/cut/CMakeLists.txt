@@ -1,5 +1,5 @@
 # Cutting parts from the log: meshes read, cleaned, checked and repaired (CGAL, in
-# mesh_intake.cpp and obb.cpp only: its headers take ~40 s and 1.4 GB per translation unit), placed by
+# mesh_intake.cpp, mesh_read.cpp and obb.cpp only: its headers take ~40 s and 1.4 GB per translation unit), placed by
 # sawing pattern, baked into part grids, listed and drawn. Linked by the command line and the
 # cut tests only.
 add_library(xylo_cut STATIC

@@ -165,11 +165,14 @@ CutResult cutParts(const LogConfig& config, const CutOptions& o, const std::func
     CutResult result;
     if (o.outDir.empty()) throw InputError("cut: expected -o DIR (the folder for the part grids and cutlist.json)");
     {
+        // The folder is made only once the parts are placed: a refusal leaves nothing behind.
         std::error_code ec;
-        if (!fs::is_directory(o.outDir, ec)) {
-            if (fs::exists(o.outDir, ec)) throw InputError(o.outDir + ": -o must name a folder, and this is a file");
-            if (!fs::create_directories(o.outDir, ec))
-                throw InputError(o.outDir + ": cannot make the output folder: " + ec.message());
+        if (fs::exists(o.outDir, ec) && !fs::is_directory(o.outDir, ec))
+            throw InputError(o.outDir + ": -o must name a folder, and this is a file");
+        if (!fs::exists(o.outDir, ec)) {
+            const fs::path parent = fs::absolute(o.outDir).parent_path();
+            if (!fs::is_directory(parent, ec))
+                throw InputError(o.outDir + ": the folder it would be made in, " + parent.string() + ", does not exist");
         }
     }
     if (!o.layout.empty()) checkLayoutPath(o.layout);
@@ -245,6 +248,11 @@ CutResult cutParts(const LogConfig& config, const CutOptions& o, const std::func
     }
 
     // The part grids, each to the staging folder.
+    {
+        std::error_code ec;
+        if (!fs::is_directory(o.outDir, ec) && !fs::create_directories(o.outDir, ec))
+            throw InputError(o.outDir + ": cannot make the output folder: " + ec.message());
+    }
     Staging staging(o.outDir);
     std::vector<std::string> staged;
     for (size_t i = 0; i < parts.size(); ++i) {

@@ -1,0 +1,173 @@
+"""`xylo cut` through the real binary: the chair of configs/furniture end to end (part grids, their
+frame, metadata and surface, cutlist.json, the layout), and refusals that leave nothing behind."""
+
+import json
+import math
+import os
+import shutil
+import struct
+import subprocess
+import tempfile
+import unittest
+from pathlib import Path
+
+try:
+    import pyopenvdb as openvdb
+except ImportError as e:  # the pyenv python3 on PATH does not see Debian's packages
+    raise ImportError(f"{e}: run this suite with /usr/bin/python3 (Debian's python3-openvdb)")
+
+from cli_util import png_size, xylo_binary
+
+XYLO = xylo_binary()
+ROOT = Path(__file__).resolve().parents[2]
+FURNITURE = ROOT / "configs" / "furniture"
+
+# The furniture log, smaller and plainer for speed: 60 rings, no vessels or rays.
+LOG = """xylo = 1
+seed = 5
+[log]
+length_mm = 1000
+[rings]
+years = 70
+width_mm = 3.6
+fluctuation = 0.04
+fluctuation_years = 6
+[grain]
+spiral = 0.01
+[bake]
+voxel_mm = 2
+"""
+
+
+def box_obj(path, lo, hi, double_sided=False, drop_face=False):
+    pts = [(hi[0] if c & 1 else lo[0], hi[1] if c & 2 else lo[1], hi[2] if c & 4 else lo[2]) for c in range(8)]
+    quads = [(0, 4, 6, 2), (1, 3, 7, 5), (0, 1, 5, 4), (2, 6, 7, 3), (0, 2, 3, 1), (4, 5, 7, 6)]
+    if drop_face:
+        quads = quads[:-1]
+    with open(path, "w") as f:
+        for p in pts:
+            f.write("v %g %g %g\n" % p)
+        for q in quads:
+            f.write("f %d %d %d %d\n" % tuple(i + 1 for i in q))
+            if double_sided:
+                f.write("f %d %d %d %d\n" % tuple(i + 1 for i in reversed(q)))
+
+
+class CutCli(unittest.TestCase):
+    def setUp(self):
+        self.tmp = Path(tempfile.mkdtemp(prefix="xylo_cut_cli_"))
+        self.log = self.tmp / "log.toml"
+        self.log.write_text(LOG)
+
+    def tearDown(self):
+        shutil.rmtree(self.tmp, ignore_errors=True)
+
+    def run_xylo(self, *args):
+        return subprocess.run([XYLO, *map(str, args)], capture_output=True, text=True, timeout=300)
+
+    def test_the_chair_is_cut_into_part_grids_with_its_cutting_list_and_layout(self):
+        out = self.tmp / "chair"
+        layout = self.tmp / "layout.png"
+        r = self.run_xylo("cut", self.log, "--cutlist", FURNITURE / "chair.toml", "-o", out, "--layout", layout,
+                          "--grids", "density,age,fiber")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        cut = json.loads((out / "cutlist.json").read_text())
+        names = [p["name"] for p in cut["parts"]]
+        self.assertEqual(sorted(names), sorted(["legs", "legs-2", "legs-3", "legs-4", "rails", "rails-2", "rails-3",
+                                                "rails-4", "seat", "back", "back-2", "back-3", "back-4", "back-5"]))
+        self.assertEqual(png_size(layout), (1500, 820))
+        by = {p["name"]: p for p in cut["parts"]}
+        # The cutting list's sawing patterns are kept; parts it does not name are flat-sawn.
+        self.assertEqual(by["legs"]["sawing"], "quarter")
+        self.assertEqual(by["back-3"]["sawing"], "rift")
+        self.assertEqual(by["rails"]["sawing"], "flat")
+        self.assertAlmostEqual(by["seat"]["height_mm"], 260, places=6)
+        for p in cut["parts"]:
+            # Volume of the active voxels against the mesh's: within the shell of half a voxel
+            # diagonal (area × √3/2 × 2 mm; the largest part's area is under 0.45 m²).
+            self.assertLess(abs(p["voxel_volume_mm3"] - p["volume_mm3"]), 0.5 * 0.45e6 * math.sqrt(3) / 2 * 2)
+            self.assertGreater(p["mass_kg"], 0)
+            self.assertTrue((out / p["file"]).is_file())
+        # The seat's grid: the same grids as a bake plus `surface`, in metres, in the part's frame
+        # (the chair's: the seat spans x in [-210, 210], y in [440, 462], z in [-200, 200] mm).
+        seat = str(out / by["seat"]["file"])
+        grids = openvdb.readAllGridMetadata(seat)
+        self.assertEqual(sorted(g.name for g in grids), ["age", "density", "fiber", "surface"])
+        meta = openvdb.readMetadata(seat)
+        self.assertEqual(meta["xylo:part"], "seat")
+        self.assertEqual(meta["xylo:frame"], "part")
+        self.assertEqual(meta["xylo:sawing"], "flat")
+        surface = openvdb.read(seat, "surface")
+        self.assertEqual(surface.gridClass, openvdb.GridClass.LEVEL_SET)
+        inside, outside = (5, 225, 5), (5, 235, 5)  # 2 mm voxels: (10, 450, 10) and (10, 470, 10) mm
+        self.assertLess(surface.getConstAccessor().getValue(inside), 0)
+        self.assertGreater(surface.getConstAccessor().getValue(outside), 0)
+        density = openvdb.read(seat, "density").getConstAccessor()
+        self.assertTrue(density.isValueOn(inside))
+        self.assertFalse(density.isValueOn(outside))
+        # The seat's longest side (x) runs along the tree axis: the fibre in its frame is about ±x.
+        f = openvdb.read(seat, "fiber").getConstAccessor().getValue(inside)
+        self.assertGreater(abs(f[0]), 0.99)
+        self.assertIn("cut 14 parts", r.stdout)
+
+    def test_a_mesh_with_a_hole_is_refused_naming_it_and_nothing_is_written(self):
+        mesh = self.tmp / "shelf.obj"
+        box_obj(mesh, (0, 0, 0), (300, 20, 150), drop_face=True)
+        out = self.tmp / "out"
+        r = self.run_xylo("cut", self.log, "--mesh", mesh, "-o", out)
+        self.assertEqual(r.returncode, 2, r.stderr)
+        self.assertIn("is not closed", r.stderr)
+        self.assertIn("--repair", r.stderr)
+        self.assertFalse(out.exists(), "a refusal made the output folder")
+        # With --repair: closed, and the change is reported.
+        r = self.run_xylo("cut", self.log, "--mesh", mesh, "-o", out, "--repair")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn("filled 1 hole", r.stdout)
+        cut = json.loads((out / "cutlist.json").read_text())
+        self.assertEqual(cut["parts"][0]["repairs"][0][:13], "filled 1 hole")
+        self.assertAlmostEqual(cut["parts"][0]["volume_mm3"], 300 * 20 * 150, delta=1)
+
+    def test_double_sided_faces_are_cleaned_and_said(self):
+        mesh = self.tmp / "rail.obj"
+        box_obj(mesh, (0, 0, 0), (30, 400, 30), double_sided=True)
+        r = self.run_xylo("cut", self.log, "--mesh", mesh, "-o", self.tmp / "out")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn("reversed twins of double-sided faces", r.stdout)
+
+    def test_a_failure_leaves_an_earlier_set_as_it_was(self):
+        mesh = self.tmp / "rail.obj"
+        box_obj(mesh, (0, 0, 0), (30, 400, 30))
+        out = self.tmp / "out"
+        r = self.run_xylo("cut", self.log, "--mesh", mesh, "-o", out)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        before = {p.name: p.read_bytes() for p in out.iterdir()}
+        too_long = self.tmp / "pole.obj"
+        box_obj(too_long, (0, 0, 0), (30, 1200, 30))
+        r = self.run_xylo("cut", self.log, "--mesh", mesh, "--mesh", too_long, "-o", out)
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("part pole does not fit in the log: it is 1200 mm long", r.stderr)
+        after = {p.name: p.read_bytes() for p in out.iterdir()}
+        self.assertEqual(before, after)
+
+    def test_a_placement_that_leaves_the_log_is_refused_with_the_distance(self):
+        mesh = self.tmp / "rail.obj"
+        box_obj(mesh, (0, 0, 0), (30, 400, 30))
+        r = self.run_xylo("cut", self.log, "--mesh", mesh, "-o", self.tmp / "out", "--place", "0,900,0,0,0,0")
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("part rail leaves the log", r.stderr)
+        self.assertIn("100 mm above the log's top end", r.stderr)
+
+    def test_bad_options_are_named(self):
+        mesh = self.tmp / "rail.obj"
+        box_obj(mesh, (0, 0, 0), (30, 400, 30))
+        for args, words in ((["--sawing", "diagonal"], "--sawing: expected flat, quarter or rift"),
+                            (["--mesh-units", "ft"], "--mesh-units"),
+                            (["--part", "rial"], "did you mean rail?"),
+                            (["--layout", str(self.tmp / "l.jpg")], "expected a .png or .svg")):
+            r = self.run_xylo("cut", self.log, "--mesh", mesh, "-o", self.tmp / "out", *args)
+            self.assertEqual(r.returncode, 2, args)
+            self.assertIn(words, r.stderr)
+
+
+if __name__ == "__main__":
+    unittest.main()
