@@ -103,41 +103,70 @@ TEST(Cut, SolidsOfKnownVolumeGiveTheirVolumeInActiveVoxels) {
     EXPECT_NEAR(tor.volumeMm3, 2 * kPi * kPi * 30 * 100 * sinc(96) * sinc(48), 2 * kPi * kPi * 30 * 100 * 0.001);
 }
 
-TEST(Cut, VoxelsWellInsideAreActiveAndNoneOutside) {
-    // A box: inside and outside are known exactly. Voxel centres more than half a voxel inside are
-    // active, those more than half a voxel outside are not (between: either, by rounding of the
-    // level set at the faces); the level set is negative inside, positive outside.
-    const LogConfig config = test::config(kLog);
-    const double s = 0.7;
-    const Vec3d lo{-12.3, 5.1, 2.2}, hi{31.9, 95.4, 20.6};
-    const MeshPart box = partOf("box", shapes::box(lo, hi));
-    PlacementRequest q;
-    q.sawing = Sawing::Quarter;
-    const Baked b = cutOne(config, box, q, s, {&attribute("age")});
+/// Checks a part grid against a solid's signed distance (negative inside, mm): voxel centres more
+/// than half a voxel inside are active, those more than half a voxel outside are not (between:
+/// either, by where the level set's zero falls between voxel centres); the level set is negative
+/// at the first and positive at the second. `slackMm` widens the half voxel by how far the mesh
+/// lies from the analytic solid (an inscribed polygon's sagitta).
+template <typename Distance>
+void expectInsideOutside(const Baked& b, const BoxMm& bounds, double s, double slackMm, Distance distance, int minInside) {
     const auto age = b.grid<openvdb::FloatGrid>("age");
     ASSERT_TRUE(age);
     const auto acc = age->getConstAccessor();
     const auto sdf = b.surface()->getConstAccessor();
     int inside = 0, outside = 0;
-    for (int i = static_cast<int>(std::floor(lo.x / s)) - 3; i <= static_cast<int>(std::ceil(hi.x / s)) + 3; ++i)
-        for (int j = static_cast<int>(std::floor(lo.y / s)) - 3; j <= static_cast<int>(std::ceil(hi.y / s)) + 3; ++j)
-            for (int k = static_cast<int>(std::floor(lo.z / s)) - 3; k <= static_cast<int>(std::ceil(hi.z / s)) + 3; ++k) {
-                const Vec3d c{i * s, j * s, k * s};
-                double d = -1e300;  // signed distance to the box (negative inside), L∞ enough here
-                for (int a = 0; a < 3; ++a) d = std::max({d, lo[a] - c[a], c[a] - hi[a]});
+    const double m = s / 2 + slackMm;
+    for (int i = static_cast<int>(std::floor(bounds.lo.x / s)) - 3; i <= static_cast<int>(std::ceil(bounds.hi.x / s)) + 3; ++i)
+        for (int j = static_cast<int>(std::floor(bounds.lo.y / s)) - 3; j <= static_cast<int>(std::ceil(bounds.hi.y / s)) + 3; ++j)
+            for (int k = static_cast<int>(std::floor(bounds.lo.z / s)) - 3; k <= static_cast<int>(std::ceil(bounds.hi.z / s)) + 3;
+                 ++k) {
+                const double d = distance(Vec3d{i * s, j * s, k * s});
                 const openvdb::Coord ijk(i, j, k);
-                if (d < -s / 2) {
+                if (d < -m) {
                     ++inside;
                     ASSERT_TRUE(acc.isValueOn(ijk)) << i << "," << j << "," << k;
                     ASSERT_LT(sdf.getValue(ijk), 0.0f);
-                } else if (d > s / 2) {
+                } else if (d > m) {
                     ++outside;
                     ASSERT_FALSE(acc.isValueOn(ijk)) << i << "," << j << "," << k;
                     ASSERT_GT(sdf.getValue(ijk), 0.0f);
                 }
             }
-    EXPECT_GT(inside, 50000);
-    EXPECT_GT(outside, 5000);
+    EXPECT_GT(inside, minInside);
+    EXPECT_GT(outside, minInside / 10);
+}
+
+TEST(Cut, VoxelsWellInsideAreActiveAndNoneOutside) {
+    // A box, a cylinder and a torus, whose inside and outside are known exactly.
+    const LogConfig config = test::config(kLog);
+    const double s = 0.7;
+    PlacementRequest q;
+    q.sawing = Sawing::Quarter;
+    const Vec3d lo{-12.3, 5.1, 2.2}, hi{31.9, 95.4, 20.6};
+    const MeshPart box = partOf("box", shapes::box(lo, hi));
+    expectInsideOutside(cutOne(config, box, q, s, {&attribute("age")}), bounds(box.mesh), s, 0.0,
+                        [&](const Vec3d& c) {  // the L∞ distance: the sign and |d| >= m are what matter
+                            double d = -1e300;
+                            for (int a = 0; a < 3; ++a) d = std::max({d, lo[a] - c[a], c[a] - hi[a]});
+                            return d;
+                        },
+                        50000);
+    // The 64-gon inscribed in a 15 mm circle lies within 15·(1 − cos(π/64)) = 0.018 mm of it.
+    const MeshPart cyl = partOf("cylinder", shapes::cylinder({1.1, 2.3, -0.4}, 15, 80, 64));
+    expectInsideOutside(cutOne(config, cyl, q, s, {&attribute("age")}), bounds(cyl.mesh), s, 0.02,
+                        [](const Vec3d& c) {
+                            const double radial = std::hypot(c.x - 1.1, c.z + 0.4) - 15;
+                            return std::max({radial, 2.3 - c.y, c.y - 82.3});
+                        },
+                        50000);
+    // The torus's 96 × 48 polygons lie within 30·(1 − cos(π/96)) + 8·(1 − cos(π/48)) = 0.03 mm of it.
+    const MeshPart tor = partOf("torus", shapes::torus({0.3, 0.2, 0.1}, 30, 8, 96, 48));
+    expectInsideOutside(cutOne(config, tor, q, s, {&attribute("age")}), bounds(tor.mesh), s, 0.03,
+                        [](const Vec3d& c) {
+                            const double rho = std::hypot(c.x - 0.3, c.z - 0.1) - 30;
+                            return std::hypot(rho, c.y - 0.2) - 8;
+                        },
+                        20000);
 }
 
 TEST(Cut, ThePartFrameLinesUpWithTheMesh) {

@@ -127,6 +127,33 @@ class CutCli(unittest.TestCase):
         self.assertEqual(cut["parts"][0]["repairs"][0][:13], "filled 1 hole")
         self.assertAlmostEqual(cut["parts"][0]["volume_mm3"], 300 * 20 * 150, delta=1)
 
+    def test_each_bad_mesh_gets_its_own_message_exit_2_and_no_output(self):
+        empty = self.tmp / "empty.obj"
+        empty.write_text("")
+        truncated = self.tmp / "cut.stl"
+        truncated.write_bytes(b"\0" * 80 + struct.pack("<I", 12) + b"\0" * 100)
+        nan = self.tmp / "nan.stl"
+        tri = struct.pack("<12fH", 0, 0, 1, 0, 0, 0, 1, 0, 0, float("nan"), 1, 0, 0)
+        nan.write_bytes(b"\0" * 80 + struct.pack("<I", 1) + tri)
+        flat = self.tmp / "flat.obj"
+        flat.write_text("v 0 0 0\nv 100 0 0\nv 100 0 100\nv 0 0 100\nf 1 2 3 4\nf 1 4 3 2\n")
+        cubes = self.tmp / "cubes.obj"  # two cubes that share one corner
+        with open(cubes, "w") as f:
+            for off in (0, 10):
+                for c in range(8):
+                    f.write("v %g %g %g\n" % tuple(off + (10 if c >> k & 1 else 0) for k in range(3)))
+            for base in (0, 8):
+                for q in ((0, 4, 6, 2), (1, 3, 7, 5), (0, 1, 5, 4), (2, 6, 7, 3), (0, 2, 3, 1), (4, 5, 7, 6)):
+                    f.write("f %d %d %d %d\n" % tuple(base + i + 1 for i in q))
+        for mesh, words in ((empty, "empty file"), (truncated, "truncated binary STL: its header says 12 triangles"),
+                            (nan, "not a number (NaN)"), (flat, "is flat"), (cubes, "non-manifold vertex"),
+                            (self.tmp / "missing.obj", "missing.obj")):
+            out = self.tmp / ("out-" + mesh.stem)
+            r = self.run_xylo("cut", self.log, "--mesh", mesh, "-o", out)
+            self.assertEqual(r.returncode, 2, (mesh.name, r.stderr))
+            self.assertIn(words, r.stderr, mesh.name)
+            self.assertFalse(out.exists(), mesh.name)
+
     def test_double_sided_faces_are_cleaned_and_said(self):
         mesh = self.tmp / "rail.obj"
         box_obj(mesh, (0, 0, 0), (30, 400, 30), double_sided=True)
