@@ -192,10 +192,15 @@ TEST(Cut, ThePartFrameLinesUpWithTheMesh) {
     EXPECT_NEAR(centre.x, 40, 1e-9);
     EXPECT_NEAR(centre.y, 300, 1e-9);
     EXPECT_NEAR(centre.z, -30, 1e-9);
+    // The metadata's matrix is OpenVDB's convention: mat.transform(pPart) is the point in the log.
     const auto m = b.result.metadata.metaValue<openvdb::Mat4d>("xylo:placement");
-    const auto mine = b.placed.placement.matrix();
-    for (int i = 0; i < 4; ++i)
-        for (int j = 0; j < 4; ++j) EXPECT_EQ(m(i, j), mine[4 * i + j]);
+    for (const Vec3d& p : tor.mesh.points) {
+        const openvdb::Vec3d q = m.transform(openvdb::Vec3d(p.x, p.y, p.z));
+        const Vec3d want = b.placed.placement.toLog(p);
+        ASSERT_NEAR(q.x(), want.x, 1e-9);
+        ASSERT_NEAR(q.y(), want.y, 1e-9);
+        ASSERT_NEAR(q.z(), want.z, 1e-9);
+    }
 }
 
 TEST(Cut, FibresAreTurnedIntoThePartsFrame) {
@@ -335,6 +340,25 @@ TEST(Cut, APartTooBigForTheLogIsRefusedByName) {
         } catch (const InputError& e) {
             EXPECT_THAT(e.what(), HasSubstr("does not fit in the log beside the parts placed before it"));
         }
+    }
+}
+
+TEST(Cut, PartsAskedForTheSamePlaceAreRefusedNamingTheOneInTheWay) {
+    const LogConfig config = test::config(kLog);
+    const WoodField field(config);
+    const MeshPart a = partOf("leg", shapes::box({0, 0, 0}, {40, 300, 40}));
+    MeshPart b = a;
+    b.name = "leg-2";
+    PlacementRequest q;
+    q.pithDistanceMm = 60;
+    q.heightMm = 300;
+    q.azimuthDeg = 90;
+    try {
+        placeParts(field, {a, b}, {q, q}, PackOptions{});
+        FAIL();
+    } catch (const InputError& e) {
+        EXPECT_THAT(e.what(), HasSubstr("every place inside the bark where asked comes within the kerf (3 mm) of one of "
+                                        "them (the first: leg)"));
     }
 }
 

@@ -154,6 +154,39 @@ class CutCli(unittest.TestCase):
             self.assertIn(words, r.stderr, mesh.name)
             self.assertFalse(out.exists(), mesh.name)
 
+    def test_output_folders_as_people_name_them(self):
+        mesh = self.tmp / "rail.obj"
+        box_obj(mesh, (0, 0, 0), (30, 400, 30))
+        # A trailing slash, a folder made whole, and the layout inside the folder the run makes.
+        for out in (str(self.tmp / "a") + "/", self.tmp / "b" / "c" / "d"):
+            r = self.run_xylo("cut", self.log, "--mesh", mesh, "-o", out, "--layout", Path(out) / "layout.svg")
+            self.assertEqual(r.returncode, 0, r.stderr)
+            self.assertTrue((Path(out) / "rail.vdb").is_file())
+            self.assertIn("<svg", (Path(out) / "layout.svg").read_text())
+            self.assertEqual([p.name for p in Path(out).iterdir() if p.name.startswith(".")], [], "staging left behind")
+
+    def test_a_failure_after_the_folder_was_made_removes_it(self):
+        veneer = self.tmp / "veneer.obj"
+        box_obj(veneer, (0.3, 0.1, 0.3), (300.3, 400.1, 0.9))  # 0.6 mm thin: no 2 mm voxel centre inside
+        out = self.tmp / "out"
+        r = self.run_xylo("cut", self.log, "--mesh", veneer, "-o", out)
+        self.assertEqual(r.returncode, 2, r.stderr)
+        self.assertIn("part veneer: no voxel centre lies inside it at 2 mm voxels", r.stderr)
+        self.assertFalse(out.exists())
+
+    def test_parts_that_would_share_a_file_are_refused(self):
+        for name in ("leg 1.obj", "leg_1.obj"):
+            box_obj(self.tmp / name, (0, 0, 0), (30, 300, 30))
+        r = self.run_xylo("cut", self.log, "--mesh", self.tmp / "leg 1.obj", "--mesh", self.tmp / "leg_1.obj",
+                          "-o", self.tmp / "out")
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("would both be written to leg_1.vdb", r.stderr)
+        # The same part asked for twice is cut once.
+        r = self.run_xylo("cut", self.log, "--mesh", self.tmp / "leg_1.obj", "--part", "leg_1", "--part", "leg_1",
+                          "-o", self.tmp / "out")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertEqual(len(json.loads((self.tmp / "out" / "cutlist.json").read_text())["parts"]), 1)
+
     def test_double_sided_faces_are_cleaned_and_said(self):
         mesh = self.tmp / "rail.obj"
         box_obj(mesh, (0, 0, 0), (30, 400, 30), double_sided=True)

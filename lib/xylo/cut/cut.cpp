@@ -10,6 +10,10 @@
 
 #include <unistd.h>
 
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+
 #include <nlohmann/json.hpp>
 #include <toml++/toml.h>
 
@@ -74,20 +78,27 @@ PlacementRequest merged(const PlacementRequest& entry, const PlacementRequest& c
 /// A folder inside outDir that holds the files until every one is made; removed on failure.
 class Staging {
 public:
-    explicit Staging(const fs::path& outDir)
-        : mDir(outDir / (".xylo-cut-" + std::to_string(getpid()))) {
-        std::error_code ec;
-        fs::remove_all(mDir, ec);
-        if (!fs::create_directory(mDir, ec) || ec)
-            throw RuntimeError(mDir.string() + ": cannot make the staging folder: " + ec.message());
+    /// A new folder of its own (mkdtemp: never one that exists, so never another run's).
+    explicit Staging(const fs::path& outDir) {
+        std::string tmpl = (outDir / ".xylo-cut-XXXXXX").string();
+        if (!mkdtemp(tmpl.data()))
+            throw RuntimeError(outDir.string() + ": cannot make a staging folder in it: " + std::strerror(errno));
+        mDir = tmpl;
     }
     ~Staging() {
         std::error_code ec;
-        fs::remove_all(mDir, ec);
+        fs::remove_all(mDir, ec);  // what is left of this run's own folder
     }
     std::string path(const std::string& name) const { return (mDir / name).string(); }
-    /// Moves every staged file into outDir (renames within one file system).
+    /// Moves every staged file into outDir (renames within one file system): each is checked
+    /// there first, so that a rename fails only for a reason of the moment.
     void commit(const fs::path& outDir, const std::vector<std::string>& names) {
+        for (const std::string& n : names) {
+            std::error_code ec;
+            if (!fs::is_regular_file(mDir / n, ec)) throw std::logic_error("staging: " + n + " was not made");
+            if (fs::is_directory(outDir / n, ec))
+                throw InputError((outDir / n).string() + ": a folder is in the way of the file to write there");
+        }
         for (const std::string& n : names) {
             std::error_code ec;
             fs::rename(mDir / n, outDir / n, ec);
@@ -97,6 +108,35 @@ public:
 
 private:
     fs::path mDir;
+};
+
+/// The output folder: made when first needed, removed again (if still empty) when the run fails.
+class OutputFolder {
+public:
+    explicit OutputFolder(std::string path) : mPath(std::move(path)) {
+        std::error_code ec;
+        if (fs::exists(mPath, ec) && !fs::is_directory(mPath, ec))
+            throw InputError(mPath + ": -o must name a folder, and this is a file");
+        // The nearest folder that exists must be one (a/b/c is made whole).
+        fs::path p = fs::absolute(fs::path(mPath)).lexically_normal();
+        while (!p.empty() && !fs::exists(p, ec)) p = p.parent_path();
+        if (!fs::is_directory(p, ec)) throw InputError(mPath + ": " + p.string() + " is not a folder");
+    }
+    void make() {
+        std::error_code ec;
+        if (fs::is_directory(mPath, ec)) return;
+        if (!fs::create_directories(mPath, ec)) throw InputError(mPath + ": cannot make the output folder: " + ec.message());
+        mMade = true;
+    }
+    void keep() { mMade = false; }
+    ~OutputFolder() {
+        std::error_code ec;
+        if (mMade) fs::remove(mPath, ec);  // only if empty: remove() leaves a folder with files
+    }
+
+private:
+    std::string mPath;
+    bool mMade = false;
 };
 
 /// A file name for a part: its name with anything but letters, digits, '-', '_' and '.' made '_'.
@@ -164,18 +204,16 @@ CutResult cutParts(const LogConfig& config, const CutOptions& o, const std::func
     const auto start = std::chrono::steady_clock::now();
     CutResult result;
     if (o.outDir.empty()) throw InputError("cut: expected -o DIR (the folder for the part grids and cutlist.json)");
-    {
-        // The folder is made only once the parts are placed: a refusal leaves nothing behind.
-        std::error_code ec;
-        if (fs::exists(o.outDir, ec) && !fs::is_directory(o.outDir, ec))
-            throw InputError(o.outDir + ": -o must name a folder, and this is a file");
-        if (!fs::exists(o.outDir, ec)) {
-            const fs::path parent = fs::absolute(o.outDir).parent_path();
-            if (!fs::is_directory(parent, ec))
-                throw InputError(o.outDir + ": the folder it would be made in, " + parent.string() + ", does not exist");
-        }
+    // The folder is made only once the parts are placed, and removed if the run fails before
+    // anything is in it: a refusal leaves nothing behind.
+    OutputFolder folder(o.outDir);
+    if (!o.layout.empty()) {
+        checkLayoutPath(o.layout);
+        // (Inside the output folder, which this run may make: checked when written.)
+        fs::path out = fs::absolute(fs::path(o.outDir)).lexically_normal();
+        if (out.filename().empty()) out = out.parent_path();  // "chair/"
+        if (fs::absolute(fs::path(o.layout)).lexically_normal().parent_path() != out) checkWritable(o.layout);
     }
-    if (!o.layout.empty()) checkLayoutPath(o.layout);
     if (!o.report.empty()) checkWritable(o.report);
 
     // The meshes: the command line's, then the cutting list's.
@@ -190,7 +228,14 @@ CutResult cutParts(const LogConfig& config, const CutOptions& o, const std::func
     std::vector<MeshPart> parts;
     std::set<std::string> names;
     for (const std::string& path : meshes) {
-        MeshIntake in = readMeshParts(path, intake);
+        MeshIntakeOptions fileIntake = intake;
+        std::string ext = fs::path(path).extension().string();
+        for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+        if (!o.unitsGiven && !list.meshUnits && (ext == ".gltf" || ext == ".glb")) {
+            fileIntake.mmPerUnit = 1000;  // glTF 2.0 is in metres by its specification
+            say(path + ": glTF, read in metres as its specification says (--mesh-units to say otherwise)");
+        }
+        MeshIntake in = readMeshParts(path, fileIntake);
         for (const std::string& c : in.cleaning) result.cleaning.push_back(path + ": " + c), say(path + ": " + c);
         for (const std::string& w : in.warnings) result.warnings.push_back(w);
         for (MeshPart& p : in.parts) {
@@ -214,9 +259,21 @@ CutResult cutParts(const LogConfig& config, const CutOptions& o, const std::func
         for (const std::string& n : o.only) {
             auto it = std::find_if(parts.begin(), parts.end(), [&](const MeshPart& p) { return p.name == n; });
             if (it == parts.end()) throw unknown(n, "--part");
-            kept.push_back(*it);
+            if (std::none_of(kept.begin(), kept.end(), [&](const MeshPart& p) { return p.name == n; })) kept.push_back(*it);
         }
         parts = std::move(kept);
+    }
+    // Each part's file, distinct even where the file system folds case.
+    {
+        std::map<std::string, std::string> files;
+        for (const MeshPart& p : parts) {
+            std::string key = fileNameOf(p.name);
+            for (char& c : key) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+            auto [it, fresh] = files.emplace(key, p.name);
+            if (!fresh)
+                throw InputError("parts " + it->second + " and " + p.name + " would both be written to " + fileNameOf(p.name) +
+                                 "; rename one mesh file");
+        }
     }
     if (o.place.place && parts.size() > 1)
         throw InputError("--place: " + std::to_string(parts.size()) +
@@ -248,11 +305,7 @@ CutResult cutParts(const LogConfig& config, const CutOptions& o, const std::func
     }
 
     // The part grids, each to the staging folder.
-    {
-        std::error_code ec;
-        if (!fs::is_directory(o.outDir, ec) && !fs::create_directories(o.outDir, ec))
-            throw InputError(o.outDir + ": cannot make the output folder: " + ec.message());
-    }
+    folder.make();
     Staging staging(o.outDir);
     std::vector<std::string> staged;
     for (size_t i = 0; i < parts.size(); ++i) {
@@ -328,12 +381,11 @@ CutResult cutParts(const LogConfig& config, const CutOptions& o, const std::func
     if (!o.layout.empty()) {
         std::vector<LayoutPart> lp;
         for (const CutPart& cp : result.parts) lp.push_back({cp.part.name, cp.placed});
-        const std::string layoutStaged = staging.path("layout" + fs::path(o.layout).extension().string());
-        writeLayout(layoutStaged, logField, lp);
+        // Drawn into a temporary beside its own path (any folder, any file system), committed last.
+        AtomicFile layout(o.layout);
+        writeLayout(layout.tempPath(), logField, lp, o.layout);
         staging.commit(o.outDir, staged);
-        std::error_code ec;
-        fs::rename(layoutStaged, o.layout, ec);
-        if (ec) writeLayout(o.layout, logField, lp);  // another file system: drawn again, written whole there
+        layout.commit();
     } else {
         staging.commit(o.outDir, staged);
     }

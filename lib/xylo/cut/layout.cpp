@@ -246,13 +246,13 @@ void checkLayoutPath(const std::string& path) {
     std::string ext = path.size() >= 4 ? path.substr(path.size() - 4) : "";
     for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
     if (ext != ".png" && ext != ".svg") throw InputError("--layout " + path + ": expected a .png or .svg file");
-    checkWritable(path);
 }
 
-void writeLayout(const std::string& path, const WoodField& field, const std::vector<LayoutPart>& parts) {
+void writeLayout(const std::string& path, const WoodField& field, const std::vector<LayoutPart>& parts,
+                 const std::string& formatOf) {
     using SurfacePtr = std::unique_ptr<cairo_surface_t, decltype(&cairo_surface_destroy)>;
     using ContextPtr = std::unique_ptr<cairo_t, decltype(&cairo_destroy)>;
-    if (isSvg(path)) {
+    if (isSvg(formatOf.empty() ? path : formatOf)) {
         std::string svg;
         {
             SurfacePtr surface(cairo_svg_surface_create_for_stream(appendTo, &svg, kWidthPx, kHeightPx),

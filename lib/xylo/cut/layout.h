@@ -16,13 +16,15 @@ struct LayoutPart {
     PlacedPart placed;
 };
 
-/// InputError unless `path` ends in .png or .svg (case-insensitive).
+/// InputError unless `path` ends in .png or .svg (case-insensitive). Does not touch the file system.
 void checkLayoutPath(const std::string& path);
 
 /// Draws the layout and writes it to `path` whole or not at all. Left: the end face at mid-height
 /// (every ring's outline, the bark, the pith) with each part's box projected on it; right: the log
 /// seen from the side (x across, the tree axis up) with each part's box projected on that plane.
-/// Each part in its own colour, with its name and sawing pattern. RuntimeError on I/O.
-void writeLayout(const std::string& path, const WoodField& field, const std::vector<LayoutPart>& parts);
+/// Each part in its own colour, with its name and sawing pattern. The format is `formatOf`'s
+/// extension (default: the path's own; a temporary's path may have none). RuntimeError on I/O.
+void writeLayout(const std::string& path, const WoodField& field, const std::vector<LayoutPart>& parts,
+                 const std::string& formatOf = "");
 
 }  // namespace xylo

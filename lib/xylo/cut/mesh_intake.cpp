@@ -432,7 +432,10 @@ void repair(PartWork& work, const Findings& found, const MeshIntakeOptions& opti
     }
 
     if (!found.intersections.empty() || PMP::does_self_intersect(mesh)) {
-        const size_t pairs = found.intersections.size();
+        // (Crossings the checks found, or, when a hole's fill made them, those there are now.)
+        std::vector<std::pair<Mesh::Face_index, Mesh::Face_index>> now;
+        if (found.intersections.empty()) PMP::self_intersections(mesh, std::back_inserter(now));
+        const size_t pairs = found.intersections.empty() ? now.size() : found.intersections.size();
         PMP::experimental::remove_self_intersections(mesh);
         mesh.collect_garbage();
         if (CGAL::is_closed(mesh) && !PMP::does_self_intersect(mesh))

@@ -68,6 +68,10 @@ PartBakeResult bakePart(const WoodField& field, const MeshPart& part, const Plac
     const auto mask = std::make_shared<openvdb::MaskTree>(interior->tree(), false, openvdb::TopologyCopy());
     result.partVoxels = mask->activeVoxelCount();
     result.maskSeconds = seconds(start);
+    if (result.partVoxels == 0)
+        throw InputError("part " + part.name + ": no voxel centre lies inside it at " + formatNumber(s) +
+                         " mm voxels (its box is " + mm(2 * placed.box.halfMm[2]) + " mm thin): give --voxel " +
+                         formatNumber(std::round(placed.box.halfMm[2] * 100) / 100) + " or less");
 
     // The part's voxel frame in the log: voxel ijk at placement.toLog(ijk·s).
     VoxelFrame frame;
@@ -151,10 +155,13 @@ PartBakeResult bakePart(const WoodField& field, const MeshPart& part, const Plac
     bo.half = o.half;
     bo.units = o.units;
     result.metadata = bakeMetadata(field.config(), bo);
+    // OpenVDB's convention (row vectors, the translation in the last row): mat.transform(pPart)
+    // is pLog, as with a grid's own transform. (cutlist.json's 16 numbers are the same map
+    // row-major for column vectors, pLog = M · (pPart, 1), as numpy users write it.)
     const std::array<double, 16> m = placed.placement.matrix();
     openvdb::Mat4d mat;
     for (int i = 0; i < 4; ++i)
-        for (int j = 0; j < 4; ++j) mat(i, j) = m[4 * i + j];
+        for (int j = 0; j < 4; ++j) mat(j, i) = m[4 * i + j];
     result.metadata.insertMeta("xylo:frame", openvdb::StringMetadata("part"));
     result.metadata.insertMeta("xylo:part", openvdb::StringMetadata(part.name));
     result.metadata.insertMeta("xylo:placement", openvdb::Mat4DMetadata(mat));

@@ -232,7 +232,8 @@ std::vector<PlacedPart> placeParts(const WoodField& field, const std::vector<Mes
         if (worst > 0) throw InputError("part " + parts[i].name + " leaves the log: " + what);
         for (size_t j : fixed)
             if (boxesOverlap(placed[j], p, 0.0))
-                throw InputError("parts " + parts[j].name + " and " + parts[i].name + " overlap where they are placed");
+                throw InputError("the boxes of parts " + parts[j].name + " and " + parts[i].name +
+                                 " overlap where they are placed (xylo keeps parts' boxes apart: place them farther apart)");
         fixed.push_back(i);
         done[i] = true;
     }
@@ -258,16 +259,18 @@ std::vector<PlacedPart> placeParts(const WoodField& field, const std::vector<Mes
         // Heights: asked, or from mid-log outward in 10 mm steps.
         const double yLo = h0 + o.barkMarginMm, yHi = lengthMm - h0 - o.barkMarginMm;
         std::vector<double> heights;
+        if (yLo > yHi)
+            throw InputError("part " + name + " does not fit in the log: it is " + mm(2 * h0) + " mm long, the log " +
+                             mm(lengthMm) + " mm (with " + mm(o.barkMarginMm) + " mm kept at each end): " +
+                             mm(yLo - yHi) + " mm short");
         if (q.heightMm) {
             if (*q.heightMm < yLo - 1e-9 || *q.heightMm > yHi + 1e-9)
                 throw InputError("part " + name + ": at height " + mm(*q.heightMm) + " mm its " + mm(2 * h0) +
-                                 " mm length leaves the log, which spans y in [0, " + mm(lengthMm) + "] mm");
+                                 " mm length (with " + mm(o.barkMarginMm) + " mm kept at each end) leaves the log, "
+                                 "which spans y in [0, " + mm(lengthMm) + "] mm: give a height in [" + mm(yLo) + ", " +
+                                 mm(yHi) + "] mm");
             heights.push_back(*q.heightMm);
         } else {
-            if (yLo > yHi)
-                throw InputError("part " + name + " does not fit in the log: it is " + mm(2 * h0) + " mm long, the log " +
-                                 mm(lengthMm) + " mm (with " + mm(o.barkMarginMm) + " mm kept at each end): " +
-                                 mm(yLo - yHi) + " mm short");
             const double mid = std::clamp(lengthMm / 2, yLo, yHi);
             heights.push_back(mid);
             for (int k = 1;; ++k) {
@@ -288,7 +291,7 @@ std::vector<PlacedPart> placeParts(const WoodField& field, const std::vector<Mes
             dMin = hi;
         }
         std::vector<double> distances;
-        const double dFar = field.maxRadius() + 2 * (h1 + h2) + o.kerfMm;
+        const double dFar = field.maxRadius();
         if (q.pithDistanceMm) {
             if (pithClearance(s, *q.pithDistanceMm, h1, h2) < o.pithMarginMm - 1e-9)
                 throw InputError("part " + name + ": at " + mm(*q.pithDistanceMm) + " mm from the pith its box comes within " +
@@ -320,6 +323,20 @@ std::vector<PlacedPart> placeParts(const WoodField& field, const std::vector<Mes
                 if (!any) break;
             }
         }
+        // Too wide for the log anywhere: refused at once, with what it lacks.
+        {
+            const double rOuter = field.maxRadius() - o.barkMarginMm;
+            const double least = cornerRadius(s, q.pithDistanceMm.value_or(dMin), h1, h2);
+            if (least > rOuter)
+                throw InputError("part " + name + " does not fit in the log: sawn " + sawingName(s) + ", its " + mm(2 * h1) +
+                                 " × " + mm(2 * h2) + " mm end-face box reaches " + mm(least) + " mm from the pith" +
+                                 (q.pithDistanceMm ? " where asked" : " at the least") + ", the bark " +
+                                 mm(field.maxRadius()) + " mm at the most: it lacks " + mm(least - rOuter) +
+                                 " mm of the log's radius (" + mm(o.barkMarginMm) + " mm kept under the bark)");
+            distances.erase(std::remove_if(distances.begin(), distances.end(),
+                                           [&](double d) { return !q.pithDistanceMm && cornerRadius(s, d, h1, h2) > rOuter; }),
+                            distances.end());
+        }
         std::vector<double> angles;
         if (q.azimuthDeg) angles.push_back(*q.azimuthDeg);
         else
@@ -329,25 +346,26 @@ std::vector<PlacedPart> placeParts(const WoodField& field, const std::vector<Mes
         cand.part = i;
         cand.box = box;
         cand.sawing = s;
-        bool found = false;
-        double leastExcess = 1e300;  // over free candidates beyond the bark: what the log lacks
+        // The placed parts' bounding spheres (centre, radius with half the kerf): most pairs are
+        // told apart by them before the boxes' separating-axis test.
+        std::vector<std::pair<Vec3d, double>> spheres;
+        for (size_t j : fixed)
+            spheres.emplace_back(placed[j].placement.toLog(placed[j].box.centre),
+                                 length(Vec3d{placed[j].box.halfMm[0], placed[j].box.halfMm[1], placed[j].box.halfMm[2]}) +
+                                     o.kerfMm / 2);
+        const double radius = length(Vec3d{h0, h1, h2}) + o.kerfMm / 2;
+        bool found = false, anyInside = false;
+        double leastExcess = 1e300;  // over places beyond the bark: what the log lacks
+        std::string blocker;
         for (double y : heights) {
             const double rInside = std::min(bark.minAt(y - h0), bark.minAt(y + h0));
             for (double d : distances) {
                 for (double phiDeg : angles) {
-                    cand.placement = placementFor(box, s, phiDeg * kDeg, d, y);
-                    bool free = true;
-                    for (size_t j : fixed)
-                        if (boxesOverlap(placed[j], cand, o.kerfMm)) {
-                            free = false;
-                            break;
-                        }
-                    if (!free) continue;
                     Vec3d u1, u2;
                     sawingAxes(s, phiDeg * kDeg, u1, u2);
                     const Vec3d c{d * std::cos(phiDeg * kDeg), 0, d * std::sin(phiDeg * kDeg)};
                     // The farthest corner: within the least bark radius of both ends, the box is
-                    // inside; beyond the largest anywhere, it is out by at least that much.
+                    // inside; else its outline is tested against the bark.
                     double corner = 0;
                     for (int a = -1; a <= 1; a += 2)
                         for (int b = -1; b <= 1; b += 2) {
@@ -355,14 +373,24 @@ std::vector<PlacedPart> placeParts(const WoodField& field, const std::vector<Mes
                             corner = std::max(corner, std::hypot(p.x, p.z));
                         }
                     if (corner > rInside) {
-                        const double atLeast = corner - (field.maxRadius() - o.barkMarginMm);
-                        if (atLeast >= leastExcess) continue;
                         const double excess = barkExcess(field, o.barkMarginMm, c, u1, h1, u2, h2, y - h0, y + h0);
                         if (excess > 0) {
                             leastExcess = std::min(leastExcess, excess);
                             continue;
                         }
                     }
+                    anyInside = true;
+                    cand.placement = placementFor(box, s, phiDeg * kDeg, d, y);
+                    const Vec3d centre = cand.placement.toLog(box.centre);
+                    bool free = true;
+                    for (size_t k = 0; k < fixed.size() && free; ++k) {
+                        if (length(centre - spheres[k].first) > radius + spheres[k].second) continue;
+                        if (boxesOverlap(placed[fixed[k]], cand, o.kerfMm)) {
+                            free = false;
+                            if (blocker.empty()) blocker = parts[fixed[k]].name;
+                        }
+                    }
+                    if (!free) continue;
                     found = true;
                     break;
                 }
@@ -370,14 +398,17 @@ std::vector<PlacedPart> placeParts(const WoodField& field, const std::vector<Mes
             }
             if (found) break;
         }
+        const std::string asked = q.heightMm || q.pithDistanceMm || q.azimuthDeg ? " where asked" : "";
+        if (!found && !anyInside)
+            throw InputError("part " + name + " does not fit in the log: sawn " + sawingName(s) + ", its " + mm(2 * h1) +
+                             " × " + mm(2 * h2) + " mm end-face box lacks " + mm(leastExcess < 1e299 ? leastExcess : 0) +
+                             " mm of the log's radius" + asked);
         if (!found) {
             std::string beside;
             for (size_t j : fixed) beside += (beside.empty() ? "" : ", ") + parts[j].name;
-            throw InputError("part " + name + " does not fit in the log" +
-                             (fixed.empty() ? std::string() : " beside the parts placed before it (" + beside + ")") +
-                             ": sawn " + sawingName(s) + ", its " + mm(2 * h1) + " × " + mm(2 * h2) +
-                             " mm end-face box lacks " + mm(leastExcess < 1e299 ? leastExcess : 0) +
-                             " mm of the log's radius" + (q.heightMm || q.pithDistanceMm || q.azimuthDeg ? " where asked" : ""));
+            throw InputError("part " + name + " does not fit in the log beside the parts placed before it (" + beside +
+                             "): every place inside the bark" + asked + " comes within the kerf (" + mm(o.kerfMm) +
+                             " mm) of one of them (the first: " + blocker + "); a larger log, or fewer parts");
         }
         describe(cand);
         placed[i] = cand;
