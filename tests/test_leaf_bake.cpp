@@ -280,8 +280,11 @@ TEST(LeafBake, AMaskedPlanHoldsTheUnmaskedValues) {
             const auto acc = openvdb::gridConstPtrCast<openvdb::Vec3SGrid>(b.grids[j])->getConstAccessor();
             for (auto it = v->cbeginValueOn(); it; ++it, ++n) ASSERT_EQ(*it, acc.getValue(it.getCoord()));
         }
-        if (!attrs[j]->sparse) EXPECT_EQ(n, mask->activeVoxelCount()) << "the ball lies inside the log";
-        else if (attrs[j]->name == std::string("vessel")) EXPECT_GT(n, 0u) << "some pores in the ball";
+        if (!attrs[j]->sparse) {
+            EXPECT_EQ(n, mask->activeVoxelCount()) << "the ball lies inside the log";
+        } else if (attrs[j]->name == std::string("vessel")) {
+            EXPECT_GT(n, 0u) << "some pores in the ball";
+        }
     }
 }
 

@@ -17,3 +17,7 @@ target_link_libraries(xylo_cut PUBLIC xylo_bake PRIVATE CGAL::CGAL Eigen3::Eigen
                                                 tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
 # Fairing (hole filling) and the oriented bounding box need Eigen (NOTES.md).
 target_compile_definitions(xylo_cut PRIVATE CGAL_EIGEN3_ENABLED)
+# No link-time optimisation here: nothing of the field's inner loop lives in this library (it
+# calls bakeLeaves and the field, which keep theirs), and CGAL's code as LTO bytecode makes every
+# program that links it take minutes longer to link.
+set_target_properties(xylo_cut PROPERTIES INTERPROCEDURAL_OPTIMIZATION OFF)
