@@ -12,6 +12,7 @@ packages=(
   libpng-dev libgif-dev libcairo2-dev fonts-dejavu-core
   libgtest-dev libbenchmark-dev
   python3-numpy python3-pil
+  calculix-ccx python3-meshio
 )
 
 missing=()

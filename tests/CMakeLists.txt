@@ -58,3 +58,9 @@ gtest_discover_tests(xylo_mesh_tests DISCOVERY_TIMEOUT 60)
 add_executable(xylo_cut_tests test_cut.cpp)
 target_link_libraries(xylo_cut_tests PRIVATE xylo_cut GTest::gmock GTest::gtest_main)
 gtest_discover_tests(xylo_cut_tests DISCOVERY_TIMEOUT 60)
+
+# Finite-element meshes: the tetgen program in a child process, material frames, .vtu read back by
+# Debian's meshio, and CalculiX (ccx) solving cantilevers cut along and across the grain.
+add_executable(xylo_fe_tests test_fe.cpp)
+target_link_libraries(xylo_fe_tests PRIVATE xylo_cut GTest::gmock GTest::gtest_main)
+gtest_discover_tests(xylo_fe_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

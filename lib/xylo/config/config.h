@@ -110,6 +110,35 @@ struct DensityParams {
     double latewoodGcm3 = 0.82;
 };
 
+/// Orthotropic elastic constants of clear wood at 12 % moisture content, for the finite-element
+/// output (cut/fe_mesh.h): material axes L (along the fibre), R (normal to the growth layer), T
+/// (L × R). Poisson ratios in the Wood Handbook's convention ν_ij = −ε_j/ε_i under stress along i
+/// (CalculiX's ν12, ν13, ν23 with 1 = L, 2 = R, 3 = T). Defaults: yellow birch (Betula
+/// alleghaniensis), USDA FPL Wood Handbook FPL-GTR-282 (2021) Tables 5-1 and 5-2 with
+/// E_L = 1.1 × the bending MOE of Table 5-3a (species-data.md §1a, source [S1]).
+struct ElasticParams {
+    double eLMpa = 15290.0;
+    double eRMpa = 1193.0;
+    double eTMpa = 764.0;
+    double gLRMpa = 1131.0;
+    double gLTMpa = 1040.0;
+    double gRTMpa = 260.0;
+    double nuLR = 0.426;
+    double nuLT = 0.451;
+    double nuRT = 0.697;
+    /// [xylo] When true every modulus is multiplied by ρ/ρ̄: the element's density (at its
+    /// centroid) over the config's mean density ρ̄ = (1 − f)·ρ_earlywood + f·ρ_latewood, f the
+    /// latewood fraction (modulus proportional to density). Poisson ratios are kept.
+    bool scaleWithDensity = false;
+
+    bool operator==(const ElasticParams& o) const {
+        return eLMpa == o.eLMpa && eRMpa == o.eRMpa && eTMpa == o.eTMpa && gLRMpa == o.gLRMpa &&
+               gLTMpa == o.gLTMpa && gRTMpa == o.gRTMpa && nuLR == o.nuLR && nuLT == o.nuLT && nuRT == o.nuRT &&
+               scaleWithDensity == o.scaleWithDensity;
+    }
+    bool operator!=(const ElasticParams& o) const { return !(*this == o); }
+};
+
 struct Attribute;  // a row of the table of the field's attributes (attributes.h)
 
 struct BakeParams {
@@ -131,6 +160,7 @@ struct LogConfig {
     RayParams rays;
     ColorParams color;
     DensityParams density;
+    ElasticParams elastic;
     BakeParams bake;
 
     bool raysOn() const { return rays.densityPerMm2 > 0; }

@@ -116,6 +116,7 @@ struct Schema {
         readRays(c.rays, c.rings);
         readColor(c.color);
         readDensity(c.density);
+        readElastic(c.elastic);
         readBake(c);
         return c;
     }
@@ -242,6 +243,37 @@ struct Schema {
     void readDensity(DensityParams& p) {
         p.earlywoodGcm3 = r.number("density.earlywood_g_cm3", p.earlywoodGcm3, 0, 2, true);
         p.latewoodGcm3 = r.number("density.latewood_g_cm3", p.latewoodGcm3, 0, 2, true);
+    }
+
+    void readElastic(ElasticParams& p) {
+        p.eLMpa = r.number("elastic.e_l_mpa", p.eLMpa, 0, 1e6, true);
+        p.eRMpa = r.number("elastic.e_r_mpa", p.eRMpa, 0, 1e6, true);
+        p.eTMpa = r.number("elastic.e_t_mpa", p.eTMpa, 0, 1e6, true);
+        p.gLRMpa = r.number("elastic.g_lr_mpa", p.gLRMpa, 0, 1e6, true);
+        p.gLTMpa = r.number("elastic.g_lt_mpa", p.gLTMpa, 0, 1e6, true);
+        p.gRTMpa = r.number("elastic.g_rt_mpa", p.gRTMpa, 0, 1e6, true);
+        p.nuLR = r.number("elastic.nu_lr", p.nuLR, 0, 1, true, true);
+        p.nuLT = r.number("elastic.nu_lt", p.nuLT, 0, 1, true, true);
+        p.nuRT = r.number("elastic.nu_rt", p.nuRT, 0, 1, true, true);
+        p.scaleWithDensity = r.boolean("elastic.scale_with_density", p.scaleWithDensity);
+        // The normal block of the compliance matrix (1 = L, 2 = R, 3 = T) must be positive
+        // definite (the shear terms 1/G are, with G > 0): its leading minors positive.
+        const double s11 = 1 / p.eLMpa, s22 = 1 / p.eRMpa, s33 = 1 / p.eTMpa;
+        const double s12 = -p.nuLR / p.eLMpa, s13 = -p.nuLT / p.eLMpa, s23 = -p.nuRT / p.eRMpa;
+        const double minor2 = s11 * s22 - s12 * s12;
+        const double det = s11 * (s22 * s33 - s23 * s23) - s12 * (s12 * s33 - s23 * s13) + s13 * (s12 * s23 - s22 * s13);
+        if (!(minor2 > 0 && det > 0)) {
+            const char* key = r.has("elastic.nu_rt") ? "elastic.nu_rt"
+                            : r.has("elastic.nu_lt") ? "elastic.nu_lt"
+                            : r.has("elastic.nu_lr") ? "elastic.nu_lr"
+                                                     : "elastic.e_l_mpa";
+            r.error(key, "expected elastic.e_l_mpa, e_r_mpa, e_t_mpa, nu_lr, nu_lt, nu_rt to give a positive-definite "
+                         "orthotropic compliance matrix (e.g. nu_lr < sqrt(e_l_mpa / e_r_mpa) and 1 - nu_lr·nu_rl - "
+                         "nu_rt·nu_tr - nu_lt·nu_tl - 2·nu_rl·nu_tr·nu_lt > 0), got E = " +
+                             formatNumber(p.eLMpa) + ", " + formatNumber(p.eRMpa) + ", " + formatNumber(p.eTMpa) +
+                             " MPa, nu = " + formatNumber(p.nuLR) + ", " + formatNumber(p.nuLT) + ", " +
+                             formatNumber(p.nuRT));
+        }
     }
 
     void readBake(LogConfig& c) {
@@ -464,6 +496,23 @@ std::string toToml(const LogConfig& c) {
     w.section("density");
     w.number("earlywood_g_cm3", c.density.earlywoodGcm3);
     w.number("latewood_g_cm3", c.density.latewoodGcm3);
+
+    // Written only when it differs from the defaults, so that the recorded config (xylo:config) of
+    // every output made before [elastic] existed stays byte for byte the same.
+    if (c.elastic != ElasticParams{}) {
+        const ElasticParams& e = c.elastic;
+        w.section("elastic");
+        w.number("e_l_mpa", e.eLMpa);
+        w.number("e_r_mpa", e.eRMpa);
+        w.number("e_t_mpa", e.eTMpa);
+        w.number("g_lr_mpa", e.gLRMpa);
+        w.number("g_lt_mpa", e.gLTMpa);
+        w.number("g_rt_mpa", e.gRTMpa);
+        w.number("nu_lr", e.nuLR);
+        w.number("nu_lt", e.nuLT);
+        w.number("nu_rt", e.nuRT);
+        w.boolean("scale_with_density", e.scaleWithDensity);
+    }
 
     w.section("bake");
     w.number("voxel_mm", c.bake.voxelMm);

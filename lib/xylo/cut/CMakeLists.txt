@@ -1,6 +1,7 @@
 # Cutting parts from the log: meshes read, cleaned, checked and repaired (CGAL, in
 # mesh_intake.cpp, mesh_read.cpp and obb.cpp only: its headers take ~40 s and 1.4 GB per translation unit), placed by
-# sawing pattern, baked into part grids, listed and drawn. Linked by the command line and the
+# sawing pattern, baked into part grids, listed and drawn; tetrahedral FE meshes (the tetgen program
+# in a child process, never libtet: tet_mesh.cpp) with per-element material axes (fe_mesh.cpp). Linked by the command line and the
 # cut tests only.
 add_library(xylo_cut STATIC
   mesh.cpp
@@ -12,7 +13,9 @@ add_library(xylo_cut STATIC
   placement.cpp
   part_bake.cpp
   layout.cpp
-  cut.cpp)
+  cut.cpp
+  tet_mesh.cpp
+  fe_mesh.cpp)
 target_link_libraries(xylo_cut PUBLIC xylo_bake PRIVATE CGAL::CGAL Eigen3::Eigen TinyGLTF::TinyGLTF PkgConfig::CAIRO
                                                 tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
 # Fairing (hole filling) and the oriented bounding box need Eigen (NOTES.md).
