@@ -19,11 +19,11 @@ namespace {
 
 struct CutArgs {
     std::string config, output, voxel, grids, units = "m", meshUnits, scale, sawing, pithDistance, height, azimuth,
-        place, cutlist, layout, rebuildVoxel, kerf, report;
+        place, cutlist, layout, rebuildVoxel, kerf, report, outputs = "vdb,tet", tetSize;
     std::vector<std::string> meshes, parts, sets, patches;
     int64_t seed = -1;
     int threads = 0;
-    bool repair = false, quiet = false, gridsGiven = false;
+    bool repair = false, quiet = false, gridsGiven = false, tetLinear = false;
 };
 
 double positive(const std::string& text, const std::string& option, bool allowZero = false) {
@@ -76,6 +76,18 @@ int runCut(const CutArgs& a) {
         o.place.place = std::array<double, 6>{v[0], v[1], v[2], v[3], v[4], v[5]};
     }
     if (!a.kerf.empty()) o.pack.kerfMm = positive(a.kerf, "--kerf", true), o.kerfGiven = true;
+    {
+        o.vdb = o.tet = false;
+        std::stringstream ss(a.outputs);
+        for (std::string w; std::getline(ss, w, ',');) {
+            if (w == "vdb") o.vdb = true;
+            else if (w == "tet") o.tet = true;
+            else if (!w.empty()) throw InputError("--outputs: expected vdb and/or tet (comma-separated), got \"" + w + "\"");
+        }
+        if (!o.vdb && !o.tet) throw InputError("--outputs: expected vdb and/or tet, got \"" + a.outputs + "\"");
+    }
+    if (!a.tetSize.empty()) o.fe.tet.tetSizeMm = positive(a.tetSize, "--tet-size");
+    o.fe.quadratic = !a.tetLinear;
 
     const LoadedConfig loaded = loadConfig(sources);
     for (const std::string& w : loaded.warnings) std::cerr << "xylo: warning: " << w << "\n";
@@ -129,6 +141,11 @@ Runner addCut(CLI::App& app) {
     cmd->add_option("--cutlist", a->cutlist, "a TOML cutting list: meshes and each part's placement");
     cmd->add_option("--kerf", a->kerf, "the least gap between two parts, mm (default 3)");
     cmd->add_option("--layout", a->layout, "draw the cutting list: the end face and a side view (.png or .svg)");
+    cmd->add_option("--outputs", a->outputs,
+                    "what to write per part: vdb (the part grids), tet (TetGen's tetrahedra with the material axes, "
+                    ".vtu and CalculiX .inp); default vdb,tet");
+    cmd->add_option("--tet-size", a->tetSize, "the FE mesh's element size in mm (default: the part's least extent / 4)");
+    cmd->add_flag("--tet-linear", a->tetLinear, "linear tetrahedra (C3D4) instead of quadratic (C3D10)");
     cmd->add_option("--report", a->report, "also write where the time went as JSON to this file");
     cmd->add_option("--voxel", a->voxel, "voxel size in mm (bake.voxel_mm)");
     cmd->add_option("--grids", a->grids, "comma-separated grid names (bake.grids)")

@@ -69,7 +69,7 @@ class CutCli(unittest.TestCase):
         out = self.tmp / "chair"
         layout = self.tmp / "layout.png"
         r = self.run_xylo("cut", self.log, "--cutlist", FURNITURE / "chair.toml", "-o", out, "--layout", layout,
-                          "--grids", "density,age,fiber")
+                          "--grids", "density,age,fiber", "--outputs", "vdb")
         self.assertEqual(r.returncode, 0, r.stderr)
         cut = json.loads((out / "cutlist.json").read_text())
         names = [p["name"] for p in cut["parts"]]
@@ -109,6 +109,40 @@ class CutCli(unittest.TestCase):
         f = openvdb.read(seat, "fiber").getConstAccessor().getValue(inside)
         self.assertGreater(abs(f[0]), 0.99)
         self.assertIn("cut 14 parts", r.stdout)
+
+    def test_a_part_is_written_as_a_tetrahedral_mesh_with_its_material_axes(self):
+        mesh = self.tmp / "rail.obj"
+        box_obj(mesh, (0, 0, 0), (24, 300, 18))
+        out = self.tmp / "out"
+        r = self.run_xylo("cut", self.log, "--mesh", mesh, "-o", out, "--outputs", "tet", "--tet-size", "6")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertEqual(sorted(p.name for p in out.iterdir()), ["cutlist.json", "rail.inp", "rail.vtu"])
+        fe = json.loads((out / "cutlist.json").read_text())["parts"][0]["fe"]
+        self.assertEqual(fe["element_type"], "C3D10")
+        self.assertAlmostEqual(fe["volume_mm3"], 24 * 300 * 18, delta=1e-6 * 24 * 300 * 18)
+        # meshio (Debian's) reads the .vtu: the elements, and L, R, T orthonormal in each.
+        check = subprocess.run(["/usr/bin/python3", "-c", """
+import sys, meshio, numpy as np
+m = meshio.read(sys.argv[1])
+n = sum(len(c.data) for c in m.cells)
+L, R, T = (np.concatenate(m.cell_data[k]) for k in ("L", "R", "T"))
+assert n == int(sys.argv[2]), (n, sys.argv[2])
+for a in (L, R, T):
+    assert np.allclose(np.linalg.norm(a, axis=1), 1, atol=1e-6)
+assert np.allclose(np.einsum('ij,ij->i', L, R), 0, atol=1e-6)
+assert np.allclose(np.cross(L, R), T, atol=1e-6)
+# straight-ish grain along the rail's length (y of its frame, the tree axis)
+assert np.all(np.abs(L[:, 1]) > 0.99)
+print(n)
+""", str(out / "rail.vtu"), str(fe["elements"])], capture_output=True, text=True)
+        self.assertEqual(check.returncode, 0, check.stderr)
+        inp = (out / "rail.inp").read_text()
+        for words in ("*NODE", "*ELEMENT, TYPE=C3D10", "*ELASTIC, TYPE=ENGINEERING CONSTANTS", "*ORIENTATION",
+                      "*SOLID SECTION"):
+            self.assertIn(words, inp)
+        r = self.run_xylo("cut", self.log, "--mesh", mesh, "-o", out, "--outputs", "vdb,stl")
+        self.assertEqual(r.returncode, 2)
+        self.assertIn('--outputs: expected vdb and/or tet (comma-separated), got "stl"', r.stderr)
 
     def test_a_mesh_with_a_hole_is_refused_naming_it_and_nothing_is_written(self):
         mesh = self.tmp / "shelf.obj"

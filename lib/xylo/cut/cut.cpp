@@ -139,13 +139,14 @@ private:
     bool mMade = false;
 };
 
-/// A file name for a part: its name with anything but letters, digits, '-', '_' and '.' made '_'.
-std::string fileNameOf(const std::string& part) {
+/// A part's files' stem: its name with anything but letters, digits, '-', '_' and '.' made '_'.
+std::string stemOf(const std::string& part) {
     std::string s = part;
     for (char& c : s)
         if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.')) c = '_';
-    return s + ".vdb";
+    return s;
 }
+std::string fileNameOf(const std::string& part) { return stemOf(part) + ".vdb"; }
 
 }  // namespace
 
@@ -312,26 +313,43 @@ CutResult cutParts(const LogConfig& config, const CutOptions& o, const std::func
         CutPart cp;
         cp.part = parts[i];
         cp.placed = placed[i];
-        cp.file = fileNameOf(parts[i].name);
         const BoxMm box = logBoxOf(placed[i]);
         const double pad = 2 * o.bake.voxelMm;
         const auto setupStart = std::chrono::steady_clock::now();
         const WoodField field(config, BoxMm{box.lo - Vec3d{pad, pad, pad}, box.hi + Vec3d{pad, pad, pad}}, o.bake.voxelMm);
         cp.setupSeconds = seconds(setupStart);
-        PartBakeResult baked = bakePart(field, parts[i], placed[i], o.bake);
-        cp.activeVoxels = baked.activeVoxels;
-        cp.massKg = baked.massKg;
-        cp.voxelVolumeMm3 = baked.voxelVolumeMm3;
-        cp.maskSeconds = baked.maskSeconds;
-        cp.computeSeconds = baked.computeSeconds;
-        const auto writeStart = std::chrono::steady_clock::now();
-        if (o.bake.progress) std::fprintf(stderr, "writing %s ...", cp.file.c_str()), std::fflush(stderr);
-        writeVdbAtomic(staging.path(cp.file), baked.grids, baked.metadata, o.bake.interrupt);
-        if (o.bake.progress) std::fprintf(stderr, "\r\033[K");
-        cp.writeSeconds = seconds(writeStart);
-        staged.push_back(cp.file);
-        say("wrote " + cp.file + ": " + std::to_string(cp.activeVoxels) + " voxels, " + formatNumber(std::round(cp.massKg * 1000) / 1000) +
-            " kg");
+        if (o.vdb) {
+            cp.file = fileNameOf(parts[i].name);
+            PartBakeResult baked = bakePart(field, parts[i], placed[i], o.bake);
+            cp.activeVoxels = baked.activeVoxels;
+            cp.massKg = baked.massKg;
+            cp.voxelVolumeMm3 = baked.voxelVolumeMm3;
+            cp.maskSeconds = baked.maskSeconds;
+            cp.computeSeconds = baked.computeSeconds;
+            const auto writeStart = std::chrono::steady_clock::now();
+            if (o.bake.progress) std::fprintf(stderr, "writing %s ...", cp.file.c_str()), std::fflush(stderr);
+            writeVdbAtomic(staging.path(cp.file), baked.grids, baked.metadata, o.bake.interrupt);
+            if (o.bake.progress) std::fprintf(stderr, "\r\033[K");
+            cp.writeSeconds = seconds(writeStart);
+            staged.push_back(cp.file);
+            say("wrote " + cp.file + ": " + std::to_string(cp.activeVoxels) + " voxels, " +
+                formatNumber(std::round(cp.massKg * 1000) / 1000) + " kg");
+        }
+        if (o.tet) {
+            FeOptions fe = o.fe;
+            if (!(fe.tet.tetSizeMm > 0)) fe.tet.tetSizeMm = 2 * placed[i].box.halfMm[2] / 4;
+            cp.vtu = stemOf(parts[i].name) + ".vtu";
+            cp.inp = stemOf(parts[i].name) + ".inp";
+            if (o.bake.progress) std::fprintf(stderr, "tetrahedralising %s ...", parts[i].name.c_str()), std::fflush(stderr);
+            cp.fe = writeFeMesh(field, parts[i], placed[i], config, fe, staging.path(cp.vtu), staging.path(cp.inp));
+            if (o.bake.progress) std::fprintf(stderr, "\r\033[K");
+            if (o.bake.interrupt && o.bake.interrupt->load()) throw Interrupted();
+            staged.push_back(cp.vtu);
+            staged.push_back(cp.inp);
+            say("wrote " + cp.vtu + " and " + cp.inp + ": " + std::to_string(cp.fe.elements) + " " +
+                (fe.quadratic ? "C3D10" : "C3D4") + " elements of " + mm(fe.tet.tetSizeMm) + " mm, " +
+                std::to_string(cp.fe.nodes) + " nodes, " + std::to_string(cp.fe.layout.orientations) + " orientations");
+        }
         result.parts.push_back(std::move(cp));
     }
 
@@ -350,7 +368,17 @@ CutResult cutParts(const LogConfig& config, const CutOptions& o, const std::func
         nlohmann::json p;
         p["name"] = cp.part.name;
         p["source"] = cp.part.source;
-        p["file"] = cp.file;
+        if (!cp.file.empty()) p["file"] = cp.file;
+        if (!cp.vtu.empty())
+            p["fe"] = {{"vtu", cp.vtu},
+                       {"inp", cp.inp},
+                       {"element_type", cp.fe.nodes > cp.fe.corners ? "C3D10" : "C3D4"},
+                       {"elements", cp.fe.elements},
+                       {"nodes", cp.fe.nodes},
+                       {"orientations", cp.fe.layout.orientations},
+                       {"materials", cp.fe.layout.materials},
+                       {"radial_fallbacks", cp.fe.radialFallbacks},
+                       {"volume_mm3", cp.fe.volumeMm3}};
         p["sawing"] = sawingName(cp.placed.sawing);
         p["placed_as_asked"] = cp.placed.explicitPlace;
         p["pith_distance_mm"] = cp.placed.pithDistanceMm;
@@ -406,7 +434,10 @@ CutResult cutParts(const LogConfig& config, const CutOptions& o, const std::func
                           {"setup_seconds", cp.setupSeconds},
                           {"mask_seconds", cp.maskSeconds},
                           {"compute_seconds", cp.computeSeconds},
-                          {"write_seconds", cp.writeSeconds}});
+                          {"write_seconds", cp.writeSeconds},
+                          {"tetgen_seconds", cp.fe.tetgenSeconds},
+                          {"fe_frames_seconds", cp.fe.framesSeconds},
+                          {"fe_write_seconds", cp.fe.writeSeconds}});
         r["parts"] = ps;
         writeFileAtomic(o.report, r.dump(2) + "\n");
     }

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "xylo/config/config.h"
+#include "xylo/cut/fe_mesh.h"
 #include "xylo/cut/mesh_intake.h"
 #include "xylo/cut/part_bake.h"
 #include "xylo/cut/placement.h"
@@ -51,6 +52,12 @@ struct CutOptions {
     PackOptions pack;
     bool kerfGiven = false;
     PartBakeOptions bake;
+    /// --outputs: PART.vdb (the part grids) and PART.vtu + PART.inp (TetGen's tetrahedra with the
+    /// wood's material axes per element, for FE analysis); both by default.
+    bool vdb = true, tet = true;
+    /// The FE meshes' options; fe.tet.tetSizeMm 0: each part's least box extent / 4 (four
+    /// quadratic elements across its thinnest side, enough for bending within a few per cent).
+    FeOptions fe;
     std::string outDir;               ///< -o: one PART.vdb per part and cutlist.json
     std::string layout;               ///< --layout PNG or SVG ("" none)
     std::string report;               ///< --report: where the time went, as JSON ("" none)
@@ -59,7 +66,9 @@ struct CutOptions {
 struct CutPart {
     MeshPart part;
     PlacedPart placed;
-    std::string file;  ///< the .vdb, in outDir
+    std::string file;  ///< the .vdb, in outDir ("" when not asked for)
+    std::string vtu, inp;  ///< the FE mesh's files, in outDir ("" when not asked for)
+    FeFiles fe;
     uint64_t activeVoxels = 0;
     double massKg = 0, voxelVolumeMm3 = 0, setupSeconds = 0, maskSeconds = 0, computeSeconds = 0, writeSeconds = 0;
 };
