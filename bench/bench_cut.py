@@ -4,11 +4,13 @@
 The part: a turned leg the benchmark generates itself (a solid of revolution, 180 mm long, 14-22 mm
 in radius with beads and a taper; 250 steps around × 200 along: 100,500 triangles with its caps'
 fans), written as OBJ. Each repeat, in fresh processes:
-  cut   `xylo cut configs/default.toml --mesh leg.obj --voxel 0.5`: read, clean, check, place and
+  cut   `xylo cut configs/default.toml --mesh leg.obj --voxel 0.5 --outputs vdb`: read, clean, check, place and
         bake the part (all default grids plus `surface`), written; its --report gives the part's
         field set-up, mask (level set and interior), field and write times;
   bake  `xylo bake` of the box of the log the part was placed in, at the same voxel and grids:
         its --report gives the field's time over its voxels.
+Then the FE mesh of a 10k-triangle version of the leg (`--outputs tet`, 3 mm quadratic tetrahedra):
+TetGen's, the material frames' and the writing's times.
 The ratio is the part's field time per active voxel over the bake's, median of the repeats' ratios
 (target <= 1.2: only the part's voxels are evaluated, each as fast as a bake's). The part's mask
 (OpenVDB's level set of the mesh, which is also its `surface` grid, and its interior) costs in
@@ -87,7 +89,8 @@ def main():
         ratios, walls, rows = [], [], []
         for rep in range(a.repeats):
             out, report = os.path.join(tmp, "cut%d" % rep), os.path.join(tmp, "cut%d.json" % rep)
-            wall, _ = run([xylo, "cut", a.config, "--mesh", leg, "-o", out, "--voxel", a.voxel, "--report", report, "-q"])
+            wall, _ = run([xylo, "cut", a.config, "--mesh", leg, "-o", out, "--voxel", a.voxel, "--outputs", "vdb",
+                           "--report", report, "-q"])
             r = json.load(open(report))
             part = r["parts"][0]
             placed = json.load(open(os.path.join(out, "cutlist.json")))["parts"][0]
@@ -116,6 +119,19 @@ def main():
             rows.append((wall, r["intake_seconds"], r["place_seconds"], part["setup_seconds"], part["mask_seconds"],
                          part["compute_seconds"], part["write_seconds"], part["active_voxels"], cut_ns,
                          b["active_voxels"], bake_ns, cut_ns / bake_ns, mask_ns / bake_ns))
+        # TetGen on a 10k-triangle part (issue 14's target: seconds): the same leg, coarser.
+        small = os.path.join(tmp, "leg10k.obj")
+        tri10k = turned_leg(small, around=50, along=99)
+        tet_rows = []
+        tet_size = "8" if a.quick else "3"
+        for rep in range(a.repeats):
+            out, report = os.path.join(tmp, "tet%d" % rep), os.path.join(tmp, "tet%d.json" % rep)
+            wall, _ = run([xylo, "cut", a.config, "--mesh", small, "-o", out, "--outputs", "tet", "--tet-size", tet_size,
+                           "--report", report, "-q"])
+            part = json.load(open(report))["parts"][0]
+            fe = json.load(open(os.path.join(out, "cutlist.json")))["parts"][0]["fe"]
+            tet_rows.append((wall, part["tetgen_seconds"], part["fe_frames_seconds"], part["fe_write_seconds"],
+                             fe["elements"], fe["nodes"]))
         print("The part: a turned leg of %d triangles (generated), cut from %s at %s mm voxels; %d repeats." %
               (triangles, a.config, a.voxel, a.repeats))
         print()
@@ -125,6 +141,13 @@ def main():
         for i, row in enumerate(rows):
             print("| %d | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %d | %.0f | %d | %.0f | **%.3f** | (%.2f) |" %
                   ((i + 1,) + row))
+        print()
+        print("FE mesh of the same leg at %d triangles, %s mm C3D10 (`--outputs tet`):" % (tri10k, tet_size))
+        print()
+        print("| run | cut wall s | tetgen s | frames s | write s | elements | nodes |")
+        print("|---|---|---|---|---|---|---|")
+        for i, row in enumerate(tet_rows):
+            print("| %d | %.2f | %.2f | %.2f | %.2f | %d | %d |" % ((i + 1,) + row))
         print()
         med = statistics.median(ratios)
         print("median ratio, the field per part voxel / per bake voxel: %.3f (target <= 1.2); with the part's mask: %.2f" %
