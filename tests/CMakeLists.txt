@@ -64,3 +64,8 @@ gtest_discover_tests(xylo_cut_tests DISCOVERY_TIMEOUT 60)
 add_executable(xylo_fe_tests test_fe.cpp)
 target_link_libraries(xylo_fe_tests PRIVATE xylo_cut GTest::gmock GTest::gtest_main)
 gtest_discover_tests(xylo_fe_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# Surface textures: atlases of a part's mesh and texels baked from the field, checked against slices.
+add_executable(xylo_texture_tests test_texture.cpp)
+target_link_libraries(xylo_texture_tests PRIVATE xylo_cut xylo_slice GTest::gmock GTest::gtest_main)
+gtest_discover_tests(xylo_texture_tests DISCOVERY_TIMEOUT 60)

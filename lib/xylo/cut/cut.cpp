@@ -417,6 +417,7 @@ CutResult cutParts(const LogConfig& config, const CutOptions& o, const std::func
     } else {
         staging.commit(o.outDir, staged);
     }
+    folder.keep();
     for (const std::string& f : staged) result.files.push_back((fs::path(o.outDir) / f).string());
     if (!o.layout.empty()) result.files.push_back(o.layout);
     result.totalSeconds = seconds(start);

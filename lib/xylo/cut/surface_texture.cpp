@@ -1,0 +1,457 @@
+// Texture atlases of axis-projected charts, shelf-packed, and texels baked from the wood field.
+#include "xylo/cut/surface_texture.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <unordered_map>
+
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include "xylo/config/attributes.h"
+#include "xylo/core/error.h"
+#include "xylo/core/format.h"
+#include "xylo/field/wood_field.h"
+#include "xylo/image/png.h"
+
+namespace xylo {
+
+namespace {
+
+Vec3d axisVector(int axis, double sign) {
+    Vec3d v{0, 0, 0};
+    v[axis] = sign;
+    return v;
+}
+
+/// The chart's texture axes (surface_texture.h): up is +y on the sides, −z on +y, +z on −y;
+/// v = −up, u = up × n.
+void chartAxes(UvChart& c) {
+    c.normalPart = axisVector(c.axis, c.sign);
+    const Vec3d up = c.axis != 1 ? Vec3d{0, 1, 0} : Vec3d{0, 0, c.sign > 0 ? -1.0 : 1.0};
+    c.vPart = -up;
+    c.uPart = cross(up, c.normalPart);
+}
+
+Vec3d triangleNormal(const TriangleMesh& m, uint32_t t) {
+    const auto& tri = m.triangles[t];
+    const Vec3d& p0 = m.points[tri[0]];
+    return cross(m.points[tri[1]] - p0, m.points[tri[2]] - p0);
+}
+
+/// Dominant axis group of a normal: 2·axis + (negative ? 1 : 0); ties go to the lower axis.
+int groupOf(const Vec3d& n) {
+    int axis = 0;
+    for (int i = 1; i < 3; ++i)
+        if (std::fabs(n[i]) > std::fabs(n[axis])) axis = i;
+    return 2 * axis + (n[axis] < 0 ? 1 : 0);
+}
+
+int findRoot(std::vector<uint32_t>& parent, uint32_t i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return static_cast<int>(i);
+}
+
+struct ChartSize {
+    double uMm, vMm;  // projected extent
+};
+
+struct Packing {
+    int64_t widthPx = 0, heightPx = 0;
+    std::vector<int64_t> x0, y0, w, h;
+};
+
+int64_t texelsFor(double extentMm, double texelsPerMm) {
+    const double t = extentMm * texelsPerMm;
+    if (!(t < 1e15)) return int64_t(1) << 50;
+    return std::max<int64_t>(1, static_cast<int64_t>(std::ceil(t - 1e-9 * std::max(1.0, t))));
+}
+
+/// Shelf packing, tallest first (then widest, then chart order), shelves max(widest, √area) wide.
+Packing pack(const std::vector<ChartSize>& sizes, double texelsPerMm, int paddingPx) {
+    Packing p;
+    const size_t n = sizes.size();
+    p.x0.resize(n), p.y0.resize(n), p.w.resize(n), p.h.resize(n);
+    int64_t widest = 0;
+    double area = 0;
+    for (size_t i = 0; i < n; ++i) {
+        p.w[i] = texelsFor(sizes[i].uMm, texelsPerMm);
+        p.h[i] = texelsFor(sizes[i].vMm, texelsPerMm);
+        const int64_t pw = p.w[i] + 2 * paddingPx, ph = p.h[i] + 2 * paddingPx;
+        widest = std::max(widest, pw);
+        area += static_cast<double>(pw) * static_cast<double>(ph);
+    }
+    std::vector<size_t> order(n);
+    std::iota(order.begin(), order.end(), size_t(0));
+    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+        if (p.h[a] != p.h[b]) return p.h[a] > p.h[b];
+        return p.w[a] > p.w[b];
+    });
+    const int64_t shelf = std::max<int64_t>(widest, static_cast<int64_t>(std::ceil(std::sqrt(area))));
+    int64_t x = 0, y = 0, shelfH = 0;
+    for (size_t i : order) {
+        const int64_t pw = p.w[i] + 2 * paddingPx, ph = p.h[i] + 2 * paddingPx;
+        if (x > 0 && x + pw > shelf) {
+            y += shelfH;
+            x = 0;
+            shelfH = 0;
+        }
+        p.x0[i] = x + paddingPx;
+        p.y0[i] = y + paddingPx;
+        x += pw;
+        shelfH = std::max(shelfH, ph);
+        p.widthPx = std::max(p.widthPx, x);
+    }
+    p.heightPx = y + shelfH;
+    return p;
+}
+
+/// Twice the signed area of (a, b, c) in the plane.
+double orient(const Vec2d& a, const Vec2d& b, const Vec2d& c) {
+    return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+}
+
+}  // namespace
+
+Vec2d UvAtlas::texelOf(int chart, const Vec3d& p) const {
+    const UvChart& c = charts[chart];
+    return {c.x0Px + (dot(p, c.uPart) - c.uMinMm) * texelsPerMm, c.y0Px + (dot(p, c.vPart) - c.vMinMm) * texelsPerMm};
+}
+
+UvAtlas makeAtlas(const TriangleMesh& mesh, double texelsPerMm, int maxSizePx, int paddingPx) {
+    if (!(texelsPerMm > 0) || !std::isfinite(texelsPerMm))
+        throw InputError("--texels-per-mm: expected a number > 0, got " + formatNumber(texelsPerMm));
+    if (paddingPx < 0) throw InputError("texture padding: expected texels >= 0, got " + std::to_string(paddingPx));
+    if (maxSizePx < 1) throw InputError("texture size cap: expected texels >= 1, got " + std::to_string(maxSizePx));
+    const size_t nt = mesh.triangles.size();
+    UvAtlas atlas;
+    atlas.texelsPerMm = texelsPerMm;
+    atlas.paddingPx = paddingPx;
+
+    // Group by dominant axis, then join triangles of one group that share an edge.
+    std::vector<int> group(nt);
+    std::vector<uint32_t> parent(nt);
+    for (size_t t = 0; t < nt; ++t) {
+        group[t] = groupOf(triangleNormal(mesh, static_cast<uint32_t>(t)));
+        parent[t] = static_cast<uint32_t>(t);
+    }
+    std::unordered_map<uint64_t, std::vector<uint32_t>> edges;
+    edges.reserve(nt * 2);
+    for (size_t t = 0; t < nt; ++t)
+        for (int e = 0; e < 3; ++e) {
+            uint64_t a = mesh.triangles[t][e], b = mesh.triangles[t][(e + 1) % 3];
+            if (a > b) std::swap(a, b);
+            std::vector<uint32_t>& list = edges[(a << 32) | b];
+            for (uint32_t o : list)
+                if (group[o] == group[t]) {
+                    const int ra = findRoot(parent, o), rb = findRoot(parent, static_cast<uint32_t>(t));
+                    if (ra != rb) parent[std::max(ra, rb)] = static_cast<uint32_t>(std::min(ra, rb));
+                }
+            list.push_back(static_cast<uint32_t>(t));
+        }
+    // Charts in group order, then by least triangle (the root is the least: unions keep the min).
+    atlas.triangleChart.assign(nt, -1);
+    std::vector<int> chartOfRoot(nt, -1);
+    for (int g = 0; g < 6; ++g)
+        for (size_t t = 0; t < nt; ++t) {
+            if (group[t] != g) continue;
+            const int r = findRoot(parent, static_cast<uint32_t>(t));
+            if (chartOfRoot[r] < 0) {
+                chartOfRoot[r] = static_cast<int>(atlas.charts.size());
+                UvChart c;
+                c.axis = g / 2;
+                c.sign = g % 2 ? -1 : 1;
+                chartAxes(c);
+                atlas.charts.push_back(c);
+            }
+            atlas.triangleChart[t] = chartOfRoot[r];
+            atlas.charts[chartOfRoot[r]].triangles.push_back(static_cast<uint32_t>(t));
+        }
+
+    std::vector<ChartSize> sizes;
+    for (UvChart& c : atlas.charts) {
+        double uLo = 1e300, uHi = -1e300, vLo = 1e300, vHi = -1e300;
+        for (uint32_t t : c.triangles) {
+            for (uint32_t i : mesh.triangles[t]) {
+                const double u = dot(mesh.points[i], c.uPart), v = dot(mesh.points[i], c.vPart);
+                uLo = std::min(uLo, u), uHi = std::max(uHi, u), vLo = std::min(vLo, v), vHi = std::max(vHi, v);
+            }
+            const Vec3d n = triangleNormal(mesh, t);
+            const double along = std::fabs(dot(n, c.normalPart));
+            if (along > 0) c.maxScale = std::max(c.maxScale, length(n) / along);
+        }
+        c.uMinMm = uLo;
+        c.vMinMm = vLo;
+        sizes.push_back({uHi - uLo, vHi - vLo});
+    }
+
+    Packing p = pack(sizes, texelsPerMm, paddingPx);
+    if (p.widthPx > maxSizePx || p.heightPx > maxSizePx) {
+        // The largest resolution that fits, found by packing (the shelves do not scale exactly).
+        double fit = texelsPerMm * maxSizePx / static_cast<double>(std::max(p.widthPx, p.heightPx));
+        for (int i = 0; i < 400; ++i) {
+            const double shown = std::stod(formatSignificant(fit, 3));
+            const Packing q = pack(sizes, shown, paddingPx);
+            if (shown <= fit && q.widthPx <= maxSizePx && q.heightPx <= maxSizePx) {
+                fit = shown;
+                break;
+            }
+            fit *= 0.98;
+        }
+        throw InputError("surface texture: the atlas needs " + std::to_string(p.widthPx) + " × " +
+                         std::to_string(p.heightPx) + " texels at --texels-per-mm " + formatNumber(texelsPerMm) +
+                         ", over the cap of " + std::to_string(maxSizePx) + " texels; --texels-per-mm " +
+                         formatNumber(fit) + " would fit (or raise the cap)");
+    }
+    atlas.widthPx = static_cast<int>(p.widthPx);
+    atlas.heightPx = static_cast<int>(p.heightPx);
+    for (size_t i = 0; i < atlas.charts.size(); ++i) {
+        UvChart& c = atlas.charts[i];
+        c.x0Px = static_cast<int>(p.x0[i]), c.y0Px = static_cast<int>(p.y0[i]);
+        c.widthPx = static_cast<int>(p.w[i]), c.heightPx = static_cast<int>(p.h[i]);
+    }
+
+    // Corner UVs, and the texels whose centres each triangle's projection holds (closed: a
+    // centre on a shared edge goes to the chart's first triangle; strictly inside two is a fold).
+    atlas.cornerUv.resize(nt);
+    const size_t texels = static_cast<size_t>(atlas.widthPx) * atlas.heightPx;
+    atlas.texelTriangle.assign(texels, -1);
+    atlas.texelChart.assign(texels, -1);
+    std::vector<uint8_t> strict(texels, 0);
+    for (size_t ci = 0; ci < atlas.charts.size(); ++ci) {
+        const UvChart& c = atlas.charts[ci];
+        for (uint32_t t : c.triangles) {
+            Vec2d q[3];
+            for (int k = 0; k < 3; ++k) {
+                q[k] = atlas.texelOf(static_cast<int>(ci), mesh.points[mesh.triangles[t][k]]);
+                atlas.cornerUv[t][k] = {q[k].x / atlas.widthPx, q[k].y / atlas.heightPx};
+            }
+            const double area = orient(q[0], q[1], q[2]);
+            if (area == 0) continue;
+            const double s = area > 0 ? 1.0 : -1.0, eps = 1e-9 * std::fabs(area);
+            const int xLo = std::max(c.x0Px, static_cast<int>(std::floor(std::min({q[0].x, q[1].x, q[2].x}) - 0.5)));
+            const int xHi = std::min(c.x0Px + c.widthPx - 1, static_cast<int>(std::ceil(std::max({q[0].x, q[1].x, q[2].x}))));
+            const int yLo = std::max(c.y0Px, static_cast<int>(std::floor(std::min({q[0].y, q[1].y, q[2].y}) - 0.5)));
+            const int yHi = std::min(c.y0Px + c.heightPx - 1, static_cast<int>(std::ceil(std::max({q[0].y, q[1].y, q[2].y}))));
+            for (int y = yLo; y <= yHi; ++y)
+                for (int x = xLo; x <= xHi; ++x) {
+                    const Vec2d m{x + 0.5, y + 0.5};
+                    const double e0 = s * orient(q[1], q[2], m), e1 = s * orient(q[2], q[0], m),
+                                 e2 = s * orient(q[0], q[1], m);
+                    if (e0 < -eps || e1 < -eps || e2 < -eps) continue;
+                    const bool inside = e0 > eps && e1 > eps && e2 > eps;
+                    const size_t i = static_cast<size_t>(y) * atlas.widthPx + x;
+                    if (atlas.texelTriangle[i] >= 0) {
+                        if (inside && strict[i])
+                            throw RuntimeError("surface texture: chart " + std::to_string(ci) +
+                                               " folds over itself in its projection (triangles " +
+                                               std::to_string(atlas.texelTriangle[i]) + " and " + std::to_string(t) +
+                                               " cover one texel); meshes of that shape need their own UVs");
+                        continue;
+                    }
+                    atlas.texelTriangle[i] = static_cast<int32_t>(t);
+                    atlas.texelChart[i] = static_cast<int32_t>(ci);
+                    strict[i] = inside;
+                }
+        }
+    }
+    return atlas;
+}
+
+SurfaceTextures bakeTextures(const WoodField& field, const TriangleMesh& mesh, const Placement& placement,
+                             const UvAtlas& atlas, const TextureOptions& o) {
+    const auto start = std::chrono::steady_clock::now();
+    const int k = static_cast<int>(std::lround(std::sqrt(static_cast<double>(o.spp))));
+    if (o.spp < 1 || k * k != o.spp || k > 16)
+        throw InputError("--spp: expected a square number of samples per texel (1, 4, 9, 16, … 256), got " +
+                         std::to_string(o.spp));
+    const int W = atlas.widthPx, H = atlas.heightPx;
+    SurfaceTextures result;
+    result.image = ImageF(W, H);
+    ImageF& img = result.image;
+    float* color[3] = {img.add("color.R"), img.add("color.G"), img.add("color.B")};
+    float* fiber[3] = {img.add("fiber.X"), img.add("fiber.Y"), img.add("fiber.Z")};
+    float* aniso[2] = {img.add("anisotropy.U"), img.add("anisotropy.V")};
+    float* strength = img.add("anisotropy.strength");
+    float* vessel = img.add("vessel.V");
+    float* insidePlane = img.add("inside.V");
+
+    const Attribute& colorAttr = attribute("color");
+    const Attribute& fiberAttr = attribute("fiber");
+    const Attribute& vesselAttr = attribute("vessel");
+    const bool haveVessels = vesselAttr.availableIn(field.config());
+
+    // One task per texel line of a chart: its rows, or its columns where v runs closer to the
+    // tree axis than u (the field shares a column among consecutive points of equal x and z).
+    struct Line {
+        int chart, index;
+        bool alongV;
+    };
+    std::vector<Line> rows;
+    for (size_t ci = 0; ci < atlas.charts.size(); ++ci) {
+        const UvChart& c = atlas.charts[ci];
+        const bool alongV = std::fabs(placement.dirToLog(c.vPart).y) > std::fabs(placement.dirToLog(c.uPart).y);
+        if (alongV)
+            for (int x = c.x0Px; x < c.x0Px + c.widthPx; ++x) rows.push_back({static_cast<int>(ci), x, true});
+        else
+            for (int y = c.y0Px; y < c.y0Px + c.heightPx; ++y) rows.push_back({static_cast<int>(ci), y, false});
+    }
+
+    const double stepMm = (1.0 / atlas.texelsPerMm) / k;
+    std::atomic<uint64_t> covered{0};
+    auto body = [&](const tbb::blocked_range<size_t>& range) {
+        std::vector<int> xs;
+        std::vector<Vec3d> points;
+        std::vector<Footprint> footprints;
+        std::vector<float> colorV, fiberV, vesselV;
+        std::vector<uint8_t> in;
+        uint64_t coveredHere = 0;
+        for (size_t r = range.begin(); r != range.end(); ++r) {
+            const Line line = rows[r];
+            const UvChart& c = atlas.charts[line.chart];
+            // The line's covered texels (their position along it) and, for texel ti and sub-grid
+            // cell (sx, sy), its sample's index: the line's sub-lines in turn, each along the line.
+            xs.clear();
+            const int from = line.alongV ? c.y0Px : c.x0Px, to = from + (line.alongV ? c.heightPx : c.widthPx);
+            for (int q = from; q < to; ++q) {
+                const size_t i = line.alongV ? static_cast<size_t>(q) * W + line.index : static_cast<size_t>(line.index) * W + q;
+                if (atlas.texelChart[i] == line.chart) xs.push_back(q);
+            }
+            if (xs.empty()) continue;
+            const size_t count = xs.size();
+            auto sampleIndex = [&](size_t ti, int sx, int sy) {
+                return line.alongV ? (static_cast<size_t>(sx) * count + ti) * k + sy
+                                   : (static_cast<size_t>(sy) * count + ti) * k + sx;
+            };
+            coveredHere += xs.size();
+            const size_t n = xs.size() * k * k;
+            points.resize(n);
+            footprints.resize(n);
+            for (size_t ti = 0; ti < count; ++ti) {
+                const int x = line.alongV ? line.index : xs[ti], y = line.alongV ? xs[ti] : line.index;
+                const uint32_t t = static_cast<uint32_t>(atlas.texelTriangle[static_cast<size_t>(y) * W + x]);
+                const auto& tri = mesh.triangles[t];
+                const Vec3d& p0 = mesh.points[tri[0]];
+                const Vec3d nT = triangleNormal(mesh, t);
+                const double na = dot(nT, c.uPart), nb = dot(nT, c.vPart), nw = dot(nT, c.normalPart);
+                const double a0 = dot(p0, c.uPart), b0 = dot(p0, c.vPart), w0 = dot(p0, c.normalPart);
+                // The surface's derivatives along the chart's u and v (mm per mm): the axis
+                // directions lifted onto the triangle's plane.
+                const Vec3d dPda = c.uPart + c.normalPart * (-na / nw), dPdb = c.vPart + c.normalPart * (-nb / nw);
+                Footprint fp;
+                fp.halfAxis[0] = placement.dirToLog(dPda) * (0.5 * stepMm);
+                fp.halfAxis[1] = placement.dirToLog(-dPdb) * (0.5 * stepMm);  // slice's "up" is −v
+                for (int sy = 0; sy < k; ++sy)
+                    for (int sx = 0; sx < k; ++sx) {
+                        const double a = c.uMinMm + ((x - c.x0Px) + (sx + 0.5) / k) / atlas.texelsPerMm;
+                        const double b = c.vMinMm + ((y - c.y0Px) + (sy + 0.5) / k) / atlas.texelsPerMm;
+                        const double w = w0 - (na * (a - a0) + nb * (b - b0)) / nw;
+                        const Vec3d pPart = c.uPart * a + c.vPart * b + c.normalPart * w;
+                        const size_t s = sampleIndex(ti, sx, sy);
+                        points[s] = placement.toLog(pPart);
+                        footprints[s] = fp;
+                    }
+            }
+            colorV.resize(3 * n);
+            fiberV.resize(3 * n);
+            in.resize(n);
+            FieldOutputs out;
+            out.inside = in.data();
+            out.add(colorAttr, colorV.data());
+            out.add(fiberAttr, fiberV.data());
+            if (haveVessels) {
+                vesselV.resize(n);
+                out.add(vesselAttr, vesselV.data());
+            }
+            field.sample(points.data(), footprints.data(), n, out);
+
+            for (size_t ti = 0; ti < count; ++ti) {
+                const int x = line.alongV ? line.index : xs[ti], y = line.alongV ? xs[ti] : line.index;
+                const size_t pix = static_cast<size_t>(y) * W + x;
+                double sumC[3] = {0, 0, 0}, sumV = 0;
+                Vec3d sumF{0, 0, 0};
+                int m = 0;
+                // As slice() sums a pixel: sub-rows, then along them; the samples inside the log.
+                for (int sy = 0; sy < k; ++sy)
+                    for (int sx = 0; sx < k; ++sx) {
+                        const size_t s = sampleIndex(ti, sx, sy);
+                        if (!in[s]) continue;
+                        ++m;
+                        for (int q = 0; q < 3; ++q) sumC[q] += colorV[3 * s + q];
+                        sumF.x += fiberV[3 * s], sumF.y += fiberV[3 * s + 1], sumF.z += fiberV[3 * s + 2];
+                        if (haveVessels) sumV += vesselV[s];
+                    }
+                insidePlane[pix] = static_cast<float>(static_cast<double>(m) / (k * k));
+                if (m == 0) continue;
+                const double inv = 1.0 / m;
+                for (int q = 0; q < 3; ++q) color[q][pix] = static_cast<float>(sumC[q] * inv);
+                vessel[pix] = static_cast<float>(sumV * inv);
+                const Vec3d fPart = placement.dirToPart(normalize(sumF));
+                for (int q = 0; q < 3; ++q) fiber[q][pix] = static_cast<float>(fPart[q]);
+                // Tangent space of the texel's triangle: T along +u, B along +v, both in the surface.
+                const uint32_t t = static_cast<uint32_t>(atlas.texelTriangle[pix]);
+                const Vec3d n = normalize(triangleNormal(mesh, t));
+                const double na = dot(n, c.uPart), nb = dot(n, c.vPart), nw = dot(n, c.normalPart);
+                const Vec3d dPda = c.uPart + c.normalPart * (-na / nw), dPdb = c.vPart + c.normalPart * (-nb / nw);
+                const Vec3d T = normalize(dPda - n * dot(dPda, n));
+                Vec3d B = dPdb - n * dot(dPdb, n);
+                B = normalize(B - T * dot(B, T));
+                const Vec3d inPlane = fPart - n * dot(fPart, n);
+                const double len = length(inPlane);
+                strength[pix] = static_cast<float>(len);
+                const double u = dot(inPlane, T), v = dot(inPlane, B), l2 = std::sqrt(u * u + v * v);
+                if (len > 0 && l2 > 0) {
+                    aniso[0][pix] = static_cast<float>(u / l2);
+                    aniso[1][pix] = static_cast<float>(v / l2);
+                }
+            }
+        }
+        covered += coveredHere;
+    };
+    tbb::task_arena arena(o.threads > 0 ? o.threads : tbb::task_arena::automatic);
+    arena.execute([&] { tbb::parallel_for(tbb::blocked_range<size_t>(0, rows.size()), body); });
+    result.coveredTexels = covered.load();
+    result.samples = result.coveredTexels * static_cast<uint64_t>(o.spp);
+
+    // Dilation, chart by chart within its padded rectangle (rectangles never meet): ring r gives
+    // each empty texel the value of its first neighbour filled before ring r (edge neighbours
+    // first, then corners, in a fixed order) — the value of a nearest covered texel.
+    std::vector<int> filled(static_cast<size_t>(W) * H, -1);  // the ring a texel was filled in
+    for (size_t i = 0; i < filled.size(); ++i)
+        if (atlas.texelChart[i] >= 0) filled[i] = 0;
+    static const int kNeighbours[8][2] = {{-1, 0}, {1, 0}, {0, -1}, {0, 1}, {-1, -1}, {1, -1}, {-1, 1}, {1, 1}};
+    std::vector<float*> planes;
+    for (const auto& named : result.image.planes()) planes.push_back(img.find(named.first));
+    for (const UvChart& c : atlas.charts) {
+        const int xLo = std::max(0, c.x0Px - atlas.paddingPx), xHi = std::min(W, c.x0Px + c.widthPx + atlas.paddingPx);
+        const int yLo = std::max(0, c.y0Px - atlas.paddingPx), yHi = std::min(H, c.y0Px + c.heightPx + atlas.paddingPx);
+        for (int ring = 1; ring <= atlas.paddingPx; ++ring)
+            for (int y = yLo; y < yHi; ++y)
+                for (int x = xLo; x < xHi; ++x) {
+                    const size_t i = static_cast<size_t>(y) * W + x;
+                    if (filled[i] >= 0) continue;
+                    for (const auto& d : kNeighbours) {
+                        const int nx = x + d[0], ny = y + d[1];
+                        if (nx < xLo || nx >= xHi || ny < yLo || ny >= yHi) continue;
+                        const size_t j = static_cast<size_t>(ny) * W + nx;
+                        if (filled[j] < 0 || filled[j] >= ring) continue;
+                        for (float* plane : planes) plane[i] = plane[j];
+                        filled[i] = ring;
+                        break;
+                    }
+                }
+    }
+    result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return result;
+}
+
+void writeTexturePng(const std::string& path, const SurfaceTextures& textures) {
+    const ImageF& img = textures.image;
+    writePng(path, img.width(), img.height(),
+             toSrgb8(img.find("color.R"), img.find("color.G"), img.find("color.B"), img.width(), img.height()).data());
+}
+
+}  // namespace xylo
