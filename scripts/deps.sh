@@ -22,6 +22,19 @@ for p in "${packages[@]}"; do
   fi
 done
 
+# The Khronos glTF validator (npm's gltf-validator; node and npm come with the machine), for the
+# .glb tests: into /usr/local/lib/xylo-node, once.
+validator=/usr/local/lib/xylo-node/node_modules/gltf-validator
+if [ ! -d "$validator" ]; then
+  if [ "$(id -u)" -ne 0 ]; then
+    echo "deps: the glTF validator is missing: run as root (or: sudo $0) to install it" >&2
+    exit 1
+  fi
+  echo "deps: installing the Khronos glTF validator (npm gltf-validator 2.0.0-dev.3.10)"
+  mkdir -p /usr/local/lib/xylo-node
+  npm install --prefix /usr/local/lib/xylo-node gltf-validator@2.0.0-dev.3.10 --no-audit --no-fund >/dev/null
+fi
+
 if [ ${#missing[@]} -eq 0 ]; then
   echo "deps: all ${#packages[@]} packages present"
   exit 0

@@ -142,7 +142,26 @@ print(n)
             self.assertIn(words, inp)
         r = self.run_xylo("cut", self.log, "--mesh", mesh, "-o", out, "--outputs", "vdb,stl")
         self.assertEqual(r.returncode, 2)
-        self.assertIn('--outputs: expected vdb and/or tet (comma-separated), got "stl"', r.stderr)
+        self.assertIn('--outputs: expected some of vdb, glb, tet (comma-separated), got "stl"', r.stderr)
+
+    def test_a_part_is_written_as_a_textured_glb_the_validator_accepts(self):
+        mesh = self.tmp / "rail.obj"
+        box_obj(mesh, (0, 0, 0), (24, 300, 18))
+        out = self.tmp / "out"
+        r = self.run_xylo("cut", self.log, "--mesh", mesh, "-o", out, "--outputs", "glb", "--texels-per-mm", "2")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertEqual(sorted(p.name for p in out.iterdir()), ["cutlist.json", "rail.glb"])
+        v = subprocess.run(["node", str(Path(__file__).resolve().parents[1] / "validate_gltf.js"), str(out / "rail.glb")],
+                           capture_output=True, text=True)
+        self.assertEqual(v.returncode, 0, v.stderr)
+        errors, warnings, _ = map(int, v.stdout.split()[:3])
+        self.assertEqual((errors, warnings), (0, 0), v.stderr)
+        self.assertIn("KHR_materials_anisotropy", v.stdout)
+        # A texture over the cap is refused with the resolution that fits.
+        r = self.run_xylo("cut", self.log, "--mesh", mesh, "-o", self.tmp / "big", "--outputs", "glb",
+                          "--texels-per-mm", "100")
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("would fit", r.stderr)
 
     def test_a_mesh_with_a_hole_is_refused_naming_it_and_nothing_is_written(self):
         mesh = self.tmp / "shelf.obj"

@@ -16,7 +16,8 @@ add_library(xylo_cut STATIC
   cut.cpp
   tet_mesh.cpp
   fe_mesh.cpp
-  surface_texture.cpp)
+  surface_texture.cpp
+  gltf_out.cpp)
 target_link_libraries(xylo_cut PUBLIC xylo_bake xylo_image PRIVATE CGAL::CGAL Eigen3::Eigen TinyGLTF::TinyGLTF PkgConfig::CAIRO
                                                 tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
 # Fairing (hole filling) and the oriented bounding box need Eigen (NOTES.md).

@@ -335,6 +335,22 @@ CutResult cutParts(const LogConfig& config, const CutOptions& o, const std::func
             say("wrote " + cp.file + ": " + std::to_string(cp.activeVoxels) + " voxels, " +
                 formatNumber(std::round(cp.massKg * 1000) / 1000) + " kg");
         }
+        if (o.glb) {
+            const UvAtlas atlas = makeAtlas(parts[i].mesh, o.texelsPerMm, o.maxTexturePx, 4);
+            TextureOptions to;
+            to.threads = o.bake.threads;
+            if (o.bake.progress) std::fprintf(stderr, "texturing %s ...", parts[i].name.c_str()), std::fflush(stderr);
+            const SurfaceTextures tex = bakeTextures(field, parts[i].mesh, placed[i].placement, atlas, to);
+            if (o.bake.progress) std::fprintf(stderr, "\r\033[K");
+            if (o.bake.interrupt && o.bake.interrupt->load()) throw Interrupted();
+            cp.textureSeconds = tex.seconds;
+            cp.glbFile = stemOf(parts[i].name) + ".glb";
+            cp.glbInfo = writeGlb(staging.path(cp.glbFile), parts[i].name, parts[i].mesh, atlas, tex);
+            staged.push_back(cp.glbFile);
+            say("wrote " + cp.glbFile + ": " + std::to_string(atlas.widthPx) + " × " + std::to_string(atlas.heightPx) +
+                " texels of " + formatNumber(1 / o.texelsPerMm) + " mm, " + std::to_string(cp.glbInfo.vertices) +
+                " vertices");
+        }
         if (o.tet) {
             FeOptions fe = o.fe;
             if (!(fe.tet.tetSizeMm > 0)) fe.tet.tetSizeMm = 2 * placed[i].box.halfMm[2] / 4;
@@ -369,6 +385,7 @@ CutResult cutParts(const LogConfig& config, const CutOptions& o, const std::func
         p["name"] = cp.part.name;
         p["source"] = cp.part.source;
         if (!cp.file.empty()) p["file"] = cp.file;
+        if (!cp.glbFile.empty()) p["glb"] = cp.glbFile;
         if (!cp.vtu.empty())
             p["fe"] = {{"vtu", cp.vtu},
                        {"inp", cp.inp},
@@ -436,6 +453,7 @@ CutResult cutParts(const LogConfig& config, const CutOptions& o, const std::func
                           {"mask_seconds", cp.maskSeconds},
                           {"compute_seconds", cp.computeSeconds},
                           {"write_seconds", cp.writeSeconds},
+                          {"texture_seconds", cp.textureSeconds},
                           {"tetgen_seconds", cp.fe.tetgenSeconds},
                           {"fe_frames_seconds", cp.fe.framesSeconds},
                           {"fe_write_seconds", cp.fe.writeSeconds}});

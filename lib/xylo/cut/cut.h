@@ -8,6 +8,7 @@
 
 #include "xylo/config/config.h"
 #include "xylo/cut/fe_mesh.h"
+#include "xylo/cut/gltf_out.h"
 #include "xylo/cut/mesh_intake.h"
 #include "xylo/cut/part_bake.h"
 #include "xylo/cut/placement.h"
@@ -55,6 +56,11 @@ struct CutOptions {
     /// --outputs: PART.vdb (the part grids) and PART.vtu + PART.inp (TetGen's tetrahedra with the
     /// wood's material axes per element, for FE analysis); both by default.
     bool vdb = true, tet = true;
+    /// --outputs glb: PART.glb, the part's surface textured from the field (base colour, the fibre
+    /// for KHR_materials_anisotropy), `texelsPerMm` on the surface, no side over maxTexturePx.
+    bool glb = true;
+    double texelsPerMm = 4;
+    int maxTexturePx = 8192;
     /// The FE meshes' options; fe.tet.tetSizeMm 0: each part's least box extent / 4 (four
     /// quadratic elements across its thinnest side, enough for bending within a few per cent).
     FeOptions fe;
@@ -68,6 +74,9 @@ struct CutPart {
     PlacedPart placed;
     std::string file;  ///< the .vdb, in outDir ("" when not asked for)
     std::string vtu, inp;  ///< the FE mesh's files, in outDir ("" when not asked for)
+    std::string glbFile;   ///< the textured mesh, in outDir ("" when not asked for)
+    GlbFiles glbInfo;
+    double textureSeconds = 0;
     FeFiles fe;
     uint64_t activeVoxels = 0;
     double massKg = 0, voxelVolumeMm3 = 0, setupSeconds = 0, maskSeconds = 0, computeSeconds = 0, writeSeconds = 0;

@@ -10,6 +10,7 @@
 #include <cstring>
 #include <filesystem>
 #include <memory>
+#include <stdexcept>
 
 #include <png.h>
 
@@ -36,6 +37,8 @@ struct PngState {
     char message[256];
     FILE* fp;
     const uint8_t* rgbIn;  // writing
+    std::vector<uint8_t>* memOut;  // writing to memory instead of fp (encodePng)
+    bool srgb;             // writing: an sRGB chunk (colour), or none (data)
     uint8_t* rgbOut;       // reading: malloc'd, owned by the caller after success
     png_uint_32 width, height;
 };
@@ -51,11 +54,18 @@ void onPngError(png_structp png, png_const_charp message) {
 // Warnings (benign chunk problems) are not worth a line on the user's terminal.
 void onPngWarning(png_structp, png_const_charp) {}
 
+void appendBytes(png_structp png, png_bytep data, png_size_t length) {
+    auto* st = static_cast<PngState*>(png_get_io_ptr(png));
+    st->memOut->insert(st->memOut->end(), data, data + length);
+}
+void flushNothing(png_structp) {}
+
 void writeRows(png_structp png, png_infop info, PngState* st) {
-    png_init_io(png, st->fp);
+    if (st->memOut) png_set_write_fn(png, st, appendBytes, flushNothing);
+    else png_init_io(png, st->fp);
     png_set_IHDR(png, info, st->width, st->height, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
                  PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-    png_set_sRGB_gAMA_and_cHRM(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
+    if (st->srgb) png_set_sRGB_gAMA_and_cHRM(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
     png_write_info(png, info);
     const size_t rowBytes = static_cast<size_t>(st->width) * 3;
     for (png_uint_32 y = 0; y < st->height; ++y) png_write_row(png, st->rgbIn + rowBytes * y);
@@ -155,6 +165,7 @@ void writePng(const std::string& path, int width, int height, const uint8_t* rgb
     st.fp = std::fopen(file.tempPath().c_str(), "wb");
     if (!st.fp) throw RuntimeError(path + ": cannot create the PNG file: " + std::strerror(errno));
     st.rgbIn = rgb;
+    st.srgb = true;
     st.width = static_cast<png_uint_32>(width);
     st.height = static_cast<png_uint_32>(height);
     const bool ok = writePngFile(&st);
@@ -163,6 +174,19 @@ void writePng(const std::string& path, int width, int height, const uint8_t* rgb
     if (!ok) throw RuntimeError(path + ": cannot write the PNG file: " + st.message);
     if (!streamOk || !closed) throw RuntimeError(path + ": cannot write the PNG file: " + std::strerror(errno));
     file.commit();
+}
+
+std::vector<uint8_t> encodePng(int width, int height, const uint8_t* rgb, bool srgb) {
+    if (width < 1 || height < 1 || !rgb) throw std::invalid_argument("encodePng: no pixels");
+    std::vector<uint8_t> out;
+    PngState st{};
+    st.memOut = &out;
+    st.rgbIn = rgb;
+    st.srgb = srgb;
+    st.width = static_cast<png_uint_32>(width);
+    st.height = static_cast<png_uint_32>(height);
+    if (!writePngFile(&st)) throw RuntimeError(std::string("cannot encode a PNG: ") + st.message);
+    return out;
 }
 
 std::vector<uint8_t> readPng(const std::string& path, int& width, int& height) {

@@ -19,6 +19,10 @@ std::vector<uint8_t> toSrgb8(const float* r, const float* g, const float* b, int
 /// Throws InputError for width or height < 1 or a null `rgb`; RuntimeError if writing fails.
 void writePng(const std::string& path, int width, int height, const uint8_t* rgb);
 
+/// The PNG file's bytes in memory (a glTF's embedded image): `srgb` marks it sRGB (colour);
+/// false writes no colour-space chunk (data: directions, masks). RuntimeError if libpng fails.
+std::vector<uint8_t> encodePng(int width, int height, const uint8_t* rgb, bool srgb);
+
 /// Reads any PNG (grey, palette, RGB, with or without alpha, 1 to 16 bits, interlaced or not)
 /// as 8-bit RGB, interleaved, row 0 at the top; sets `width` and `height` in pixels.
 /// libpng's transforms do the conversion: palette and low-bit grey are expanded, 16-bit samples
