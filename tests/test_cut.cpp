@@ -7,6 +7,7 @@
 
 #include <openvdb/tools/Interpolation.h>
 
+#include "cut_test_util.h"
 #include "test_util.h"
 #include "xylo/bake/vdb_io.h"
 #include "xylo/core/error.h"
@@ -29,13 +30,7 @@ years = 40
 width_mm = 3
 )";
 
-MeshPart partOf(const std::string& name, TriangleMesh mesh) {
-    MeshPart p;
-    p.name = name;
-    p.mesh = std::move(mesh);
-    p.volumeMm3 = signedVolume(p.mesh);
-    return p;
-}
+using test::partOf;
 
 PartBakeOptions options(double voxelMm, std::vector<const Attribute*> grids) {
     PartBakeOptions o;

@@ -14,6 +14,7 @@
 
 #include <sys/stat.h>
 
+#include "cut_test_util.h"
 #include "test_util.h"
 #include "xylo/config/load.h"
 #include "xylo/core/error.h"
@@ -49,15 +50,8 @@ private:
     fs::path mPath;
 };
 
-/// A command's exit status and its standard output.
-std::pair<int, std::string> run(const std::string& command) {
-    std::string out;
-    FILE* pipe = popen(command.c_str(), "r");
-    if (!pipe) return {-1, out};
-    char buf[4096];
-    for (size_t n; (n = fread(buf, 1, sizeof buf, pipe)) > 0;) out.append(buf, n);
-    return {pclose(pipe), out};
-}
+using test::partOf;
+using test::runCommand;
 
 std::string readText(const std::string& path) {
     std::ifstream in(path);
@@ -66,13 +60,6 @@ std::string readText(const std::string& path) {
     return ss.str();
 }
 
-MeshPart partOf(const std::string& name, TriangleMesh mesh) {
-    MeshPart p;
-    p.name = name;
-    p.mesh = std::move(mesh);
-    p.volumeMm3 = signedVolume(p.mesh);
-    return p;
-}
 
 PlacementRequest placeAt(double x, double y, double z, double rx, double ry, double rz) {
     PlacementRequest q;
@@ -368,7 +355,7 @@ TEST(FeFrames, VtuReadsBackWithMeshioAndInpHasItsSections) {
         "print(c.type, len(c.data), len(m.points), L.shape[0], L.shape[1], m.cell_data['density'][0].min() > 0, "
         "abs((L * L).sum(axis=1) - 1).max() < 1e-9)\n";
     std::ofstream(dir.file("read.py")) << script;
-    const auto [status, out] = run("/usr/bin/python3 " + dir.file("read.py") + " 2>&1");
+    const auto [status, out] = runCommand("/usr/bin/python3 " + dir.file("read.py") + " 2>&1");
     ASSERT_EQ(status, 0) << out;
     std::ostringstream expected;
     expected << "tetra10 " << files.elements << " " << files.nodes << " " << files.elements << " 3 True True";
@@ -456,7 +443,7 @@ Cantilever solveCantilever(const std::string& configText, const PlacementRequest
     job << "*BOUNDARY\nFIX, 1, 3\n*STEP\n*STATIC\n*CLOAD\nTIP, 1, " << kLoadN / double(tip.size())
         << "\n*NODE PRINT, NSET=TIP\nU\n*END STEP\n";
     job.close();
-    const auto [status, out] = run("cd " + dir.path().string() + " && OMP_NUM_THREADS=1 /usr/bin/ccx -i job 2>&1");
+    const auto [status, out] = runCommand("cd " + dir.path().string() + " && OMP_NUM_THREADS=1 /usr/bin/ccx -i job 2>&1");
     Cantilever c;
     c.ccxLog = out;
     c.elements = fe.elementCount();

@@ -3,11 +3,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include <cstdio>
-#include <memory>
-
 #include <tiny_gltf.h>
 
+#include "cut_test_util.h"
 #include "test_util.h"
 #include "xylo/cut/gltf_out.h"
 #include "xylo/cut/shapes.h"
@@ -15,14 +13,6 @@
 
 namespace xylo {
 namespace {
-
-std::string run(const std::string& command) {
-    std::unique_ptr<FILE, int (*)(FILE*)> p(popen(command.c_str(), "r"), pclose);
-    std::string out;
-    char buf[512];
-    while (p && std::fgets(buf, sizeof buf, p.get())) out += buf;
-    return out;
-}
 
 TEST(Glb, ABoxPartIsAValidTexturedGlbWithTheAnisotropyExtension) {
     const LogConfig config = test::config(R"(xylo = 1
@@ -60,7 +50,7 @@ spiral = 0.05
     EXPECT_EQ(model.materials[0].extensions.count("KHR_materials_anisotropy"), 1u);
 
     // The Khronos validator: no errors, no warnings.
-    const std::string report = run("node " XYLO_TESTS_DIR "/validate_gltf.js " + path.path() + " 2>&1");
+    const std::string report = test::runCommand("node " XYLO_TESTS_DIR "/validate_gltf.js " + path.path() + " 2>&1").second;
     int errors = -1, warnings = -1, infos = -1;
     ASSERT_EQ(std::sscanf(report.c_str(), "%d %d %d", &errors, &warnings, &infos), 3)
         << "the validator did not run (scripts/deps.sh installs it): " << report;

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <string>
 
+#include "cut_test_util.h"
 #include "test_util.h"
 #include "xylo/core/error.h"
 #include "xylo/cut/placement.h"
@@ -42,13 +43,7 @@ radius_mm = 0.05
 constexpr double kTexelsPerMm = 4;  // 0.25 mm texels: every sample coordinate below is exact in binary
 constexpr int kPadding = 2;
 
-MeshPart partOf(TriangleMesh mesh) {
-    MeshPart p;
-    p.name = "box";
-    p.mesh = std::move(mesh);
-    p.volumeMm3 = signedVolume(p.mesh);
-    return p;
-}
+MeshPart partOf(TriangleMesh mesh) { return test::partOf("box", std::move(mesh)); }
 
 /// A 20 × 80 × 12 mm box about the origin of its frame.
 TriangleMesh boxMesh() { return shapes::box({-10, -40, -6}, {10, 40, 6}); }

@@ -38,4 +38,26 @@ std::string tomlArray(const std::vector<double>& values) {
     return out + "]";
 }
 
+Override voxelOverride(const std::string& text) {
+    char* end = nullptr;
+    const double v = std::strtod(text.c_str(), &end);
+    if (*end != 0 || !(v > 0) || !std::isfinite(v)) throw InputError("--voxel: expected a voxel size in mm > 0, got " + text);
+    return {"bake.voxel_mm", text, "--voxel " + text};
+}
+
+Override gridsOverride(const std::string& text) {
+    std::string list = "[";
+    std::stringstream ss(text);
+    int i = 0;
+    for (std::string g; std::getline(ss, g, ',');)
+        if (!g.empty()) list += (i++ ? ", \"" : "\"") + g + "\"";
+    return {"bake.grids", list + "]", "--grids " + text};
+}
+
+WorldUnits parseWorldUnits(const std::string& text) {
+    if (text == "m") return WorldUnits::Metres;
+    if (text == "mm") return WorldUnits::Millimetres;
+    throw InputError("--units: expected m or mm, got " + text);
+}
+
 }  // namespace xylo::cli

@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "xylo/bake/bake.h"  // WorldUnits
+#include "xylo/config/load.h"  // Override
 #include "xylo/core/vec.h"
 
 namespace xylo::cli {
@@ -14,5 +16,12 @@ std::vector<double> parseNumbers(const std::string& text, size_t count, const st
 Vec3d parseVec3(const std::string& text, const std::string& option);
 /// The numbers as a TOML array ("[1, 2, 3]"), for overrides.
 std::string tomlArray(const std::vector<double>& values);
+
+/// --voxel MM as the override of bake.voxel_mm; InputError unless a finite number > 0.
+Override voxelOverride(const std::string& text);
+/// --grids a,b,c as the override of bake.grids (empty names skipped; the config checks the rest).
+Override gridsOverride(const std::string& text);
+/// --units m|mm; InputError otherwise.
+WorldUnits parseWorldUnits(const std::string& text);
 
 }  // namespace xylo::cli

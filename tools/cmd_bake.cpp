@@ -43,29 +43,13 @@ int runBake(const BakeArgs& a) {
     sources.patches = a.patches;
     for (const std::string& s : a.sets) sources.overrides.push_back(parseSetOption(s));
     if (a.seed >= 0) sources.overrides.push_back({"seed", std::to_string(a.seed), "--seed"});
-    if (!a.voxel.empty()) {
-        char* end = nullptr;
-        const double v = std::strtod(a.voxel.c_str(), &end);
-        if (*end != 0 || !(v > 0) || !std::isfinite(v))
-            throw InputError("--voxel: expected a voxel size in mm > 0, got " + a.voxel);
-        sources.overrides.push_back({"bake.voxel_mm", a.voxel, "--voxel " + a.voxel});
-    }
+    if (!a.voxel.empty()) sources.overrides.push_back(voxelOverride(a.voxel));
     if (!a.region.empty())
         sources.overrides.push_back(
             {"bake.region_mm", tomlArray(parseNumbers(a.region, 6, "--region", "x0,y0,z0,x1,y1,z1 in mm")),
              "--region " + a.region});
-    if (a.gridsGiven) {
-        std::string list = "[";
-        std::stringstream ss(a.grids);
-        int i = 0;
-        for (std::string g; std::getline(ss, g, ',');)
-            if (!g.empty()) list += (i++ ? ", \"" : "\"") + g + "\"";
-        sources.overrides.push_back({"bake.grids", list + "]", "--grids " + a.grids});
-    }
-    WorldUnits units;
-    if (a.units == "m") units = WorldUnits::Metres;
-    else if (a.units == "mm") units = WorldUnits::Millimetres;
-    else throw InputError("--units: expected m or mm, got " + a.units);
+    if (a.gridsGiven) sources.overrides.push_back(gridsOverride(a.grids));
+    const WorldUnits units = parseWorldUnits(a.units);
 
     const LoadedConfig loaded = loadConfig(sources);
     for (const std::string& w : loaded.warnings) std::cerr << "xylo: warning: " << w << "\n";

@@ -38,22 +38,10 @@ int runCut(const CutArgs& a) {
     sources.patches = a.patches;
     for (const std::string& s : a.sets) sources.overrides.push_back(parseSetOption(s));
     if (a.seed >= 0) sources.overrides.push_back({"seed", std::to_string(a.seed), "--seed"});
-    if (!a.voxel.empty()) {
-        positive(a.voxel, "--voxel");
-        sources.overrides.push_back({"bake.voxel_mm", a.voxel, "--voxel " + a.voxel});
-    }
-    if (a.gridsGiven) {
-        std::string list = "[";
-        std::stringstream ss(a.grids);
-        int i = 0;
-        for (std::string g; std::getline(ss, g, ',');)
-            if (!g.empty()) list += (i++ ? ", \"" : "\"") + g + "\"";
-        sources.overrides.push_back({"bake.grids", list + "]", "--grids " + a.grids});
-    }
+    if (!a.voxel.empty()) sources.overrides.push_back(voxelOverride(a.voxel));
+    if (a.gridsGiven) sources.overrides.push_back(gridsOverride(a.grids));
     CutOptions o;
-    if (a.units == "m") o.bake.units = WorldUnits::Metres;
-    else if (a.units == "mm") o.bake.units = WorldUnits::Millimetres;
-    else throw InputError("--units: expected m or mm, got " + a.units);
+    o.bake.units = parseWorldUnits(a.units);
     if (!a.meshUnits.empty() && !a.scale.empty()) throw InputError("--mesh-units and --scale: give one of them");
     if (!a.meshUnits.empty()) o.intake.mmPerUnit = mmPerMeshUnit(a.meshUnits), o.unitsGiven = true;
     if (!a.scale.empty()) o.intake.mmPerUnit = positive(a.scale, "--scale"), o.unitsGiven = true;

@@ -83,7 +83,7 @@ openvdb::CoordBBox bakeIndexBox(const LogConfig& config, const BakeOptions& o) {
 void requireVoxels(const LogConfig& config, const BakeOptions& o) {
     if (!bakeIndexBox(config, o).empty()) return;
     const BoxMm log = WoodField::logBounds(Rings(config.rings, config.seed), config);
-    auto mm = [](double v) { return formatNumber(std::round(v * 1000) / 1000); };
+    auto mm = [](double v) { return formatDecimals(v, 3); };
     throw InputError("bake.region_mm: the region misses the log (which spans x, z in [" + mm(log.lo.x) + ", " +
                      mm(log.hi.x) + "] mm and y in [0, " + mm(log.hi.y) + "] mm), or holds no voxel centre at " +
                      formatNumber(o.voxelMm) + " mm");

@@ -24,6 +24,14 @@ inline std::string formatNumber(double value) {
     return buf;
 }
 
+/// A number rounded to `decimals` places (0 to 6) for messages, then as formatNumber ("12.5",
+/// "3"); −0 reads "0".
+inline std::string formatDecimals(double value, int decimals) {
+    static constexpr double kScale[] = {1, 10, 100, 1000, 1e4, 1e5, 1e6};
+    const double s = kScale[decimals < 0 ? 0 : decimals > 6 ? 6 : decimals];
+    return formatNumber(std::round(value * s) / s + 0.0);
+}
+
 /// A number to `digits` significant digits, for messages ("0.00415"; formatNumber keeps every digit).
 inline std::string formatSignificant(double value, int digits) {
     char buf[40];

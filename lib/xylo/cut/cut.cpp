@@ -35,7 +35,7 @@ double seconds(std::chrono::steady_clock::time_point since) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
 }
 
-std::string mm(double v) { return formatNumber(std::round(v * 10) / 10); }
+std::string mm(double v) { return formatDecimals(v, 1); }
 
 /// The nearest of `names` to `name`, for "did you mean".
 std::string nearest(const std::string& name, const std::vector<std::string>& names) {

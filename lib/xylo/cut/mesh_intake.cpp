@@ -54,7 +54,7 @@ constexpr double kMaxRebuildSurfaceVoxels = 4e6;  // keeps a rebuild of a long t
 Vec3d toVec(const Point& p) { return {p.x(), p.y(), p.z()}; }
 
 // Positions in messages to 0.1 µm: enough to find the spot, without the noise of a scaled float.
-std::string num(double v) { return formatNumber(std::round(v * 1e4) / 1e4 + 0.0); }
+std::string num(double v) { return formatDecimals(v, 4); }
 std::string mm(const Vec3d& p) { return "(" + num(p.x) + ", " + num(p.y) + ", " + num(p.z) + ") mm"; }
 
 struct CoordHash {

@@ -24,7 +24,7 @@ double seconds(std::chrono::steady_clock::time_point since) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
 }
 
-std::string mm(double v) { return formatNumber(std::round(v * 10) / 10); }
+std::string mm(double v) { return formatDecimals(v, 1); }
 
 }  // namespace
 

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <utility>
 
 #include "xylo/core/error.h"
 #include "xylo/core/format.h"
@@ -16,16 +17,23 @@ namespace {
 
 constexpr double kDeg = kPi / 180.0;
 
-std::string mm(double v) { return formatNumber(std::round(v * 10) / 10); }
+std::string mm(double v) { return formatDecimals(v, 1); }
 std::string point(const Vec3d& p) { return "(" + mm(p.x) + ", " + mm(p.y) + ", " + mm(p.z) + ")"; }
+
+/// The cosine and sine of a sawing pattern's angle between the box's middle axis and the
+/// tangential direction: flat 0°, quarter 90°, rift 45°, written out so that flat and quarter
+/// placements are exact.
+std::pair<double, double> sawingCosSin(Sawing s) {
+    if (s == Sawing::Flat) return {1.0, 0.0};
+    if (s == Sawing::Quarter) return {0.0, 1.0};
+    return {std::sqrt(0.5), std::sqrt(0.5)};
+}
 
 /// The end-face footprint's axes for a sawing pattern at azimuth φ: u1 (the box's middle axis)
 /// and u2 (its shortest, the widest face's normal), both horizontal. Flat: u2 radial; quarter:
-/// tangential; rift: half-way. cos and sin of the pattern's angle are written out, so that flat
-/// and quarter placements are exact.
+/// tangential; rift: half-way (sawingCosSin).
 void sawingAxes(Sawing s, double phiRad, Vec3d& u1, Vec3d& u2) {
-    const double c = s == Sawing::Flat ? 1.0 : s == Sawing::Quarter ? 0.0 : std::sqrt(0.5);
-    const double sn = s == Sawing::Flat ? 0.0 : s == Sawing::Quarter ? 1.0 : std::sqrt(0.5);
+    const auto [c, sn] = sawingCosSin(s);
     const Vec3d radial{std::cos(phiRad), 0, std::sin(phiRad)}, tangential{-std::sin(phiRad), 0, std::cos(phiRad)};
     u1 = tangential * c + radial * sn;
     u2 = cross(Vec3d{0, 1, 0}, u1);  // = radial·c − tangential·s: horizontal, y exactly 0
@@ -78,15 +86,13 @@ Placement explicitPlacement(const PartBox& box, const std::array<double, 6>& v) 
 /// The footprint's least distance from the pith: a box centred `d` from the pith along r̂ with
 /// half-extents h1 (along u1) and h2 (along u2); r̂·u1 = s, r̂·u2 = c (sawingAxes).
 double pithClearance(Sawing s, double d, double h1, double h2) {
-    const double c = s == Sawing::Flat ? 1.0 : s == Sawing::Quarter ? 0.0 : std::sqrt(0.5);
-    const double sn = s == Sawing::Flat ? 0.0 : s == Sawing::Quarter ? 1.0 : std::sqrt(0.5);
+    const auto [c, sn] = sawingCosSin(s);
     return std::hypot(std::max(d * sn - h1, 0.0), std::max(d * c - h2, 0.0));
 }
 
 /// The farthest corner's distance from the pith of a box centred `d` from it (sawingAxes' frame).
 double cornerRadius(Sawing s, double d, double h1, double h2) {
-    const double c = s == Sawing::Flat ? 1.0 : s == Sawing::Quarter ? 0.0 : std::sqrt(0.5);
-    const double sn = s == Sawing::Flat ? 0.0 : s == Sawing::Quarter ? 1.0 : std::sqrt(0.5);
+    const auto [c, sn] = sawingCosSin(s);
     double r = 0;
     for (int a = -1; a <= 1; a += 2)
         for (int b = -1; b <= 1; b += 2)
