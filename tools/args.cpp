@@ -38,6 +38,15 @@ std::string tomlArray(const std::vector<double>& values) {
     return out + "]";
 }
 
+const CLI::Validator kNonNegativeInteger(
+    [](std::string& s) -> std::string {
+        char* end = nullptr;
+        const long long v = std::strtoll(s.c_str(), &end, 10);
+        if (s.empty() || *end != 0 || v < 0) return "expected a whole number >= 0, got " + s;
+        return {};
+    },
+    "INT>=0");
+
 Override voxelOverride(const std::string& text) {
     char* end = nullptr;
     const double v = std::strtod(text.c_str(), &end);

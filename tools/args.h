@@ -8,6 +8,8 @@
 #include "xylo/config/load.h"  // Override
 #include "xylo/core/vec.h"
 
+#include <CLI/CLI.hpp>
+
 namespace xylo::cli {
 
 /// Exactly `count` finite numbers separated by commas; InputError "OPTION: expected WHAT, got TEXT".
@@ -21,6 +23,10 @@ std::string tomlArray(const std::vector<double>& values);
 Override voxelOverride(const std::string& text);
 /// --grids a,b,c as the override of bake.grids (empty names skipped; the config checks the rest).
 Override gridsOverride(const std::string& text);
+/// CLI11 validator: a whole number >= 0 (CLI11's own prints its 300-digit upper bound); for
+/// --threads and --seed.
+extern const CLI::Validator kNonNegativeInteger;
+
 /// --units m|mm; InputError otherwise.
 WorldUnits parseWorldUnits(const std::string& text);
 

@@ -27,15 +27,6 @@ struct BakeArgs {
     bool dryRun = false, quiet = false, gridsGiven = false;
 };
 
-/// CLI11 validator: a whole number >= 0 (CLI11's own prints its 300-digit upper bound).
-const CLI::Validator kNonNegativeInteger(
-    [](std::string& s) -> std::string {
-        char* end = nullptr;
-        const long long v = std::strtoll(s.c_str(), &end, 10);
-        if (s.empty() || *end != 0 || v < 0) return "expected a whole number >= 0, got " + s;
-        return {};
-    },
-    "INT>=0");
 
 int runBake(const BakeArgs& a) {
     ConfigSources sources;

@@ -146,8 +146,8 @@ Runner addCut(CLI::App& app) {
     cmd->add_option("--units", a->units, "world units of the grids: m (default) or mm");
     cmd->add_option("--set", a->sets, "override a config key (repeatable)")->expected(1)->take_all();
     cmd->add_option("--patch", a->patches, "merge a TOML fragment over the config (repeatable)")->expected(1)->take_all();
-    cmd->add_option("--seed", a->seed, "override the config's seed");
-    cmd->add_option("--threads", a->threads, "worker threads (default: all cores)");
+    cmd->add_option("--seed", a->seed, "override the config's seed")->check(kNonNegativeInteger);
+    cmd->add_option("--threads", a->threads, "worker threads (default: all cores)")->check(kNonNegativeInteger);
     cmd->add_flag("-q,--quiet", a->quiet, "no progress bar and no summary");
     return [a] { return runCut(*a); };
 }

@@ -276,7 +276,9 @@ print(n)
         for args, words in ((["--sawing", "diagonal"], "--sawing: expected flat, quarter or rift"),
                             (["--mesh-units", "ft"], "--mesh-units"),
                             (["--part", "rial"], "did you mean rail?"),
-                            (["--layout", str(self.tmp / "l.jpg")], "expected a .png or .svg")):
+                            (["--layout", str(self.tmp / "l.jpg")], "expected a .png or .svg"),
+                            (["--seed", "-5"], "expected a whole number >= 0, got -5"),
+                            (["--threads", "-1"], "expected a whole number >= 0, got -1")):
             r = self.run_xylo("cut", self.log, "--mesh", mesh, "-o", self.tmp / "out", *args)
             self.assertEqual(r.returncode, 2, args)
             self.assertIn(words, r.stderr)
