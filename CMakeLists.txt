@@ -57,6 +57,7 @@ pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 find_package(CGAL CONFIG REQUIRED)
 find_package(Eigen3 CONFIG REQUIRED)
 find_package(TinyGLTF CONFIG REQUIRED)
+find_package(tinyobjloader CONFIG REQUIRED)  # an OBJ's UVs (CGAL's reader drops them)
 # OpenVDB recommends a concurrent allocator; a bake allocates hundreds of thousands of leaf
 # nodes from several threads. Linked into the programs (xylo and the benchmark's reference
 # tool alike), it replaces malloc process-wide.

@@ -65,8 +65,9 @@ add_executable(xylo_fe_tests test_fe.cpp)
 target_link_libraries(xylo_fe_tests PRIVATE xylo_cut GTest::gmock GTest::gtest_main)
 gtest_discover_tests(xylo_fe_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
-# Surface textures: atlases of a part's mesh and texels baked from the field, checked against slices.
-add_executable(xylo_texture_tests test_texture.cpp test_gltf.cpp)
+# Surface textures: atlases of a part's mesh (xylo's charts, or its own UVs) and texels baked from the
+# field, checked against slices and single-point queries; .glb, OBJ and EXR outputs.
+add_executable(xylo_texture_tests test_texture.cpp test_gltf.cpp test_own_uvs.cpp)
 target_link_libraries(xylo_texture_tests PRIVATE xylo_cut xylo_slice GTest::gmock GTest::gtest_main)
 gtest_discover_tests(xylo_texture_tests DISCOVERY_TIMEOUT 60)
 target_compile_definitions(xylo_texture_tests PRIVATE XYLO_TESTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}")

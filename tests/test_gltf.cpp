@@ -45,8 +45,11 @@ spiral = 0.05
     // Positions in metres.
     const auto& posAcc = model.accessors[prim.attributes.at("POSITION")];
     EXPECT_NEAR(posAcc.maxValues[1], 0.080, 1e-7);
-    ASSERT_EQ(model.images.size(), 2u);
+    ASSERT_EQ(model.images.size(), 3u);  // colour, fibre direction, roughness
     EXPECT_EQ(model.images[0].width, atlas.widthPx);
+    const auto& pbr = model.materials[0].pbrMetallicRoughness;
+    EXPECT_GE(pbr.metallicRoughnessTexture.index, 0);
+    EXPECT_EQ(pbr.metallicFactor, 0.0);
     EXPECT_EQ(model.materials[0].extensions.count("KHR_materials_anisotropy"), 1u);
 
     // The Khronos validator: no errors, no warnings.

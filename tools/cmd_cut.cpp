@@ -19,7 +19,7 @@ namespace {
 
 struct CutArgs {
     std::string config, output, voxel, grids, units = "m", meshUnits, scale, sawing, pithDistance, height, azimuth,
-        place, cutlist, layout, rebuildVoxel, kerf, report, outputs = "vdb,glb,tet", tetSize, texels;
+        place, cutlist, layout, rebuildVoxel, kerf, report, outputs = "vdb,glb,obj,exr,tet", tetSize, texels;
     std::vector<std::string> meshes, parts, sets, patches;
     int64_t seed = -1;
     int threads = 0;
@@ -65,17 +65,19 @@ int runCut(const CutArgs& a) {
     }
     if (!a.kerf.empty()) o.pack.kerfMm = positive(a.kerf, "--kerf", true), o.kerfGiven = true;
     {
-        o.vdb = o.tet = o.glb = false;
+        o.vdb = o.tet = o.glb = o.obj = o.exr = false;
         std::stringstream ss(a.outputs);
         for (std::string w; std::getline(ss, w, ',');) {
             if (w == "vdb") o.vdb = true;
             else if (w == "tet") o.tet = true;
             else if (w == "glb") o.glb = true;
+            else if (w == "obj") o.obj = true;
+            else if (w == "exr") o.exr = true;
             else if (!w.empty())
-                throw InputError("--outputs: expected some of vdb, glb, tet (comma-separated), got \"" + w + "\"");
+                throw InputError("--outputs: expected some of vdb, glb, obj, exr, tet (comma-separated), got \"" + w + "\"");
         }
-        if (!o.vdb && !o.tet && !o.glb)
-            throw InputError("--outputs: expected some of vdb, glb, tet, got \"" + a.outputs + "\"");
+        if (!o.vdb && !o.tet && !o.glb && !o.obj && !o.exr)
+            throw InputError("--outputs: expected some of vdb, glb, obj, exr, tet, got \"" + a.outputs + "\"");
     }
     if (!a.tetSize.empty()) o.fe.tet.tetSizeMm = positive(a.tetSize, "--tet-size");
     if (!a.texels.empty()) o.texelsPerMm = positive(a.texels, "--texels-per-mm");
@@ -134,9 +136,11 @@ Runner addCut(CLI::App& app) {
     cmd->add_option("--kerf", a->kerf, "the least gap between two parts, mm (default 3)");
     cmd->add_option("--layout", a->layout, "draw the cutting list: the end face and a side view (.png or .svg)");
     cmd->add_option("--outputs", a->outputs,
-                    "what to write per part: vdb (the part grids), glb (its surface textured from the field), tet "
-                    "(TetGen's tetrahedra with the material axes, .vtu and CalculiX .inp); default vdb,glb,tet");
-    cmd->add_option("--texels-per-mm", a->texels, "the .glb's texture resolution on the surface (default 4)");
+                    "what to write per part: vdb (the part grids), glb (its surface textured from the field), obj "
+                    "(the same as OBJ + MTL + PNG), exr (the baked maps as data: colour, fibre, anisotropy, vessel, "
+                    "ray, dive angle), tet (TetGen's tetrahedra with the material axes, .vtu and CalculiX .inp); "
+                    "default vdb,glb,obj,exr,tet");
+    cmd->add_option("--texels-per-mm", a->texels, "the textures' resolution on the surface (default 4)");
     cmd->add_option("--tet-size", a->tetSize, "the FE mesh's element size in mm (default: the part's least extent / 4)");
     cmd->add_flag("--tet-linear", a->tetLinear, "linear tetrahedra (C3D4) instead of quadratic (C3D10)");
     cmd->add_option("--report", a->report, "also write where the time went as JSON to this file");

@@ -142,7 +142,7 @@ print(n)
             self.assertIn(words, inp)
         r = self.run_xylo("cut", self.log, "--mesh", mesh, "-o", out, "--outputs", "vdb,stl")
         self.assertEqual(r.returncode, 2)
-        self.assertIn('--outputs: expected some of vdb, glb, tet (comma-separated), got "stl"', r.stderr)
+        self.assertIn('--outputs: expected some of vdb, glb, obj, exr, tet (comma-separated), got "stl"', r.stderr)
 
     def test_a_part_is_written_as_a_textured_glb_the_validator_accepts(self):
         mesh = self.tmp / "rail.obj"
@@ -162,6 +162,62 @@ print(n)
                           "--texels-per-mm", "100")
         self.assertEqual(r.returncode, 2)
         self.assertIn("would fit", r.stderr)
+
+    def test_a_mesh_with_its_own_uvs_is_written_as_obj_and_maps_on_them(self):
+        # A 2.4 x 30 x 1.8 cm rail in centimetres with a UV cell per face (a 3 x 2 grid).
+        lo, hi = (0, 0, 0), (2.4, 30, 1.8)
+        pts = [(hi[0] if c & 1 else lo[0], hi[1] if c & 2 else lo[1], hi[2] if c & 4 else lo[2]) for c in range(8)]
+        quads = [(0, 4, 6, 2), (1, 3, 7, 5), (0, 1, 5, 4), (2, 6, 7, 3), (0, 2, 3, 1), (4, 5, 7, 6)]
+        corner_uv = [(0.05, 0.05), (0.95, 0.05), (0.95, 0.95), (0.05, 0.95)]
+
+        def write(path, tile=1.0):
+            with open(path, "w") as f:
+                for p in pts:
+                    f.write("v %g %g %g\n" % p)
+                for i, q in enumerate(quads):
+                    col, row = i % 3, i // 3
+                    for u, v in corner_uv:
+                        f.write("vt %g %g\n" % (tile * (col + u) / 3, (row + v) / 2))
+                    f.write("f " + " ".join("%d/%d" % (q[k] + 1, 4 * i + k + 1) for k in range(4)) + "\n")
+            return {round(tile * (i % 3 + u) / 3, 6) for i in range(6) for u, _ in corner_uv}
+
+        mesh = self.tmp / "rail.obj"
+        us = write(mesh)
+        out = self.tmp / "out"
+        r = self.run_xylo("cut", self.log, "--mesh", mesh, "--mesh-units", "cm", "-o", out, "--outputs", "obj,exr")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertEqual(sorted(p.name for p in out.iterdir()),
+                         ["cutlist.json", "rail-maps.exr", "rail-roughness.png", "rail.mtl", "rail.obj", "rail.png"])
+        self.assertIn("on the mesh's own UVs", r.stdout + r.stderr)
+        listed = json.loads((out / "cutlist.json").read_text())["parts"][0]
+        self.assertEqual(listed["uvs"], "own")
+        self.assertEqual(listed["obj"]["mtl"], "rail.mtl")
+        self.assertEqual(listed["maps"], "rail-maps.exr")
+        # The OBJ: in centimetres as modelled, the file's UVs (vt's v up again), read by meshio.
+        import meshio
+        m = meshio.read(out / "rail.obj")
+        self.assertEqual(len(m.points), 24)  # 8 corners once per face: the faces' UVs differ
+        self.assertAlmostEqual(float(m.points[:, 1].max()), 30.0, places=5)
+        vts = [tuple(map(float, line.split()[1:3])) for line in (out / "rail.obj").read_text().splitlines()
+               if line.startswith("vt ")]
+        self.assertEqual({round(u, 6) for u, _ in vts}, us)
+        mtl = (out / "rail.mtl").read_text()
+        self.assertIn("map_Kd rail.png", mtl)
+        self.assertIn("map_Pr rail-roughness.png", mtl)
+        self.assertEqual(png_size(out / "rail.png"), png_size(out / "rail-roughness.png"))
+        exr = (out / "rail-maps.exr").read_bytes()
+        self.assertEqual(exr[:4], b"\x76\x2f\x31\x01")  # OpenEXR's magic number
+        for channel in (b"color.R", b"fiber.X", b"anisotropy.strength", b"vessel.V", b"ray.V", b"dive.V", b"inside.V"):
+            self.assertIn(channel, exr[:4096])
+
+        # UVs that tile (u up to 2) cannot hold wood baked per point: said, and xylo's own atlas used.
+        write(mesh, tile=2.0)
+        out2 = self.tmp / "out2"
+        r = self.run_xylo("cut", self.log, "--mesh", mesh, "--mesh-units", "cm", "-o", out2, "--outputs", "obj")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn("its own UVs are not used: triangle", r.stdout + r.stderr)
+        self.assertIn("outside [0, 1]", r.stdout + r.stderr)
+        self.assertEqual(json.loads((out2 / "cutlist.json").read_text())["parts"][0]["uvs"], "xylo atlas")
 
     def test_a_mesh_with_a_hole_is_refused_naming_it_and_nothing_is_written(self):
         mesh = self.tmp / "shelf.obj"

@@ -2,7 +2,8 @@
 # mesh_intake.cpp, mesh_read.cpp and obb.cpp only: its headers take ~40 s and 1.4 GB per translation unit), placed by
 # sawing pattern, baked into part grids, listed and drawn; tetrahedral FE meshes (the tetgen program
 # in a child process, never libtet: tet_mesh.cpp) with per-element material axes (fe_mesh.cpp). Linked by the command line and the
-# cut tests only. Surface textures (surface_texture.cpp): UV atlases and texels baked from the field.
+# cut tests only. Surface textures (surface_texture.cpp): UV atlases and texels baked from the field, written as
+# glTF (gltf_out.cpp), OBJ + MTL + PNG and OpenEXR maps (obj_out.cpp).
 add_library(xylo_cut STATIC
   mesh.cpp
   shapes.cpp
@@ -17,8 +18,9 @@ add_library(xylo_cut STATIC
   tet_mesh.cpp
   fe_mesh.cpp
   surface_texture.cpp
-  gltf_out.cpp)
-target_link_libraries(xylo_cut PUBLIC xylo_bake xylo_image PRIVATE CGAL::CGAL Eigen3::Eigen TinyGLTF::TinyGLTF PkgConfig::CAIRO
+  gltf_out.cpp
+  obj_out.cpp)
+target_link_libraries(xylo_cut PUBLIC xylo_bake xylo_image PRIVATE CGAL::CGAL Eigen3::Eigen TinyGLTF::TinyGLTF tinyobjloader::tinyobjloader PkgConfig::CAIRO
                                                 tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
 # Fairing (hole filling) and the oriented bounding box need Eigen (NOTES.md).
 target_compile_definitions(xylo_cut PRIVATE CGAL_EIGEN3_ENABLED)

@@ -335,8 +335,26 @@ CutResult cutParts(const LogConfig& config, const CutOptions& o, const std::func
             say("wrote " + cp.file + ": " + std::to_string(cp.activeVoxels) + " voxels, " +
                 formatNumber(std::round(cp.massKg * 1000) / 1000) + " kg");
         }
-        if (o.glb) {
-            const UvAtlas atlas = makeAtlas(parts[i].mesh, o.texelsPerMm, o.maxTexturePx, 4);
+        if (o.glb || o.obj || o.exr) {
+            // The mesh's own UVs where it has usable ones, else an atlas of xylo's charts.
+            const MeshPart& part = parts[i];
+            std::string uvWhy = part.cornerUv.empty() ? "" : uvProblem(part.mesh, part.cornerUv);
+            if (!uvWhy.empty()) {
+                const std::string w = part.source + ": part " + part.name + ": its own UVs are not used: " + uvWhy +
+                                      "; xylo makes UVs of its own";
+                result.warnings.push_back(w);
+                say("warning: " + w);
+            }
+            cp.ownUvs = !part.cornerUv.empty() && uvWhy.empty();
+            const UvAtlas atlas = cp.ownUvs ? makeAtlasFromUvs(part.mesh, part.cornerUv, o.texelsPerMm, o.maxTexturePx, 4)
+                                            : makeAtlas(part.mesh, o.texelsPerMm, o.maxTexturePx, 4);
+            if (atlas.overlappingTexels) {
+                const std::string w = part.source + ": part " + part.name + ": its UVs overlap: " +
+                                      std::to_string(atlas.overlappingTexels) +
+                                      " texels lie in more than one triangle and hold the wood of the first only";
+                result.warnings.push_back(w);
+                say("warning: " + w);
+            }
             TextureOptions to;
             to.threads = o.bake.threads;
             if (o.bake.progress) std::fprintf(stderr, "texturing %s ...", parts[i].name.c_str()), std::fflush(stderr);
@@ -344,12 +362,28 @@ CutResult cutParts(const LogConfig& config, const CutOptions& o, const std::func
             if (o.bake.progress) std::fprintf(stderr, "\r\033[K");
             if (o.bake.interrupt && o.bake.interrupt->load()) throw Interrupted();
             cp.textureSeconds = tex.seconds;
-            cp.glbFile = stemOf(parts[i].name) + ".glb";
-            cp.glbInfo = writeGlb(staging.path(cp.glbFile), parts[i].name, parts[i].mesh, atlas, tex);
-            staged.push_back(cp.glbFile);
-            say("wrote " + cp.glbFile + ": " + std::to_string(atlas.widthPx) + " × " + std::to_string(atlas.heightPx) +
-                " texels of " + formatNumber(1 / o.texelsPerMm) + " mm, " + std::to_string(cp.glbInfo.vertices) +
-                " vertices");
+            const std::string texels = std::to_string(atlas.widthPx) + " × " + std::to_string(atlas.heightPx) + " texels" +
+                                       (cp.ownUvs ? " on the mesh's own UVs" : " of " + formatNumber(1 / o.texelsPerMm) + " mm");
+            if (o.glb) {
+                cp.glbFile = stemOf(parts[i].name) + ".glb";
+                cp.glbInfo = writeGlb(staging.path(cp.glbFile), parts[i].name, parts[i].mesh, atlas, tex);
+                staged.push_back(cp.glbFile);
+                say("wrote " + cp.glbFile + ": " + texels + ", " + std::to_string(cp.glbInfo.vertices) + " vertices");
+            }
+            if (o.obj) {
+                cp.objInfo = writeObj(staging.path(stemOf(parts[i].name) + ".obj"), parts[i].name, parts[i].mesh,
+                                      parts[i].mmPerUnit, atlas, tex);
+                for (const std::string* f : {&cp.objInfo.obj, &cp.objInfo.mtl, &cp.objInfo.colourPng, &cp.objInfo.roughnessPng})
+                    staged.push_back(*f);
+                say("wrote " + cp.objInfo.obj + ", " + cp.objInfo.mtl + ", " + cp.objInfo.colourPng + " and " +
+                    cp.objInfo.roughnessPng + ": " + texels);
+            }
+            if (o.exr) {
+                cp.mapsFile = stemOf(parts[i].name) + "-maps.exr";
+                writeTextureMaps(staging.path(cp.mapsFile), parts[i].name, atlas, tex);
+                staged.push_back(cp.mapsFile);
+                say("wrote " + cp.mapsFile + " (colour, fibre, anisotropy, vessel, ray, dive angle): " + texels);
+            }
         }
         if (o.tet) {
             FeOptions fe = o.fe;
@@ -386,6 +420,12 @@ CutResult cutParts(const LogConfig& config, const CutOptions& o, const std::func
         p["source"] = cp.part.source;
         if (!cp.file.empty()) p["file"] = cp.file;
         if (!cp.glbFile.empty()) p["glb"] = cp.glbFile;
+        if (!cp.objInfo.obj.empty())
+            p["obj"] = {{"obj", cp.objInfo.obj}, {"mtl", cp.objInfo.mtl}, {"color", cp.objInfo.colourPng},
+                        {"roughness", cp.objInfo.roughnessPng}};
+        if (!cp.mapsFile.empty()) p["maps"] = cp.mapsFile;
+        if (!cp.glbFile.empty() || !cp.objInfo.obj.empty() || !cp.mapsFile.empty())
+            p["uvs"] = cp.ownUvs ? "own" : "xylo atlas";
         if (!cp.vtu.empty())
             p["fe"] = {{"vtu", cp.vtu},
                        {"inp", cp.inp},

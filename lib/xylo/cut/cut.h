@@ -10,6 +10,7 @@
 #include "xylo/cut/fe_mesh.h"
 #include "xylo/cut/gltf_out.h"
 #include "xylo/cut/mesh_intake.h"
+#include "xylo/cut/obj_out.h"
 #include "xylo/cut/part_bake.h"
 #include "xylo/cut/placement.h"
 
@@ -58,7 +59,9 @@ struct CutOptions {
     bool vdb = true, tet = true;
     /// --outputs glb: PART.glb, the part's surface textured from the field (base colour, the fibre
     /// for KHR_materials_anisotropy), `texelsPerMm` on the surface, no side over maxTexturePx.
-    bool glb = true;
+    /// --outputs obj: PART.obj + .mtl + .png + -roughness.png, the same textured surface;
+    /// --outputs exr: PART-maps.exr, the baked maps as data (obj_out.h).
+    bool glb = true, obj = true, exr = true;
     double texelsPerMm = 4;
     int maxTexturePx = 8192;
     /// The FE meshes' options; fe.tet.tetSizeMm 0: each part's least box extent / 4 (four
@@ -76,6 +79,9 @@ struct CutPart {
     std::string vtu, inp;  ///< the FE mesh's files, in outDir ("" when not asked for)
     std::string glbFile;   ///< the textured mesh, in outDir ("" when not asked for)
     GlbFiles glbInfo;
+    ObjFiles objInfo;      ///< objInfo.obj "" when not asked for
+    std::string mapsFile;  ///< PART-maps.exr ("" when not asked for)
+    bool ownUvs = false;   ///< the textures follow the mesh's own UVs
     double textureSeconds = 0;
     FeFiles fe;
     uint64_t activeVoxels = 0;

@@ -5,7 +5,6 @@
 #include <cstring>
 #include <algorithm>
 #include <filesystem>
-#include <map>
 
 #include <tiny_gltf.h>
 
@@ -64,35 +63,18 @@ GlbFiles writeGlb(const std::string& path, const std::string& name, const Triang
                   const SurfaceTextures& textures) {
     const ImageF& img = textures.image;
     const int w = img.width(), h = img.height();
-    // Vertices: one per (point, chart).
-    std::map<std::pair<uint32_t, int32_t>, uint32_t> vertexOf;
+    const RenderMesh r = renderMesh(mesh, atlas);
+    const size_t nv = r.positions.size();
     std::vector<float> pos, nrm, tan, uv;
-    std::vector<Vec3d> normalSum;
-    std::vector<uint32_t> indices;
-    indices.reserve(mesh.triangles.size() * 3);
-    for (size_t t = 0; t < mesh.triangles.size(); ++t) {
-        const int32_t chart = atlas.triangleChart[t];
-        const auto& tri = mesh.triangles[t];
-        const Vec3d n = cross(mesh.points[tri[1]] - mesh.points[tri[0]], mesh.points[tri[2]] - mesh.points[tri[0]]);
-        for (int k = 0; k < 3; ++k) {
-            auto [it, fresh] = vertexOf.emplace(std::make_pair(tri[k], chart), static_cast<uint32_t>(normalSum.size()));
-            if (fresh) {
-                const Vec3d& p = mesh.points[tri[k]];
-                pos.insert(pos.end(), {float(p.x * 1e-3), float(p.y * 1e-3), float(p.z * 1e-3)});
-                const Vec3d& u = atlas.charts[chart].uPart;
-                tan.insert(tan.end(), {float(u.x), float(u.y), float(u.z), -1.0f});
-                uv.insert(uv.end(), {float(atlas.cornerUv[t][k].x), float(atlas.cornerUv[t][k].y)});
-                normalSum.push_back(Vec3d{});
-            }
-            normalSum[it->second] += n;  // area-weighted (|n| is twice the area)
-            indices.push_back(it->second);
-        }
-    }
-    for (const Vec3d& s : normalSum) {
-        const Vec3d n = normalize(s);
+    pos.reserve(3 * nv), nrm.reserve(3 * nv), tan.reserve(4 * nv), uv.reserve(2 * nv);
+    for (size_t v = 0; v < nv; ++v) {
+        const Vec3d &p = r.positions[v], &n = r.normals[v];
+        pos.insert(pos.end(), {float(p.x * 1e-3), float(p.y * 1e-3), float(p.z * 1e-3)});
         nrm.insert(nrm.end(), {float(n.x), float(n.y), float(n.z)});
+        tan.insert(tan.end(), {float(r.tangents[v][0]), float(r.tangents[v][1]), float(r.tangents[v][2]), float(r.tangents[v][3])});
+        uv.insert(uv.end(), {float(r.uvs[v].x), float(r.uvs[v].y)});
     }
-    const size_t nv = normalSum.size();
+    const std::vector<uint32_t>& indices = r.indices;
     std::vector<double> lo(3, 1e300), hi(3, -1e300);
     for (size_t i = 0; i < nv; ++i)
         for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], double(pos[3 * i + k])), hi[k] = std::max(hi[k], double(pos[3 * i + k]));
@@ -129,12 +111,21 @@ GlbFiles writeGlb(const std::string& path, const std::string& name, const Triang
         aniso[3 * i + 2] = byte(as[i]);
     }
     const int tAniso = addImage(model, encodePng(w, h, aniso.data(), false), name + " fibre direction");
+    // Roughness (G; metalness B is 0): rougher where vessels open at the surface.
+    std::vector<uint8_t> rough(static_cast<size_t>(w) * h * 3, 0);
+    const float* vessel = img.find("vessel.V");
+    for (size_t i = 0; i < static_cast<size_t>(w) * h; ++i) {
+        rough[3 * i] = 255;
+        rough[3 * i + 1] = byte(roughnessOf(vessel[i]));
+    }
+    const int tRough = addImage(model, encodePng(w, h, rough.data(), false), name + " roughness");
 
     tinygltf::Material mat;
     mat.name = name;
     mat.pbrMetallicRoughness.baseColorTexture.index = tColour;
     mat.pbrMetallicRoughness.metallicFactor = 0.0;
-    mat.pbrMetallicRoughness.roughnessFactor = 0.55;
+    mat.pbrMetallicRoughness.roughnessFactor = 1.0;  // the texture's
+    mat.pbrMetallicRoughness.metallicRoughnessTexture.index = tRough;
     tinygltf::Value::Object anisoTex{{"index", tinygltf::Value(tAniso)}};
     tinygltf::Value::Object ext{{"anisotropyStrength", tinygltf::Value(1.0)},
                                 {"anisotropyTexture", tinygltf::Value(anisoTex)}};

@@ -10,15 +10,19 @@
 
 namespace xylo {
 
+/// The roughness hint of a texel: 0.55 for closed wood, up to 0.9 where vessels open at the
+/// surface (pores scatter; a planed surface between them is smoother).
+inline double roughnessOf(double vesselOccupancy) { return 0.55 + 0.35 * vesselOccupancy; }
+
 struct GlbFiles {
     size_t vertices = 0, triangles = 0;
     uint64_t bytes = 0;
 };
 
-/// Writes `path` whole or not at all. Vertices are split where charts meet (a point keeps one
-/// vertex per chart it belongs to); normals are the area-weighted normals of the chart's
-/// triangles at the point; TANGENT is the chart's +u with w = −1 (surface_texture.h: B = +v).
-/// Material: metallic 0, roughness 0.55, baseColorTexture the sRGB colour, and
+/// Writes `path` whole or not at all. Vertices, normals and tangents of renderMesh() (split where
+/// charts meet; TANGENT along +u with w such that B = +v, surface_texture.h).
+/// Material: metallic 0, roughness roughnessOf(vessel occupancy) as metallicRoughnessTexture,
+/// baseColorTexture the sRGB colour, and
 /// KHR_materials_anisotropy with anisotropyTexture (R, G: the fibre's tangent-space direction
 /// mapped from [−1, 1] to [0, 1]; B: its strength) and anisotropyStrength 1. Positions are
 /// mm × 0.001 (glTF is metres). RuntimeError if tinygltf cannot write.

@@ -38,6 +38,11 @@ struct MeshPart {
     std::vector<std::string> repairs;
     double volumeBeforeRepairMm3 = 0;  ///< the volume as read (holes closed flat) when repaired
     double maxDisplacementMm = 0;      ///< the repair's largest move of the surface (Hausdorff)
+    /// The file's own texture coordinates, per triangle corner of `mesh` (glTF's convention: (0, 0)
+    /// the image's top-left corner), when the file had them for every triangle that intake kept;
+    /// empty otherwise (xylo then makes an atlas of its own).
+    std::vector<std::array<Vec2d, 3>> cornerUv;
+    double mmPerUnit = 1;  ///< the file's unit, mm (outputs "as modelled" are in it)
 };
 
 }  // namespace xylo

@@ -517,6 +517,9 @@ MeshIntake intakeSoup(PolygonSoup soup, const std::string& where, const MeshInta
 
     for (Vec3d& p : soup.points) p *= options.mmPerUnit;
     const SourceIndex source(soup);
+    // The file's UVs, if any, to be found again by position once the parts are made.
+    const std::vector<std::vector<Vec2d>> fileUvs = std::move(soup.polygonUvs);
+    const std::vector<std::vector<size_t>> filePolygons = fileUvs.empty() ? std::vector<std::vector<size_t>>{} : soup.polygons;
 
     std::vector<Point> points;
     points.reserve(soup.points.size());
@@ -577,6 +580,7 @@ MeshIntake intakeSoup(PolygonSoup soup, const std::string& where, const MeshInta
         MeshPart part;
         part.name = w.name;
         part.source = where;
+        part.mmPerUnit = options.mmPerUnit;
         const bool nonManifold = !w.nonManifoldVertices.empty() || !w.nonManifoldEdges.empty();
         if (nonManifold && !options.repair) {
             for (const Vec3d& p : w.nonManifoldVertices)
@@ -626,6 +630,39 @@ MeshIntake intakeSoup(PolygonSoup soup, const std::string& where, const MeshInta
                      [](const MeshPart& a, const MeshPart& b) { return a.volumeMm3 > b.volumeMm3; });
     for (size_t i = 0; i < intake.parts.size(); ++i)
         intake.parts[i].name = i == 0 ? stem : stem + "-" + std::to_string(i + 1);
+
+    // The file's UVs for each part, found by the positions of each triangle's corners (cleaning
+    // moves no point): a face of the file with those three points, its UVs at them. A part with a
+    // triangle the file does not have (repair made it) or without UVs in the file keeps none.
+    if (!fileUvs.empty())
+        for (MeshPart& part : intake.parts) {
+            size_t missing = 0;
+            part.cornerUv.resize(part.mesh.triangles.size());
+            for (size_t t = 0; t < part.mesh.triangles.size(); ++t) {
+                const auto& tri = part.mesh.triangles[t];
+                const Vec3d* p[3] = {&part.mesh.points[tri[0]], &part.mesh.points[tri[1]], &part.mesh.points[tri[2]]};
+                const long f = source.faceWith(*p[0], *p[1], *p[2]);
+                if (f < 0 || fileUvs[size_t(f)].empty()) {
+                    ++missing;
+                    continue;
+                }
+                const std::vector<size_t>& poly = filePolygons[size_t(f)];
+                for (int k = 0; k < 3; ++k)
+                    for (size_t j = 0; j < poly.size(); ++j)
+                        if (key(soup.points[poly[j]]) == key(*p[k])) {
+                            part.cornerUv[t][k] = fileUvs[size_t(f)][j];
+                            break;
+                        }
+            }
+            if (missing) {
+                part.cornerUv.clear();
+                intake.warnings.push_back(where + ": part " + part.name + ": its UVs are not kept: " +
+                                          std::to_string(missing) + " of its " +
+                                          std::to_string(part.mesh.triangles.size()) + " triangles " +
+                                          (part.repairs.empty() ? "have no UVs in the file" : "were made by the repair") +
+                                          "; xylo makes UVs of its own");
+            }
+        }
 
     auto count = [&](const char* verb, size_t n, const std::string& one, const std::string& many) {
         if (n) intake.cleaning.push_back(std::string(verb) + " " + std::to_string(n) + " " + (n == 1 ? one : many));

@@ -1,4 +1,5 @@
-// Mesh files into polygon soups: OBJ, PLY, OFF, ASCII STL by CGAL's readers, binary STL and glTF here.
+// Mesh files into polygon soups: OBJ, PLY, OFF, ASCII STL by CGAL's readers, binary STL and glTF here;
+// an OBJ's UVs by tinyobjloader.
 #include <algorithm>
 #include <array>
 #include <cctype>
@@ -13,6 +14,7 @@
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/IO/polygon_soup_io.h>
 #include <tiny_gltf.h>
+#include <tiny_obj_loader.h>
 
 #include "xylo/core/error.h"
 #include "xylo/cut/mesh_soup.h"
@@ -195,6 +197,35 @@ PolygonSoup readGltf(const std::string& path, bool binary) {
                 std::memcpy(xyz, e, 12);
                 soup.points.push_back(transformPoint(worldFromMesh, {xyz[0], xyz[1], xyz[2]}));
             }
+            // TEXCOORD_0, float or normalised unsigned bytes/shorts (the spec's three kinds).
+            std::vector<Vec2d> uvs;
+            const auto tc = prim.attributes.find("TEXCOORD_0");
+            if (tc != prim.attributes.end() && tc->second >= 0 && size_t(tc->second) < model.accessors.size()) {
+                const tinygltf::Accessor& ta = model.accessors[tc->second];
+                const int bytes = tinygltf::GetComponentSizeInBytes(uint32_t(ta.componentType));
+                const bool known = ta.type == TINYGLTF_TYPE_VEC2 && !ta.sparse.isSparse && ta.count == pa.count &&
+                                   (ta.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT ||
+                                    (ta.normalized && (ta.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ||
+                                                       ta.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT)));
+                for (size_t i = 0; known && i < ta.count; ++i) {
+                    const unsigned char* e = accessorElement(model, ta, i, size_t(2 * bytes));
+                    if (!e) break;
+                    double u, v;
+                    if (bytes == 4) {
+                        float f[2];
+                        std::memcpy(f, e, 8);
+                        u = f[0], v = f[1];
+                    } else if (bytes == 2) {
+                        uint16_t q[2];
+                        std::memcpy(q, e, 4);
+                        u = q[0] / 65535.0, v = q[1] / 65535.0;
+                    } else {
+                        u = e[0] / 255.0, v = e[1] / 255.0;
+                    }
+                    uvs.push_back({u, v});
+                }
+                if (uvs.size() != pa.count) uvs.clear();  // unreadable: as if there were none
+            }
             std::vector<size_t> corners;
             if (prim.indices < 0) {
                 for (size_t i = 0; i < pa.count; ++i) corners.push_back(first + i);
@@ -214,8 +245,15 @@ PolygonSoup readGltf(const std::string& path, bool binary) {
                     corners.push_back(first + v);  // a missing vertex is caught by intake, named by face
                 }
             }
-            for (size_t i = 0; i + 2 < corners.size(); i += 3)
+            for (size_t i = 0; i + 2 < corners.size(); i += 3) {
                 soup.polygons.push_back({corners[i], corners[i + 1], corners[i + 2]});
+                std::vector<Vec2d> faceUv;
+                for (int k = 0; k < 3 && !uvs.empty(); ++k)
+                    if (corners[i + k] - first < uvs.size()) faceUv.push_back(uvs[corners[i + k] - first]);
+                if (faceUv.size() != 3) faceUv.clear();
+                soup.polygonUvs.resize(soup.polygons.size() - 1);
+                soup.polygonUvs.push_back(std::move(faceUv));
+            }
         }
     };
     // The default scene's node trees; a file without scenes still has its meshes, placed as they are.
@@ -236,7 +274,45 @@ PolygonSoup readGltf(const std::string& path, bool binary) {
     } else {
         for (size_t m = 0; m < model.meshes.size(); ++m) addMesh(int(m), nodeMatrix(tinygltf::Node{}));
     }
+    if (std::all_of(soup.polygonUvs.begin(), soup.polygonUvs.end(), [](const auto& f) { return f.empty(); }))
+        soup.polygonUvs.clear();
+    else
+        soup.polygonUvs.resize(soup.polygons.size());
     return soup;
+}
+
+// An OBJ's texture coordinates (vt), per face corner, by tinyobjloader: the faces as CGAL read
+// them, or nothing when the two readers disagree on the faces (then the file is read without UVs).
+// OBJ's v runs up the image; glTF's (xylo's) down: v is turned.
+std::vector<std::vector<Vec2d>> objUvs(const std::string& text, const std::vector<std::vector<size_t>>& polygons) {
+    tinyobj::attrib_t attrib;
+    std::vector<tinyobj::shape_t> shapes;
+    std::vector<tinyobj::material_t> materials;
+    std::string warn, err;
+    std::istringstream in(text);
+    if (!tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, &in, nullptr, false, false)) return {};
+    if (attrib.texcoords.empty()) return {};
+    std::vector<std::vector<Vec2d>> uvs;
+    uvs.reserve(polygons.size());
+    for (const tinyobj::shape_t& shape : shapes) {
+        size_t next = 0;
+        for (const unsigned int corners : shape.mesh.num_face_vertices) {
+            if (uvs.size() >= polygons.size() || polygons[uvs.size()].size() != corners) return {};
+            std::vector<Vec2d> face;
+            for (size_t k = 0; k < corners; ++k) {
+                const tinyobj::index_t& idx = shape.mesh.indices[next + k];
+                if (size_t(idx.vertex_index) != polygons[uvs.size()][k]) return {};
+                if (idx.texcoord_index >= 0 && 2 * size_t(idx.texcoord_index) + 1 < attrib.texcoords.size())
+                    face.push_back({attrib.texcoords[2 * size_t(idx.texcoord_index)],
+                                    1.0 - attrib.texcoords[2 * size_t(idx.texcoord_index) + 1]});
+            }
+            if (face.size() != corners) face.clear();
+            uvs.push_back(std::move(face));
+            next += corners;
+        }
+    }
+    if (uvs.size() != polygons.size()) return {};
+    return uvs;
 }
 
 }  // namespace
@@ -301,6 +377,7 @@ PolygonSoup readPolygonSoup(const std::string& path) {
     soup.points.reserve(points.size());
     for (const auto& p : points) soup.points.push_back({p.x(), p.y(), p.z()});
     soup.polygons = std::move(polygons);
+    if (ext == ".obj" && bytes.find("\nvt ") != std::string::npos) soup.polygonUvs = objUvs(bytes, soup.polygons);
     return soup;
 }
 

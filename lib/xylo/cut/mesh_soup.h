@@ -16,9 +16,14 @@ struct PolygonSoup {
     std::string format;        ///< "OBJ", "binary STL", ... for messages
     /// Binary STL has no shared points: point i is corner i % 3 of facet i / 3 (named so in messages).
     bool pointsAreFacetCorners = false;
+    /// The file's texture coordinates, when it has them: one list per polygon, one UV per corner
+    /// (glTF's convention, (0, 0) the image's top-left; OBJ's v is turned to it), or an empty list
+    /// for a polygon without. Empty when the file has none.
+    std::vector<std::vector<Vec2d>> polygonUvs;
 };
 
-/// Reads OBJ, PLY, OFF, STL (ASCII, binary), glTF 2.0 (.gltf, .glb). InputError, starting with the
+/// Reads OBJ, PLY, OFF, STL (ASCII, binary), glTF 2.0 (.gltf, .glb); the UVs of OBJ (vt, by
+/// tinyobjloader) and glTF (TEXCOORD_0). InputError, starting with the
 /// path, for a missing, empty, truncated or unparsable file and an unknown extension. The points
 /// are not checked here for NaN or for faces naming missing points: intake does that for every soup.
 PolygonSoup readPolygonSoup(const std::string& path);

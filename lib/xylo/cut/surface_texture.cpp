@@ -5,7 +5,9 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <numeric>
+#include <tuple>
 #include <unordered_map>
 
 #include <tbb/parallel_for.h>
@@ -214,6 +216,7 @@ UvAtlas makeAtlas(const TriangleMesh& mesh, double texelsPerMm, int maxSizePx, i
         c.widthPx = static_cast<int>(p.w[i]), c.heightPx = static_cast<int>(p.h[i]);
     }
 
+    atlas.tangentW.assign(nt, -1.0f);
     // Corner UVs, and the texels whose centres each triangle's projection holds (closed: a
     // centre on a shared edge goes to the chart's first triangle; strictly inside two is a fold).
     atlas.cornerUv.resize(nt);
@@ -261,6 +264,141 @@ UvAtlas makeAtlas(const TriangleMesh& mesh, double texelsPerMm, int maxSizePx, i
     return atlas;
 }
 
+std::string uvProblem(const TriangleMesh& mesh, const std::vector<std::array<Vec2d, 3>>& cornerUv) {
+    if (cornerUv.size() != mesh.triangles.size())
+        return "it has UVs for " + std::to_string(cornerUv.size()) + " of its " + std::to_string(mesh.triangles.size()) +
+               " triangles";
+    double area = 0;
+    const double tol = 1e-6;
+    for (size_t t = 0; t < cornerUv.size(); ++t) {
+        for (const Vec2d& q : cornerUv[t])
+            if (!(q.x >= -tol && q.x <= 1 + tol && q.y >= -tol && q.y <= 1 + tol))
+                return "triangle " + std::to_string(t) + " has the UV (" + formatSignificant(q.x, 4) + ", " +
+                       formatSignificant(q.y, 4) +
+                       "), outside [0, 1]²: a repeating (tiling) texture cannot hold wood baked point by point";
+        area += std::fabs(orient(cornerUv[t][0], cornerUv[t][1], cornerUv[t][2]));
+    }
+    if (!(area > 0)) return "its UVs enclose no area";
+    return "";
+}
+
+UvAtlas makeAtlasFromUvs(const TriangleMesh& mesh, const std::vector<std::array<Vec2d, 3>>& cornerUv,
+                         double texelsPerMm, int maxSizePx, int paddingPx) {
+    if (!(texelsPerMm > 0) || !std::isfinite(texelsPerMm))
+        throw InputError("--texels-per-mm: expected a number > 0, got " + formatNumber(texelsPerMm));
+    if (paddingPx < 0) throw InputError("texture padding: expected texels >= 0, got " + std::to_string(paddingPx));
+    if (maxSizePx < 1) throw InputError("texture size cap: expected texels >= 1, got " + std::to_string(maxSizePx));
+    if (const std::string why = uvProblem(mesh, cornerUv); !why.empty())
+        throw InputError("surface texture: the mesh's own UVs cannot be used: " + why);
+    const size_t nt = mesh.triangles.size();
+    double uvArea = 0;
+    for (const auto& q : cornerUv) uvArea += 0.5 * std::fabs(orient(q[0], q[1], q[2]));
+    const double side = std::sqrt(surfaceArea(mesh) / uvArea) * texelsPerMm;
+    const int64_t size = texelsFor(side, 1.0);
+    if (size > maxSizePx) {
+        const double fit = std::stod(formatSignificant(texelsPerMm * maxSizePx / side * 0.995, 3));
+        throw InputError("surface texture: the mesh's own UVs need " + std::to_string(size) + " × " +
+                         std::to_string(size) + " texels at --texels-per-mm " + formatNumber(texelsPerMm) +
+                         ", over the cap of " + std::to_string(maxSizePx) + " texels; --texels-per-mm " +
+                         formatNumber(fit) + " would fit (or raise the cap)");
+    }
+    UvAtlas atlas;
+    atlas.ownUvs = true;
+    atlas.texelsPerMm = texelsPerMm;
+    atlas.paddingPx = paddingPx;
+    atlas.widthPx = atlas.heightPx = static_cast<int>(size);
+    const int W = atlas.widthPx, H = atlas.heightPx;
+    UvChart chart;
+    chart.axis = -1;
+    chart.sign = 1;
+    chart.widthPx = W, chart.heightPx = H;
+    chart.triangles.resize(nt);
+    std::iota(chart.triangles.begin(), chart.triangles.end(), 0u);
+    atlas.charts.push_back(std::move(chart));
+    atlas.triangleChart.assign(nt, 0);
+    atlas.cornerUv = cornerUv;
+    atlas.texelFrame.assign(nt, {Vec3d{}, Vec3d{}, Vec3d{}});
+    atlas.tangentW.assign(nt, 1.0f);
+    const size_t texels = static_cast<size_t>(W) * H;
+    atlas.texelTriangle.assign(texels, -1);
+    atlas.texelChart.assign(texels, -1);
+    std::vector<uint8_t> strict(texels, 0);
+    for (size_t t = 0; t < nt; ++t) {
+        Vec2d q[3];
+        for (int k = 0; k < 3; ++k) q[k] = {cornerUv[t][k].x * W, cornerUv[t][k].y * H};
+        const double area = orient(q[0], q[1], q[2]);
+        if (area == 0) continue;
+        // The affine map from texel position to the triangle: P = P0 + dX (x − x0) + dY (y − y0).
+        const auto& tri = mesh.triangles[t];
+        const Vec3d &p0 = mesh.points[tri[0]], d1 = mesh.points[tri[1]] - p0, d2 = mesh.points[tri[2]] - p0;
+        const Vec2d e1{q[1].x - q[0].x, q[1].y - q[0].y}, e2{q[2].x - q[0].x, q[2].y - q[0].y};
+        const Vec3d dX = (d1 * e2.y - d2 * e1.y) * (1.0 / area), dY = (d2 * e1.x - d1 * e2.x) * (1.0 / area);
+        atlas.texelFrame[t] = {p0 - dX * q[0].x - dY * q[0].y, dX, dY};
+        atlas.tangentW[t] = dot(cross(triangleNormal(mesh, static_cast<uint32_t>(t)), dX), dY) >= 0 ? 1.0f : -1.0f;
+        const double s = area > 0 ? 1.0 : -1.0, eps = 1e-9 * std::fabs(area);
+        const int xLo = std::max(0, static_cast<int>(std::floor(std::min({q[0].x, q[1].x, q[2].x}) - 0.5)));
+        const int xHi = std::min(W - 1, static_cast<int>(std::ceil(std::max({q[0].x, q[1].x, q[2].x}))));
+        const int yLo = std::max(0, static_cast<int>(std::floor(std::min({q[0].y, q[1].y, q[2].y}) - 0.5)));
+        const int yHi = std::min(H - 1, static_cast<int>(std::ceil(std::max({q[0].y, q[1].y, q[2].y}))));
+        for (int y = yLo; y <= yHi; ++y)
+            for (int x = xLo; x <= xHi; ++x) {
+                const Vec2d m{x + 0.5, y + 0.5};
+                const double e0 = s * orient(q[1], q[2], m), f1 = s * orient(q[2], q[0], m), f2 = s * orient(q[0], q[1], m);
+                if (e0 < -eps || f1 < -eps || f2 < -eps) continue;
+                const bool inside = e0 > eps && f1 > eps && f2 > eps;
+                const size_t i = static_cast<size_t>(y) * W + x;
+                if (atlas.texelTriangle[i] >= 0) {
+                    if (inside && strict[i]) ++atlas.overlappingTexels;
+                    continue;
+                }
+                atlas.texelTriangle[i] = static_cast<int32_t>(t);
+                atlas.texelChart[i] = 0;
+                strict[i] = inside;
+            }
+    }
+    return atlas;
+}
+
+RenderMesh renderMesh(const TriangleMesh& mesh, const UvAtlas& atlas) {
+    RenderMesh r;
+    // A vertex per (point, chart), or with own UVs per (point, UV, handedness).
+    std::map<std::tuple<uint32_t, int32_t, double, double>, uint32_t> vertexOf;
+    std::vector<Vec3d> tangentSum;
+    r.indices.reserve(mesh.triangles.size() * 3);
+    for (size_t t = 0; t < mesh.triangles.size(); ++t) {
+        const int32_t chart = atlas.triangleChart[t];
+        const auto& tri = mesh.triangles[t];
+        const Vec3d n = triangleNormal(mesh, static_cast<uint32_t>(t));  // |n| is twice the area
+        const Vec3d tangent = atlas.ownUvs ? normalize(atlas.texelFrame[t][1]) * length(n) : atlas.charts[chart].uPart;
+        for (int k = 0; k < 3; ++k) {
+            const Vec2d& uv = atlas.cornerUv[t][k];
+            const auto key = atlas.ownUvs ? std::make_tuple(tri[k], static_cast<int32_t>(atlas.tangentW[t]), uv.x, uv.y)
+                                          : std::make_tuple(tri[k], chart, 0.0, 0.0);
+            auto [it, fresh] = vertexOf.emplace(key, static_cast<uint32_t>(r.positions.size()));
+            if (fresh) {
+                r.positions.push_back(mesh.points[tri[k]]);
+                r.normals.push_back(Vec3d{});
+                tangentSum.push_back(Vec3d{});
+                r.uvs.push_back(uv);
+                r.tangents.push_back({0, 0, 0, static_cast<double>(atlas.tangentW[t])});
+            }
+            r.normals[it->second] += n;
+            if (atlas.ownUvs) tangentSum[it->second] += tangent;
+            else tangentSum[it->second] = tangent;
+            r.indices.push_back(it->second);
+        }
+    }
+    for (size_t v = 0; v < r.positions.size(); ++v) {
+        const Vec3d n = normalize(r.normals[v]);
+        r.normals[v] = n;
+        Vec3d tg = tangentSum[v] - n * dot(tangentSum[v], n);
+        if (!(length(tg) > 1e-12)) tg = tangentSum[v];
+        tg = normalize(tg);
+        r.tangents[v][0] = tg.x, r.tangents[v][1] = tg.y, r.tangents[v][2] = tg.z;
+    }
+    return r;
+}
+
 SurfaceTextures bakeTextures(const WoodField& field, const TriangleMesh& mesh, const Placement& placement,
                              const UvAtlas& atlas, const TextureOptions& o) {
     const auto start = std::chrono::steady_clock::now();
@@ -277,12 +415,16 @@ SurfaceTextures bakeTextures(const WoodField& field, const TriangleMesh& mesh, c
     float* aniso[2] = {img.add("anisotropy.U"), img.add("anisotropy.V")};
     float* strength = img.add("anisotropy.strength");
     float* vessel = img.add("vessel.V");
+    float* ray = img.add("ray.V");
+    float* dive = img.add("dive.V");
     float* insidePlane = img.add("inside.V");
 
     const Attribute& colorAttr = attribute("color");
     const Attribute& fiberAttr = attribute("fiber");
     const Attribute& vesselAttr = attribute("vessel");
     const bool haveVessels = vesselAttr.availableIn(field.config());
+    const Attribute& rayAttr = attribute("ray");
+    const bool haveRays = rayAttr.availableIn(field.config());
 
     // One task per texel line of a chart: its rows, or its columns where v runs closer to the
     // tree axis than u (the field shares a column among consecutive points of equal x and z).
@@ -293,7 +435,7 @@ SurfaceTextures bakeTextures(const WoodField& field, const TriangleMesh& mesh, c
     std::vector<Line> rows;
     for (size_t ci = 0; ci < atlas.charts.size(); ++ci) {
         const UvChart& c = atlas.charts[ci];
-        const bool alongV = std::fabs(placement.dirToLog(c.vPart).y) > std::fabs(placement.dirToLog(c.uPart).y);
+        const bool alongV = !atlas.ownUvs && std::fabs(placement.dirToLog(c.vPart).y) > std::fabs(placement.dirToLog(c.uPart).y);
         if (alongV)
             for (int x = c.x0Px; x < c.x0Px + c.widthPx; ++x) rows.push_back({static_cast<int>(ci), x, true});
         else
@@ -306,7 +448,7 @@ SurfaceTextures bakeTextures(const WoodField& field, const TriangleMesh& mesh, c
         std::vector<int> xs;
         std::vector<Vec3d> points;
         std::vector<Footprint> footprints;
-        std::vector<float> colorV, fiberV, vesselV;
+        std::vector<float> colorV, fiberV, vesselV, rayV;
         std::vector<uint8_t> in;
         uint64_t coveredHere = 0;
         for (size_t r = range.begin(); r != range.end(); ++r) {
@@ -333,6 +475,21 @@ SurfaceTextures bakeTextures(const WoodField& field, const TriangleMesh& mesh, c
             for (size_t ti = 0; ti < count; ++ti) {
                 const int x = line.alongV ? line.index : xs[ti], y = line.alongV ? xs[ti] : line.index;
                 const uint32_t t = static_cast<uint32_t>(atlas.texelTriangle[static_cast<size_t>(y) * W + x]);
+                if (atlas.ownUvs) {
+                    // The triangle's affine map of texel positions; its sub-grid cell's sides.
+                    const auto& f = atlas.texelFrame[t];
+                    Footprint fp;
+                    fp.halfAxis[0] = placement.dirToLog(f[1]) * (0.5 / k);
+                    fp.halfAxis[1] = placement.dirToLog(-f[2]) * (0.5 / k);
+                    for (int sy = 0; sy < k; ++sy)
+                        for (int sx = 0; sx < k; ++sx) {
+                            const Vec3d pPart = f[0] + f[1] * (x + (sx + 0.5) / k) + f[2] * (y + (sy + 0.5) / k);
+                            const size_t si = sampleIndex(ti, sx, sy);
+                            points[si] = placement.toLog(pPart);
+                            footprints[si] = fp;
+                        }
+                    continue;
+                }
                 const auto& tri = mesh.triangles[t];
                 const Vec3d& p0 = mesh.points[tri[0]];
                 const Vec3d nT = triangleNormal(mesh, t);
@@ -366,12 +523,16 @@ SurfaceTextures bakeTextures(const WoodField& field, const TriangleMesh& mesh, c
                 vesselV.resize(n);
                 out.add(vesselAttr, vesselV.data());
             }
+            if (haveRays) {
+                rayV.resize(n);
+                out.add(rayAttr, rayV.data());
+            }
             field.sample(points.data(), footprints.data(), n, out);
 
             for (size_t ti = 0; ti < count; ++ti) {
                 const int x = line.alongV ? line.index : xs[ti], y = line.alongV ? xs[ti] : line.index;
                 const size_t pix = static_cast<size_t>(y) * W + x;
-                double sumC[3] = {0, 0, 0}, sumV = 0;
+                double sumC[3] = {0, 0, 0}, sumV = 0, sumR = 0;
                 Vec3d sumF{0, 0, 0};
                 int m = 0;
                 // As slice() sums a pixel: sub-rows, then along them; the samples inside the log.
@@ -383,25 +544,33 @@ SurfaceTextures bakeTextures(const WoodField& field, const TriangleMesh& mesh, c
                         for (int q = 0; q < 3; ++q) sumC[q] += colorV[3 * s + q];
                         sumF.x += fiberV[3 * s], sumF.y += fiberV[3 * s + 1], sumF.z += fiberV[3 * s + 2];
                         if (haveVessels) sumV += vesselV[s];
+                        if (haveRays) sumR += rayV[s];
                     }
                 insidePlane[pix] = static_cast<float>(static_cast<double>(m) / (k * k));
                 if (m == 0) continue;
                 const double inv = 1.0 / m;
                 for (int q = 0; q < 3; ++q) color[q][pix] = static_cast<float>(sumC[q] * inv);
                 vessel[pix] = static_cast<float>(sumV * inv);
+                ray[pix] = static_cast<float>(sumR * inv);
                 const Vec3d fPart = placement.dirToPart(normalize(sumF));
                 for (int q = 0; q < 3; ++q) fiber[q][pix] = static_cast<float>(fPart[q]);
                 // Tangent space of the texel's triangle: T along +u, B along +v, both in the surface.
                 const uint32_t t = static_cast<uint32_t>(atlas.texelTriangle[pix]);
                 const Vec3d n = normalize(triangleNormal(mesh, t));
-                const double na = dot(n, c.uPart), nb = dot(n, c.vPart), nw = dot(n, c.normalPart);
-                const Vec3d dPda = c.uPart + c.normalPart * (-na / nw), dPdb = c.vPart + c.normalPart * (-nb / nw);
+                Vec3d dPda, dPdb;
+                if (atlas.ownUvs) {
+                    dPda = atlas.texelFrame[t][1], dPdb = atlas.texelFrame[t][2];
+                } else {
+                    const double na = dot(n, c.uPart), nb = dot(n, c.vPart), nw = dot(n, c.normalPart);
+                    dPda = c.uPart + c.normalPart * (-na / nw), dPdb = c.vPart + c.normalPart * (-nb / nw);
+                }
                 const Vec3d T = normalize(dPda - n * dot(dPda, n));
                 Vec3d B = dPdb - n * dot(dPdb, n);
                 B = normalize(B - T * dot(B, T));
                 const Vec3d inPlane = fPart - n * dot(fPart, n);
                 const double len = length(inPlane);
                 strength[pix] = static_cast<float>(len);
+                dive[pix] = static_cast<float>(std::atan2(std::fabs(dot(fPart, n)), len) * (180.0 / M_PI));
                 const double u = dot(inPlane, T), v = dot(inPlane, B), l2 = std::sqrt(u * u + v * v);
                 if (len > 0 && l2 > 0) {
                     aniso[0][pix] = static_cast<float>(u / l2);

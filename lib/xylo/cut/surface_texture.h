@@ -58,6 +58,18 @@ struct UvAtlas {
 
     /// Atlas texel coordinates (continuous) of a part-frame point in chart `c` (projected).
     Vec2d texelOf(int chart, const Vec3d& pPart) const;
+
+    /// The mesh's own UVs (makeAtlasFromUvs): one chart (axis −1) spanning the image, and each
+    /// triangle's surface an affine function of the texel position: the part-frame point
+    /// texelFrame[t][0] + texelFrame[t][1]·x + texelFrame[t][2]·y at texel position (x, y).
+    bool ownUvs = false;
+    std::vector<std::array<Vec3d, 3>> texelFrame;
+    /// Per triangle, glTF's TANGENT.w: B = w · (N × T) with T along +u and B along +v (−1 for every
+    /// triangle of xylo's own charts; ±1 with own UVs, +1 where they are mirrored).
+    std::vector<float> tangentW;
+    /// Own UVs: texels whose centre lies strictly inside more than one triangle (overlapping UVs:
+    /// each such texel holds the wood of the first triangle only).
+    uint64_t overlappingTexels = 0;
 };
 
 /// Makes the atlas of a mesh without UVs (mm, part frame; outward triangles).
@@ -74,6 +86,30 @@ struct UvAtlas {
 /// (two of its triangles cover one texel centre), which no mesh of xylo's shapes does.
 UvAtlas makeAtlas(const TriangleMesh& mesh, double texelsPerMm, int maxSizePx, int paddingPx);
 
+/// Why a mesh's own UVs cannot hold a texture baked per point ("" when they can): not one UV per
+/// corner of every triangle, a UV outside [0, 1]² (a tiling texture repeats the image, wood does not
+/// repeat), or no area in UV space.
+std::string uvProblem(const TriangleMesh& mesh, const std::vector<std::array<Vec2d, 3>>& cornerUv);
+
+/// The atlas of a mesh's own UVs (uvProblem() == ""): a square image of the size that gives the
+/// surface `texelsPerMm` on average (√(surface area / UV area) · texelsPerMm texels a side), each
+/// texel given to the triangle whose UV triangle holds its centre (the first, where UVs overlap:
+/// overlappingTexels says how many). InputError as makeAtlas for the size cap and bad arguments.
+UvAtlas makeAtlasFromUvs(const TriangleMesh& mesh, const std::vector<std::array<Vec2d, 3>>& cornerUv,
+                         double texelsPerMm, int maxSizePx, int paddingPx);
+
+/// A textured mesh's vertices as renderers take them: a point split where charts (own UVs: UVs
+/// or the tangent's handedness) differ; positions in mm of the part frame; normals the
+/// area-weighted normals of the point's triangles within a chart; tangents along +u (own UVs:
+/// the area-weighted mean of its triangles' ∂P/∂u, orthogonalised against the normal) with w.
+struct RenderMesh {
+    std::vector<Vec3d> positions, normals;
+    std::vector<std::array<double, 4>> tangents;
+    std::vector<Vec2d> uvs;
+    std::vector<uint32_t> indices;  ///< three per triangle, the mesh's triangles in order
+};
+RenderMesh renderMesh(const TriangleMesh& mesh, const UvAtlas& atlas);
+
 struct TextureOptions {
     int spp = 4;       ///< samples per texel: 1, 4, 9, … (a k × k sub-grid), as `xylo slice --spp`
     int threads = 0;   ///< 0: TBB's default; the result never depends on it
@@ -88,6 +124,9 @@ struct TextureOptions {
 ///  - anisotropy.strength: the length of the fibre's in-surface component (1: in the surface,
 ///    0: along the normal) — KHR_materials_anisotropy's direction and strength;
 ///  - vessel.V: vessel occupancy (0 where the config has no vessels), a roughness hint;
+///  - ray.V: ray occupancy (0 where the config has no rays);
+///  - dive.V: the fibre's dive angle out of the surface, degrees (0: in the surface, 90: along
+///    the normal; MODEL.md's chatoyancy depends on it), from the renormalised mean fibre;
 ///  - inside.V: the fraction of the texel's samples inside the log.
 /// Texels not covered by a triangle hold the value of the nearest covered texel of their chart,
 /// out to paddingPx rings (dilation); beyond, zero.
