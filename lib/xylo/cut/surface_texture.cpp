@@ -23,6 +23,8 @@ namespace xylo {
 
 namespace {
 
+constexpr int kMaxPaddingPx = 64;  // the dilation counts rings in a byte
+
 Vec3d axisVector(int axis, double sign) {
     Vec3d v{0, 0, 0};
     v[axis] = sign;
@@ -126,7 +128,9 @@ Vec2d UvAtlas::texelOf(int chart, const Vec3d& p) const {
 UvAtlas makeAtlas(const TriangleMesh& mesh, double texelsPerMm, int maxSizePx, int paddingPx) {
     if (!(texelsPerMm > 0) || !std::isfinite(texelsPerMm))
         throw InputError("--texels-per-mm: expected a number > 0, got " + formatNumber(texelsPerMm));
-    if (paddingPx < 0) throw InputError("texture padding: expected texels >= 0, got " + std::to_string(paddingPx));
+    if (paddingPx < 0 || paddingPx > kMaxPaddingPx)
+        throw InputError("texture padding: expected 0 to " + std::to_string(kMaxPaddingPx) + " texels, got " +
+                         std::to_string(paddingPx));
     if (maxSizePx < 1) throw InputError("texture size cap: expected texels >= 1, got " + std::to_string(maxSizePx));
     const size_t nt = mesh.triangles.size();
     UvAtlas atlas;
@@ -286,7 +290,9 @@ UvAtlas makeAtlasFromUvs(const TriangleMesh& mesh, const std::vector<std::array<
                          double texelsPerMm, int maxSizePx, int paddingPx) {
     if (!(texelsPerMm > 0) || !std::isfinite(texelsPerMm))
         throw InputError("--texels-per-mm: expected a number > 0, got " + formatNumber(texelsPerMm));
-    if (paddingPx < 0) throw InputError("texture padding: expected texels >= 0, got " + std::to_string(paddingPx));
+    if (paddingPx < 0 || paddingPx > kMaxPaddingPx)
+        throw InputError("texture padding: expected 0 to " + std::to_string(kMaxPaddingPx) + " texels, got " +
+                         std::to_string(paddingPx));
     if (maxSizePx < 1) throw InputError("texture size cap: expected texels >= 1, got " + std::to_string(maxSizePx));
     if (const std::string why = uvProblem(mesh, cornerUv); !why.empty())
         throw InputError("surface texture: the mesh's own UVs cannot be used: " + why);
@@ -410,14 +416,15 @@ SurfaceTextures bakeTextures(const WoodField& field, const TriangleMesh& mesh, c
     SurfaceTextures result;
     result.image = ImageF(W, H);
     ImageF& img = result.image;
-    float* color[3] = {img.add("color.R"), img.add("color.G"), img.add("color.B")};
-    float* fiber[3] = {img.add("fiber.X"), img.add("fiber.Y"), img.add("fiber.Z")};
-    float* aniso[2] = {img.add("anisotropy.U"), img.add("anisotropy.V")};
-    float* strength = img.add("anisotropy.strength");
-    float* vessel = img.add("vessel.V");
-    float* ray = img.add("ray.V");
-    float* dive = img.add("dive.V");
-    float* insidePlane = img.add("inside.V");
+    // The planes in the order of a texel's record (TexelOut) below.
+    enum { kR, kG, kB, kFx, kFy, kFz, kAu, kAv, kStrength, kVessel, kRay, kDive, kInside, kPlanes };
+    static const char* const kNames[kPlanes] = {"color.R",      "color.G",      "color.B",
+                                                "fiber.X",      "fiber.Y",      "fiber.Z",
+                                                "anisotropy.U", "anisotropy.V", "anisotropy.strength",
+                                                "vessel.V",     "ray.V",        "dive.V",
+                                                "inside.V"};
+    float* planeOf[kPlanes];
+    for (int q = 0; q < kPlanes; ++q) planeOf[q] = img.add(kNames[q]);
 
     const Attribute& colorAttr = attribute("color");
     const Attribute& fiberAttr = attribute("fiber");
@@ -426,192 +433,243 @@ SurfaceTextures bakeTextures(const WoodField& field, const TriangleMesh& mesh, c
     const Attribute& rayAttr = attribute("ray");
     const bool haveRays = rayAttr.availableIn(field.config());
 
-    // One task per texel line of a chart: its rows, or its columns where v runs closer to the
-    // tree axis than u (the field shares a column among consecutive points of equal x and z).
-    struct Line {
-        int chart, index;
+    // Texel lines of a chart: its rows, or its columns where v runs closer to the tree axis than
+    // u (the field shares a column among consecutive points of equal x and z). A task takes one
+    // row, or a band of kBand columns, whose texels it writes to the image row by row (each
+    // texel's planes are far apart: column by column, every write would miss the cache).
+    constexpr int kBand = 16;
+    struct Task {
+        int chart, first, span;
         bool alongV;
     };
-    std::vector<Line> rows;
+    std::vector<Task> tasks;
     for (size_t ci = 0; ci < atlas.charts.size(); ++ci) {
         const UvChart& c = atlas.charts[ci];
         const bool alongV = !atlas.ownUvs && std::fabs(placement.dirToLog(c.vPart).y) > std::fabs(placement.dirToLog(c.uPart).y);
         if (alongV)
-            for (int x = c.x0Px; x < c.x0Px + c.widthPx; ++x) rows.push_back({static_cast<int>(ci), x, true});
+            for (int x = c.x0Px; x < c.x0Px + c.widthPx; x += kBand)
+                tasks.push_back({static_cast<int>(ci), x, std::min(kBand, c.x0Px + c.widthPx - x), true});
         else
-            for (int y = c.y0Px; y < c.y0Px + c.heightPx; ++y) rows.push_back({static_cast<int>(ci), y, false});
+            for (int y = c.y0Px; y < c.y0Px + c.heightPx; ++y) tasks.push_back({static_cast<int>(ci), y, 1, false});
     }
 
     const double stepMm = (1.0 / atlas.texelsPerMm) / k;
+    struct TexelOut {
+        float v[kPlanes];
+    };
     std::atomic<uint64_t> covered{0};
     auto body = [&](const tbb::blocked_range<size_t>& range) {
-        std::vector<int> xs;
+        std::vector<int> xs[kBand];            // per line of the task: its covered texels' positions along it
+        std::vector<TexelOut> results[kBand];  // and their records
         std::vector<Vec3d> points;
         std::vector<Footprint> footprints;
         std::vector<float> colorV, fiberV, vesselV, rayV;
         std::vector<uint8_t> in;
         uint64_t coveredHere = 0;
         for (size_t r = range.begin(); r != range.end(); ++r) {
-            const Line line = rows[r];
-            const UvChart& c = atlas.charts[line.chart];
-            // The line's covered texels (their position along it) and, for texel ti and sub-grid
-            // cell (sx, sy), its sample's index: the line's sub-lines in turn, each along the line.
-            xs.clear();
-            const int from = line.alongV ? c.y0Px : c.x0Px, to = from + (line.alongV ? c.heightPx : c.widthPx);
-            for (int q = from; q < to; ++q) {
-                const size_t i = line.alongV ? static_cast<size_t>(q) * W + line.index : static_cast<size_t>(line.index) * W + q;
-                if (atlas.texelChart[i] == line.chart) xs.push_back(q);
+            const Task task = tasks[r];
+            const UvChart& c = atlas.charts[task.chart];
+            for (int j = 0; j < task.span; ++j) xs[j].clear();
+            const int32_t* chartOf = atlas.texelChart.data();
+            if (task.alongV) {
+                for (int y = c.y0Px; y < c.y0Px + c.heightPx; ++y) {
+                    const int32_t* row = chartOf + static_cast<size_t>(y) * W + task.first;
+                    for (int j = 0; j < task.span; ++j)
+                        if (row[j] == task.chart) xs[j].push_back(y);
+                }
+            } else {
+                const int32_t* row = chartOf + static_cast<size_t>(task.first) * W;
+                for (int x = c.x0Px; x < c.x0Px + c.widthPx; ++x)
+                    if (row[x] == task.chart) xs[0].push_back(x);
             }
-            if (xs.empty()) continue;
-            const size_t count = xs.size();
-            auto sampleIndex = [&](size_t ti, int sx, int sy) {
-                return line.alongV ? (static_cast<size_t>(sx) * count + ti) * k + sy
-                                   : (static_cast<size_t>(sy) * count + ti) * k + sx;
-            };
-            coveredHere += xs.size();
-            const size_t n = xs.size() * k * k;
-            points.resize(n);
-            footprints.resize(n);
-            for (size_t ti = 0; ti < count; ++ti) {
-                const int x = line.alongV ? line.index : xs[ti], y = line.alongV ? xs[ti] : line.index;
-                const uint32_t t = static_cast<uint32_t>(atlas.texelTriangle[static_cast<size_t>(y) * W + x]);
-                if (atlas.ownUvs) {
-                    // The triangle's affine map of texel positions; its sub-grid cell's sides.
-                    const auto& f = atlas.texelFrame[t];
+            for (int j = 0; j < task.span; ++j) {
+                const int lineIndex = task.first + j;
+                const bool alongV = task.alongV;
+                const std::vector<int>& lineXs = xs[j];
+                results[j].resize(lineXs.size());
+                if (lineXs.empty()) continue;
+                // For texel ti and sub-grid cell (sx, sy), its sample's index: the line's
+                // sub-lines in turn, each along the line.
+                const size_t count = lineXs.size();
+                auto sampleIndex = [&](size_t ti, int sx, int sy) {
+                    return alongV ? (static_cast<size_t>(sx) * count + ti) * k + sy
+                                  : (static_cast<size_t>(sy) * count + ti) * k + sx;
+                };
+                coveredHere += count;
+                const size_t n = count * k * k;
+                points.resize(n);
+                footprints.resize(n);
+                for (size_t ti = 0; ti < count; ++ti) {
+                    const int x = alongV ? lineIndex : lineXs[ti], y = alongV ? lineXs[ti] : lineIndex;
+                    const uint32_t t = static_cast<uint32_t>(atlas.texelTriangle[static_cast<size_t>(y) * W + x]);
+                    if (atlas.ownUvs) {
+                        // The triangle's affine map of texel positions; its sub-grid cell's sides.
+                        const auto& f = atlas.texelFrame[t];
+                        Footprint fp;
+                        fp.halfAxis[0] = placement.dirToLog(f[1]) * (0.5 / k);
+                        fp.halfAxis[1] = placement.dirToLog(-f[2]) * (0.5 / k);
+                        for (int sy = 0; sy < k; ++sy)
+                            for (int sx = 0; sx < k; ++sx) {
+                                const Vec3d pPart = f[0] + f[1] * (x + (sx + 0.5) / k) + f[2] * (y + (sy + 0.5) / k);
+                                const size_t si = sampleIndex(ti, sx, sy);
+                                points[si] = placement.toLog(pPart);
+                                footprints[si] = fp;
+                            }
+                        continue;
+                    }
+                    const auto& tri = mesh.triangles[t];
+                    const Vec3d& p0 = mesh.points[tri[0]];
+                    const Vec3d nT = triangleNormal(mesh, t);
+                    const double na = dot(nT, c.uPart), nb = dot(nT, c.vPart), nw = dot(nT, c.normalPart);
+                    const double a0 = dot(p0, c.uPart), b0 = dot(p0, c.vPart), w0 = dot(p0, c.normalPart);
+                    // The surface's derivatives along the chart's u and v (mm per mm): the axis
+                    // directions lifted onto the triangle's plane.
+                    const Vec3d dPda = c.uPart + c.normalPart * (-na / nw), dPdb = c.vPart + c.normalPart * (-nb / nw);
                     Footprint fp;
-                    fp.halfAxis[0] = placement.dirToLog(f[1]) * (0.5 / k);
-                    fp.halfAxis[1] = placement.dirToLog(-f[2]) * (0.5 / k);
+                    fp.halfAxis[0] = placement.dirToLog(dPda) * (0.5 * stepMm);
+                    fp.halfAxis[1] = placement.dirToLog(-dPdb) * (0.5 * stepMm);  // slice's "up" is −v
                     for (int sy = 0; sy < k; ++sy)
                         for (int sx = 0; sx < k; ++sx) {
-                            const Vec3d pPart = f[0] + f[1] * (x + (sx + 0.5) / k) + f[2] * (y + (sy + 0.5) / k);
+                            const double a = c.uMinMm + ((x - c.x0Px) + (sx + 0.5) / k) / atlas.texelsPerMm;
+                            const double b = c.vMinMm + ((y - c.y0Px) + (sy + 0.5) / k) / atlas.texelsPerMm;
+                            const double w = w0 - (na * (a - a0) + nb * (b - b0)) / nw;
+                            const Vec3d pPart = c.uPart * a + c.vPart * b + c.normalPart * w;
                             const size_t si = sampleIndex(ti, sx, sy);
                             points[si] = placement.toLog(pPart);
                             footprints[si] = fp;
                         }
-                    continue;
                 }
-                const auto& tri = mesh.triangles[t];
-                const Vec3d& p0 = mesh.points[tri[0]];
-                const Vec3d nT = triangleNormal(mesh, t);
-                const double na = dot(nT, c.uPart), nb = dot(nT, c.vPart), nw = dot(nT, c.normalPart);
-                const double a0 = dot(p0, c.uPart), b0 = dot(p0, c.vPart), w0 = dot(p0, c.normalPart);
-                // The surface's derivatives along the chart's u and v (mm per mm): the axis
-                // directions lifted onto the triangle's plane.
-                const Vec3d dPda = c.uPart + c.normalPart * (-na / nw), dPdb = c.vPart + c.normalPart * (-nb / nw);
-                Footprint fp;
-                fp.halfAxis[0] = placement.dirToLog(dPda) * (0.5 * stepMm);
-                fp.halfAxis[1] = placement.dirToLog(-dPdb) * (0.5 * stepMm);  // slice's "up" is −v
-                for (int sy = 0; sy < k; ++sy)
-                    for (int sx = 0; sx < k; ++sx) {
-                        const double a = c.uMinMm + ((x - c.x0Px) + (sx + 0.5) / k) / atlas.texelsPerMm;
-                        const double b = c.vMinMm + ((y - c.y0Px) + (sy + 0.5) / k) / atlas.texelsPerMm;
-                        const double w = w0 - (na * (a - a0) + nb * (b - b0)) / nw;
-                        const Vec3d pPart = c.uPart * a + c.vPart * b + c.normalPart * w;
-                        const size_t s = sampleIndex(ti, sx, sy);
-                        points[s] = placement.toLog(pPart);
-                        footprints[s] = fp;
-                    }
-            }
-            colorV.resize(3 * n);
-            fiberV.resize(3 * n);
-            in.resize(n);
-            FieldOutputs out;
-            out.inside = in.data();
-            out.add(colorAttr, colorV.data());
-            out.add(fiberAttr, fiberV.data());
-            if (haveVessels) {
-                vesselV.resize(n);
-                out.add(vesselAttr, vesselV.data());
-            }
-            if (haveRays) {
-                rayV.resize(n);
-                out.add(rayAttr, rayV.data());
-            }
-            field.sample(points.data(), footprints.data(), n, out);
+                colorV.resize(3 * n);
+                fiberV.resize(3 * n);
+                in.resize(n);
+                FieldOutputs out;
+                out.inside = in.data();
+                out.add(colorAttr, colorV.data());
+                out.add(fiberAttr, fiberV.data());
+                if (haveVessels) {
+                    vesselV.resize(n);
+                    out.add(vesselAttr, vesselV.data());
+                }
+                if (haveRays) {
+                    rayV.resize(n);
+                    out.add(rayAttr, rayV.data());
+                }
+                field.sample(points.data(), footprints.data(), n, out);
 
-            for (size_t ti = 0; ti < count; ++ti) {
-                const int x = line.alongV ? line.index : xs[ti], y = line.alongV ? xs[ti] : line.index;
-                const size_t pix = static_cast<size_t>(y) * W + x;
-                double sumC[3] = {0, 0, 0}, sumV = 0, sumR = 0;
-                Vec3d sumF{0, 0, 0};
-                int m = 0;
-                // As slice() sums a pixel: sub-rows, then along them; the samples inside the log.
-                for (int sy = 0; sy < k; ++sy)
-                    for (int sx = 0; sx < k; ++sx) {
-                        const size_t s = sampleIndex(ti, sx, sy);
-                        if (!in[s]) continue;
-                        ++m;
-                        for (int q = 0; q < 3; ++q) sumC[q] += colorV[3 * s + q];
-                        sumF.x += fiberV[3 * s], sumF.y += fiberV[3 * s + 1], sumF.z += fiberV[3 * s + 2];
-                        if (haveVessels) sumV += vesselV[s];
-                        if (haveRays) sumR += rayV[s];
+                // The texel's record; the tangent frame is the triangle's, kept while it lasts.
+                int32_t frameOf = -1;
+                Vec3d n3, T, B;
+                for (size_t ti = 0; ti < count; ++ti) {
+                    const int x = alongV ? lineIndex : lineXs[ti], y = alongV ? lineXs[ti] : lineIndex;
+                    TexelOut& rec = results[j][ti];
+                    std::fill(std::begin(rec.v), std::end(rec.v), 0.0f);
+                    double sumC[3] = {0, 0, 0}, sumV = 0, sumR = 0;
+                    Vec3d sumF{0, 0, 0};
+                    int m = 0;
+                    // As slice() sums a pixel: sub-rows, then along them; the samples inside the log.
+                    for (int sy = 0; sy < k; ++sy)
+                        for (int sx = 0; sx < k; ++sx) {
+                            const size_t si = sampleIndex(ti, sx, sy);
+                            if (!in[si]) continue;
+                            ++m;
+                            for (int q = 0; q < 3; ++q) sumC[q] += colorV[3 * si + q];
+                            sumF.x += fiberV[3 * si], sumF.y += fiberV[3 * si + 1], sumF.z += fiberV[3 * si + 2];
+                            if (haveVessels) sumV += vesselV[si];
+                            if (haveRays) sumR += rayV[si];
+                        }
+                    rec.v[kInside] = static_cast<float>(static_cast<double>(m) / (k * k));
+                    if (m == 0) continue;
+                    const double inv = 1.0 / m;
+                    for (int q = 0; q < 3; ++q) rec.v[kR + q] = static_cast<float>(sumC[q] * inv);
+                    rec.v[kVessel] = static_cast<float>(sumV * inv);
+                    rec.v[kRay] = static_cast<float>(sumR * inv);
+                    const Vec3d fPart = placement.dirToPart(normalize(sumF));
+                    for (int q = 0; q < 3; ++q) rec.v[kFx + q] = static_cast<float>(fPart[q]);
+                    // Tangent space of the texel's triangle: T along +u, B along +v, both in the surface.
+                    const int32_t t = atlas.texelTriangle[static_cast<size_t>(y) * W + x];
+                    if (t != frameOf) {
+                        frameOf = t;
+                        n3 = normalize(triangleNormal(mesh, static_cast<uint32_t>(t)));
+                        Vec3d dPda, dPdb;
+                        if (atlas.ownUvs) {
+                            dPda = atlas.texelFrame[t][1], dPdb = atlas.texelFrame[t][2];
+                        } else {
+                            const double na = dot(n3, c.uPart), nb = dot(n3, c.vPart), nw = dot(n3, c.normalPart);
+                            dPda = c.uPart + c.normalPart * (-na / nw), dPdb = c.vPart + c.normalPart * (-nb / nw);
+                        }
+                        T = normalize(dPda - n3 * dot(dPda, n3));
+                        B = dPdb - n3 * dot(dPdb, n3);
+                        B = normalize(B - T * dot(B, T));
                     }
-                insidePlane[pix] = static_cast<float>(static_cast<double>(m) / (k * k));
-                if (m == 0) continue;
-                const double inv = 1.0 / m;
-                for (int q = 0; q < 3; ++q) color[q][pix] = static_cast<float>(sumC[q] * inv);
-                vessel[pix] = static_cast<float>(sumV * inv);
-                ray[pix] = static_cast<float>(sumR * inv);
-                const Vec3d fPart = placement.dirToPart(normalize(sumF));
-                for (int q = 0; q < 3; ++q) fiber[q][pix] = static_cast<float>(fPart[q]);
-                // Tangent space of the texel's triangle: T along +u, B along +v, both in the surface.
-                const uint32_t t = static_cast<uint32_t>(atlas.texelTriangle[pix]);
-                const Vec3d n = normalize(triangleNormal(mesh, t));
-                Vec3d dPda, dPdb;
-                if (atlas.ownUvs) {
-                    dPda = atlas.texelFrame[t][1], dPdb = atlas.texelFrame[t][2];
-                } else {
-                    const double na = dot(n, c.uPart), nb = dot(n, c.vPart), nw = dot(n, c.normalPart);
-                    dPda = c.uPart + c.normalPart * (-na / nw), dPdb = c.vPart + c.normalPart * (-nb / nw);
+                    const double along = dot(fPart, n3);
+                    const Vec3d inPlane = fPart - n3 * along;
+                    const double len = length(inPlane);
+                    rec.v[kStrength] = static_cast<float>(len);
+                    rec.v[kDive] = static_cast<float>(std::atan2(std::fabs(along), len) * (180.0 / M_PI));
+                    const double u = dot(inPlane, T), v = dot(inPlane, B), l2 = std::sqrt(u * u + v * v);
+                    if (len > 0 && l2 > 0) {
+                        rec.v[kAu] = static_cast<float>(u / l2);
+                        rec.v[kAv] = static_cast<float>(v / l2);
+                    }
                 }
-                const Vec3d T = normalize(dPda - n * dot(dPda, n));
-                Vec3d B = dPdb - n * dot(dPdb, n);
-                B = normalize(B - T * dot(B, T));
-                const Vec3d inPlane = fPart - n * dot(fPart, n);
-                const double len = length(inPlane);
-                strength[pix] = static_cast<float>(len);
-                dive[pix] = static_cast<float>(std::atan2(std::fabs(dot(fPart, n)), len) * (180.0 / M_PI));
-                const double u = dot(inPlane, T), v = dot(inPlane, B), l2 = std::sqrt(u * u + v * v);
-                if (len > 0 && l2 > 0) {
-                    aniso[0][pix] = static_cast<float>(u / l2);
-                    aniso[1][pix] = static_cast<float>(v / l2);
-                }
+            }
+            // Into the image, row by row.
+            auto put = [&](size_t pix, const TexelOut& rec) {
+                for (int q = 0; q < kPlanes; ++q) planeOf[q][pix] = rec.v[q];
+            };
+            if (task.alongV) {
+                size_t cursor[kBand] = {};
+                for (int y = c.y0Px; y < c.y0Px + c.heightPx; ++y)
+                    for (int j = 0; j < task.span; ++j)
+                        if (cursor[j] < xs[j].size() && xs[j][cursor[j]] == y)
+                            put(static_cast<size_t>(y) * W + task.first + j, results[j][cursor[j]++]);
+            } else {
+                for (size_t ti = 0; ti < xs[0].size(); ++ti)
+                    put(static_cast<size_t>(task.first) * W + xs[0][ti], results[0][ti]);
             }
         }
         covered += coveredHere;
     };
     tbb::task_arena arena(o.threads > 0 ? o.threads : tbb::task_arena::automatic);
-    arena.execute([&] { tbb::parallel_for(tbb::blocked_range<size_t>(0, rows.size()), body); });
+    arena.execute([&] { tbb::parallel_for(tbb::blocked_range<size_t>(0, tasks.size()), body); });
     result.coveredTexels = covered.load();
     result.samples = result.coveredTexels * static_cast<uint64_t>(o.spp);
 
     // Dilation, chart by chart within its padded rectangle (rectangles never meet): ring r gives
     // each empty texel the value of its first neighbour filled before ring r (edge neighbours
     // first, then corners, in a fixed order) — the value of a nearest covered texel.
-    std::vector<int> filled(static_cast<size_t>(W) * H, -1);  // the ring a texel was filled in
-    for (size_t i = 0; i < filled.size(); ++i)
-        if (atlas.texelChart[i] >= 0) filled[i] = 0;
+    // The ring a texel was filled in (0: covered), kNotYet until then.
+    constexpr uint8_t kNotYet = 255;
+    std::vector<uint8_t> filled(static_cast<size_t>(W) * H);
+    for (size_t i = 0; i < filled.size(); ++i) filled[i] = atlas.texelChart[i] >= 0 ? 0 : kNotYet;
     static const int kNeighbours[8][2] = {{-1, 0}, {1, 0}, {0, -1}, {0, 1}, {-1, -1}, {1, -1}, {-1, 1}, {1, 1}};
     std::vector<float*> planes;
     for (const auto& named : result.image.planes()) planes.push_back(img.find(named.first));
+    std::vector<size_t> empty;  // a chart's texels not yet filled, row by row
     for (const UvChart& c : atlas.charts) {
         const int xLo = std::max(0, c.x0Px - atlas.paddingPx), xHi = std::min(W, c.x0Px + c.widthPx + atlas.paddingPx);
         const int yLo = std::max(0, c.y0Px - atlas.paddingPx), yHi = std::min(H, c.y0Px + c.heightPx + atlas.paddingPx);
-        for (int ring = 1; ring <= atlas.paddingPx; ++ring)
-            for (int y = yLo; y < yHi; ++y)
-                for (int x = xLo; x < xHi; ++x) {
-                    const size_t i = static_cast<size_t>(y) * W + x;
-                    if (filled[i] >= 0) continue;
-                    for (const auto& d : kNeighbours) {
-                        const int nx = x + d[0], ny = y + d[1];
-                        if (nx < xLo || nx >= xHi || ny < yLo || ny >= yHi) continue;
-                        const size_t j = static_cast<size_t>(ny) * W + nx;
-                        if (filled[j] < 0 || filled[j] >= ring) continue;
-                        for (float* plane : planes) plane[i] = plane[j];
-                        filled[i] = ring;
-                        break;
-                    }
+        empty.clear();
+        for (int y = yLo; y < yHi && atlas.paddingPx > 0; ++y)
+            for (int x = xLo; x < xHi; ++x)
+                if (filled[static_cast<size_t>(y) * W + x] == kNotYet) empty.push_back(static_cast<size_t>(y) * W + x);
+        for (int ring = 1; ring <= atlas.paddingPx && !empty.empty(); ++ring) {
+            size_t kept = 0;
+            for (const size_t i : empty) {
+                const int x = static_cast<int>(i % W), y = static_cast<int>(i / W);
+                for (const auto& d : kNeighbours) {
+                    const int nx = x + d[0], ny = y + d[1];
+                    if (nx < xLo || nx >= xHi || ny < yLo || ny >= yHi) continue;
+                    const size_t j = static_cast<size_t>(ny) * W + nx;
+                    if (filled[j] >= ring) continue;  // kNotYet too
+                    for (float* plane : planes) plane[i] = plane[j];
+                    filled[i] = static_cast<uint8_t>(ring);
+                    break;
                 }
+                if (filled[i] == kNotYet) empty[kept++] = i;
+            }
+            empty.resize(kept);
+        }
     }
     result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return result;

@@ -75,7 +75,7 @@ struct UvAtlas {
 /// Makes the atlas of a mesh without UVs (mm, part frame; outward triangles).
 /// @param texelsPerMm texture resolution on the surface, texels per mm (> 0)
 /// @param maxSizePx the largest width or height the atlas may have, texels
-/// @param paddingPx gutter, texels, around every chart (and at the atlas's border), so that
+/// @param paddingPx gutter, 0 to 64 texels, around every chart (and at the atlas's border), so that
 ///        mipmaps and dilation of one chart never reach another: charts are ≥ 2·paddingPx apart.
 /// Charts: triangles grouped by the dominant axis of their normal (ties go to the lower axis),
 /// then by edge-connectivity within the group; ordered by group (+x, −x, +y, −y, +z, −z), then
