@@ -19,7 +19,7 @@ namespace {
 
 struct CutArgs {
     std::string config, output, voxel, grids, units = "m", meshUnits, scale, sawing, pithDistance, height, azimuth,
-        place, cutlist, layout, rebuildVoxel, kerf, report, outputs = "vdb,glb,obj,exr,tet", tetSize, texels;
+        place, cutlist, layout, rebuildVoxel, kerf, report, outputs = "vdb,glb,obj,exr,tet", tetSize, tetQuality, texels;
     std::vector<std::string> meshes, parts, sets, patches;
     int64_t seed = -1;
     int threads = 0;
@@ -80,6 +80,13 @@ int runCut(const CutArgs& a) {
             throw InputError("--outputs: expected some of vdb, glb, obj, exr, tet, got \"" + a.outputs + "\"");
     }
     if (!a.tetSize.empty()) o.fe.tet.tetSizeMm = positive(a.tetSize, "--tet-size");
+    if (!a.tetQuality.empty()) {
+        const double q = positive(a.tetQuality, "--tet-quality", true);
+        if (q != 0 && q < 1.1)
+            throw InputError("--tet-quality: expected a radius-edge bound of 1.1 or more (TetGen may not end below "
+                             "it; 1.414 by default), or 0 for none, got " + a.tetQuality);
+        o.fe.tet.radiusEdgeRatio = q;
+    }
     if (!a.texels.empty()) o.texelsPerMm = positive(a.texels, "--texels-per-mm");
     o.fe.quadratic = !a.tetLinear;
 
@@ -142,6 +149,9 @@ Runner addCut(CLI::App& app) {
                     "default vdb,glb,obj,exr,tet");
     cmd->add_option("--texels-per-mm", a->texels, "the textures' resolution on the surface (default 4)");
     cmd->add_option("--tet-size", a->tetSize, "the FE mesh's element size in mm (default: the part's least extent / 4)");
+    cmd->add_option("--tet-quality", a->tetQuality,
+                    "the FE mesh's bound on each tetrahedron's circumradius / shortest edge (TetGen's -q; default "
+                    "1.414, 0: none)");
     cmd->add_flag("--tet-linear", a->tetLinear, "linear tetrahedra (C3D4) instead of quadratic (C3D10)");
     cmd->add_option("--report", a->report, "also write where the time went as JSON to this file");
     cmd->add_option("--voxel", a->voxel, "voxel size in mm (bake.voxel_mm)");

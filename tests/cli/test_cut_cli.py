@@ -140,6 +140,10 @@ print(n)
         for words in ("*NODE", "*ELEMENT, TYPE=C3D10", "*ELASTIC, TYPE=ENGINEERING CONSTANTS", "*ORIENTATION",
                       "*SOLID SECTION"):
             self.assertIn(words, inp)
+        r = self.run_xylo("cut", self.log, "--mesh", mesh, "-o", self.tmp / "q", "--outputs", "tet", "--tet-quality", "1.05")
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("--tet-quality: expected a radius-edge bound of 1.1 or more", r.stderr)
+        self.assertFalse((self.tmp / "q").exists())
         r = self.run_xylo("cut", self.log, "--mesh", mesh, "-o", out, "--outputs", "vdb,stl")
         self.assertEqual(r.returncode, 2)
         self.assertIn('--outputs: expected some of vdb, glb, obj, exr, tet (comma-separated), got "stl"', r.stderr)
