@@ -62,9 +62,11 @@ Vec3d normalOf(const TriangleMesh& m, size_t t) {
     return normalize(cross(m.points[tri[1]] - m.points[tri[0]], m.points[tri[2]] - m.points[tri[0]]));
 }
 
-/// The box as an OBJ with those UVs (vt's v up, OBJ's convention), every face twice (the second
-/// reversed, as double-sided exports have it), without `skipTriangles` of its triangles.
-void writeBoxObj(const std::string& path, size_t skipTriangles = 0) {
+/// The box as an OBJ with those UVs (vt's v up, OBJ's convention; "vt" and its numbers apart by
+/// a tab, as some exporters write them), every face twice (the second reversed, as double-sided
+/// exports have it), without `skipTriangles` of its triangles; with `withoutUvFrom`, the
+/// triangles from that one on name no vt.
+void writeBoxObj(const std::string& path, size_t skipTriangles = 0, size_t withoutUvFrom = 99) {
     const TriangleMesh box = shapes::box(kLo, kHi);
     std::ofstream out(path);
     for (const Vec3d& p : box.points) out << "v " << p.x << " " << p.y << " " << p.z << "\n";
@@ -73,9 +75,14 @@ void writeBoxObj(const std::string& path, size_t skipTriangles = 0) {
         const Vec3d n = normalOf(box, t);
         for (uint32_t i : box.triangles[t]) {
             const Vec2d uv = boxUv(box.points[i], n);
-            out << "vt " << uv.x << " " << 1 - uv.y << "\n";
+            out << "vt\t" << uv.x << " " << 1 - uv.y << "\n";
         }
         const auto& tri = box.triangles[t];
+        if (t >= withoutUvFrom) {
+            out << "f " << tri[0] + 1 << " " << tri[1] + 1 << " " << tri[2] + 1 << "\n";
+            vt += 3;
+            continue;
+        }
         out << "f " << tri[0] + 1 << "/" << vt + 1 << " " << tri[1] + 1 << "/" << vt + 2 << " " << tri[2] + 1 << "/"
             << vt + 3 << "\n";
         out << "f " << tri[2] + 1 << "/" << vt + 3 << " " << tri[1] + 1 << "/" << vt + 2 << " " << tri[0] + 1 << "/"
@@ -115,7 +122,53 @@ TEST(OwnUvs, ARepairedPartDropsItsUvsAndSaysSo) {
     ASSERT_EQ(in.parts.size(), 1u);
     EXPECT_TRUE(in.parts[0].cornerUv.empty());
     EXPECT_THAT(in.warnings, ::testing::Contains(HasSubstr("its UVs are not kept")));
-    EXPECT_THAT(in.warnings, ::testing::Contains(HasSubstr("were made by the repair")));
+    EXPECT_THAT(in.warnings, ::testing::Contains(HasSubstr("are not the file's (the repair made them)")));
+}
+
+TEST(OwnUvs, APartWithFacesWithoutUvsDropsThemAndSaysHowMany) {
+    const test::TempPath obj("own_uv_partial.obj");
+    writeBoxObj(obj.path(), 0, 10);  // the last two triangles name no vt
+    const MeshIntake in = readMeshParts(obj.path(), MeshIntakeOptions{});
+    ASSERT_EQ(in.parts.size(), 1u);
+    EXPECT_TRUE(in.parts[0].cornerUv.empty());
+    EXPECT_THAT(in.warnings, ::testing::Contains(HasSubstr("its UVs are not kept: 2 of its 12 triangles have no UVs in the file")));
+}
+
+TEST(OwnUvs, UvsAcrossAHardEdgeKeepItHard) {
+    // One UV island over the box's four long sides (u around, v along), as a strip unwrap makes
+    // it: the corners on the island's inner edges share a UV, but not a normal.
+    const TriangleMesh box = shapes::box(kLo, kHi);
+    std::vector<std::array<Vec2d, 3>> uv(box.triangles.size());
+    const double perimeter = 2 * (20 + 12);
+    for (size_t t = 0; t < box.triangles.size(); ++t) {
+        const Vec3d n = normalOf(box, t);
+        for (int k = 0; k < 3; ++k) {
+            const Vec3d& p = box.points[box.triangles[t][k]];
+            // Distance around the section from the corner (−10, −6), through +x, +z, −x, −z.
+            double around;
+            if (n.z < -0.5) around = p.x + 10;
+            else if (n.x > 0.5) around = 20 + (p.z + 6);
+            else if (n.z > 0.5) around = 32 + (10 - p.x);
+            else if (n.x < -0.5) around = 52 + (6 - p.z);
+            else around = (n.y > 0 ? 0.1 : 0.5) * perimeter + (p.x + 10) * 0.2;  // the ends: their own cells
+            const double along = std::fabs(n.y) > 0.5 ? (n.y > 0 ? 0.9 : 0.95) + (p.z + 6) * 0.002 : (p.y + 40) / 80 * 0.8;
+            uv[t][k] = {around / perimeter * 0.99, along};
+        }
+    }
+    ASSERT_EQ(uvProblem(box, uv), "");
+    const UvAtlas atlas = makeAtlasFromUvs(box, uv, 2, 4096, 2);
+    const RenderMesh r = renderMesh(box, atlas);
+    for (size_t v = 0; v < r.positions.size(); ++v) {
+        const Vec3d& n = r.normals[v];
+        EXPECT_GT(std::max({std::fabs(n.x), std::fabs(n.y), std::fabs(n.z)}), 1 - 1e-12) << "vertex " << v;
+        const Vec3d T{r.tangents[v][0], r.tangents[v][1], r.tangents[v][2]};
+        EXPECT_NEAR(length(T), 1, 1e-12);
+        EXPECT_NEAR(dot(T, n), 0, 1e-12);
+        EXPECT_EQ(std::fabs(r.tangents[v][3]), 1.0);
+    }
+    // Every triangle's corners are vertices of its own face's normal.
+    for (size_t t = 0; t < box.triangles.size(); ++t)
+        for (int k = 0; k < 3; ++k) EXPECT_GT(dot(r.normals[r.indices[3 * t + k]], normalOf(box, t)), 1 - 1e-12);
 }
 
 TEST(OwnUvs, TilingUvsAreRefusedWithTheReason) {
@@ -244,16 +297,23 @@ TEST(OwnUvs, TheGlbCarriesTheMeshUvsAndReadsBackWithThem) {
         const auto& view = model.bufferViews[a.bufferView];
         return reinterpret_cast<const float*>(model.buffers[view.buffer].data.data() + view.byteOffset + a.byteOffset);
     };
-    const float *pos = floats(pa), *uv = floats(ta);
+    const auto& na = model.accessors[prim.attributes.at("NORMAL")];
+    const float *pos = floats(pa), *uv = floats(ta), *nrm = floats(na);
     EXPECT_EQ(pa.count, 24u);  // 8 corners, once per face: the faces' UVs differ at shared points
     for (size_t v = 0; v < pa.count; ++v) {
+        // The corners at its position on the face of its normal: their UV is its UV.
         const Vec3d p{pos[3 * v] * 1e3, pos[3 * v + 1] * 1e3, pos[3 * v + 2] * 1e3};
-        double best = 1e9;
+        const Vec3d n{nrm[3 * v], nrm[3 * v + 1], nrm[3 * v + 2]};
+        int corners = 0;
         for (size_t t = 0; t < b.part.mesh.triangles.size(); ++t)
             for (int k = 0; k < 3; ++k)
-                if (length(b.part.mesh.points[b.part.mesh.triangles[t][k]] - p) < 1e-3)
-                    best = std::min(best, std::hypot(b.part.cornerUv[t][k].x - uv[2 * v], b.part.cornerUv[t][k].y - uv[2 * v + 1]));
-        EXPECT_LT(best, 1e-7) << "vertex " << v;  // float
+                if (length(b.part.mesh.points[b.part.mesh.triangles[t][k]] - p) < 1e-3 &&
+                    dot(normalOf(b.part.mesh, t), n) > 0.999) {
+                    ++corners;
+                    EXPECT_NEAR(b.part.cornerUv[t][k].x, uv[2 * v], 1e-7) << "vertex " << v;  // float
+                    EXPECT_NEAR(b.part.cornerUv[t][k].y, uv[2 * v + 1], 1e-7) << "vertex " << v;
+                }
+        EXPECT_GE(corners, 1) << "vertex " << v;
     }
 
     // Cut again from that .glb (metres), the part keeps those UVs.

@@ -202,8 +202,29 @@ print(n)
         m = meshio.read(out / "rail.obj")
         self.assertEqual(len(m.points), 24)  # 8 corners once per face: the faces' UVs differ
         self.assertAlmostEqual(float(m.points[:, 1].max()), 30.0, places=5)
-        vts = [tuple(map(float, line.split()[1:3])) for line in (out / "rail.obj").read_text().splitlines()
-               if line.startswith("vt ")]
+        # Each corner of each triangle has the UV the file gave that corner of its face (OBJ's v up,
+        # as the file had it): the triangle's three points name the face.
+        lines = (out / "rail.obj").read_text().splitlines()
+        vs = [tuple(float(x) for x in l.split()[1:4]) for l in lines if l.startswith("v ")]
+        vts = [tuple(float(x) for x in l.split()[1:3]) for l in lines if l.startswith("vt ")]
+        want = {}
+        for i, q in enumerate(quads):
+            col, row = i % 3, i // 3
+            for k in range(4):
+                want[(i, tuple(round(c, 4) for c in pts[q[k]]))] = ((col + corner_uv[k][0]) / 3, (row + corner_uv[k][1]) / 2)
+        checked = 0
+        for l in lines:
+            if not l.startswith("f "):
+                continue
+            corners = [tuple(int(x) - 1 for x in w.split("/")) for w in l.split()[1:]]
+            at = [tuple(round(c, 4) for c in vs[c[0]]) for c in corners]
+            face = [i for i, q in enumerate(quads) if all(p in [tuple(round(c, 4) for c in pts[j]) for j in q] for p in at)]
+            self.assertEqual(len(face), 1, l)
+            for (vi, ti, _), p in zip(corners, at):
+                self.assertAlmostEqual(vts[ti][0], want[(face[0], p)][0], places=5)
+                self.assertAlmostEqual(vts[ti][1], want[(face[0], p)][1], places=5)
+                checked += 1
+        self.assertEqual(checked, 36)
         self.assertEqual({round(u, 6) for u, _ in vts}, us)
         mtl = (out / "rail.mtl").read_text()
         self.assertIn("map_Kd rail.png", mtl)
@@ -294,6 +315,14 @@ print(n)
                           "-o", self.tmp / "out")
         self.assertEqual(r.returncode, 2)
         self.assertIn("would both be written to leg_1.vdb", r.stderr)
+        # A part's colour texture named as another's roughness map: refused before any work.
+        for name in ("leg.obj", "leg-roughness.obj"):
+            box_obj(self.tmp / name, (0, 0, 0), (30, 300, 30))
+        r = self.run_xylo("cut", self.log, "--mesh", self.tmp / "leg.obj", "--mesh", self.tmp / "leg-roughness.obj",
+                          "-o", self.tmp / "out2", "--outputs", "obj")
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("parts leg and leg-roughness would both be written to leg-roughness.png", r.stderr)
+        self.assertFalse((self.tmp / "out2").exists())
         # The same part asked for twice is cut once.
         r = self.run_xylo("cut", self.log, "--mesh", self.tmp / "leg_1.obj", "--part", "leg_1", "--part", "leg_1",
                           "-o", self.tmp / "out")

@@ -264,16 +264,26 @@ CutResult cutParts(const LogConfig& config, const CutOptions& o, const std::func
         }
         parts = std::move(kept);
     }
-    // Each part's file, distinct even where the file system folds case.
+    // Each part's files, distinct even where the file system folds case (leg's leg-roughness.png
+    // is the colour texture of a part named leg-roughness).
     {
         std::map<std::string, std::string> files;
         for (const MeshPart& p : parts) {
-            std::string key = fileNameOf(p.name);
-            for (char& c : key) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-            auto [it, fresh] = files.emplace(key, p.name);
-            if (!fresh)
-                throw InputError("parts " + it->second + " and " + p.name + " would both be written to " + fileNameOf(p.name) +
-                                 "; rename one mesh file");
+            const std::string stem = stemOf(p.name);
+            std::vector<std::string> mine;
+            if (o.vdb) mine.push_back(fileNameOf(p.name));
+            if (o.glb) mine.push_back(stem + ".glb");
+            if (o.obj) mine.insert(mine.end(), {stem + ".obj", stem + ".mtl", stem + ".png", stem + "-roughness.png"});
+            if (o.exr) mine.push_back(stem + "-maps.exr");
+            if (o.tet) mine.insert(mine.end(), {stem + ".vtu", stem + ".inp"});
+            for (const std::string& file : mine) {
+                std::string key = file;
+                for (char& c : key) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+                auto [it, fresh] = files.emplace(key, p.name);
+                if (!fresh)
+                    throw InputError("parts " + it->second + " and " + p.name + " would both be written to " + file +
+                                     "; rename one mesh file");
+            }
         }
     }
     if (o.place.place && parts.size() > 1)
@@ -304,6 +314,31 @@ CutResult cutParts(const LogConfig& config, const CutOptions& o, const std::func
             ", " + mm(p.pithDistanceMm) + " mm from the pith at " + mm(p.azimuthDeg) + "°, centre " + mm(p.heightMm) +
             " mm up the log");
     }
+
+    // The textures' atlases: the mesh's own UVs where it has usable ones, else xylo's charts;
+    // made here once to refuse one over the size cap before any work (and again when baked).
+    std::vector<bool> usesOwnUvs(parts.size(), false);
+    auto atlasOf = [&](const MeshPart& part, bool own) {
+        try {
+            return own ? makeAtlasFromUvs(part.mesh, part.cornerUv, o.texelsPerMm, o.maxTexturePx, 4)
+                       : makeAtlas(part.mesh, o.texelsPerMm, o.maxTexturePx, 4);
+        } catch (const InputError& e) {
+            throw InputError(part.source + ": part " + part.name + ": " + e.what());
+        }
+    };
+    if (o.glb || o.obj || o.exr)
+        for (size_t i = 0; i < parts.size(); ++i) {
+            const MeshPart& part = parts[i];
+            const std::string uvWhy = part.cornerUv.empty() ? "" : uvProblem(part.mesh, part.cornerUv);
+            if (!uvWhy.empty()) {
+                const std::string w = part.source + ": part " + part.name + ": its own UVs are not used: " + uvWhy +
+                                      "; xylo makes UVs of its own";
+                result.warnings.push_back(w);
+                say("warning: " + w);
+            }
+            usesOwnUvs[i] = !part.cornerUv.empty() && uvWhy.empty();
+            atlasOf(part, usesOwnUvs[i]);
+        }
 
     // The part grids, each to the staging folder.
     folder.make();
@@ -336,18 +371,9 @@ CutResult cutParts(const LogConfig& config, const CutOptions& o, const std::func
                 formatNumber(std::round(cp.massKg * 1000) / 1000) + " kg");
         }
         if (o.glb || o.obj || o.exr) {
-            // The mesh's own UVs where it has usable ones, else an atlas of xylo's charts.
             const MeshPart& part = parts[i];
-            std::string uvWhy = part.cornerUv.empty() ? "" : uvProblem(part.mesh, part.cornerUv);
-            if (!uvWhy.empty()) {
-                const std::string w = part.source + ": part " + part.name + ": its own UVs are not used: " + uvWhy +
-                                      "; xylo makes UVs of its own";
-                result.warnings.push_back(w);
-                say("warning: " + w);
-            }
-            cp.ownUvs = !part.cornerUv.empty() && uvWhy.empty();
-            const UvAtlas atlas = cp.ownUvs ? makeAtlasFromUvs(part.mesh, part.cornerUv, o.texelsPerMm, o.maxTexturePx, 4)
-                                            : makeAtlas(part.mesh, o.texelsPerMm, o.maxTexturePx, 4);
+            cp.ownUvs = usesOwnUvs[i];
+            const UvAtlas atlas = atlasOf(part, cp.ownUvs);
             if (atlas.overlappingTexels) {
                 const std::string w = part.source + ": part " + part.name + ": its UVs overlap: " +
                                       std::to_string(atlas.overlappingTexels) +

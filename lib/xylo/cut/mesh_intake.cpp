@@ -519,6 +519,7 @@ MeshIntake intakeSoup(PolygonSoup soup, const std::string& where, const MeshInta
     const SourceIndex source(soup);
     // The file's UVs, if any, to be found again by position once the parts are made.
     const std::vector<std::vector<Vec2d>> fileUvs = std::move(soup.polygonUvs);
+    const std::string uvsNotRead = soup.uvsNotRead;
     const std::vector<std::vector<size_t>> filePolygons = fileUvs.empty() ? std::vector<std::vector<size_t>>{} : soup.polygons;
 
     std::vector<Point> points;
@@ -634,16 +635,22 @@ MeshIntake intakeSoup(PolygonSoup soup, const std::string& where, const MeshInta
     // The file's UVs for each part, found by the positions of each triangle's corners (cleaning
     // moves no point): a face of the file with those three points, its UVs at them. A part with a
     // triangle the file does not have (repair made it) or without UVs in the file keeps none.
+    if (!uvsNotRead.empty())
+        intake.warnings.push_back(where + ": its UVs are not read: " + uvsNotRead + "; xylo makes UVs of its own");
     if (!fileUvs.empty())
         for (MeshPart& part : intake.parts) {
-            size_t missing = 0;
+            size_t notTheFiles = 0, withoutUvs = 0;
             part.cornerUv.resize(part.mesh.triangles.size());
             for (size_t t = 0; t < part.mesh.triangles.size(); ++t) {
                 const auto& tri = part.mesh.triangles[t];
                 const Vec3d* p[3] = {&part.mesh.points[tri[0]], &part.mesh.points[tri[1]], &part.mesh.points[tri[2]]};
                 const long f = source.faceWith(*p[0], *p[1], *p[2]);
-                if (f < 0 || fileUvs[size_t(f)].empty()) {
-                    ++missing;
+                if (f < 0) {
+                    ++notTheFiles;
+                    continue;
+                }
+                if (fileUvs[size_t(f)].empty()) {
+                    ++withoutUvs;
                     continue;
                 }
                 const std::vector<size_t>& poly = filePolygons[size_t(f)];
@@ -654,12 +661,17 @@ MeshIntake intakeSoup(PolygonSoup soup, const std::string& where, const MeshInta
                             break;
                         }
             }
-            if (missing) {
+            if (notTheFiles + withoutUvs) {
                 part.cornerUv.clear();
-                intake.warnings.push_back(where + ": part " + part.name + ": its UVs are not kept: " +
-                                          std::to_string(missing) + " of its " +
-                                          std::to_string(part.mesh.triangles.size()) + " triangles " +
-                                          (part.repairs.empty() ? "have no UVs in the file" : "were made by the repair") +
+                const std::string of = " of its " + std::to_string(part.mesh.triangles.size()) + " triangles";
+                std::string why;
+                if (notTheFiles)
+                    why = std::to_string(notTheFiles) + of + " are not the file's (" +
+                          (part.repairs.empty() ? "cleaning" : "the repair") + " made them)";
+                if (withoutUvs)
+                    why += (why.empty() ? "" : ", ") + std::to_string(withoutUvs) + (notTheFiles ? " have" : of + " have") +
+                           " no UVs in the file";
+                intake.warnings.push_back(where + ": part " + part.name + ": its UVs are not kept: " + why +
                                           "; xylo makes UVs of its own");
             }
         }

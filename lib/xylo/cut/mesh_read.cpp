@@ -281,27 +281,56 @@ PolygonSoup readGltf(const std::string& path, bool binary) {
     return soup;
 }
 
+// Whether an OBJ has texture coordinates: a line whose first word is "vt".
+bool objHasUvs(const std::string& text) {
+    for (size_t at = 0; at < text.size();) {
+        size_t p = at;
+        while (p < text.size() && (text[p] == ' ' || text[p] == '\t')) ++p;
+        if (text.compare(p, 2, "vt") == 0 && p + 2 < text.size() && std::isspace(static_cast<unsigned char>(text[p + 2])))
+            return true;
+        const size_t eol = text.find('\n', at);
+        if (eol == std::string::npos) break;
+        at = eol + 1;
+    }
+    return false;
+}
+
 // An OBJ's texture coordinates (vt), per face corner, by tinyobjloader: the faces as CGAL read
-// them, or nothing when the two readers disagree on the faces (then the file is read without UVs).
-// OBJ's v runs up the image; glTF's (xylo's) down: v is turned.
-std::vector<std::vector<Vec2d>> objUvs(const std::string& text, const std::vector<std::vector<size_t>>& polygons) {
+// them. Nothing, with the reason in `why`, when tinyobjloader fails or the two readers disagree
+// on the faces (then the file is read without UVs). OBJ's v runs up the image; glTF's (xylo's)
+// down: v is turned.
+std::vector<std::vector<Vec2d>> objUvs(const std::string& text, const std::vector<std::vector<size_t>>& polygons,
+                                       std::string& why) {
     tinyobj::attrib_t attrib;
     std::vector<tinyobj::shape_t> shapes;
     std::vector<tinyobj::material_t> materials;
     std::string warn, err;
     std::istringstream in(text);
-    if (!tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, &in, nullptr, false, false)) return {};
-    if (attrib.texcoords.empty()) return {};
+    if (!tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, &in, nullptr, false, false)) {
+        why = "tinyobjloader could not read them" + (err.empty() ? std::string() : ": " + err);
+        return {};
+    }
+    if (attrib.texcoords.empty()) {
+        why = "tinyobjloader found no vt in them";
+        return {};
+    }
     std::vector<std::vector<Vec2d>> uvs;
     uvs.reserve(polygons.size());
+    const std::string disagree = "tinyobjloader and CGAL read its faces differently";
     for (const tinyobj::shape_t& shape : shapes) {
         size_t next = 0;
         for (const unsigned int corners : shape.mesh.num_face_vertices) {
-            if (uvs.size() >= polygons.size() || polygons[uvs.size()].size() != corners) return {};
+            if (uvs.size() >= polygons.size() || polygons[uvs.size()].size() != corners) {
+                why = disagree + " (face " + std::to_string(uvs.size()) + ")";
+                return {};
+            }
             std::vector<Vec2d> face;
             for (size_t k = 0; k < corners; ++k) {
                 const tinyobj::index_t& idx = shape.mesh.indices[next + k];
-                if (size_t(idx.vertex_index) != polygons[uvs.size()][k]) return {};
+                if (size_t(idx.vertex_index) != polygons[uvs.size()][k]) {
+                    why = disagree + " (face " + std::to_string(uvs.size()) + ")";
+                    return {};
+                }
                 if (idx.texcoord_index >= 0 && 2 * size_t(idx.texcoord_index) + 1 < attrib.texcoords.size())
                     face.push_back({attrib.texcoords[2 * size_t(idx.texcoord_index)],
                                     1.0 - attrib.texcoords[2 * size_t(idx.texcoord_index) + 1]});
@@ -311,7 +340,10 @@ std::vector<std::vector<Vec2d>> objUvs(const std::string& text, const std::vecto
             next += corners;
         }
     }
-    if (uvs.size() != polygons.size()) return {};
+    if (uvs.size() != polygons.size()) {
+        why = disagree + " (" + std::to_string(uvs.size()) + " faces against " + std::to_string(polygons.size()) + ")";
+        return {};
+    }
     return uvs;
 }
 
@@ -377,7 +409,7 @@ PolygonSoup readPolygonSoup(const std::string& path) {
     soup.points.reserve(points.size());
     for (const auto& p : points) soup.points.push_back({p.x(), p.y(), p.z()});
     soup.polygons = std::move(polygons);
-    if (ext == ".obj" && bytes.find("\nvt ") != std::string::npos) soup.polygonUvs = objUvs(bytes, soup.polygons);
+    if (ext == ".obj" && objHasUvs(bytes)) soup.polygonUvs = objUvs(bytes, soup.polygons, soup.uvsNotRead);
     return soup;
 }
 

@@ -20,6 +20,8 @@ struct PolygonSoup {
     /// (glTF's convention, (0, 0) the image's top-left; OBJ's v is turned to it), or an empty list
     /// for a polygon without. Empty when the file has none.
     std::vector<std::vector<Vec2d>> polygonUvs;
+    /// Why the file's UVs were not read although it has some ("" otherwise): intake says so.
+    std::string uvsNotRead;
 };
 
 /// Reads OBJ, PLY, OFF, STL (ASCII, binary), glTF 2.0 (.gltf, .glb); the UVs of OBJ (vt, by

@@ -45,7 +45,9 @@ ObjFiles writeObj(const std::string& objPath, const std::string& name, const Tri
     for (size_t i = 0; i < static_cast<size_t>(w) * h; ++i)
         std::fill_n(rough.begin() + 3 * i, 3,
                     static_cast<uint8_t>(std::lround(std::clamp(roughnessOf(vessel[i]), 0.0, 1.0) * 255.0)));
-    writePng((dir / files.roughnessPng).string(), w, h, rough.data());
+    // Data, not colour: no sRGB chunk (as the .glb's).
+    const std::vector<uint8_t> roughPng = encodePng(w, h, rough.data(), false);
+    writeFileAtomic((dir / files.roughnessPng).string(), std::string(roughPng.begin(), roughPng.end()));
 
     std::string mtl = "# " + name + ", cut by xylo " XYLO_VERSION " from its log: the wood's colour baked from the 3D field\n";
     mtl += "newmtl " + stem + "\nKa 0 0 0\nKd 1 1 1\nKs 0.04 0.04 0.04\nNs 60\nillum 2\n";

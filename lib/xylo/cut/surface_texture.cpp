@@ -8,6 +8,7 @@
 #include <map>
 #include <numeric>
 #include <tuple>
+#include <cstdint>
 #include <unordered_map>
 
 #include <tbb/parallel_for.h>
@@ -24,6 +25,7 @@ namespace xylo {
 namespace {
 
 constexpr int kMaxPaddingPx = 64;  // the dilation counts rings in a byte
+constexpr double kCreaseDeg = 30;  // renderMesh: normals further apart than this are a hard edge
 
 Vec3d axisVector(int axis, double sign) {
     Vec3d v{0, 0, 0};
@@ -367,38 +369,56 @@ UvAtlas makeAtlasFromUvs(const TriangleMesh& mesh, const std::vector<std::array<
 
 RenderMesh renderMesh(const TriangleMesh& mesh, const UvAtlas& atlas) {
     RenderMesh r;
-    // A vertex per (point, chart), or with own UVs per (point, UV, handedness).
-    std::map<std::tuple<uint32_t, int32_t, double, double>, uint32_t> vertexOf;
-    std::vector<Vec3d> tangentSum;
+    // Corners share a vertex when they have the point and the chart (own UVs: the UV and the
+    // handedness) and their triangles' normals lie within kCreaseDeg of the first one's there.
+    const double creaseCos = std::cos(kCreaseDeg * M_PI / 180);
+    std::map<std::tuple<uint32_t, int32_t, double, double>, std::vector<uint32_t>> verticesOf;
+    std::vector<Vec3d> tangentSum, firstNormal;
     r.indices.reserve(mesh.triangles.size() * 3);
     for (size_t t = 0; t < mesh.triangles.size(); ++t) {
         const int32_t chart = atlas.triangleChart[t];
         const auto& tri = mesh.triangles[t];
         const Vec3d n = triangleNormal(mesh, static_cast<uint32_t>(t));  // |n| is twice the area
-        const Vec3d tangent = atlas.ownUvs ? normalize(atlas.texelFrame[t][1]) * length(n) : atlas.charts[chart].uPart;
+        const Vec3d unit = length(n) > 0 ? normalize(n) : n;
+        const Vec3d& dX = atlas.ownUvs ? atlas.texelFrame[t][1] : atlas.charts[chart].uPart;
+        const Vec3d tangent = atlas.ownUvs ? (length(dX) > 0 ? normalize(dX) * length(n) : Vec3d{}) : dX;
         for (int k = 0; k < 3; ++k) {
             const Vec2d& uv = atlas.cornerUv[t][k];
             const auto key = atlas.ownUvs ? std::make_tuple(tri[k], static_cast<int32_t>(atlas.tangentW[t]), uv.x, uv.y)
                                           : std::make_tuple(tri[k], chart, 0.0, 0.0);
-            auto [it, fresh] = vertexOf.emplace(key, static_cast<uint32_t>(r.positions.size()));
-            if (fresh) {
+            std::vector<uint32_t>& candidates = verticesOf[key];
+            uint32_t v = UINT32_MAX;
+            for (uint32_t c : candidates)
+                if (dot(firstNormal[c], unit) >= creaseCos) {
+                    v = c;
+                    break;
+                }
+            if (v == UINT32_MAX) {
+                v = static_cast<uint32_t>(r.positions.size());
+                candidates.push_back(v);
                 r.positions.push_back(mesh.points[tri[k]]);
                 r.normals.push_back(Vec3d{});
+                firstNormal.push_back(unit);
                 tangentSum.push_back(Vec3d{});
                 r.uvs.push_back(uv);
                 r.tangents.push_back({0, 0, 0, static_cast<double>(atlas.tangentW[t])});
             }
-            r.normals[it->second] += n;
-            if (atlas.ownUvs) tangentSum[it->second] += tangent;
-            else tangentSum[it->second] = tangent;
-            r.indices.push_back(it->second);
+            r.normals[v] += n;
+            if (atlas.ownUvs) tangentSum[v] += tangent;
+            else tangentSum[v] = tangent;
+            r.indices.push_back(v);
         }
     }
     for (size_t v = 0; v < r.positions.size(); ++v) {
         const Vec3d n = normalize(r.normals[v]);
         r.normals[v] = n;
         Vec3d tg = tangentSum[v] - n * dot(tangentSum[v], n);
-        if (!(length(tg) > 1e-12)) tg = tangentSum[v];
+        if (!(length(tg) > 1e-12 * std::max(1.0, length(tangentSum[v])))) {
+            // No direction from the UVs (triangles of no UV area) or along the normal: any unit
+            // vector in the surface, so that TANGENT stays valid.
+            const Vec3d axis = std::fabs(n.x) < 0.9 ? Vec3d{1, 0, 0} : Vec3d{0, 1, 0};
+            tg = axis - n * dot(axis, n);
+        }
         tg = normalize(tg);
         r.tangents[v][0] = tg.x, r.tangents[v][1] = tg.y, r.tangents[v][2] = tg.z;
     }

@@ -99,9 +99,11 @@ UvAtlas makeAtlasFromUvs(const TriangleMesh& mesh, const std::vector<std::array<
                          double texelsPerMm, int maxSizePx, int paddingPx);
 
 /// A textured mesh's vertices as renderers take them: a point split where charts (own UVs: UVs
-/// or the tangent's handedness) differ; positions in mm of the part frame; normals the
-/// area-weighted normals of the point's triangles within a chart; tangents along +u (own UVs:
-/// the area-weighted mean of its triangles' ∂P/∂u, orthogonalised against the normal) with w.
+/// or the tangent's handedness) differ and at hard edges (triangles' normals more than 30° from
+/// the first one's at the point); positions in mm of the part frame; normals the area-weighted
+/// normals of the vertex's triangles; tangents along +u (own UVs: the area-weighted mean of its
+/// triangles' ∂P/∂u; any direction in the surface where their UVs have no area), orthogonalised
+/// against the normal, with w.
 struct RenderMesh {
     std::vector<Vec3d> positions, normals;
     std::vector<std::array<double, 4>> tangents;
