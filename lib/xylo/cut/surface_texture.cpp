@@ -454,10 +454,12 @@ SurfaceTextures bakeTextures(const WoodField& field, const TriangleMesh& mesh, c
     const bool haveRays = rayAttr.availableIn(field.config());
 
     // Texel lines of a chart: its rows, or its columns where v runs closer to the tree axis than
-    // u (the field shares a column among consecutive points of equal x and z). A task takes one
-    // row, or a band of kBand columns, whose texels it writes to the image row by row (each
-    // texel's planes are far apart: column by column, every write would miss the cache).
-    constexpr int kBand = 16;
+    // u (the field shares a column among consecutive points of equal x and z). A task takes a
+    // band of kBand lines and goes along them kChunk texels at a time: each chunk's samples go to
+    // the field together, line by line (runs along a line: shared columns), so that the field's
+    // blocks are compact tiles of the surface as a slice's are, not strips along one line; its
+    // texels are written to the image at once.
+    constexpr int kBand = 8, kChunk = 8;
     struct Task {
         int chart, first, span;
         bool alongV;
@@ -466,21 +468,14 @@ SurfaceTextures bakeTextures(const WoodField& field, const TriangleMesh& mesh, c
     for (size_t ci = 0; ci < atlas.charts.size(); ++ci) {
         const UvChart& c = atlas.charts[ci];
         const bool alongV = !atlas.ownUvs && std::fabs(placement.dirToLog(c.vPart).y) > std::fabs(placement.dirToLog(c.uPart).y);
-        if (alongV)
-            for (int x = c.x0Px; x < c.x0Px + c.widthPx; x += kBand)
-                tasks.push_back({static_cast<int>(ci), x, std::min(kBand, c.x0Px + c.widthPx - x), true});
-        else
-            for (int y = c.y0Px; y < c.y0Px + c.heightPx; ++y) tasks.push_back({static_cast<int>(ci), y, 1, false});
+        const int from = alongV ? c.x0Px : c.y0Px, to = from + (alongV ? c.widthPx : c.heightPx);
+        for (int l = from; l < to; l += kBand) tasks.push_back({static_cast<int>(ci), l, std::min(kBand, to - l), alongV});
     }
 
     const double stepMm = (1.0 / atlas.texelsPerMm) / k;
-    struct TexelOut {
-        float v[kPlanes];
-    };
     std::atomic<uint64_t> covered{0};
     auto body = [&](const tbb::blocked_range<size_t>& range) {
-        std::vector<int> xs[kBand];            // per line of the task: its covered texels' positions along it
-        std::vector<TexelOut> results[kBand];  // and their records
+        std::vector<int> xs[kBand];  // per line of the task: its covered texels' positions along it
         std::vector<Vec3d> points;
         std::vector<Footprint> footprints;
         std::vector<float> colorV, fiberV, vesselV, rayV;
@@ -489,76 +484,91 @@ SurfaceTextures bakeTextures(const WoodField& field, const TriangleMesh& mesh, c
         for (size_t r = range.begin(); r != range.end(); ++r) {
             const Task task = tasks[r];
             const UvChart& c = atlas.charts[task.chart];
+            const bool alongV = task.alongV;
             for (int j = 0; j < task.span; ++j) xs[j].clear();
             const int32_t* chartOf = atlas.texelChart.data();
-            if (task.alongV) {
+            if (alongV) {
                 for (int y = c.y0Px; y < c.y0Px + c.heightPx; ++y) {
                     const int32_t* row = chartOf + static_cast<size_t>(y) * W + task.first;
                     for (int j = 0; j < task.span; ++j)
                         if (row[j] == task.chart) xs[j].push_back(y);
                 }
             } else {
-                const int32_t* row = chartOf + static_cast<size_t>(task.first) * W;
-                for (int x = c.x0Px; x < c.x0Px + c.widthPx; ++x)
-                    if (row[x] == task.chart) xs[0].push_back(x);
+                for (int j = 0; j < task.span; ++j) {
+                    const int32_t* row = chartOf + static_cast<size_t>(task.first + j) * W;
+                    for (int x = c.x0Px; x < c.x0Px + c.widthPx; ++x)
+                        if (row[x] == task.chart) xs[j].push_back(x);
+                }
             }
-            for (int j = 0; j < task.span; ++j) {
-                const int lineIndex = task.first + j;
-                const bool alongV = task.alongV;
-                const std::vector<int>& lineXs = xs[j];
-                results[j].resize(lineXs.size());
-                if (lineXs.empty()) continue;
-                // For texel ti and sub-grid cell (sx, sy), its sample's index: the line's
-                // sub-lines in turn, each along the line.
-                const size_t count = lineXs.size();
-                auto sampleIndex = [&](size_t ti, int sx, int sy) {
-                    return alongV ? (static_cast<size_t>(sx) * count + ti) * k + sy
-                                  : (static_cast<size_t>(sy) * count + ti) * k + sx;
+            const int from = alongV ? c.y0Px : c.x0Px, to = from + (alongV ? c.heightPx : c.widthPx);
+            size_t cursor[kBand] = {};
+            for (int p0 = from; p0 < to; p0 += kChunk) {
+                // The chunk's texels: line j's from first[j], count[j] of them; and for texel ti of
+                // line j and sub-grid cell (sx, sy), its sample: line j's sub-lines in turn (across
+                // the line), each along the line.
+                size_t first[kBand], count[kBand], base[kBand];
+                size_t n = 0;
+                for (int j = 0; j < task.span; ++j) {
+                    first[j] = cursor[j];
+                    while (cursor[j] < xs[j].size() && xs[j][cursor[j]] < p0 + kChunk) ++cursor[j];
+                    count[j] = cursor[j] - first[j];
+                    base[j] = n;
+                    n += count[j] * k * k;
+                }
+                if (n == 0) continue;
+                auto sampleIndex = [&](int j, size_t ti, int sx, int sy) {
+                    return base[j] + (alongV ? (static_cast<size_t>(sx) * count[j] + ti) * k + sy
+                                             : (static_cast<size_t>(sy) * count[j] + ti) * k + sx);
                 };
-                coveredHere += count;
-                const size_t n = count * k * k;
+                auto texelOf = [&](int j, size_t ti, int& x, int& y) {
+                    const int along = xs[j][first[j] + ti], line = task.first + j;
+                    x = alongV ? line : along;
+                    y = alongV ? along : line;
+                };
                 points.resize(n);
                 footprints.resize(n);
-                for (size_t ti = 0; ti < count; ++ti) {
-                    const int x = alongV ? lineIndex : lineXs[ti], y = alongV ? lineXs[ti] : lineIndex;
-                    const uint32_t t = static_cast<uint32_t>(atlas.texelTriangle[static_cast<size_t>(y) * W + x]);
-                    if (atlas.ownUvs) {
-                        // The triangle's affine map of texel positions; its sub-grid cell's sides.
-                        const auto& f = atlas.texelFrame[t];
+                for (int j = 0; j < task.span; ++j)
+                    for (size_t ti = 0; ti < count[j]; ++ti) {
+                        int x, y;
+                        texelOf(j, ti, x, y);
+                        const uint32_t t = static_cast<uint32_t>(atlas.texelTriangle[static_cast<size_t>(y) * W + x]);
+                        if (atlas.ownUvs) {
+                            // The triangle's affine map of texel positions; its sub-grid cell's sides.
+                            const auto& f = atlas.texelFrame[t];
+                            Footprint fp;
+                            fp.halfAxis[0] = placement.dirToLog(f[1]) * (0.5 / k);
+                            fp.halfAxis[1] = placement.dirToLog(-f[2]) * (0.5 / k);
+                            for (int sy = 0; sy < k; ++sy)
+                                for (int sx = 0; sx < k; ++sx) {
+                                    const Vec3d pPart = f[0] + f[1] * (x + (sx + 0.5) / k) + f[2] * (y + (sy + 0.5) / k);
+                                    const size_t si = sampleIndex(j, ti, sx, sy);
+                                    points[si] = placement.toLog(pPart);
+                                    footprints[si] = fp;
+                                }
+                            continue;
+                        }
+                        const auto& tri = mesh.triangles[t];
+                        const Vec3d& p0t = mesh.points[tri[0]];
+                        const Vec3d nT = triangleNormal(mesh, t);
+                        const double na = dot(nT, c.uPart), nb = dot(nT, c.vPart), nw = dot(nT, c.normalPart);
+                        const double a0 = dot(p0t, c.uPart), b0 = dot(p0t, c.vPart), w0 = dot(p0t, c.normalPart);
+                        // The surface's derivatives along the chart's u and v (mm per mm): the axis
+                        // directions lifted onto the triangle's plane.
+                        const Vec3d dPda = c.uPart + c.normalPart * (-na / nw), dPdb = c.vPart + c.normalPart * (-nb / nw);
                         Footprint fp;
-                        fp.halfAxis[0] = placement.dirToLog(f[1]) * (0.5 / k);
-                        fp.halfAxis[1] = placement.dirToLog(-f[2]) * (0.5 / k);
+                        fp.halfAxis[0] = placement.dirToLog(dPda) * (0.5 * stepMm);
+                        fp.halfAxis[1] = placement.dirToLog(-dPdb) * (0.5 * stepMm);  // slice's "up" is −v
                         for (int sy = 0; sy < k; ++sy)
                             for (int sx = 0; sx < k; ++sx) {
-                                const Vec3d pPart = f[0] + f[1] * (x + (sx + 0.5) / k) + f[2] * (y + (sy + 0.5) / k);
-                                const size_t si = sampleIndex(ti, sx, sy);
+                                const double a = c.uMinMm + ((x - c.x0Px) + (sx + 0.5) / k) / atlas.texelsPerMm;
+                                const double b = c.vMinMm + ((y - c.y0Px) + (sy + 0.5) / k) / atlas.texelsPerMm;
+                                const double w = w0 - (na * (a - a0) + nb * (b - b0)) / nw;
+                                const Vec3d pPart = c.uPart * a + c.vPart * b + c.normalPart * w;
+                                const size_t si = sampleIndex(j, ti, sx, sy);
                                 points[si] = placement.toLog(pPart);
                                 footprints[si] = fp;
                             }
-                        continue;
                     }
-                    const auto& tri = mesh.triangles[t];
-                    const Vec3d& p0 = mesh.points[tri[0]];
-                    const Vec3d nT = triangleNormal(mesh, t);
-                    const double na = dot(nT, c.uPart), nb = dot(nT, c.vPart), nw = dot(nT, c.normalPart);
-                    const double a0 = dot(p0, c.uPart), b0 = dot(p0, c.vPart), w0 = dot(p0, c.normalPart);
-                    // The surface's derivatives along the chart's u and v (mm per mm): the axis
-                    // directions lifted onto the triangle's plane.
-                    const Vec3d dPda = c.uPart + c.normalPart * (-na / nw), dPdb = c.vPart + c.normalPart * (-nb / nw);
-                    Footprint fp;
-                    fp.halfAxis[0] = placement.dirToLog(dPda) * (0.5 * stepMm);
-                    fp.halfAxis[1] = placement.dirToLog(-dPdb) * (0.5 * stepMm);  // slice's "up" is −v
-                    for (int sy = 0; sy < k; ++sy)
-                        for (int sx = 0; sx < k; ++sx) {
-                            const double a = c.uMinMm + ((x - c.x0Px) + (sx + 0.5) / k) / atlas.texelsPerMm;
-                            const double b = c.vMinMm + ((y - c.y0Px) + (sy + 0.5) / k) / atlas.texelsPerMm;
-                            const double w = w0 - (na * (a - a0) + nb * (b - b0)) / nw;
-                            const Vec3d pPart = c.uPart * a + c.vPart * b + c.normalPart * w;
-                            const size_t si = sampleIndex(ti, sx, sy);
-                            points[si] = placement.toLog(pPart);
-                            footprints[si] = fp;
-                        }
-                }
                 colorV.resize(3 * n);
                 fiberV.resize(3 * n);
                 in.resize(n);
@@ -576,76 +586,65 @@ SurfaceTextures bakeTextures(const WoodField& field, const TriangleMesh& mesh, c
                 }
                 field.sample(points.data(), footprints.data(), n, out);
 
-                // The texel's record; the tangent frame is the triangle's, kept while it lasts.
+                // Each texel's values, into the image; the tangent frame is the triangle's, kept
+                // while it lasts.
                 int32_t frameOf = -1;
                 Vec3d n3, T, B;
-                for (size_t ti = 0; ti < count; ++ti) {
-                    const int x = alongV ? lineIndex : lineXs[ti], y = alongV ? lineXs[ti] : lineIndex;
-                    TexelOut& rec = results[j][ti];
-                    std::fill(std::begin(rec.v), std::end(rec.v), 0.0f);
-                    double sumC[3] = {0, 0, 0}, sumV = 0, sumR = 0;
-                    Vec3d sumF{0, 0, 0};
-                    int m = 0;
-                    // As slice() sums a pixel: sub-rows, then along them; the samples inside the log.
-                    for (int sy = 0; sy < k; ++sy)
-                        for (int sx = 0; sx < k; ++sx) {
-                            const size_t si = sampleIndex(ti, sx, sy);
-                            if (!in[si]) continue;
-                            ++m;
-                            for (int q = 0; q < 3; ++q) sumC[q] += colorV[3 * si + q];
-                            sumF.x += fiberV[3 * si], sumF.y += fiberV[3 * si + 1], sumF.z += fiberV[3 * si + 2];
-                            if (haveVessels) sumV += vesselV[si];
-                            if (haveRays) sumR += rayV[si];
+                for (int j = 0; j < task.span; ++j)
+                    for (size_t ti = 0; ti < count[j]; ++ti) {
+                        int x, y;
+                        texelOf(j, ti, x, y);
+                        ++coveredHere;
+                        const size_t pix = static_cast<size_t>(y) * W + x;
+                        double sumC[3] = {0, 0, 0}, sumV = 0, sumR = 0;
+                        Vec3d sumF{0, 0, 0};
+                        int m = 0;
+                        // As slice() sums a pixel: sub-rows, then along them; the samples inside the log.
+                        for (int sy = 0; sy < k; ++sy)
+                            for (int sx = 0; sx < k; ++sx) {
+                                const size_t si = sampleIndex(j, ti, sx, sy);
+                                if (!in[si]) continue;
+                                ++m;
+                                for (int q = 0; q < 3; ++q) sumC[q] += colorV[3 * si + q];
+                                sumF.x += fiberV[3 * si], sumF.y += fiberV[3 * si + 1], sumF.z += fiberV[3 * si + 2];
+                                if (haveVessels) sumV += vesselV[si];
+                                if (haveRays) sumR += rayV[si];
+                            }
+                        planeOf[kInside][pix] = static_cast<float>(static_cast<double>(m) / (k * k));
+                        if (m == 0) continue;
+                        const double inv = 1.0 / m;
+                        for (int q = 0; q < 3; ++q) planeOf[kR + q][pix] = static_cast<float>(sumC[q] * inv);
+                        planeOf[kVessel][pix] = static_cast<float>(sumV * inv);
+                        planeOf[kRay][pix] = static_cast<float>(sumR * inv);
+                        const Vec3d fPart = placement.dirToPart(normalize(sumF));
+                        for (int q = 0; q < 3; ++q) planeOf[kFx + q][pix] = static_cast<float>(fPart[q]);
+                        // Tangent space of the texel's triangle: T along +u, B along +v, both in the surface.
+                        const int32_t t = atlas.texelTriangle[pix];
+                        if (t != frameOf) {
+                            frameOf = t;
+                            n3 = normalize(triangleNormal(mesh, static_cast<uint32_t>(t)));
+                            Vec3d dPda, dPdb;
+                            if (atlas.ownUvs) {
+                                dPda = atlas.texelFrame[t][1], dPdb = atlas.texelFrame[t][2];
+                            } else {
+                                const double na = dot(n3, c.uPart), nb = dot(n3, c.vPart), nw = dot(n3, c.normalPart);
+                                dPda = c.uPart + c.normalPart * (-na / nw), dPdb = c.vPart + c.normalPart * (-nb / nw);
+                            }
+                            T = normalize(dPda - n3 * dot(dPda, n3));
+                            B = dPdb - n3 * dot(dPdb, n3);
+                            B = normalize(B - T * dot(B, T));
                         }
-                    rec.v[kInside] = static_cast<float>(static_cast<double>(m) / (k * k));
-                    if (m == 0) continue;
-                    const double inv = 1.0 / m;
-                    for (int q = 0; q < 3; ++q) rec.v[kR + q] = static_cast<float>(sumC[q] * inv);
-                    rec.v[kVessel] = static_cast<float>(sumV * inv);
-                    rec.v[kRay] = static_cast<float>(sumR * inv);
-                    const Vec3d fPart = placement.dirToPart(normalize(sumF));
-                    for (int q = 0; q < 3; ++q) rec.v[kFx + q] = static_cast<float>(fPart[q]);
-                    // Tangent space of the texel's triangle: T along +u, B along +v, both in the surface.
-                    const int32_t t = atlas.texelTriangle[static_cast<size_t>(y) * W + x];
-                    if (t != frameOf) {
-                        frameOf = t;
-                        n3 = normalize(triangleNormal(mesh, static_cast<uint32_t>(t)));
-                        Vec3d dPda, dPdb;
-                        if (atlas.ownUvs) {
-                            dPda = atlas.texelFrame[t][1], dPdb = atlas.texelFrame[t][2];
-                        } else {
-                            const double na = dot(n3, c.uPart), nb = dot(n3, c.vPart), nw = dot(n3, c.normalPart);
-                            dPda = c.uPart + c.normalPart * (-na / nw), dPdb = c.vPart + c.normalPart * (-nb / nw);
+                        const double along = dot(fPart, n3);
+                        const Vec3d inPlane = fPart - n3 * along;
+                        const double len = length(inPlane);
+                        planeOf[kStrength][pix] = static_cast<float>(len);
+                        planeOf[kDive][pix] = static_cast<float>(std::atan2(std::fabs(along), len) * (180.0 / M_PI));
+                        const double u = dot(inPlane, T), v = dot(inPlane, B), l2 = std::sqrt(u * u + v * v);
+                        if (len > 0 && l2 > 0) {
+                            planeOf[kAu][pix] = static_cast<float>(u / l2);
+                            planeOf[kAv][pix] = static_cast<float>(v / l2);
                         }
-                        T = normalize(dPda - n3 * dot(dPda, n3));
-                        B = dPdb - n3 * dot(dPdb, n3);
-                        B = normalize(B - T * dot(B, T));
                     }
-                    const double along = dot(fPart, n3);
-                    const Vec3d inPlane = fPart - n3 * along;
-                    const double len = length(inPlane);
-                    rec.v[kStrength] = static_cast<float>(len);
-                    rec.v[kDive] = static_cast<float>(std::atan2(std::fabs(along), len) * (180.0 / M_PI));
-                    const double u = dot(inPlane, T), v = dot(inPlane, B), l2 = std::sqrt(u * u + v * v);
-                    if (len > 0 && l2 > 0) {
-                        rec.v[kAu] = static_cast<float>(u / l2);
-                        rec.v[kAv] = static_cast<float>(v / l2);
-                    }
-                }
-            }
-            // Into the image, row by row.
-            auto put = [&](size_t pix, const TexelOut& rec) {
-                for (int q = 0; q < kPlanes; ++q) planeOf[q][pix] = rec.v[q];
-            };
-            if (task.alongV) {
-                size_t cursor[kBand] = {};
-                for (int y = c.y0Px; y < c.y0Px + c.heightPx; ++y)
-                    for (int j = 0; j < task.span; ++j)
-                        if (cursor[j] < xs[j].size() && xs[j][cursor[j]] == y)
-                            put(static_cast<size_t>(y) * W + task.first + j, results[j][cursor[j]++]);
-            } else {
-                for (size_t ti = 0; ti < xs[0].size(); ++ti)
-                    put(static_cast<size_t>(task.first) * W + xs[0][ti], results[0][ti]);
             }
         }
         covered += coveredHere;
