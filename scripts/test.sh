@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The README's second command: installs what is missing (as root), builds, and runs the whole
-# test suite (model, bake, CLI) with CTest, plus quick runs of the bake and fit benchmarks.
+# test suite (model, bake, CLI) with CTest, plus quick runs of the bake, fit, cut and texture benchmarks.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/deps.sh
@@ -12,4 +12,5 @@ ctest --test-dir build --output-on-failure -j"$(nproc)" --timeout 900
 build/bench/fit_speed --quick >/dev/null
 /usr/bin/python3 bench/bench_cut.py --build build --quick >/dev/null
 build/bench/field_speed configs/default.toml 1 1 list >/dev/null  # the point list gives the lattice's values
+build/bench/texture_speed "" 1 1 1 leg >/dev/null  # textures against slices, small
 echo "test.sh: all tests passed"
