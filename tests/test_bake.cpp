@@ -6,9 +6,12 @@
 #include <map>
 #include <queue>
 
+#include <nanovdb/util/IO.h>
+
 #include "test_util.h"
 #include "xylo/bake/bake.h"
 #include "xylo/bake/estimate.h"
+#include "xylo/bake/nanovdb_io.h"
 #include "xylo/bake/vdb_io.h"
 #include "xylo/core/error.h"
 #include "xylo/field/wood_field.h"
@@ -371,6 +374,98 @@ TEST(Bake, WriteIsAtomic) {
     EXPECT_THROW(writeVdbAtomic("/proc/xylo-cannot-write.vdb", r.grids, r.metadata), std::exception);
     EXPECT_THROW(checkWritable((dir / "missing" / "x.vdb").string()), InputError);
     std::filesystem::remove_all(dir);
+}
+
+/// Every active voxel of the OpenVDB grid has its value in the NanoVDB grid at the same index
+/// coordinate (and maps to the same world point); returns how many were compared.
+template <typename OpenGridT, typename NanoValueT>
+uint64_t expectSameValues(const OpenGridT& open, const nanovdb::GridHandle<>& handle) {
+    const auto* nano = handle.grid<NanoValueT>();
+    EXPECT_NE(nano, nullptr) << open.getName() << ": not a NanoVDB grid of the same type";
+    if (!nano) return 0;
+    EXPECT_EQ(nano->activeVoxelCount(), open.activeVoxelCount()) << open.getName();
+    EXPECT_DOUBLE_EQ(nano->voxelSize()[0], open.voxelSize()[0]) << open.getName();
+    auto acc = nano->getAccessor();
+    uint64_t n = 0;
+    for (auto it = open.cbeginValueOn(); it; ++it, ++n) {
+        const openvdb::Coord ijk = it.getCoord();
+        const auto v = acc.getValue(nanovdb::Coord(ijk.x(), ijk.y(), ijk.z()));
+        if constexpr (std::is_same_v<NanoValueT, float>) {
+            if (v != *it) {
+                ADD_FAILURE() << open.getName() << " at " << ijk << ": " << v << " against " << *it;
+                return n;
+            }
+        } else {
+            if (v[0] != (*it)[0] || v[1] != (*it)[1] || v[2] != (*it)[2]) {
+                ADD_FAILURE() << open.getName() << " at " << ijk;
+                return n;
+            }
+        }
+        if (n % 4099 == 0) {  // the index-to-world map, at a sample of voxels
+            const openvdb::Vec3d w = open.indexToWorld(ijk);
+            const nanovdb::Vec3d m = nano->indexToWorld(nanovdb::Vec3d(ijk.x(), ijk.y(), ijk.z()));
+            for (int k = 0; k < 3; ++k) EXPECT_NEAR(m[k], w[k], 1e-12 * (1 + std::fabs(w[k]))) << open.getName();
+        }
+    }
+    return n;
+}
+
+TEST(NanoVdb, TheGridsReadBackByNanoVdbWithEveryValue) {
+    const LogConfig c = test::config(kSmall);
+    const BakeOptions o = bakeOptionsFrom(c);
+    const BakeResult r = bake(c, o);
+    const test::TempPath path("bake.nvdb");
+    const NanoVdbFile written = writeNanoVdb(path.path(), r.grids);
+    ASSERT_EQ(written.written.size(), r.grids.size());
+    EXPECT_TRUE(written.skipped.empty());
+    EXPECT_GT(written.bytes, 0u);
+
+    // Read by NanoVDB's own reader: every grid, in order, by name, every active value.
+    const auto handles = nanovdb::io::readGrids(path.path());
+    ASSERT_EQ(handles.size(), r.grids.size());
+    uint64_t compared = 0;
+    for (size_t i = 0; i < r.grids.size(); ++i) {
+        ASSERT_EQ(std::string(handles[i].gridMetaData()->shortGridName()), r.grids[i]->getName());
+        if (auto f = openvdb::gridConstPtrCast<openvdb::FloatGrid>(r.grids[i])) {
+            compared += expectSameValues<openvdb::FloatGrid, float>(*f, handles[i]);
+            EXPECT_EQ(handles[i].gridMetaData()->gridClass(),
+                      f->getGridClass() == openvdb::GRID_FOG_VOLUME ? nanovdb::GridClass::FogVolume
+                                                                     : nanovdb::GridClass::Unknown);
+        } else {
+            auto v = openvdb::gridConstPtrCast<openvdb::Vec3SGrid>(r.grids[i]);
+            ASSERT_TRUE(v) << r.grids[i]->getName();
+            compared += expectSameValues<openvdb::Vec3SGrid, nanovdb::Vec3f>(*v, handles[i]);
+        }
+    }
+    uint64_t active = 0;
+    for (const auto& g : r.grids) active += g->activeVoxelCount();
+    EXPECT_EQ(compared, active);  // every grid compared whole (vessel and ray are sparser)
+    EXPECT_GT(compared, 4 * r.stats.activeVoxels);
+}
+
+TEST(NanoVdb, GridsNanoVdbDoesNotTakeAreSkippedAndNamed) {
+    openvdb::GridPtrVec grids;
+    auto strings = openvdb::Grid<openvdb::tree::Tree4<std::string, 5, 4, 3>::Type>::create(std::string());
+    strings->setName("labels");
+    grids.push_back(strings);
+    const test::TempPath path("none.nvdb");
+    try {
+        writeNanoVdb(path.path(), grids);
+        FAIL() << "expected InputError";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("no grid NanoVDB takes"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("labels (string)"), std::string::npos) << e.what();
+    }
+    EXPECT_FALSE(std::filesystem::exists(path.path()));
+    auto density = openvdb::FloatGrid::create(0.0f);
+    density->setName("density");
+    density->tree().setValue(openvdb::Coord(1, 2, 3), 0.5f);
+    grids.push_back(density);
+    const NanoVdbFile out = writeNanoVdb(path.path(), grids);
+    EXPECT_EQ(out.written, std::vector<std::string>{"density"});
+    ASSERT_EQ(out.skipped.size(), 1u);
+    EXPECT_EQ(out.skipped[0], "labels (string)");
+    EXPECT_EQ(nanovdb::io::readGrids(path.path()).size(), 1u);
 }
 
 }  // namespace

@@ -24,7 +24,7 @@ struct BakeArgs {
     std::vector<std::string> sets, patches;
     int64_t seed = -1;
     int threads = 0;
-    bool dryRun = false, quiet = false, gridsGiven = false;
+    bool dryRun = false, quiet = false, gridsGiven = false, nanovdb = false;
 };
 
 
@@ -70,9 +70,12 @@ int runBake(const BakeArgs& a) {
     requireMemory(est, options, available);
     checkWritable(a.output);
     if (!a.report.empty()) checkWritable(a.report);
+    // --nanovdb: OUT.nvdb beside OUT.vdb.
+    const std::string nanoPath = a.nanovdb ? nanoVdbPathFor(a.output) : "";
+    if (!nanoPath.empty()) checkWritable(nanoPath);
 
     options.interrupt = installInterruptHandler();
-    const BakeFile baked = bakeToFile(config, options, a.output);
+    const BakeFile baked = bakeToFile(config, options, a.output, nanoPath);
     if (!a.report.empty()) writeBakeReport(a.report, a.output, baked, est.totalBytes);
     if (!a.quiet) {
         char line[512];
@@ -81,6 +84,12 @@ int runBake(const BakeArgs& a) {
                       gridList.c_str(), formatBytes(static_cast<double>(baked.fileBytes)).c_str(), baked.totalSeconds,
                       baked.stats.setupSeconds + baked.stats.computeSeconds, baked.writeSeconds);
         std::cout << line << "\n";
+        if (!nanoPath.empty()) {
+            std::snprintf(line, sizeof line, "wrote %s: %zu grids as NanoVDB, %s, %.2f s (convert %.2f s, write %.2f s)",
+                          nanoPath.c_str(), baked.nano.written.size(), formatBytes(static_cast<double>(baked.nano.bytes)).c_str(),
+                          baked.nano.convertSeconds + baked.nano.writeSeconds, baked.nano.convertSeconds, baked.nano.writeSeconds);
+            std::cout << line << "\n";
+        }
     }
     return 0;
 }
@@ -107,6 +116,8 @@ Runner addBake(CLI::App& app) {
     cmd->add_option("--seed", a->seed, "override the config's seed")->check(kNonNegativeInteger);
     cmd->add_option("--units", a->units, "world units of the grids: m (default, renderers' convention) or mm");
     cmd->add_option("--report", a->report, "also write the bake's statistics as JSON to this file");
+    cmd->add_flag("--nanovdb", a->nanovdb,
+                  "also write the grids as NanoVDB beside the .vdb (OUT.nvdb), for GPU renderers such as pbrt-v4");
     cmd->add_flag("-q,--quiet", a->quiet, "no progress bar and no summary line");
     return [a] { return runBake(*a); };
 }

@@ -14,5 +14,6 @@ Runner addInfo(CLI::App& app);
 Runner addSlice(CLI::App& app);
 Runner addFit(CLI::App& app);
 Runner addCut(CLI::App& app);
+Runner addConvert(CLI::App& app);
 
 }  // namespace xylo::cli

@@ -24,6 +24,8 @@ int main(int argc, char** argv) {
     commands.back().first = app.get_subcommand("fit");
     commands.emplace_back(nullptr, xylo::cli::addCut(app));
     commands.back().first = app.get_subcommand("cut");
+    commands.emplace_back(nullptr, xylo::cli::addConvert(app));
+    commands.back().first = app.get_subcommand("convert");
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

@@ -949,5 +949,57 @@ class Units(XyloTestCase):
                     self.assertAlmostEqual(x, y, places=6, msg=name)
 
 
+class Renderers(XyloTestCase):
+    """The grids where people render them: NanoVDB files for GPU renderers, OpenVDB's vdb_render."""
+
+    LOG = TINY.replace("length_mm = 10", "length_mm = 20").replace("voxel_mm = 1", "voxel_mm = 0.5")
+
+    def test_bake_nanovdb_writes_the_grids_beside_the_vdb(self):
+        path, run = self.bake(self.LOG, "--nanovdb", "--report", "report.json")
+        nano = self.out / "out.nvdb"
+        self.assertTrue(nano.exists())
+        self.assertIn("out.nvdb: 5 grids as NanoVDB", run.out)
+        self.assertEqual(nano.read_bytes()[:7], b"NanoVDB")  # the segment header's magic number
+        report = json.loads((self.dir / "report.json").read_text())
+        self.assertEqual(report["nanovdb"]["grids"], ["density", "color", "reflectance", "fiber", "age"])
+        self.assertEqual(report["nanovdb"]["bytes"], nano.stat().st_size)
+        # xylo convert: a .vdb's grids, or some of them, as NanoVDB.
+        args = ["convert", str(path), "-o", "out/some.nvdb", "--grids", "density,age"]
+        run = self.xylo(*args)
+        self.assertExit(run, 0, args)
+        self.assertIn("2 grids as NanoVDB", run.out)
+        self.assertLess((self.out / "some.nvdb").stat().st_size, nano.stat().st_size)
+        for args, fragments in (
+                (["convert", str(path), "-o", "out/x.vdb"], ["ending in .nvdb"]),
+                (["convert", str(path), "-o", "out/x.nvdb", "--grids", "density,colour"],
+                 ["has no grid colour", "it has density, color"]),
+                (["convert", "missing.vdb", "-o", "out/x.nvdb"], ["missing.vdb"])):
+            with self.subTest(args=args):
+                self.assertCleanError(self.xylo(*args), args, fragments)
+        self.assertFolderHolds(self.out, ["out.vdb", "out.nvdb", "some.nvdb"])
+
+    @unittest.skipUnless(shutil.which("vdb_render"), "vdb_render not installed (Debian's libopenvdb-tools)")
+    def test_vdb_render_renders_the_density(self):
+        # The README's recipe: the camera 6 cm in front of the 20 mm log (grids in metres), a light
+        # from the camera's side (vdb_render's own comes from +x, which leaves the rest in shadow).
+        path, _ = self.bake(self.LOG)
+        image = self.dir / "density.ppm"
+        args = ["vdb_render", str(path), str(image), "-name", "density", "-translate", "0,0.01,0.06",
+                "-lookat", "0,0.01,0", "-res", "96x96", "-absorb", "200,200,200", "-scatter", "300,300,300",
+                "-light", "0,0,1,0.7,0.7,0.7", "-cpus", "1"]
+        r = subprocess.run(args, capture_output=True, text=True, timeout=60)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        from PIL import Image
+        grey = Image.open(image).convert("L")
+        lit = sum(1 for p in grey.getdata() if p > 10) / (96 * 96)
+        # The log's silhouette (19 x 20 mm) seen through the 44.8° field of view: between its size
+        # at the log's axis (6 cm away) and at its front (5.05 cm); 10 % either way for the edges.
+        frame = lambda d: 2 * d * math.tan(math.radians(44.8 / 2))
+        low, high = 0.019 * 0.020 / frame(0.06) ** 2, 0.019 * 0.020 / frame(0.0505) ** 2
+        self.assertGreater(lit, 0.9 * low)
+        self.assertLess(lit, 1.1 * high)
+        self.assertEqual(grey.getpixel((0, 0)), 0)  # the background stays black
+
+
 if __name__ == "__main__":
     unittest.main()

@@ -89,7 +89,7 @@ void requireVoxels(const LogConfig& config, const BakeOptions& o) {
                      formatNumber(o.voxelMm) + " mm");
 }
 
-BakeFile bakeToFile(const LogConfig& config, const BakeOptions& o, const std::string& path) {
+BakeFile bakeToFile(const LogConfig& config, const BakeOptions& o, const std::string& path, const std::string& nanoPath) {
     const auto start = std::chrono::steady_clock::now();
     BakeResult result = bake(config, o);
     const auto writeStart = std::chrono::steady_clock::now();
@@ -97,9 +97,14 @@ BakeFile bakeToFile(const LogConfig& config, const BakeOptions& o, const std::st
     BakeFile out;
     out.fileBytes = writeVdbAtomic(path, result.grids, result.metadata, o.interrupt);
     if (o.progress) std::fprintf(stderr, "\r\033[K");
+    out.writeSeconds = seconds(writeStart);
+    if (!nanoPath.empty()) {
+        if (o.progress) std::fprintf(stderr, "writing %s ...", nanoPath.c_str()), std::fflush(stderr);
+        out.nano = writeNanoVdb(nanoPath, result.grids, o.interrupt);
+        if (o.progress) std::fprintf(stderr, "\r\033[K");
+    }
     out.stats = result.stats;
     out.grids = o.grids;
-    out.writeSeconds = seconds(writeStart);
     out.totalSeconds = seconds(start);
     return out;
 }
@@ -117,6 +122,11 @@ void writeBakeReport(const std::string& path, const std::string& output, const B
     j["write_seconds"] = b.writeSeconds;
     j["total_seconds"] = b.totalSeconds;
     j["estimated_bytes"] = estimatedBytes;
+    if (!b.nano.written.empty())
+        j["nanovdb"] = {{"grids", b.nano.written},
+                        {"bytes", b.nano.bytes},
+                        {"convert_seconds", b.nano.convertSeconds},
+                        {"write_seconds", b.nano.writeSeconds}};
     writeFileAtomic(path, j.dump(2) + "\n");
 }
 

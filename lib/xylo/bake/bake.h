@@ -14,6 +14,7 @@
 
 #include <openvdb/openvdb.h>
 
+#include "xylo/bake/nanovdb_io.h"
 #include "xylo/config/attributes.h"
 #include "xylo/config/config.h"
 #include "xylo/core/vec.h"
@@ -81,14 +82,18 @@ struct BakeFile {
     std::vector<const Attribute*> grids;
     uint64_t fileBytes = 0;
     double writeSeconds = 0, totalSeconds = 0;
+    NanoVdbFile nano;  ///< with a NanoVDB path: what was written there
 };
 
 /// Bakes and writes the grids to `path` whole or not at all (writeVdbAtomic; "writing PATH ..."
-/// on stderr while it writes, with options.progress). Throws as bake() and writeVdbAtomic().
-BakeFile bakeToFile(const LogConfig& config, const BakeOptions& options, const std::string& path);
+/// on stderr while it writes, with options.progress); with `nanoPath`, the same grids as NanoVDB
+/// there too (writeNanoVdb), after the .vdb. Throws as bake(), writeVdbAtomic() and writeNanoVdb().
+BakeFile bakeToFile(const LogConfig& config, const BakeOptions& options, const std::string& path,
+                    const std::string& nanoPath = "");
 
 /// The bake's statistics as JSON, written to `path` whole or not at all: output, active_voxels,
-/// leaves, grids, grid_bytes, file_bytes, setup/compute/write/total_seconds, estimated_bytes.
+/// leaves, grids, grid_bytes, file_bytes, setup/compute/write/total_seconds, estimated_bytes;
+/// with NanoVDB, nanovdb {file, bytes, convert_seconds, write_seconds}.
 void writeBakeReport(const std::string& path, const std::string& output, const BakeFile& bake,
                      double estimatedBytes);
 

@@ -1,0 +1,72 @@
+// `xylo convert IN.vdb -o OUT.nvdb [--grids a,b]`: a .vdb's grids as NanoVDB, for GPU renderers.
+#include <algorithm>
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+
+#include "commands.h"
+#include "interrupt.h"
+#include "xylo/bake/nanovdb_io.h"
+#include "xylo/bake/estimate.h"  // formatBytes
+#include "xylo/bake/vdb_io.h"
+#include "xylo/core/error.h"
+#include "xylo/core/format.h"
+
+namespace xylo::cli {
+
+namespace {
+
+struct ConvertArgs {
+    std::string input, output, grids;
+    bool quiet = false;
+};
+
+int runConvert(const ConvertArgs& a) {
+    if (a.output.empty()) throw InputError("convert: expected -o OUT.nvdb");
+    const std::string ext = a.output.size() >= 5 ? a.output.substr(a.output.size() - 5) : "";
+    if (ext != ".nvdb") throw InputError("convert: -o " + a.output + ": expected a NanoVDB file name ending in .nvdb");
+    checkWritable(a.output);
+    VdbContents in = readVdb(a.input);
+    openvdb::GridPtrVec grids;
+    if (a.grids.empty()) {
+        grids = in.grids;
+    } else {
+        std::stringstream ss(a.grids);
+        for (std::string name; std::getline(ss, name, ',');) {
+            if (name.empty()) continue;
+            auto it = std::find_if(in.grids.begin(), in.grids.end(), [&](const auto& g) { return g->getName() == name; });
+            if (it == in.grids.end()) {
+                std::string have;
+                for (const auto& g : in.grids) have += (have.empty() ? "" : ", ") + g->getName();
+                throw InputError("--grids: " + a.input + " has no grid " + name + "; it has " + have);
+            }
+            grids.push_back(*it);
+        }
+    }
+    const NanoVdbFile out = writeNanoVdb(a.output, grids, installInterruptHandler());
+    for (const std::string& s : out.skipped)
+        std::cerr << "xylo: warning: " << a.input << ": grid " << s << " left out: NanoVDB's converter takes float, double, "
+                  << "int32, bool, vec3s and vec3d grids\n";
+    if (!a.quiet) {
+        char line[512];
+        std::snprintf(line, sizeof line, "wrote %s: %zu grids as NanoVDB, %s, %.2f s (convert %.2f s, write %.2f s)",
+                      a.output.c_str(), out.written.size(), formatBytes(static_cast<double>(out.bytes)).c_str(),
+                      out.convertSeconds + out.writeSeconds, out.convertSeconds, out.writeSeconds);
+        std::cout << line << "\n";
+    }
+    return 0;
+}
+
+}  // namespace
+
+Runner addConvert(CLI::App& app) {
+    auto* cmd = app.add_subcommand("convert", "Write a .vdb's grids as NanoVDB (.nvdb) for GPU renderers such as pbrt-v4");
+    auto a = std::make_shared<ConvertArgs>();
+    cmd->add_option("IN", a->input, "the .vdb to read")->required();
+    cmd->add_option("-o,--output", a->output, "the .nvdb to write (appears only when complete)");
+    cmd->add_option("--grids", a->grids, "comma-separated grid names (default: every grid NanoVDB takes)");
+    cmd->add_flag("-q,--quiet", a->quiet, "no summary line");
+    return [a] { return runConvert(*a); };
+}
+
+}  // namespace xylo::cli
