@@ -13,6 +13,7 @@ packages=(
   libgtest-dev libbenchmark-dev
   python3-numpy python3-pil
   calculix-ccx python3-meshio
+  blender
 )
 
 missing=()

@@ -1,0 +1,120 @@
+"""A bake rendered by Blender with tools/blender/xylo_render.py: solid wood, not a fog.
+
+A 40 x 20 x 40 mm block of configs/default.toml (0.25 mm voxels, grids in metres) is rendered
+looking straight down onto its end face (the script stands the log upright), with a transparent
+background so that the alpha is the volume's coverage. The camera's placement (the script's
+--camera-json) says where the block's end face must appear: a square whose side is its 40.25 mm
+(the voxels' extent) over its distance, times the lens over the sensor. Checked: the wood is
+opaque there (alpha >= 0.95 over >= 95 % of that square), its colour is the colour grid's (the
+hue of the mean rendered colour within 25° of the mean albedo's: the light is near white, the
+sRGB view transform keeps hue close), and the rings show: the face's luminance profile out from
+the pith follows the bake's albedo profile (correlation >= 0.6). Skipped where
+Blender is not installed; scripts/deps.sh installs it.
+"""
+import colorsys
+import json
+import os
+import shutil
+import statistics
+import subprocess
+import tempfile
+import unittest
+from pathlib import Path
+
+from cli_util import xylo_binary
+
+ROOT = Path(__file__).resolve().parents[2]
+SCRIPT = ROOT / "tools" / "blender" / "xylo_render.py"
+REGION = "-20,100,-20,20,120,20"  # x0,y0,z0,x1,y1,z1 mm: the end face on top is 40 x 40 mm at y = 120
+
+
+@unittest.skipUnless(shutil.which("blender"), "blender not installed (Debian's blender; scripts/deps.sh installs it)")
+class BlenderRender(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = Path(tempfile.mkdtemp(prefix="xylo_blender_"))
+        cls.vdb = cls.tmp / "block.vdb"
+        subprocess.run([xylo_binary(), "bake", str(ROOT / "configs" / "default.toml"), "--region", REGION,
+                        "--voxel", "0.25", "--grids", "density,color", "-o", str(cls.vdb), "-q"], check=True)
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.tmp, ignore_errors=True)
+
+    def render(self, look, name):
+        png, cam = self.tmp / (name + ".png"), self.tmp / (name + ".json")
+        r = subprocess.run(["blender", "-b", "--python", str(SCRIPT), "--", str(self.vdb), str(png), "--look", look,
+                            "--view", "end", "--samples", "16", "--size", "200,200", "--transparent",
+                            "--camera-json", str(cam)], capture_output=True, text=True, timeout=300)
+        self.assertEqual(r.returncode, 0, r.stdout[-2000:] + r.stderr[-2000:])
+        from PIL import Image
+        return Image.open(png).convert("RGBA"), json.loads(cam.read_text())
+
+    def face_square(self, cam):
+        """The pixel box where the block's end face appears (centred: the camera looks at its box's centre)."""
+        w, h = cam["size"]
+        top = 0.120 + 0.000125  # the last voxels' upper faces, metres (Blender's z is the log's y)
+        distance = cam["location"][2] - top
+        side_px = 0.04025 / distance * cam["lens_mm"] / cam["sensor_mm"] * w
+        cx = w / 2 + (0.0 - cam["location"][0]) / distance * cam["lens_mm"] / cam["sensor_mm"] * w
+        cy = h / 2 - (0.0 - cam["location"][1]) / distance * cam["lens_mm"] / cam["sensor_mm"] * w
+        return cx, cy, side_px
+
+    def test_a_bake_renders_as_solid_wood_with_its_colour_and_rings(self):
+        img, cam = self.render("solid", "solid")
+        self.assertGreater(cam["density_scale"], 1e4)  # the rule for 0.25 mm voxels in metres
+        cx, cy, side = self.face_square(cam)
+        inner = [(x, y) for y in range(img.height) for x in range(img.width)
+                 if abs(x + 0.5 - cx) < side / 2 - 1 and abs(y + 0.5 - cy) < side / 2 - 1]
+        self.assertGreater(len(inner), 0.1 * img.width * img.height)
+        px = img.load()
+        opaque = sum(1 for p in inner if px[p][3] >= 242)
+        self.assertGreaterEqual(opaque / len(inner), 0.95, "the end face is not opaque: a fog, not wood")
+        # Outside the face's square (two pixels off), nothing: the block is framed where expected.
+        corners = [(0, 0), (img.width - 1, 0), (0, img.height - 1), (img.width - 1, img.height - 1)]
+        self.assertTrue(all(px[c][3] == 0 for c in corners))
+
+        # The colour: the mean rendered colour's hue against the colour grid's mean albedo's.
+        import numpy as np
+        import pyopenvdb as vdb
+        colour = vdb.read(str(self.vdb), "color")
+        albedo = np.mean([item["value"] for item in colour.citerOnValues()], axis=0)
+        rgb = np.mean([px[p][:3] for p in inner], axis=0) / 255.0
+        hue_albedo = colorsys.rgb_to_hsv(*albedo)[0] * 360
+        hue_render = colorsys.rgb_to_hsv(*rgb)[0] * 360
+        self.assertLess(abs(hue_render - hue_albedo), 25, (albedo, rgb))
+
+        # The rings: the luminance's profile out from the pith (the face's centre), averaged around
+        # each radius of one pixel (which averages the render's noise away), follows the albedo's
+        # profile over the same radii of the bake's top layer of voxels: the rings rendered are
+        # the bake's (Pearson correlation >= 0.6), with a contrast of at least a level.
+        def luminance(c):
+            return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]
+        rendered, albedo_rings = {}, {}
+        for q in inner:
+            r = int(((q[0] + 0.5 - cx) ** 2 + (q[1] + 0.5 - cy) ** 2) ** 0.5)
+            rendered.setdefault(r, []).append(luminance(px[q]))
+        top = max(item["min"][1] for item in colour.citerOnValues() if item["depth"] == 3)
+        px_per_voxel = side / (0.04025 / 0.00025)
+        for item in colour.citerOnValues():
+            if item["depth"] != 3 or item["min"][1] != top:
+                continue
+            i, k = item["min"][0], item["min"][2]
+            r = int(((i * i + k * k) ** 0.5) * px_per_voxel)
+            albedo_rings.setdefault(r, []).append(luminance(item["value"]))
+        radii = [r for r, v in rendered.items() if len(v) >= 30 and len(albedo_rings.get(r, [])) >= 10]
+        self.assertGreater(len(radii), 30)
+        a = [statistics.mean(rendered[r]) for r in radii]
+        b = [statistics.mean(albedo_rings[r]) for r in radii]
+        self.assertGreater(statistics.pstdev(a), 1.0, "no ring contrast on the end face")  # 8-bit levels
+        self.assertGreater(statistics.correlation(a, b), 0.6, "the end face's rings are not the bake's")
+
+    def test_bad_input_is_refused_with_a_message(self):
+        r = subprocess.run(["blender", "-b", "--python", str(SCRIPT), "--", str(self.tmp / "missing.vdb"),
+                            str(self.tmp / "x.png")], capture_output=True, text=True, timeout=120)
+        self.assertIn("xylo_render: error: ", r.stderr)
+        self.assertIn("missing.vdb: no such file", r.stderr)
+
+
+if __name__ == "__main__":
+    unittest.main()
