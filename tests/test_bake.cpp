@@ -410,6 +410,35 @@ uint64_t expectSameValues(const OpenGridT& open, const nanovdb::GridHandle<>& ha
     return n;
 }
 
+TEST(Bake, UpZStandsTheLogUprightWithItsFibre) {
+    const LogConfig c = test::config(kSmall);
+    BakeOptions o = bakeOptionsFrom(c);
+    o.grids = {&attribute("density"), &attribute("color"), &attribute("fiber")};
+    const BakeResult y = bake(c, o);
+    o.up = WorldUp::Z;
+    const BakeResult z = bake(c, o);
+    EXPECT_EQ(z.metadata.metaValue<std::string>("xylo:up"), "z");
+    EXPECT_EQ(y.metadata.metaValue<std::string>("xylo:up"), "y");
+    const double v = o.voxelMm / 1000;  // metres
+    const openvdb::Vec3d along = z.grids[0]->indexToWorld(openvdb::Coord(0, 1, 0));
+    EXPECT_NEAR(along.z(), v, 1e-15);  // the tree's axis is world +z
+    EXPECT_NEAR(along.x(), 0, 1e-15);
+    EXPECT_NEAR(along.y(), 0, 1e-15);
+    EXPECT_NEAR(z.grids[0]->indexToWorld(openvdb::Coord(0, 0, 1)).y(), -v, 1e-15);  // right-handed
+    // The voxels are the same, index by index; the fibre turned as the frame is, the colour not.
+    expectSameGrids(BakeResult{{y.grids[0], y.grids[1]}, {}, {}}, BakeResult{{z.grids[0], z.grids[1]}, {}, {}});
+    const auto fy = openvdb::gridConstPtrCast<openvdb::Vec3SGrid>(y.grids[2]);
+    const auto fz = openvdb::gridConstPtrCast<openvdb::Vec3SGrid>(z.grids[2]);
+    ASSERT_EQ(fy->activeVoxelCount(), fz->activeVoxelCount());
+    auto acc = fz->getConstAccessor();
+    uint64_t n = 0;
+    for (auto it = fy->cbeginValueOn(); it; ++it, ++n) {
+        const openvdb::Vec3s f = *it, g = acc.getValue(it.getCoord());
+        ASSERT_EQ(g, openvdb::Vec3s(f.x(), -f.z(), f.y())) << it.getCoord();
+    }
+    EXPECT_GT(n, 100000u);
+}
+
 TEST(NanoVdb, TheGridsReadBackByNanoVdbWithEveryValue) {
     const LogConfig c = test::config(kSmall);
     const BakeOptions o = bakeOptionsFrom(c);

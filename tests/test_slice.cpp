@@ -222,6 +222,47 @@ TEST(Slice, AConfigAndItsBakeAgreeWhereTheGridsResolveTheField) {
     std::filesystem::remove_all(dir);
 }
 
+TEST(Slice, AZUpBakeSlicesAsItsYUpTwin) {
+    // The same bake with the tree's axis along world y and along world z (xylo bake --up z:
+    // the transform turned, the fibre with it): a plane of the log frame gives the same pixels
+    // from both files, the fibre in the log frame. The two differ only by the rounding of the
+    // turned transform's inverse (index coordinates within ~1e-12 voxel): 1e-5 holds it.
+    LogConfig c = test::config(std::string(test::kWavyLog) + "[bake]\nvoxel_mm = 0.5\n");
+    BakeOptions b = bakeOptionsFrom(c);
+    b.grids = {&attribute("density"), &attribute("age"), &attribute("fiber")};
+    b.regionMm = BoxMm{Vec3d{-20, 80, -20}, Vec3d{20, 120, 20}};
+    const test::TempPath yPath("up_y.vdb"), zPath("up_z.vdb");
+    writeVdbAtomic(yPath.path(), bake(c, b).grids, bakeMetadata(c, b));
+    b.up = WorldUp::Z;
+    const BakeResult z = bake(c, b);
+    writeVdbAtomic(zPath.path(), z.grids, z.metadata);
+    const auto ySource = vdbSource(yPath.path()), zSource = vdbSource(zPath.path());
+    for (int k = 0; k < 3; ++k) {
+        EXPECT_NEAR(ySource->bounds().lo[k], zSource->bounds().lo[k], 1e-9);
+        EXPECT_NEAR(ySource->bounds().hi[k], zSource->bounds().hi[k], 1e-9);
+    }
+    for (const char* preset : {"end", "radial", "tangential"}) {
+        PlaneRequest q;
+        q.preset = preset;
+        q.height = 100;
+        q.distanceMm = 8;
+        q.widthMm = q.heightMm = 30;
+        q.widthPx = 60;
+        SliceOptions o;
+        o.plane = makePlane(q, ySource->bounds());
+        o.spp = 4;
+        o.channels = {SliceChannel::of(attribute("age")), SliceChannel::of(attribute("fiber"))};
+        const SliceResult sy = slice(*ySource, o), sz = slice(*zSource, o);
+        EXPECT_EQ(sy.insidePixels, sz.insidePixels) << preset;
+        EXPECT_GT(sy.insidePixels, sy.image.pixels() / 2) << preset;
+        double worst = 0;
+        for (const char* plane : {"age.V", "fiber.X", "fiber.Y", "fiber.Z"})
+            for (size_t i = 0; i < sy.image.pixels(); ++i)
+                worst = std::max(worst, std::fabs(double(sy.image.find(plane)[i]) - sz.image.find(plane)[i]));
+        EXPECT_LT(worst, 1e-5) << preset;
+    }
+}
+
 TEST(Slice, TheExrReadsBackWithItsChannelsAndPlane) {
     const LogConfig c = test::config(std::string(test::kWavyLog) +
                                      "[vessels]\nkind = \"diffuse\"\ndensity_per_mm2 = 10\nradius_mm = 0.05\n");

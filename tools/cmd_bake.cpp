@@ -20,7 +20,7 @@ namespace xylo::cli {
 namespace {
 
 struct BakeArgs {
-    std::string config, output, voxel, region, grids, units = "m", report;
+    std::string config, output, voxel, region, grids, units = "m", report, up = "y";
     std::vector<std::string> sets, patches;
     int64_t seed = -1;
     int threads = 0;
@@ -47,6 +47,8 @@ int runBake(const BakeArgs& a) {
     const LogConfig& config = loaded.config;
     BakeOptions options = bakeOptionsFrom(config);
     options.units = units;
+    if (a.up != "y" && a.up != "z") throw InputError("--up: expected y (the log frame's, glTF's) or z (Blender's), got \"" + a.up + "\"");
+    options.up = a.up == "z" ? WorldUp::Z : WorldUp::Y;
     options.threads = a.threads;
     options.progress = !a.quiet && Progress::stderrIsTerminal();
     options.interrupt = nullptr;  // set once the handler is installed, just before the work
@@ -115,6 +117,9 @@ Runner addBake(CLI::App& app) {
     cmd->add_option("--threads", a->threads, "worker threads (default: all cores)")->check(kNonNegativeInteger);
     cmd->add_option("--seed", a->seed, "override the config's seed")->check(kNonNegativeInteger);
     cmd->add_option("--units", a->units, "world units of the grids: m (default, renderers' convention) or mm");
+    cmd->add_option("--up", a->up,
+                    "the world axis the tree's axis is: y (default: the log frame, glTF) or z (Blender, CAD: the log "
+                    "stands upright, the fibre turned with it)");
     cmd->add_option("--report", a->report, "also write the bake's statistics as JSON to this file");
     cmd->add_flag("--nanovdb", a->nanovdb,
                   "also write the grids as NanoVDB beside the .vdb (OUT.nvdb), for GPU renderers such as pbrt-v4");

@@ -34,16 +34,19 @@ class BlenderRender(unittest.TestCase):
     def setUpClass(cls):
         cls.tmp = Path(tempfile.mkdtemp(prefix="xylo_blender_"))
         cls.vdb = cls.tmp / "block.vdb"
-        subprocess.run([xylo_binary(), "bake", str(ROOT / "configs" / "default.toml"), "--region", REGION,
-                        "--voxel", "0.25", "--grids", "density,color", "-o", str(cls.vdb), "-q"], check=True)
+        cls.vdb_z = cls.tmp / "block-z.vdb"
+        for path, up in ((cls.vdb, "y"), (cls.vdb_z, "z")):
+            subprocess.run([xylo_binary(), "bake", str(ROOT / "configs" / "default.toml"), "--region", REGION,
+                            "--voxel", "0.25", "--grids", "density,color", "--up", up, "-o", str(path), "-q"],
+                           check=True)
 
     @classmethod
     def tearDownClass(cls):
         shutil.rmtree(cls.tmp, ignore_errors=True)
 
-    def render(self, look, name):
+    def render(self, look, name, vdb=None):
         png, cam = self.tmp / (name + ".png"), self.tmp / (name + ".json")
-        r = subprocess.run(["blender", "-b", "--python", str(SCRIPT), "--", str(self.vdb), str(png), "--look", look,
+        r = subprocess.run(["blender", "-b", "--python", str(SCRIPT), "--", str(vdb or self.vdb), str(png), "--look", look,
                             "--view", "end", "--samples", "16", "--size", "200,200", "--transparent",
                             "--camera-json", str(cam)], capture_output=True, text=True, timeout=300)
         self.assertEqual(r.returncode, 0, r.stdout[-2000:] + r.stderr[-2000:])
@@ -61,7 +64,14 @@ class BlenderRender(unittest.TestCase):
         return cx, cy, side_px
 
     def test_a_bake_renders_as_solid_wood_with_its_colour_and_rings(self):
-        img, cam = self.render("solid", "solid")
+        self.check_solid_wood(self.vdb, "solid")
+
+    def test_a_z_up_bake_shows_its_end_face_on_top_too(self):
+        # xylo bake --up z stands the log upright in the file: the script leaves it so.
+        self.check_solid_wood(self.vdb_z, "solid-z")
+
+    def check_solid_wood(self, vdb, name):
+        img, cam = self.render("solid", name, vdb)
         self.assertGreater(cam["density_scale"], 1e4)  # the rule for 0.25 mm voxels in metres
         cx, cy, side = self.face_square(cam)
         inner = [(x, y) for y in range(img.height) for x in range(img.width)
@@ -76,8 +86,8 @@ class BlenderRender(unittest.TestCase):
 
         # The colour: the mean rendered colour's hue against the colour grid's mean albedo's.
         import numpy as np
-        import pyopenvdb as vdb
-        colour = vdb.read(str(self.vdb), "color")
+        import pyopenvdb as openvdb
+        colour = openvdb.read(str(self.vdb), "color")  # the Y-up bake's: the same colours, index by index
         albedo = np.mean([item["value"] for item in colour.citerOnValues()], axis=0)
         rgb = np.mean([px[p][:3] for p in inner], axis=0) / 255.0
         hue_albedo = colorsys.rgb_to_hsv(*albedo)[0] * 360

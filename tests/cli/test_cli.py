@@ -978,6 +978,18 @@ class Renderers(XyloTestCase):
                 self.assertCleanError(self.xylo(*args), args, fragments)
         self.assertFolderHolds(self.out, ["out.vdb", "out.nvdb", "some.nvdb"])
 
+    def test_up_z_stands_the_log_upright_and_is_recorded(self):
+        self.assertRejected([str(self.write("log.toml", self.LOG)), "--up", "x"], '--up: expected y', 'got "x"')
+        path, _ = self.bake(self.LOG, "--up", "z")
+        grids, meta = vdb.readAll(str(path))
+        self.assertEqual(meta["xylo:up"], "z")
+        density = next(g for g in grids if g.name == "density")
+        along = density.transform.indexToWorld((0, 1, 0))
+        self.assertAlmostEqual(along[2], 0.0005, places=12)  # the tree's axis: world +z
+        info = self.info_json(path)
+        box = next(g for g in info["grids"] if g["name"] == "density")["bbox_mm"]
+        self.assertAlmostEqual(box[5] - box[2], 20.0, places=6)  # the log's 20 mm run along z
+
     @unittest.skipUnless(shutil.which("vdb_render"), "vdb_render not installed (Debian's libopenvdb-tools)")
     def test_vdb_render_renders_the_density(self):
         # The README's recipe: the camera 6 cm in front of the 20 mm log (grids in metres), a light

@@ -14,7 +14,8 @@ the scale follows the voxel size whatever the units (0.25 mm voxels in metres: 2
 keeps k = 0.05 (a translucent haze, the grids' raw look); `vessel` and `ray` darken the albedo
 where those grids are, to show where the pores and rays run.
 
-The log's axis (+Y in xylo's frame) is stood upright (Blender's +Z), so the end face is on top.
+The log's axis (+Y in xylo's frame) is stood upright (Blender's +Z), so the end face is on top;
+a bake made with `xylo bake --up z` already stands so and is left as it is.
 The camera frames the object's box whatever its units: `oblique` from the front-right and
 above, `end` straight down onto the end face, `side` level from the front. Cycles on the CPU;
 Debian's build has no denoiser (denoising off). `--transparent` renders the background
@@ -42,14 +43,25 @@ LOOKS = {"solid": 3.0, "fog": 0.05, "vessel": 3.0, "ray": 3.0}
 WOOD_DENSITY = 0.6  # g/cm³, a typical value of the density grid
 
 
-def voxel_size(volume_obj):
-    """The first grid's voxel size in the file's world units (its index-to-object matrix)."""
+def index_axes(volume_obj):
+    """The first grid's index-to-object matrix (its voxel size and where its index axes go)."""
     grids = volume_obj.data.grids
     grids.load()
     for g in grids:
-        m = g.matrix_object
-        return Vector((m[0][0], m[1][0], m[2][0])).length
+        return g.matrix_object
     raise RuntimeError("the .vdb holds no grids Blender reads")
+
+
+def voxel_size(volume_obj):
+    """The first grid's voxel size in the file's world units."""
+    m = index_axes(volume_obj)
+    return Vector((m[0][0], m[1][0], m[2][0])).length
+
+
+def tree_axis_is_z(volume_obj):
+    """Whether the bake already stands upright (xylo bake --up z: its index y, the tree's axis, is world z)."""
+    m = index_axes(volume_obj)
+    return abs(m[2][1]) > abs(m[1][1])
 
 
 def import_wood(path, look="solid"):
@@ -64,7 +76,8 @@ def import_wood(path, look="solid"):
     names = {g.name for g in obj.data.grids}
     if "density" not in names:
         raise RuntimeError(path + ": no density grid (bake it with density among --grids)")
-    obj.rotation_euler = (math.radians(90), 0, 0)  # the log's +Y up (Blender's +Z)
+    if not tree_axis_is_z(obj):
+        obj.rotation_euler = (math.radians(90), 0, 0)  # the log's +Y up (Blender's +Z)
     v = voxel_size(obj)
     scale = LOOKS[look] / (WOOD_DENSITY * v)
 

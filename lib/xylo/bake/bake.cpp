@@ -9,6 +9,7 @@
 #include <cstdio>
 
 #include <nlohmann/json.hpp>
+#include <openvdb/tools/ValueTransformer.h>
 #include <cmath>
 #include <cstring>
 #include <memory>
@@ -31,6 +32,9 @@ double seconds(std::chrono::steady_clock::time_point since) {
 }  // namespace
 
 const char* unitsName(WorldUnits units) { return units == WorldUnits::Metres ? "m" : "mm"; }
+const char* upName(WorldUp up) { return up == WorldUp::Y ? "y" : "z"; }
+Vec3d logToWorldAxes(WorldUp up, const Vec3d& v) { return up == WorldUp::Y ? v : Vec3d{v.x, -v.z, v.y}; }
+Vec3d worldToLogAxes(WorldUp up, const Vec3d& v) { return up == WorldUp::Y ? v : Vec3d{v.x, v.z, -v.y}; }
 double mmPerUnit(WorldUnits units) { return units == WorldUnits::Metres ? 1000.0 : 1.0; }
 
 BakeOptions bakeOptionsFrom(const LogConfig& c) {
@@ -45,7 +49,7 @@ BakeOptions bakeOptionsFrom(const LogConfig& c) {
     return o;
 }
 
-openvdb::math::Transform::Ptr bakeTransform(double voxelMm, WorldUnits units) {
+openvdb::math::Transform::Ptr bakeTransform(double voxelMm, WorldUnits units, WorldUp up) {
     const double size = voxelMm / mmPerUnit(units);
     // OpenVDB's ScaleMap refuses a scale whose determinant is under 3e-15 (NOTES.md).
     const std::string hint = std::string("bake.voxel_mm: ") + formatNumber(voxelMm) + " mm is " +
@@ -54,7 +58,13 @@ openvdb::math::Transform::Ptr bakeTransform(double voxelMm, WorldUnits units) {
     if (size * size * size < 3e-15)
         throw InputError(hint + (units == WorldUnits::Metres ? "; use --units mm for vessel-resolution voxels" : ""));
     try {
-        return openvdb::math::Transform::createLinearTransform(size);
+        if (up == WorldUp::Y) return openvdb::math::Transform::createLinearTransform(size);
+        // The index axes mapped as logToWorldAxes maps the log frame's: x → x, y → z, z → −y.
+        openvdb::math::Mat4d m = openvdb::math::Mat4d::identity();  // row vectors: world = index · m
+        m.setRow(0, openvdb::math::Vec4d(size, 0, 0, 0));
+        m.setRow(1, openvdb::math::Vec4d(0, 0, size, 0));
+        m.setRow(2, openvdb::math::Vec4d(0, -size, 0, 0));
+        return openvdb::math::Transform::createLinearTransform(m);
     } catch (const openvdb::Exception& e) {
         throw InputError(hint + ": " + e.what());
     }
@@ -136,6 +146,7 @@ openvdb::MetaMap bakeMetadata(const LogConfig& config, const BakeOptions& o) {
     m.insertMeta("xylo:schema", openvdb::Int32Metadata(kSchemaVersion));
     m.insertMeta("xylo:seed", openvdb::Int64Metadata(static_cast<int64_t>(config.seed)));
     m.insertMeta("xylo:units", openvdb::StringMetadata(unitsName(o.units)));
+    m.insertMeta("xylo:up", openvdb::StringMetadata(upName(o.up)));
     m.insertMeta("xylo:voxel_mm", openvdb::DoubleMetadata(o.voxelMm));
     // The config as baked: the [bake] section says what these options were.
     LogConfig recorded = config;
@@ -153,7 +164,7 @@ openvdb::MetaMap bakeMetadata(const LogConfig& config, const BakeOptions& o) {
 BakeResult bake(const LogConfig& config, const BakeOptions& o) {
     const auto start = std::chrono::steady_clock::now();
     if (o.grids.empty()) throw InputError("bake: no grids to make");
-    const openvdb::math::Transform::Ptr xform = bakeTransform(o.voxelMm, o.units);
+    const openvdb::math::Transform::Ptr xform = bakeTransform(o.voxelMm, o.units, o.up);
     const openvdb::CoordBBox box = bakeIndexBox(config, o);
     const double s = o.voxelMm;
 
@@ -163,6 +174,14 @@ BakeResult bake(const LogConfig& config, const BakeOptions& o) {
     auto finish = [&](const openvdb::GridPtrVec& grids) {
         for (const auto& g : grids) {
             g->setTransform(xform->copy());
+            // Directions are the world frame's: turned with it (the voxels stay where they are).
+            if (auto v = openvdb::GridBase::grid<openvdb::Vec3SGrid>(g); v && o.up != WorldUp::Y &&
+                                                                      v->getVectorType() != openvdb::VEC_INVARIANT)
+                openvdb::tools::foreach(v->beginValueOn(), [&](const openvdb::Vec3SGrid::ValueOnIter& it) {
+                    const openvdb::Vec3s f = *it;
+                    const Vec3d w = logToWorldAxes(o.up, Vec3d{f.x(), f.y(), f.z()});
+                    it.setValue(openvdb::Vec3s(static_cast<float>(w.x), static_cast<float>(w.y), static_cast<float>(w.z)));
+                });
             result.grids.push_back(g);
         }
     };

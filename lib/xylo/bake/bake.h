@@ -26,6 +26,15 @@ const char* unitsName(WorldUnits units);
 /// Millimetres per world unit.
 double mmPerUnit(WorldUnits units);
 
+/// Which world axis the tree's axis is: +Y (the log frame's, glTF's) or +Z (Blender's and most
+/// CAD tools'). With Z the grids' transform turns the log frame by +90° about x — world =
+/// (x, −z, y) of the log frame, the log standing upright — and the fibre vectors with it.
+enum class WorldUp { Y, Z };
+const char* upName(WorldUp up);
+/// The world frame's point or direction of a log-frame one, and back.
+Vec3d logToWorldAxes(WorldUp up, const Vec3d& v);
+Vec3d worldToLogAxes(WorldUp up, const Vec3d& v);
+
 struct BakeOptions {
     double voxelMm = 1.0;
     std::optional<BoxMm> regionMm;   ///< log frame; unset: the whole log
@@ -35,6 +44,7 @@ struct BakeOptions {
     std::vector<const Attribute*> grids;
     bool half = false;               ///< store float grids as half where their attribute allows it
     WorldUnits units = WorldUnits::Metres;
+    WorldUp up = WorldUp::Y;         ///< --up: the world axis the tree's axis is (metadata xylo:up)
     int threads = 0;                 ///< 0: all cores
     bool progress = false;           ///< draw a progress bar on stderr
     const std::atomic<bool>* interrupt = nullptr;  ///< set (e.g. by SIGINT) to stop early
@@ -49,7 +59,7 @@ openvdb::CoordBBox bakeIndexBox(const LogConfig& config, const BakeOptions& opti
 
 /// The transform of a bake's grids; throws InputError when OpenVDB cannot represent the voxel
 /// size in the chosen units (under ~14.4 µm in metres).
-openvdb::math::Transform::Ptr bakeTransform(double voxelMm, WorldUnits units);
+openvdb::math::Transform::Ptr bakeTransform(double voxelMm, WorldUnits units, WorldUp up = WorldUp::Y);
 
 struct BakeStats {
     uint64_t activeVoxels = 0;  ///< voxels inside the log and the region

@@ -1,4 +1,5 @@
 // Summaries of .vdb files for `xylo info`, as text and as JSON.
+#include <algorithm>
 #include "xylo/bake/info.h"
 
 #include <cmath>
@@ -60,10 +61,15 @@ FileSummary summarizeVdb(const std::string& path) {
         g.voxelSizeMm = base->voxelSize()[0] * mm;
         if (g.activeVoxels > 0) {
             const openvdb::CoordBBox bb = base->evalActiveVoxelBoundingBox();
-            const openvdb::Vec3d lo = base->indexToWorld(bb.min()) * mm, hi = base->indexToWorld(bb.max()) * mm;
-            for (int i = 0; i < 3; ++i) {
-                g.bboxMm[i] = lo[i];
-                g.bboxMm[3 + i] = hi[i];
+            // The world box of the active voxels' centres: of the box's eight corners (a turned
+            // transform, xylo:up z, swaps and flips axes).
+            for (int i = 0; i < 3; ++i) g.bboxMm[i] = 1e300, g.bboxMm[3 + i] = -1e300;
+            for (int corner = 0; corner < 8; ++corner) {
+                const openvdb::Coord ijk(corner & 1 ? bb.max().x() : bb.min().x(), corner & 2 ? bb.max().y() : bb.min().y(),
+                                         corner & 4 ? bb.max().z() : bb.min().z());
+                const openvdb::Vec3d w = base->indexToWorld(ijk) * mm;
+                for (int i = 0; i < 3; ++i)
+                    g.bboxMm[i] = std::min(g.bboxMm[i], w[i]), g.bboxMm[3 + i] = std::max(g.bboxMm[3 + i], w[i]);
             }
         }
         if (auto fg = openvdb::GridBase::grid<openvdb::FloatGrid>(base)) valueRange(*fg, g);

@@ -40,6 +40,11 @@ public:
         std::string units = "m";
         if (auto m = c.metadata->getMetadata<openvdb::StringMetadata>("xylo:units")) units = m->value();
         if (auto m = c.metadata->getMetadata<openvdb::StringMetadata>("xylo:config")) mConfig = m->value();
+        if (auto m = c.metadata->getMetadata<openvdb::StringMetadata>("xylo:up")) {
+            if (m->value() != "y" && m->value() != "z")
+                throw InputError(path + ": metadata xylo:up is \"" + m->value() + "\"; expected y or z");
+            mUp = m->value() == "z" ? WorldUp::Z : WorldUp::Y;
+        }
         mMmPerUnit = units == "mm" ? 1.0 : 1000.0;
         for (const auto& g : c.grids) {
             if (auto f = openvdb::GridBase::grid<openvdb::FloatGrid>(g)) mFloat[g->getName()] = f;
@@ -59,10 +64,18 @@ public:
         if (!mReference && !mReferenceVec) throw InputError(path + ": holds none of xylo's dense grids (" + dense + ")");
         const openvdb::GridBase& ref = mReference ? static_cast<const openvdb::GridBase&>(*mReference)
                                                   : static_cast<const openvdb::GridBase&>(*mReferenceVec);
-        mVoxelWorld = ref.voxelSize()[0];
+        mTransform = ref.transform().copy();
+        // The active voxels' centres in the log frame (the grid's transform, then xylo:up undone).
         const openvdb::CoordBBox bb = ref.evalActiveVoxelBoundingBox();
-        const openvdb::Vec3d lo = ref.indexToWorld(bb.min()) * mMmPerUnit, hi = ref.indexToWorld(bb.max()) * mMmPerUnit;
-        mBounds = {{lo.x(), lo.y(), lo.z()}, {hi.x(), hi.y(), hi.z()}};
+        Vec3d lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+        for (int corner = 0; corner < 8; ++corner) {
+            const openvdb::Coord ijk(corner & 1 ? bb.max().x() : bb.min().x(), corner & 2 ? bb.max().y() : bb.min().y(),
+                                     corner & 4 ? bb.max().z() : bb.min().z());
+            const openvdb::Vec3d w = ref.indexToWorld(ijk) * mMmPerUnit;
+            const Vec3d p = worldToLogAxes(mUp, Vec3d{w.x(), w.y(), w.z()});
+            for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], p[k]), hi[k] = std::max(hi[k], p[k]);
+        }
+        mBounds = {lo, hi};
     }
 
     bool has(const Attribute& a) const override {
@@ -90,13 +103,19 @@ public:
         std::optional<VecAcc> refV;
         if (mReference) refF = mReference->getConstAccessor();
         else refV = mReferenceVec->getConstAccessor();
-        const double toIndex = 1.0 / (mVoxelWorld * mMmPerUnit);  // mm → index units
+        const double toWorld = 1.0 / mMmPerUnit;
+        // xylo's own Y-up bakes: index = mm / (voxel · mm per unit), as slices of them always were.
+        const bool plainScale = mUp == WorldUp::Y && mTransform->mapType() == openvdb::math::UniformScaleMap::mapType();
+        const double toIndex = 1.0 / (mTransform->voxelSize()[0] * mMmPerUnit);
         for (int i = 0; i < lat.count[0]; ++i)
             for (int j = 0; j < lat.count[1]; ++j)
                 for (int k = 0; k < lat.count[2]; ++k) {
                     const Vec3d p = lat.point(i, j, k);
                     const int64_t o = i * lat.stride[0] + j * lat.stride[1] + k * lat.stride[2];
-                    const openvdb::Vec3d x(p.x * toIndex, p.y * toIndex, p.z * toIndex);
+                    // Log frame (mm) → world (xylo:up, units) → index, by the grid's own transform.
+                    const Vec3d w = logToWorldAxes(mUp, p) * toWorld;
+                    const openvdb::Vec3d x = plainScale ? openvdb::Vec3d(p.x * toIndex, p.y * toIndex, p.z * toIndex)
+                                                        : mTransform->worldToIndex(openvdb::Vec3d(w.x, w.y, w.z));
                     const openvdb::Coord nearest(static_cast<int32_t>(std::lround(x.x())),
                                                  static_cast<int32_t>(std::lround(x.y())),
                                                  static_cast<int32_t>(std::lround(x.z())));
@@ -112,8 +131,13 @@ public:
                         openvdb::Vec3s v = (inside && vecs[q]) ? openvdb::tools::BoxSampler::sample(*vecs[q], x)
                                                                : openvdb::Vec3s(0.0f);
                         if (a.kind == AttributeKind::Direction) {
-                            // Interpolated directions are renormalised; +y (the pith's) where none is.
+                            // Interpolated directions are renormalised, in the log frame; +y (the
+                            // pith's) where none is.
                             const float len = v.length();
+                            if (len > 0 && mUp != WorldUp::Y) {
+                                const Vec3d l = worldToLogAxes(mUp, Vec3d{v.x(), v.y(), v.z()});
+                                v = openvdb::Vec3s(static_cast<float>(l.x), static_cast<float>(l.y), static_cast<float>(l.z));
+                            }
                             v = len > 0 ? v / len : openvdb::Vec3s(0, inside ? 1.0f : 0.0f, 0);
                         }
                         for (int c = 0; c < 3; ++c) dst[3 * o + c] = v[c];
@@ -123,7 +147,9 @@ public:
 
 private:
     std::string mPath, mConfig;
-    double mMmPerUnit = 1000, mVoxelWorld = 1;
+    double mMmPerUnit = 1000;
+    WorldUp mUp = WorldUp::Y;
+    openvdb::math::Transform::Ptr mTransform;
     std::map<std::string, openvdb::FloatGrid::ConstPtr> mFloat;
     std::map<std::string, openvdb::Vec3SGrid::ConstPtr> mVec;
     openvdb::FloatGrid::ConstPtr mReference;
