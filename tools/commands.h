@@ -15,5 +15,6 @@ Runner addSlice(CLI::App& app);
 Runner addFit(CLI::App& app);
 Runner addCut(CLI::App& app);
 Runner addConvert(CLI::App& app);
+Runner addSample(CLI::App& app);
 
 }  // namespace xylo::cli

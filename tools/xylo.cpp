@@ -26,6 +26,8 @@ int main(int argc, char** argv) {
     commands.back().first = app.get_subcommand("cut");
     commands.emplace_back(nullptr, xylo::cli::addConvert(app));
     commands.back().first = app.get_subcommand("convert");
+    commands.emplace_back(nullptr, xylo::cli::addSample(app));
+    commands.back().first = app.get_subcommand("sample");
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

@@ -990,6 +990,35 @@ class Renderers(XyloTestCase):
         box = next(g for g in info["grids"] if g["name"] == "density")["bbox_mm"]
         self.assertAlmostEqual(box[5] - box[2], 20.0, places=6)  # the log's 20 mm run along z
 
+    def test_python_openvdb_reads_what_xylo_sample_gives(self):
+        # The README's python3-openvdb example: fibre and growth time at voxels of a bake, read with
+        # pyopenvdb, against `xylo sample` of the config at those voxels' centres with the bake's
+        # voxel footprint (the field as the bake evaluated it) and of the .vdb itself. The centre
+        # goes through metres and back (~1e-16 mm), so 1e-6 holds the floats.
+        path, _ = self.bake(GRAIN)
+        grids, meta = vdb.readAll(str(path))
+        g = {x.name: x for x in grids}
+        voxels = [(3, 8, -2), (-6, 14, 5), (10, 3, 0), (0, 19, -9)]
+        at = []
+        for ijk in voxels:
+            self.assertTrue(g["age"].getConstAccessor().isValueOn(ijk), ijk)
+            at += ["--at", ",".join(repr(c * 1000) for c in g["age"].transform.indexToWorld(ijk))]
+        for source, extra in ((self.dir / "log.toml", ["--voxel", "0.5"]), (path, [])):
+            args = ["sample", str(source), *at, *extra]
+            run = self.xylo(*args)
+            self.assertExit(run, 0, args)
+            sampled = json.loads(run.out)
+            self.assertEqual(len(sampled), len(voxels))
+            for ijk, s in zip(voxels, sampled):
+                self.assertTrue(s["inside"])
+                self.assertAlmostEqual(s["age"], g["age"].getConstAccessor().getValue(ijk), delta=1e-6)
+                fiber = g["fiber"].getConstAccessor().getValue(ijk)
+                for k in range(3):
+                    self.assertAlmostEqual(s["fiber"][k], fiber[k], delta=1e-6)
+        self.assertGreater(max(abs(f) for f in g["fiber"].getConstAccessor().getValue(voxels[0])[::2]), 0.01)
+        args = ["sample", str(path)]
+        self.assertCleanError(self.xylo(*args), args, ["expected --at x,y,z"])
+
     @unittest.skipUnless(shutil.which("vdb_render"), "vdb_render not installed (Debian's libopenvdb-tools)")
     def test_vdb_render_renders_the_density(self):
         # The README's recipe: the camera 6 cm in front of the 20 mm log (grids in metres), a light
