@@ -15,15 +15,7 @@ namespace xylo {
 namespace {
 
 TEST(Glb, ABoxPartIsAValidTexturedGlbWithTheAnisotropyExtension) {
-    const LogConfig config = test::config(R"(xylo = 1
-[log]
-length_mm = 600
-[rings]
-years = 40
-width_mm = 3
-[grain]
-spiral = 0.05
-)");
+    const LogConfig config = test::config(test::kTexturedLog);
     const WoodField field(config);
     const TriangleMesh box = shapes::box({0, 0, 0}, {20, 80, 12});
     Placement placement;
@@ -31,7 +23,7 @@ spiral = 0.05
     const UvAtlas atlas = makeAtlas(box, 2.0, 4096, 2);
     const SurfaceTextures tex = bakeTextures(field, box, placement, atlas, TextureOptions{});
     const test::TempPath path("box.glb");
-    const GlbFiles out = writeGlb(path.path(), "box", box, atlas, tex);
+    const GlbFiles out = writeGlb(path.path(), "box", renderMesh(box, atlas), tex);
     EXPECT_EQ(out.triangles, 12u);
     EXPECT_EQ(out.vertices, 24u);  // a box's 8 corners, once per face (chart) they belong to
 

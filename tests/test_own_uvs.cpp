@@ -27,19 +27,7 @@ namespace {
 
 using ::testing::HasSubstr;
 
-constexpr const char* kLog = R"(xylo = 1
-[log]
-length_mm = 600
-[rings]
-years = 40
-width_mm = 3
-[grain]
-spiral = 0.05
-[vessels]
-kind = "diffuse"
-density_per_mm2 = 10
-radius_mm = 0.05
-)";
+const std::string& kLog = test::kTexturedLog;
 
 const Vec3d kLo{-10, -40, -6}, kHi{10, 40, 6};  // a 20 × 80 × 12 mm box
 
@@ -283,7 +271,7 @@ TEST(OwnUvs, TheGlbCarriesTheMeshUvsAndReadsBackWithThem) {
     const WoodField field(config);
     const Baked b = bakeOwn(field, 1);
     const test::TempPath path("own_uv_box.glb");
-    writeGlb(path.path(), "box", b.part.mesh, b.atlas, b.tex);
+    writeGlb(path.path(), "box", renderMesh(b.part.mesh, b.atlas), b.tex);
 
     // Every vertex of the .glb has the UV of the part's corners at its position.
     tinygltf::Model model;

@@ -390,15 +390,16 @@ CutResult cutParts(const LogConfig& config, const CutOptions& o, const std::func
             cp.textureSeconds = tex.seconds;
             const std::string texels = std::to_string(atlas.widthPx) + " × " + std::to_string(atlas.heightPx) + " texels" +
                                        (cp.ownUvs ? " on the mesh's own UVs" : " of " + formatNumber(1 / o.texelsPerMm) + " mm");
+            const RenderMesh surface = o.glb || o.obj ? renderMesh(parts[i].mesh, atlas) : RenderMesh{};  // both files' vertices
             if (o.glb) {
                 cp.glbFile = stemOf(parts[i].name) + ".glb";
-                cp.glbInfo = writeGlb(staging.path(cp.glbFile), parts[i].name, parts[i].mesh, atlas, tex);
+                cp.glbInfo = writeGlb(staging.path(cp.glbFile), parts[i].name, surface, tex);
                 staged.push_back(cp.glbFile);
                 say("wrote " + cp.glbFile + ": " + texels + ", " + std::to_string(cp.glbInfo.vertices) + " vertices");
             }
             if (o.obj) {
-                cp.objInfo = writeObj(staging.path(stemOf(parts[i].name) + ".obj"), parts[i].name, parts[i].mesh,
-                                      parts[i].mmPerUnit, atlas, tex);
+                cp.objInfo = writeObj(staging.path(stemOf(parts[i].name) + ".obj"), parts[i].name, surface,
+                                      parts[i].mmPerUnit, tex);
                 for (const std::string* f : {&cp.objInfo.obj, &cp.objInfo.mtl, &cp.objInfo.colourPng, &cp.objInfo.roughnessPng})
                     staged.push_back(*f);
                 say("wrote " + cp.objInfo.obj + ", " + cp.objInfo.mtl + ", " + cp.objInfo.colourPng + " and " +

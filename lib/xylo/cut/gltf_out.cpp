@@ -59,11 +59,10 @@ int addImage(tinygltf::Model& model, const std::vector<uint8_t>& png, const std:
 
 }  // namespace
 
-GlbFiles writeGlb(const std::string& path, const std::string& name, const TriangleMesh& mesh, const UvAtlas& atlas,
+GlbFiles writeGlb(const std::string& path, const std::string& name, const RenderMesh& r,
                   const SurfaceTextures& textures) {
     const ImageF& img = textures.image;
     const int w = img.width(), h = img.height();
-    const RenderMesh r = renderMesh(mesh, atlas);
     const size_t nv = r.positions.size();
     std::vector<float> pos, nrm, tan, uv;
     pos.reserve(3 * nv), nrm.reserve(3 * nv), tan.reserve(4 * nv), uv.reserve(2 * nv);
@@ -159,7 +158,7 @@ GlbFiles writeGlb(const std::string& path, const std::string& name, const Triang
     file.commit();
     GlbFiles out;
     out.vertices = nv;
-    out.triangles = mesh.triangles.size();
+    out.triangles = r.indices.size() / 3;
     std::error_code ec;
     out.bytes = std::filesystem::file_size(path, ec);
     return out;

@@ -19,14 +19,14 @@ struct GlbFiles {
     uint64_t bytes = 0;
 };
 
-/// Writes `path` whole or not at all. Vertices, normals and tangents of renderMesh() (split where
+/// Writes `path` whole or not at all. `mesh`: renderMesh() of the part and its atlas (split where
 /// charts meet; TANGENT along +u with w such that B = +v, surface_texture.h).
 /// Material: metallic 0, roughness roughnessOf(vessel occupancy) as metallicRoughnessTexture,
 /// baseColorTexture the sRGB colour, and
 /// KHR_materials_anisotropy with anisotropyTexture (R, G: the fibre's tangent-space direction
 /// mapped from [−1, 1] to [0, 1]; B: its strength) and anisotropyStrength 1. Positions are
 /// mm × 0.001 (glTF is metres). RuntimeError if tinygltf cannot write.
-GlbFiles writeGlb(const std::string& path, const std::string& name, const TriangleMesh& mesh, const UvAtlas& atlas,
+GlbFiles writeGlb(const std::string& path, const std::string& name, const RenderMesh& mesh,
                   const SurfaceTextures& textures);
 
 }  // namespace xylo

@@ -24,8 +24,8 @@ std::string number(double v) {
 
 }  // namespace
 
-ObjFiles writeObj(const std::string& objPath, const std::string& name, const TriangleMesh& mesh, double mmPerUnit,
-                  const UvAtlas& atlas, const SurfaceTextures& textures) {
+ObjFiles writeObj(const std::string& objPath, const std::string& name, const RenderMesh& r, double mmPerUnit,
+                  const SurfaceTextures& textures) {
     namespace fs = std::filesystem;
     const fs::path path(objPath);
     const std::string stem = path.stem().string();
@@ -55,7 +55,6 @@ ObjFiles writeObj(const std::string& objPath, const std::string& name, const Tri
     mtl += "map_Kd " + files.colourPng + "\nmap_Pr " + files.roughnessPng + "\n";
     writeFileAtomic((dir / files.mtl).string(), mtl);
 
-    const RenderMesh r = renderMesh(mesh, atlas);
     const double scale = 1.0 / mmPerUnit;
     std::string text;
     text.reserve(r.positions.size() * 96 + r.indices.size() * 12);
@@ -76,7 +75,7 @@ ObjFiles writeObj(const std::string& objPath, const std::string& name, const Tri
     }
     writeFileAtomic(objPath, text);
     files.vertices = r.positions.size();
-    files.triangles = mesh.triangles.size();
+    files.triangles = r.indices.size() / 3;
     return files;
 }
 

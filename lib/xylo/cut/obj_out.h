@@ -16,12 +16,12 @@ struct ObjFiles {
 
 /// Writes STEM.obj, STEM.mtl, STEM.png (the base colour, sRGB) and STEM-roughness.png (grey,
 /// roughnessOf(vessel occupancy)) beside `objPath` (which ends in .obj), each whole or not at all.
-/// The OBJ: renderMesh()'s vertices (v, vt, vn; vt's v turned up, OBJ's convention), in the
+/// The OBJ: `mesh`'s vertices (renderMesh() of the part and its atlas) (v, vt, vn; vt's v turned up, OBJ's convention), in the
 /// mesh file's units as modelled (mm ÷ mmPerUnit; a comment says which), one material. The MTL:
 /// Kd 1 1 1 with map_Kd, and the PBR extension's Pr/Pm/map_Pr (Blender's and others' readers).
 /// RuntimeError on I/O.
-ObjFiles writeObj(const std::string& objPath, const std::string& name, const TriangleMesh& mesh, double mmPerUnit,
-                  const UvAtlas& atlas, const SurfaceTextures& textures);
+ObjFiles writeObj(const std::string& objPath, const std::string& name, const RenderMesh& mesh, double mmPerUnit,
+                  const SurfaceTextures& textures);
 
 /// Writes every plane of the baked textures (surface_texture.h: color.RGB linear, fiber.XYZ in the
 /// part frame, anisotropy.U/V/strength, vessel.V, ray.V, dive.V in degrees, inside.V) to `path`

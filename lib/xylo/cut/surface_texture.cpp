@@ -120,6 +120,50 @@ double orient(const Vec2d& a, const Vec2d& b, const Vec2d& c) {
     return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
 }
 
+void checkAtlasArguments(double texelsPerMm, int maxSizePx, int paddingPx) {
+    if (!(texelsPerMm > 0) || !std::isfinite(texelsPerMm))
+        throw InputError("--texels-per-mm: expected a number > 0, got " + formatNumber(texelsPerMm));
+    if (paddingPx < 0 || paddingPx > kMaxPaddingPx)
+        throw InputError("texture padding: expected 0 to " + std::to_string(kMaxPaddingPx) + " texels, got " +
+                         std::to_string(paddingPx));
+    if (maxSizePx < 1) throw InputError("texture size cap: expected texels >= 1, got " + std::to_string(maxSizePx));
+}
+
+/// Gives triangle t (of chart `chart`) the texels whose centres its corners q (texel coordinates)
+/// hold, within the texels [x0, x1] × [y0, y1]: closed, so a centre on an edge shared with a
+/// triangle given earlier stays that one's. Returns a texel whose centre lies strictly inside
+/// both t and the triangle that has it (−1 for none) and counts those texels in `overlaps`.
+int64_t claimTexels(UvAtlas& atlas, std::vector<uint8_t>& strict, const Vec2d q[3], int x0, int y0, int x1, int y1,
+                    uint32_t t, int32_t chart, uint64_t& overlaps) {
+    const double area = orient(q[0], q[1], q[2]);
+    if (area == 0) return -1;
+    const double s = area > 0 ? 1.0 : -1.0, eps = 1e-9 * std::fabs(area);
+    const int xLo = std::max(x0, static_cast<int>(std::floor(std::min({q[0].x, q[1].x, q[2].x}) - 0.5)));
+    const int xHi = std::min(x1, static_cast<int>(std::ceil(std::max({q[0].x, q[1].x, q[2].x}))));
+    const int yLo = std::max(y0, static_cast<int>(std::floor(std::min({q[0].y, q[1].y, q[2].y}) - 0.5)));
+    const int yHi = std::min(y1, static_cast<int>(std::ceil(std::max({q[0].y, q[1].y, q[2].y}))));
+    int64_t both = -1;
+    for (int y = yLo; y <= yHi; ++y)
+        for (int x = xLo; x <= xHi; ++x) {
+            const Vec2d m{x + 0.5, y + 0.5};
+            const double e0 = s * orient(q[1], q[2], m), e1 = s * orient(q[2], q[0], m), e2 = s * orient(q[0], q[1], m);
+            if (e0 < -eps || e1 < -eps || e2 < -eps) continue;
+            const bool inside = e0 > eps && e1 > eps && e2 > eps;
+            const size_t i = static_cast<size_t>(y) * atlas.widthPx + x;
+            if (atlas.texelTriangle[i] >= 0) {
+                if (inside && strict[i]) {
+                    ++overlaps;
+                    if (both < 0) both = static_cast<int64_t>(i);
+                }
+                continue;
+            }
+            atlas.texelTriangle[i] = static_cast<int32_t>(t);
+            atlas.texelChart[i] = chart;
+            strict[i] = inside;
+        }
+    return both;
+}
+
 }  // namespace
 
 Vec2d UvAtlas::texelOf(int chart, const Vec3d& p) const {
@@ -128,12 +172,7 @@ Vec2d UvAtlas::texelOf(int chart, const Vec3d& p) const {
 }
 
 UvAtlas makeAtlas(const TriangleMesh& mesh, double texelsPerMm, int maxSizePx, int paddingPx) {
-    if (!(texelsPerMm > 0) || !std::isfinite(texelsPerMm))
-        throw InputError("--texels-per-mm: expected a number > 0, got " + formatNumber(texelsPerMm));
-    if (paddingPx < 0 || paddingPx > kMaxPaddingPx)
-        throw InputError("texture padding: expected 0 to " + std::to_string(kMaxPaddingPx) + " texels, got " +
-                         std::to_string(paddingPx));
-    if (maxSizePx < 1) throw InputError("texture size cap: expected texels >= 1, got " + std::to_string(maxSizePx));
+    checkAtlasArguments(texelsPerMm, maxSizePx, paddingPx);
     const size_t nt = mesh.triangles.size();
     UvAtlas atlas;
     atlas.texelsPerMm = texelsPerMm;
@@ -238,33 +277,14 @@ UvAtlas makeAtlas(const TriangleMesh& mesh, double texelsPerMm, int maxSizePx, i
                 q[k] = atlas.texelOf(static_cast<int>(ci), mesh.points[mesh.triangles[t][k]]);
                 atlas.cornerUv[t][k] = {q[k].x / atlas.widthPx, q[k].y / atlas.heightPx};
             }
-            const double area = orient(q[0], q[1], q[2]);
-            if (area == 0) continue;
-            const double s = area > 0 ? 1.0 : -1.0, eps = 1e-9 * std::fabs(area);
-            const int xLo = std::max(c.x0Px, static_cast<int>(std::floor(std::min({q[0].x, q[1].x, q[2].x}) - 0.5)));
-            const int xHi = std::min(c.x0Px + c.widthPx - 1, static_cast<int>(std::ceil(std::max({q[0].x, q[1].x, q[2].x}))));
-            const int yLo = std::max(c.y0Px, static_cast<int>(std::floor(std::min({q[0].y, q[1].y, q[2].y}) - 0.5)));
-            const int yHi = std::min(c.y0Px + c.heightPx - 1, static_cast<int>(std::ceil(std::max({q[0].y, q[1].y, q[2].y}))));
-            for (int y = yLo; y <= yHi; ++y)
-                for (int x = xLo; x <= xHi; ++x) {
-                    const Vec2d m{x + 0.5, y + 0.5};
-                    const double e0 = s * orient(q[1], q[2], m), e1 = s * orient(q[2], q[0], m),
-                                 e2 = s * orient(q[0], q[1], m);
-                    if (e0 < -eps || e1 < -eps || e2 < -eps) continue;
-                    const bool inside = e0 > eps && e1 > eps && e2 > eps;
-                    const size_t i = static_cast<size_t>(y) * atlas.widthPx + x;
-                    if (atlas.texelTriangle[i] >= 0) {
-                        if (inside && strict[i])
-                            throw RuntimeError("surface texture: chart " + std::to_string(ci) +
-                                               " folds over itself in its projection (triangles " +
-                                               std::to_string(atlas.texelTriangle[i]) + " and " + std::to_string(t) +
-                                               " cover one texel); meshes of that shape need their own UVs");
-                        continue;
-                    }
-                    atlas.texelTriangle[i] = static_cast<int32_t>(t);
-                    atlas.texelChart[i] = static_cast<int32_t>(ci);
-                    strict[i] = inside;
-                }
+            uint64_t overlaps = 0;
+            const int64_t fold = claimTexels(atlas, strict, q, c.x0Px, c.y0Px, c.x0Px + c.widthPx - 1,
+                                             c.y0Px + c.heightPx - 1, t, static_cast<int32_t>(ci), overlaps);
+            if (fold >= 0)
+                throw RuntimeError("surface texture: chart " + std::to_string(ci) +
+                                   " folds over itself in its projection (triangles " +
+                                   std::to_string(atlas.texelTriangle[fold]) + " and " + std::to_string(t) +
+                                   " cover one texel); meshes of that shape need their own UVs");
         }
     }
     return atlas;
@@ -290,12 +310,7 @@ std::string uvProblem(const TriangleMesh& mesh, const std::vector<std::array<Vec
 
 UvAtlas makeAtlasFromUvs(const TriangleMesh& mesh, const std::vector<std::array<Vec2d, 3>>& cornerUv,
                          double texelsPerMm, int maxSizePx, int paddingPx) {
-    if (!(texelsPerMm > 0) || !std::isfinite(texelsPerMm))
-        throw InputError("--texels-per-mm: expected a number > 0, got " + formatNumber(texelsPerMm));
-    if (paddingPx < 0 || paddingPx > kMaxPaddingPx)
-        throw InputError("texture padding: expected 0 to " + std::to_string(kMaxPaddingPx) + " texels, got " +
-                         std::to_string(paddingPx));
-    if (maxSizePx < 1) throw InputError("texture size cap: expected texels >= 1, got " + std::to_string(maxSizePx));
+    checkAtlasArguments(texelsPerMm, maxSizePx, paddingPx);
     if (const std::string why = uvProblem(mesh, cornerUv); !why.empty())
         throw InputError("surface texture: the mesh's own UVs cannot be used: " + why);
     const size_t nt = mesh.triangles.size();
@@ -343,26 +358,7 @@ UvAtlas makeAtlasFromUvs(const TriangleMesh& mesh, const std::vector<std::array<
         const Vec3d dX = (d1 * e2.y - d2 * e1.y) * (1.0 / area), dY = (d2 * e1.x - d1 * e2.x) * (1.0 / area);
         atlas.texelFrame[t] = {p0 - dX * q[0].x - dY * q[0].y, dX, dY};
         atlas.tangentW[t] = dot(cross(triangleNormal(mesh, static_cast<uint32_t>(t)), dX), dY) >= 0 ? 1.0f : -1.0f;
-        const double s = area > 0 ? 1.0 : -1.0, eps = 1e-9 * std::fabs(area);
-        const int xLo = std::max(0, static_cast<int>(std::floor(std::min({q[0].x, q[1].x, q[2].x}) - 0.5)));
-        const int xHi = std::min(W - 1, static_cast<int>(std::ceil(std::max({q[0].x, q[1].x, q[2].x}))));
-        const int yLo = std::max(0, static_cast<int>(std::floor(std::min({q[0].y, q[1].y, q[2].y}) - 0.5)));
-        const int yHi = std::min(H - 1, static_cast<int>(std::ceil(std::max({q[0].y, q[1].y, q[2].y}))));
-        for (int y = yLo; y <= yHi; ++y)
-            for (int x = xLo; x <= xHi; ++x) {
-                const Vec2d m{x + 0.5, y + 0.5};
-                const double e0 = s * orient(q[1], q[2], m), f1 = s * orient(q[2], q[0], m), f2 = s * orient(q[0], q[1], m);
-                if (e0 < -eps || f1 < -eps || f2 < -eps) continue;
-                const bool inside = e0 > eps && f1 > eps && f2 > eps;
-                const size_t i = static_cast<size_t>(y) * W + x;
-                if (atlas.texelTriangle[i] >= 0) {
-                    if (inside && strict[i]) ++atlas.overlappingTexels;
-                    continue;
-                }
-                atlas.texelTriangle[i] = static_cast<int32_t>(t);
-                atlas.texelChart[i] = 0;
-                strict[i] = inside;
-            }
+        claimTexels(atlas, strict, q, 0, 0, W - 1, H - 1, static_cast<uint32_t>(t), 0, atlas.overlappingTexels);
     }
     return atlas;
 }
