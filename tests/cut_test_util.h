@@ -1,4 +1,4 @@
-// Helpers shared by the tests of cut parts: a part from a mesh made in the test, and a command's
+// Helpers shared by the tests of cut parts: their logs, a part from a mesh made in the test, and a command's
 // output (the tests that run meshio, CalculiX or the glTF validator).
 #pragma once
 
@@ -9,6 +9,24 @@
 #include "xylo/cut/mesh.h"
 
 namespace xylo::test {
+
+/// The cut tests' log: 600 mm long, 120 mm in radius (40 rings of 3 mm), straight grain.
+inline const std::string kCutLog = R"(xylo = 1
+[log]
+length_mm = 600
+[rings]
+years = 40
+width_mm = 3
+)";
+/// The texture tests' log: kCutLog with spiral grain and diffuse vessels, so that colour, fibre
+/// and vessels all vary over a face.
+inline const std::string kTexturedLog = kCutLog + R"([grain]
+spiral = 0.05
+[vessels]
+kind = "diffuse"
+density_per_mm2 = 10
+radius_mm = 0.05
+)";
 
 /// A part of the given name from a closed, outward mesh the test made (no intake), its volume
 /// the mesh's.

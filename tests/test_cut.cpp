@@ -21,14 +21,7 @@ namespace {
 
 using ::testing::HasSubstr;
 
-/// A plain log 600 mm long, 120 mm in radius (40 rings of 3 mm), straight grain: the cut tests'.
-constexpr const char* kLog = R"(xylo = 1
-[log]
-length_mm = 600
-[rings]
-years = 40
-width_mm = 3
-)";
+const std::string& kLog = test::kCutLog;
 
 using test::partOf;
 

@@ -24,21 +24,7 @@ namespace {
 
 using ::testing::HasSubstr;
 
-/// The cut tests' log (600 mm, 40 rings of 3 mm) with spiral grain and diffuse vessels, so that
-/// colour, fibre and vessels all vary over a face.
-constexpr const char* kLog = R"(xylo = 1
-[log]
-length_mm = 600
-[rings]
-years = 40
-width_mm = 3
-[grain]
-spiral = 0.05
-[vessels]
-kind = "diffuse"
-density_per_mm2 = 10
-radius_mm = 0.05
-)";
+const std::string& kLog = test::kTexturedLog;
 
 constexpr double kTexelsPerMm = 4;  // 0.25 mm texels: every sample coordinate below is exact in binary
 constexpr int kPadding = 2;

@@ -5,6 +5,9 @@
 #include <cstdlib>
 #include <sstream>
 
+#include <cstdio>
+
+#include "xylo/bake/estimate.h"  // formatBytes
 #include "xylo/core/error.h"
 #include "xylo/core/format.h"
 
@@ -67,6 +70,20 @@ WorldUnits parseWorldUnits(const std::string& text) {
     if (text == "m") return WorldUnits::Metres;
     if (text == "mm") return WorldUnits::Millimetres;
     throw InputError("--units: expected m or mm, got " + text);
+}
+
+WorldUp parseWorldUp(const std::string& text) {
+    if (text == "y") return WorldUp::Y;
+    if (text == "z") return WorldUp::Z;
+    throw InputError("--up: expected y (the log frame's, glTF's) or z (Blender's), got \"" + text + "\"");
+}
+
+std::string nanoVdbSummary(const std::string& path, const NanoVdbFile& f) {
+    char line[512];
+    std::snprintf(line, sizeof line, "wrote %s: %zu grids as NanoVDB, %s, %.2f s (convert %.2f s, write %.2f s)",
+                  path.c_str(), f.written.size(), formatBytes(static_cast<double>(f.bytes)).c_str(),
+                  f.convertSeconds + f.writeSeconds, f.convertSeconds, f.writeSeconds);
+    return line;
 }
 
 }  // namespace xylo::cli

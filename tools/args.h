@@ -29,5 +29,10 @@ extern const CLI::Validator kNonNegativeInteger;
 
 /// --units m|mm; InputError otherwise.
 WorldUnits parseWorldUnits(const std::string& text);
+/// --up y|z; InputError otherwise.
+WorldUp parseWorldUp(const std::string& text);
+
+/// The summary line of a NanoVDB file written: "wrote PATH: N grids as NanoVDB, SIZE, ... s".
+std::string nanoVdbSummary(const std::string& path, const NanoVdbFile& file);
 
 }  // namespace xylo::cli

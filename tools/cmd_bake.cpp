@@ -41,14 +41,14 @@ int runBake(const BakeArgs& a) {
              "--region " + a.region});
     if (a.gridsGiven) sources.overrides.push_back(gridsOverride(a.grids));
     const WorldUnits units = parseWorldUnits(a.units);
+    const WorldUp up = parseWorldUp(a.up);
 
     const LoadedConfig loaded = loadConfig(sources);
     for (const std::string& w : loaded.warnings) std::cerr << "xylo: warning: " << w << "\n";
     const LogConfig& config = loaded.config;
     BakeOptions options = bakeOptionsFrom(config);
     options.units = units;
-    if (a.up != "y" && a.up != "z") throw InputError("--up: expected y (the log frame's, glTF's) or z (Blender's), got \"" + a.up + "\"");
-    options.up = a.up == "z" ? WorldUp::Z : WorldUp::Y;
+    options.up = up;
     options.threads = a.threads;
     options.progress = !a.quiet && Progress::stderrIsTerminal();
     options.interrupt = nullptr;  // set once the handler is installed, just before the work
@@ -86,12 +86,7 @@ int runBake(const BakeArgs& a) {
                       gridList.c_str(), formatBytes(static_cast<double>(baked.fileBytes)).c_str(), baked.totalSeconds,
                       baked.stats.setupSeconds + baked.stats.computeSeconds, baked.writeSeconds);
         std::cout << line << "\n";
-        if (!nanoPath.empty()) {
-            std::snprintf(line, sizeof line, "wrote %s: %zu grids as NanoVDB, %s, %.2f s (convert %.2f s, write %.2f s)",
-                          nanoPath.c_str(), baked.nano.written.size(), formatBytes(static_cast<double>(baked.nano.bytes)).c_str(),
-                          baked.nano.convertSeconds + baked.nano.writeSeconds, baked.nano.convertSeconds, baked.nano.writeSeconds);
-            std::cout << line << "\n";
-        }
+        if (!nanoPath.empty()) std::cout << nanoVdbSummary(nanoPath, baked.nano) << "\n";
     }
     return 0;
 }

@@ -1,13 +1,12 @@
 // `xylo convert IN.vdb -o OUT.nvdb [--grids a,b]`: a .vdb's grids as NanoVDB, for GPU renderers.
 #include <algorithm>
-#include <cstdio>
 #include <iostream>
 #include <sstream>
 
+#include "args.h"
 #include "commands.h"
 #include "interrupt.h"
 #include "xylo/bake/nanovdb_io.h"
-#include "xylo/bake/estimate.h"  // formatBytes
 #include "xylo/bake/vdb_io.h"
 #include "xylo/core/error.h"
 #include "xylo/core/format.h"
@@ -47,13 +46,7 @@ int runConvert(const ConvertArgs& a) {
     for (const std::string& s : out.skipped)
         std::cerr << "xylo: warning: " << a.input << ": grid " << s << " left out: NanoVDB's converter takes float, double, "
                   << "int32, bool, vec3s and vec3d grids\n";
-    if (!a.quiet) {
-        char line[512];
-        std::snprintf(line, sizeof line, "wrote %s: %zu grids as NanoVDB, %s, %.2f s (convert %.2f s, write %.2f s)",
-                      a.output.c_str(), out.written.size(), formatBytes(static_cast<double>(out.bytes)).c_str(),
-                      out.convertSeconds + out.writeSeconds, out.convertSeconds, out.writeSeconds);
-        std::cout << line << "\n";
-    }
+    if (!a.quiet) std::cout << nanoVdbSummary(a.output, out) << "\n";
     return 0;
 }
 
