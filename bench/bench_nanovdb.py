@@ -4,7 +4,7 @@
 Each repeat, in a fresh process: `xylo bake CONFIG --nanovdb --report R.json` (default: configs/
 default.toml, every effect on, its seven grids). Its report gives the bake's own time (set-up,
 compute and the .vdb's writing) and NanoVDB's: the conversion (nanovdb::openToNanoVDB, grid by
-grid) and the writing of the .nvdb. Reported per repeat and as the medians of the ratios
+grid, every node's min/max, one reused block of memory) and the writing of the .nvdb. Reported per repeat and as the medians of the ratios
 conversion / bake and (conversion + writing) / bake (target: conversion under 0.10).
 
 Usage: bench/bench_nanovdb.py [--build build] [--config configs/default.toml] [--repeats 3] [--quick]

@@ -497,5 +497,79 @@ TEST(NanoVdb, GridsNanoVdbDoesNotTakeAreSkippedAndNamed) {
     EXPECT_EQ(nanovdb::io::readGrids(path.path()).size(), 1u);
 }
 
+// The grids share one block of memory sized before any is converted (the largest grid's
+// NanoVDB layout): every type taken, a root tile, a grid spread over many upper nodes, a name
+// too long for NanoVDB's header (kept as blind data) — each converted whole and read back.
+TEST(NanoVdb, EveryTypeTakenFitsTheMemorySizedBeforeConversion) {
+    openvdb::GridPtrVec grids;
+    auto doubles = openvdb::DoubleGrid::create(0.0);
+    doubles->setName(std::string(300, 'd'));
+    for (int i = 0; i < 40; ++i) doubles->tree().setValue(openvdb::Coord(i * 4096, -i * 4096, 7 * i), 0.25 * i);
+    doubles->tree().addTile(3, openvdb::Coord(-8192, 0, 0), 2.0, true);  // a root tile: 4096³ voxels
+    grids.push_back(doubles);
+    auto ints = openvdb::Int32Grid::create(0);
+    ints->setName("ints");
+    ints->fill(openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(99, 99, 9)), 5, true);
+    grids.push_back(ints);
+    auto bools = openvdb::BoolGrid::create(false);
+    bools->setName("bools");
+    bools->tree().setValue(openvdb::Coord(3, 1, 4), true);
+    grids.push_back(bools);
+    auto vectors = openvdb::Vec3SGrid::create(openvdb::Vec3s(0));
+    vectors->setName("vectors");
+    for (int i = 0; i < 200; ++i) vectors->tree().setValue(openvdb::Coord(i * 9, i, -i), openvdb::Vec3s(i, 1, -i));
+    grids.push_back(vectors);
+    auto doubleVectors = openvdb::Vec3DGrid::create(openvdb::Vec3d(0));  // NanoVDB 10.0 has no Vec3d converter
+    doubleVectors->setName("double vectors");
+    doubleVectors->tree().setValue(openvdb::Coord(1), openvdb::Vec3d(1, 2, 3));
+    grids.push_back(doubleVectors);
+    const test::TempPath path("types.nvdb");
+    const NanoVdbFile out = writeNanoVdb(path.path(), grids);
+    ASSERT_EQ(out.written.size(), 4u);
+    EXPECT_EQ(out.skipped, std::vector<std::string>{"double vectors (vec3d)"});
+    const auto handles = nanovdb::io::readGrids(path.path());
+    ASSERT_EQ(handles.size(), 4u);
+    EXPECT_EQ(std::string(handles[0].grid<double>()->gridName()), doubles->getName());
+    auto* d = handles[0].grid<double>();
+    ASSERT_TRUE(d);
+    auto da = d->getAccessor();
+    for (int i = 1; i < 40; ++i) EXPECT_EQ(da.getValue(nanovdb::Coord(i * 4096, -i * 4096, 7 * i)), 0.25 * i);
+    EXPECT_EQ(da.getValue(nanovdb::Coord(-8192 + 17, 4000, 5)), 2.0);  // inside the tile
+    EXPECT_EQ(d->activeVoxelCount(), doubles->activeVoxelCount());
+    auto* n = handles[1].grid<int32_t>();
+    ASSERT_TRUE(n);
+    EXPECT_EQ(n->activeVoxelCount(), 100u * 100u * 10u);
+    EXPECT_EQ(n->getAccessor().getValue(nanovdb::Coord(99, 0, 9)), 5);
+    auto* b = handles[2].grid<bool>();
+    ASSERT_TRUE(b);
+    EXPECT_TRUE(b->getAccessor().getValue(nanovdb::Coord(3, 1, 4)));
+    EXPECT_FALSE(b->getAccessor().getValue(nanovdb::Coord(3, 1, 5)));
+    auto* v = handles[3].grid<nanovdb::Vec3f>();
+    ASSERT_TRUE(v);
+    for (int i = 0; i < 200; i += 13)
+        EXPECT_EQ(v->getAccessor().getValue(nanovdb::Coord(i * 9, i, -i)), nanovdb::Vec3f(i, 1, -i));
+}
+
+// Minimum and maximum by default (renderers' majorants); the average and standard deviation
+// only when asked for.
+TEST(NanoVdb, StatisticsAreMinMaxUnlessAllAreAskedFor) {
+    auto g = openvdb::FloatGrid::create(0.0f);
+    g->setName("density");
+    for (int i = 0; i < 1000; ++i) g->tree().setValue(openvdb::Coord(i % 10, (i / 10) % 10, i / 100), 0.001f * i + 0.5f);
+    const test::TempPath minMax("minmax.nvdb"), all("all.nvdb");
+    writeNanoVdb(minMax.path(), {g});
+    writeNanoVdb(all.path(), {g}, nullptr, true);
+    const auto a = nanovdb::io::readGrid(minMax.path()), b = nanovdb::io::readGrid(all.path());
+    for (const auto* grid : {a.grid<float>(), b.grid<float>()}) {
+        ASSERT_TRUE(grid);
+        EXPECT_EQ(grid->tree().root().minimum(), 0.5f);
+        EXPECT_EQ(grid->tree().root().maximum(), 0.5f + 0.001f * 999);
+    }
+    EXPECT_EQ(a.grid<float>()->tree().root().stdDeviation(), 0.0f);  // not computed
+    // The standard deviation of 0.5 + 0.001 i, i = 0..999: 0.001 * sqrt((1000² - 1) / 12).
+    EXPECT_NEAR(b.grid<float>()->tree().root().stdDeviation(), 0.001 * std::sqrt((1e6 - 1) / 12), 1e-5);
+    EXPECT_NEAR(b.grid<float>()->tree().root().average(), 0.5 + 0.001 * 999 / 2, 1e-5);
+}
+
 }  // namespace
 }  // namespace xylo

@@ -17,6 +17,7 @@ namespace {
 
 struct ConvertArgs {
     std::string input, output, grids;
+    std::string stats = "minmax";
     bool quiet = false;
 };
 
@@ -42,10 +43,10 @@ int runConvert(const ConvertArgs& a) {
             grids.push_back(*it);
         }
     }
-    const NanoVdbFile out = writeNanoVdb(a.output, grids, installInterruptHandler());
+    const NanoVdbFile out = writeNanoVdb(a.output, grids, installInterruptHandler(), a.stats == "all");
     for (const std::string& s : out.skipped)
         std::cerr << "xylo: warning: " << a.input << ": grid " << s << " left out: NanoVDB's converter takes float, double, "
-                  << "int32, bool, vec3s and vec3d grids\n";
+                  << "int32, bool and vec3s grids (no vec3d in this version)\n";
     if (!a.quiet) std::cout << nanoVdbSummary(a.output, out) << "\n";
     return 0;
 }
@@ -58,6 +59,10 @@ Runner addConvert(CLI::App& app) {
     cmd->add_option("IN", a->input, "the .vdb to read")->required();
     cmd->add_option("-o,--output", a->output, "the .nvdb to write (appears only when complete)");
     cmd->add_option("--grids", a->grids, "comma-separated grid names (default: every grid NanoVDB takes)");
+    cmd->add_option("--stats", a->stats,
+                    "minmax: every node's bounding box, minimum and maximum (what renderers use); all: also the "
+                    "average and standard deviation (three times slower)")
+        ->check(CLI::IsMember({"minmax", "all"}));
     cmd->add_flag("-q,--quiet", a->quiet, "no summary line");
     return [a] { return runConvert(*a); };
 }

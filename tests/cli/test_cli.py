@@ -964,7 +964,7 @@ class Renderers(XyloTestCase):
         self.assertEqual(report["nanovdb"]["grids"], ["density", "color", "reflectance", "fiber", "age"])
         self.assertEqual(report["nanovdb"]["bytes"], nano.stat().st_size)
         # xylo convert: a .vdb's grids, or some of them, as NanoVDB.
-        args = ["convert", str(path), "-o", "out/some.nvdb", "--grids", "density,age"]
+        args = ["convert", str(path), "-o", "out/some.nvdb", "--grids", "density,age", "--stats", "all"]
         run = self.xylo(*args)
         self.assertExit(run, 0, args)
         self.assertIn("2 grids as NanoVDB", run.out)
@@ -973,7 +973,8 @@ class Renderers(XyloTestCase):
                 (["convert", str(path), "-o", "out/x.vdb"], ["ending in .nvdb"]),
                 (["convert", str(path), "-o", "out/x.nvdb", "--grids", "density,colour"],
                  ["has no grid colour", "it has density, color"]),
-                (["convert", "missing.vdb", "-o", "out/x.nvdb"], ["missing.vdb"])):
+                (["convert", "missing.vdb", "-o", "out/x.nvdb"], ["missing.vdb"]),
+                (["convert", str(path), "-o", "out/x.nvdb", "--stats", "mean"], ["--stats", "mean"])):
             with self.subTest(args=args):
                 self.assertCleanError(self.xylo(*args), args, fragments)
         self.assertFolderHolds(self.out, ["out.vdb", "out.nvdb", "some.nvdb"])

@@ -19,15 +19,19 @@ struct NanoVdbFile {
     double convertSeconds = 0, writeSeconds = 0;
 };
 
-/// Converts every grid of a value type NanoVDB stores — float, double, int32, bool, Vec3f,
-/// Vec3d — with nanovdb::openToNanoVDB (the same name, grid class, index-to-world transform
-/// — a NanoVDB grid keeps only its affine part — active voxels and values; statistics and
-/// checksums computed) and writes them to `path`, uncompressed (pbrt-v4 reads that), whole or
+/// Converts every grid of a value type NanoVDB stores — float, double, int32, bool, Vec3f
+/// (Debian's NanoVDB 10.0 converter has no Vec3d) — with nanovdb::openToNanoVDB (the same name, grid class, index-to-world transform
+/// — a NanoVDB grid keeps only its affine part — active voxels and values; statistics as below,
+/// checksums NanoVDB's default) and writes them to `path`, uncompressed (pbrt-v4 reads that), whole or
 /// not at all (AtomicFile). Other grids are skipped (listed in the result). InputError when no
 /// grid can be converted; RuntimeError when the file cannot be written; Interrupted when
 /// `interrupt` is set between grids.
+///
+/// Statistics: every node's bounding box and minimum and maximum (what renderers use to skip
+/// empty space and bound the density — pbrt-v4's majorant grid) by default; `allStatistics`
+/// adds the average and standard deviation, which triple the conversion's cost.
 NanoVdbFile writeNanoVdb(const std::string& path, const openvdb::GridPtrVec& grids,
-                         const std::atomic<bool>* interrupt = nullptr);
+                         const std::atomic<bool>* interrupt = nullptr, bool allStatistics = false);
 
 /// The NanoVDB file beside a .vdb: OUT.vdb -> OUT.nvdb (another name gets .nvdb appended).
 std::string nanoVdbPathFor(const std::string& vdbPath);
