@@ -394,5 +394,51 @@ TEST(Cut, APartBakesTheSameOnOneThreadAndTwo) {
     EXPECT_EQ(a.massKg, b.massKg);
 }
 
+// --up z: the part's voxels are its Y-up twin's, index by index, under a transform that turns the
+// part frame as Blender turns a Y-up glTF (world = (x, -z, y)); the fibre turned with it, the
+// surface's distances unchanged, the metadata saying so.
+TEST(Cut, UpZTurnsThePartsGridsAsBlenderTurnsItsGltf) {
+    const LogConfig config = test::config(std::string(kLog) + "[grain]\nspiral = 0.05\n");
+    initVdb();
+    const WoodField field(config);
+    const MeshPart box = partOf("box", shapes::box({0, 0, 0}, {30, 20, 10}));
+    PlacementRequest q;
+    q.place = std::array<double, 6>{60, 300, 0, 90, 0, 30};
+    const PlacedPart placed = placeParts(field, {box}, {q}, PackOptions{}).at(0);
+    PartBakeOptions o = options(1.0, {&attribute("age"), &attribute("fiber")});
+    const PartBakeResult y = bakePart(field, box, placed, o);
+    o.up = WorldUp::Z;
+    const PartBakeResult z = bakePart(field, box, placed, o);
+    ASSERT_EQ(y.grids.size(), 3u);
+    ASSERT_EQ(z.grids.size(), 3u);
+    EXPECT_EQ(z.metadata.metaValue<std::string>("xylo:up"), "z");
+    EXPECT_EQ(y.metadata.metaValue<std::string>("xylo:up"), "y");
+    for (size_t g = 0; g < 3; ++g) {
+        // Index (i, j, k) is at part point (i, j, k) mm; in the world, at (i, -k, j) mm.
+        const openvdb::Vec3d w = z.grids[g]->indexToWorld(openvdb::Coord(2, 3, 5));
+        EXPECT_NEAR(w.x(), 2, 1e-12);
+        EXPECT_NEAR(w.y(), -5, 1e-12);
+        EXPECT_NEAR(w.z(), 3, 1e-12);
+        EXPECT_EQ(y.grids[g]->indexToWorld(openvdb::Coord(2, 3, 5)), openvdb::Vec3d(2, 3, 5));
+    }
+    for (size_t g : {size_t(0), size_t(2)}) {  // age and surface: the same values, voxel by voxel
+        const auto a = openvdb::gridPtrCast<openvdb::FloatGrid>(y.grids[g]);
+        const auto b = openvdb::gridPtrCast<openvdb::FloatGrid>(z.grids[g]);
+        ASSERT_EQ(a->activeVoxelCount(), b->activeVoxelCount());
+        const auto acc = b->getConstAccessor();
+        for (auto it = a->cbeginValueOn(); it; ++it) ASSERT_EQ(*it, acc.getValue(it.getCoord())) << it.getCoord();
+    }
+    const auto fy = openvdb::gridPtrCast<openvdb::Vec3SGrid>(y.grids[1]);
+    const auto fz = openvdb::gridPtrCast<openvdb::Vec3SGrid>(z.grids[1]);
+    ASSERT_EQ(fy->activeVoxelCount(), fz->activeVoxelCount());
+    const auto acc = fz->getConstAccessor();
+    uint64_t n = 0;
+    for (auto it = fy->cbeginValueOn(); it; ++it, ++n) {
+        const openvdb::Vec3s f = *it;
+        ASSERT_EQ(acc.getValue(it.getCoord()), openvdb::Vec3s(f.x(), -f.z(), f.y())) << it.getCoord();
+    }
+    EXPECT_GT(n, 5000u);
+}
+
 }  // namespace
 }  // namespace xylo

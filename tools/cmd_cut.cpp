@@ -18,7 +18,7 @@ namespace xylo::cli {
 namespace {
 
 struct CutArgs {
-    std::string config, output, voxel, grids, units = "m", meshUnits, scale, sawing, pithDistance, height, azimuth,
+    std::string config, output, voxel, grids, units = "m", up = "y", meshUnits, scale, sawing, pithDistance, height, azimuth,
         place, cutlist, layout, rebuildVoxel, kerf, report, outputs = "vdb,glb,obj,exr,tet", tetSize, tetQuality, texels;
     std::vector<std::string> meshes, parts, sets, patches;
     int64_t seed = -1;
@@ -42,6 +42,7 @@ int runCut(const CutArgs& a) {
     if (a.gridsGiven) sources.overrides.push_back(gridsOverride(a.grids));
     CutOptions o;
     o.bake.units = parseWorldUnits(a.units);
+    o.bake.up = parseWorldUp(a.up);
     if (!a.meshUnits.empty() && !a.scale.empty()) throw InputError("--mesh-units and --scale: give one of them");
     if (!a.meshUnits.empty()) o.intake.mmPerUnit = mmPerMeshUnit(a.meshUnits), o.unitsGiven = true;
     if (!a.scale.empty()) o.intake.mmPerUnit = positive(a.scale, "--scale"), o.unitsGiven = true;
@@ -158,6 +159,9 @@ Runner addCut(CLI::App& app) {
     cmd->add_option("--grids", a->grids, "comma-separated grid names (bake.grids)")
         ->each([a](const std::string&) { a->gridsGiven = true; });
     cmd->add_option("--units", a->units, "world units of the grids: m (default) or mm");
+    cmd->add_option("--up", a->up,
+                    "the parts' grids: y (default: the mesh's own frame) or z (the frame turned as Blender imports a "
+                    "Y-up glTF or OBJ, so the .vdb lies on the part's .glb there; the fibre turned with it)");
     cmd->add_option("--set", a->sets, "override a config key (repeatable)")->expected(1)->take_all();
     cmd->add_option("--patch", a->patches, "merge a TOML fragment over the config (repeatable)")->expected(1)->take_all();
     cmd->add_option("--seed", a->seed, "override the config's seed")->check(kNonNegativeInteger);

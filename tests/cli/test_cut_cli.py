@@ -359,6 +359,27 @@ print(n)
         self.assertIn("part rail leaves the log", r.stderr)
         self.assertIn("100 mm above the log's top end", r.stderr)
 
+    def test_up_z_turns_the_part_grids_as_blender_turns_the_glb(self):
+        mesh = self.tmp / "rail.obj"
+        box_obj(mesh, (0, 0, 0), (30, 400, 30))
+        out = self.tmp / "out"
+        r = self.run_xylo("cut", self.log, "--mesh", mesh, "-o", out, "--up", "z", "--outputs", "vdb",
+                          "--grids", "density,fiber")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        vdb = str(out / "rail.vdb")
+        self.assertEqual(openvdb.readMetadata(vdb)["xylo:up"], "z")
+        self.assertEqual(json.loads((out / "cutlist.json").read_text())["up"], "z")
+        # The rail's length (y, 400 mm) is the world's z; its index y maps to world z.
+        density = openvdb.read(vdb, "density")
+        lo, hi = density.evalActiveVoxelBoundingBox()
+        a, b = density.transform.indexToWorld(lo), density.transform.indexToWorld(hi)
+        extent = [abs(b[k] - a[k]) for k in range(3)]
+        self.assertGreater(extent[2], 0.39)  # metres
+        self.assertLess(extent[1], 0.031)
+        # Its fibre runs along the rail: world z.
+        f = openvdb.read(vdb, "fiber").getConstAccessor().getValue(tuple((l + h) // 2 for l, h in zip(lo, hi)))
+        self.assertGreater(abs(f[2]), 0.99)
+
     def test_bad_options_are_named(self):
         mesh = self.tmp / "rail.obj"
         box_obj(mesh, (0, 0, 0), (30, 400, 30))
@@ -367,7 +388,8 @@ print(n)
                             (["--part", "rial"], "did you mean rail?"),
                             (["--layout", str(self.tmp / "l.jpg")], "expected a .png or .svg"),
                             (["--seed", "-5"], "expected a whole number >= 0, got -5"),
-                            (["--threads", "-1"], "expected a whole number >= 0, got -1")):
+                            (["--threads", "-1"], "expected a whole number >= 0, got -1"),
+                            (["--up", "x"], '--up: expected y')):
             r = self.run_xylo("cut", self.log, "--mesh", mesh, "-o", self.tmp / "out", *args)
             self.assertEqual(r.returncode, 2, args)
             self.assertIn(words, r.stderr)

@@ -436,6 +436,7 @@ CutResult cutParts(const LogConfig& config, const CutOptions& o, const std::func
     j["seed"] = config.seed;
     j["voxel_mm"] = o.bake.voxelMm;
     j["units"] = unitsName(o.bake.units);
+    j["up"] = upName(o.bake.up);
     j["log"] = {{"length_mm", config.log.lengthMm}, {"max_radius_mm", logField.maxRadius()}};
     j["kerf_mm"] = pack.kerfMm;
     j["cleaning"] = result.cleaning;

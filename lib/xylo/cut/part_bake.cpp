@@ -62,6 +62,9 @@ PartBakeResult bakePart(const WoodField& field, const MeshPart& part, const Plac
     for (const auto& t : part.mesh.triangles) triangles.emplace_back(t[0], t[1], t[2]);
     openvdb::FloatGrid::Ptr surface =
         openvdb::tools::meshToLevelSet<openvdb::FloatGrid>(*xform, points, triangles, o.surfaceHalfWidthVoxels);
+    // --up z: the same voxels, index by index, under a turned transform (distances do not change).
+    const openvdb::math::Transform::Ptr worldXform = bakeTransform(s, o.units, o.up);
+    surface->setTransform(worldXform->copy());
     surface->setName("surface");
     surface->insertMeta("xylo:unit", openvdb::StringMetadata(unitsName(o.units)));
     const openvdb::BoolGrid::Ptr interior = openvdb::tools::sdfInteriorMask(*surface);
@@ -130,20 +133,22 @@ PartBakeResult bakePart(const WoodField& field, const MeshPart& part, const Plac
     result.massKg = grams / 1000.0;
     if (!densityAsked) baked.grids.pop_back();
 
-    // Directions into the part's frame (vectors of the log frame turned by Rᵀ).
+    // Directions into the part's frame (vectors of the log frame turned by Rᵀ), then into the
+    // grids' world (--up).
     for (size_t j = 0; j < o.grids.size(); ++j) {
         if (o.grids[j]->kind != AttributeKind::Direction) continue;
         const Placement pl = placed.placement;
+        const WorldUp up = o.up;
         openvdb::tools::foreach(openvdb::gridPtrCast<openvdb::Vec3SGrid>(baked.grids[j])->beginValueOn(),
-                                [pl](const openvdb::Vec3SGrid::ValueOnIter& it) {
+                                [pl, up](const openvdb::Vec3SGrid::ValueOnIter& it) {
                                     const openvdb::Vec3s v = *it;
-                                    const Vec3d d = pl.dirToPart(Vec3d{v.x(), v.y(), v.z()});
+                                    const Vec3d d = logToWorldAxes(up, pl.dirToPart(Vec3d{v.x(), v.y(), v.z()}));
                                     it.setValue(openvdb::Vec3s(static_cast<float>(d.x), static_cast<float>(d.y),
                                                                static_cast<float>(d.z)));
                                 });
     }
     for (const auto& g : baked.grids) {
-        g->setTransform(xform->copy());
+        g->setTransform(worldXform->copy());
         result.grids.push_back(g);
     }
     result.grids.push_back(surface);
@@ -154,6 +159,7 @@ PartBakeResult bakePart(const WoodField& field, const MeshPart& part, const Plac
     bo.grids = o.grids;
     bo.half = o.half;
     bo.units = o.units;
+    bo.up = o.up;
     result.metadata = bakeMetadata(field.config(), bo);
     // OpenVDB's convention (row vectors, the translation in the last row): mat.transform(pPart)
     // is pLog, as with a grid's own transform. (cutlist.json's 16 numbers are the same map

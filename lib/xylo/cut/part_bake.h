@@ -25,6 +25,9 @@ struct PartBakeOptions {
     std::vector<const Attribute*> grids;  ///< as BakeOptions::grids
     bool half = false;
     WorldUnits units = WorldUnits::Metres;
+    /// Y: the grids' world is the part's frame. Z: that frame turned as Blender's glTF and OBJ
+    /// importers turn a Y-up file — world (x, −z, y) — fibre vectors included (metadata xylo:up).
+    WorldUp up = WorldUp::Y;
     int threads = 0;
     bool progress = false;
     const std::atomic<bool>* interrupt = nullptr;
