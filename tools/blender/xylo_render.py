@@ -1,7 +1,7 @@
 """Renders a xylo bake (.vdb) with Blender as solid wood: headless from the shell, or as an add-on
 (File > Import > xylo wood (.vdb)) that sets the volume up for interactive work.
 
-  blender -b --python tools/blender/xylo_render.py -- IN.vdb OUT.png
+  blender -b --python tools/blender/xylo_render.py -- IN.vdb [IN2.vdb ...] OUT.png
           [--look solid|fog|vessel|ray] [--view oblique|end|side] [--samples N] [--size W,H]
           [--transparent] [--camera-json FILE]
 
@@ -15,7 +15,9 @@ keeps k = 0.05 (a translucent haze, the grids' raw look); `vessel` and `ray` dar
 where those grids are, to show where the pores and rays run.
 
 The log's axis (+Y in xylo's frame) is stood upright (Blender's +Z), so the end face is on top;
-a bake made with `xylo bake --up z` already stands so and is left as it is.
+a bake made with `xylo bake --up z` already stands so and is left as it is. Several files are
+rendered together, each turned so: the parts `xylo cut` wrote for one piece of furniture (each
+in the furniture's frame) stand assembled, as Blender shows the parts' .glb files.
 The camera frames the object's box whatever its units: `oblique` from the front-right and
 above, `end` straight down onto the end face, `side` level from the front. Cycles on the CPU;
 Debian's build has no denoiser (denoising off). `--transparent` renders the background
@@ -120,11 +122,15 @@ def world_box(obj):
     return lo, hi
 
 
-def render(path, out, look="solid", view="oblique", samples=32, size=(640, 480), transparent=False, camera_json=None):
+def render(paths, out, look="solid", view="oblique", samples=32, size=(640, 480), transparent=False, camera_json=None):
     bpy.ops.wm.read_factory_settings(use_empty=True)
-    obj = import_wood(path, look)
+    if isinstance(paths, str):
+        paths = [paths]
+    objs = [import_wood(p, look) for p in paths]
     bpy.context.view_layer.update()
-    lo, hi = world_box(obj)
+    boxes = [world_box(o) for o in objs]
+    lo = Vector(map(min, *(b[0] for b in boxes))) if len(boxes) > 1 else boxes[0][0]
+    hi = Vector(map(max, *(b[1] for b in boxes))) if len(boxes) > 1 else boxes[0][1]
     centre, extent = (lo + hi) / 2, (hi - lo).length
     directions = {"oblique": Vector((1.0, -1.5, 1.1)), "end": Vector((0.0, -1e-4, 1.0)), "side": Vector((0.0, -1.0, 0.0))}
     if view not in directions:
@@ -135,7 +141,11 @@ def render(path, out, look="solid", view="oblique", samples=32, size=(640, 480),
     cam_data.clip_end = extent * 100
     cam = bpy.data.objects.new("camera", cam_data)
     bpy.context.scene.collection.objects.link(cam)
-    cam.location = centre + directions[view].normalized() * extent * 2.2
+    # Far enough that the box's bounding sphere fits the narrower field of view, 5 % to spare
+    # (Blender fits the 36 mm sensor to the image's longer side).
+    half = math.atan(cam_data.sensor_width / 2 / cam_data.lens)
+    narrow = half if size[0] == size[1] else math.atan(math.tan(half) * min(size) / max(size))
+    cam.location = centre + directions[view].normalized() * (extent / 2 / math.sin(narrow) * 1.05)
     cam.rotation_euler = (centre - cam.location).to_track_quat("-Z", "Y").to_euler()
     scene = bpy.context.scene
     scene.camera = cam
@@ -165,7 +175,7 @@ def render(path, out, look="solid", view="oblique", samples=32, size=(640, 480),
         with open(camera_json, "w") as f:
             json.dump({"location": list(cam.location), "lens_mm": cam_data.lens, "sensor_mm": cam_data.sensor_width,
                        "box_lo": list(lo), "box_hi": list(hi), "size": list(size),
-                       "density_scale": obj["xylo_density_scale"]}, f)
+                       "density_scale": objs[0]["xylo_density_scale"]}, f)
     scene.view_settings.view_transform = "Standard"
     scene.render.filepath = out
     bpy.ops.render.render(write_still=True)
@@ -214,8 +224,7 @@ def main(argv):
     import argparse
     ap = argparse.ArgumentParser(prog="blender -b --python tools/blender/xylo_render.py --",
                                  description="Render a xylo bake (.vdb) as solid wood")
-    ap.add_argument("input")
-    ap.add_argument("output")
+    ap.add_argument("files", nargs="+", metavar="IN.vdb [IN2.vdb ...] OUT.png")
     ap.add_argument("--look", default="solid", choices=sorted(LOOKS))
     ap.add_argument("--view", default="oblique", choices=["oblique", "end", "side"])
     ap.add_argument("--samples", type=int, default=32)
@@ -227,8 +236,10 @@ def main(argv):
         w, h = (int(x) for x in a.size.split(","))
     except ValueError:
         ap.error("--size: expected W,H in pixels, got %r" % a.size)
+    if len(a.files) < 2 or not a.files[-1].lower().endswith(".png"):
+        ap.error("expected one or more .vdb files and then the .png to write, got %s" % " ".join(a.files))
     try:
-        render(a.input, a.output, a.look, a.view, a.samples, (w, h), a.transparent, a.camera_json)
+        render(a.files[:-1], a.files[-1], a.look, a.view, a.samples, (w, h), a.transparent, a.camera_json)
     except (FileNotFoundError, RuntimeError, ValueError) as e:
         print("xylo_render: error: %s" % e, file=sys.stderr)
         sys.exit(2)
