@@ -119,6 +119,56 @@ class BlenderRender(unittest.TestCase):
         self.assertGreater(statistics.pstdev(a), 1.0, "no ring contrast on the end face")  # 8-bit levels
         self.assertGreater(statistics.correlation(a, b), 0.6, "the end face's rings are not the bake's")
 
+    def test_parts_cut_apart_render_together_where_their_mesh_has_them(self):
+        # Two 20 x 30 x 20 mm boxes 20 mm apart in one mesh: xylo cut makes two parts, each .vdb
+        # in the mesh's frame; rendered together from above, each is opaque where the mesh has it
+        # (the script turns both as Blender turns a Y-up file: mesh (x, y, z) -> (x, -z, y)) and
+        # the gap between them is empty.
+        mesh = self.tmp / "pair.obj"
+        with open(mesh, "w") as f:
+            for x0 in (0, 40):
+                for c in range(8):
+                    f.write("v %g %g %g\n" % (x0 + (20 if c & 1 else 0), 30 if c & 2 else 0, 20 if c & 4 else 0))
+            for base in (0, 8):
+                for q in ((0, 4, 6, 2), (1, 3, 7, 5), (0, 1, 5, 4), (2, 6, 7, 3), (0, 2, 3, 1), (4, 5, 7, 6)):
+                    f.write("f %d %d %d %d\n" % tuple(base + i + 1 for i in q))
+        out = self.tmp / "pair"
+        subprocess.run([xylo_binary(), "cut", str(ROOT / "configs" / "default.toml"), "--mesh", str(mesh), "-o", str(out),
+                        "--outputs", "vdb", "--grids", "density,color", "--voxel", "0.5", "-q"], check=True)
+        parts = sorted(out.glob("*.vdb"))
+        self.assertEqual(len(parts), 2)
+        png, cam_json = self.tmp / "pair.png", self.tmp / "pair.json"
+        r = subprocess.run(["blender", "-b", "--python", str(SCRIPT), "--", *map(str, parts), str(png), "--view", "end",
+                            "--samples", "8", "--size", "240,120", "--transparent", "--camera-json", str(cam_json)],
+                           capture_output=True, text=True, timeout=300)
+        self.assertEqual(r.returncode, 0, r.stdout[-2000:] + r.stderr[-2000:])
+        from PIL import Image
+        img, cam = Image.open(png).convert("RGBA"), json.loads(cam_json.read_text())
+        # Both boxes framed: 60 mm across, and at most a leaf node (8 voxels, 4 mm) more each side
+        # (Blender's box of a volume is its leaf nodes').
+        self.assertGreater(cam["box_hi"][0] - cam["box_lo"][0], 0.060)
+        self.assertLess(cam["box_hi"][0] - cam["box_lo"][0], 0.068 + 0.001)
+        w, h = cam["size"]
+        distance = cam["location"][2] - 0.030
+        scale = cam["lens_mm"] / cam["sensor_mm"] * w / distance  # pixels per metre on the top faces
+        px = img.load()
+
+        def pixels(x0, x1, y0, y1, margin):  # Blender x, y in metres, `margin` pixels in from the edges
+            return [(i, j) for j in range(h) for i in range(w)
+                    if x0 * scale + margin < i + 0.5 - w / 2 + cam["location"][0] * scale < x1 * scale - margin
+                    and y0 * scale + margin < h / 2 - j - 0.5 + cam["location"][1] * scale < y1 * scale - margin]
+        for x0 in (0.0, 0.040):
+            top = pixels(x0, x0 + 0.020, -0.020, 0.0, 2)  # the box's top: mesh z 0..20 mm is Blender y -0.02..0
+            self.assertGreater(len(top), 400)
+            opaque = sum(1 for p in top if px[p][3] >= 242)
+            self.assertGreaterEqual(opaque / len(top), 0.95, "box at x = %g m" % x0)
+        # The gap, 4 pixels in from the boxes' top edges: the sides facing the camera reach 1.7 px
+        # into it (30 mm walls seen from 224 mm above the tops, 10 mm off the axis), and a volume's
+        # edge is soft over about a pixel.
+        gap = pixels(0.020, 0.040, -0.020, 0.0, 4)
+        self.assertGreater(len(gap), 300)
+        self.assertTrue(all(px[p][3] == 0 for p in gap), "wood between the boxes")
+
     def test_bad_input_is_refused_with_a_message(self):
         r = subprocess.run(["blender", "-b", "--python", str(SCRIPT), "--", str(self.tmp / "missing.vdb"),
                             str(self.tmp / "x.png")], capture_output=True, text=True, timeout=120)
