@@ -13,6 +13,7 @@ add_library(xylo_config STATIC
   attributes.cpp
   config.cpp
   load.cpp
+  ring_series.cpp
   toml_reader.cpp
   ${XYLO_GENERATED}/default_config.inc)
 target_include_directories(xylo_config PRIVATE ${XYLO_GENERATED})

@@ -40,6 +40,15 @@ struct RingsParams {
     double taperMmPerM = 0.0;            ///< radius lost per metre of height
     int sapwoodYears = 12;               ///< outermost rings that are sapwood
     double heartwoodTransitionYears = 0.5; ///< width of the heartwood/sapwood boundary
+    /// Measured rings (`widths_mm`, or read from `series`): each ring's width from the pith out,
+    /// mm; empty: the widths come from width_mm, width_jitter and juvenile. `years` is their count
+    /// and widthMm their mean.
+    std::vector<double> widthsMm;
+    /// Each ring's latewood fraction (of its width), from earlywood and latewood widths; empty:
+    /// latewoodFraction for every ring.
+    std::vector<double> latewoodFractions;
+    int firstYear = 0;                   ///< the calendar year of the first ring (for messages)
+    std::string seriesSource;            ///< where the widths came from (file, core, years)
 };
 
 struct WavyParams {

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "xylo/config/attributes.h"
+#include "xylo/config/ring_series.h"
 #include "xylo/config/toml_reader.h"
 #include "xylo/core/error.h"
 
@@ -96,6 +97,7 @@ void applyOverride(toml::table& root, const Override& o) {
 struct Schema {
     TomlReader& r;
     std::vector<std::string>& warnings;
+    std::string baseDir;  ///< the config file's folder: files its keys name are relative to it
 
     LogConfig read() {
         LogConfig c;
@@ -141,12 +143,81 @@ struct Schema {
         p.radiusMm = r.optionalNumber("log.radius_mm", 0, 1e5, true);
     }
 
+    /// A file a key names: relative to the config's own folder (or the working folder).
+    std::string pathOf(const std::string& file) const {
+        const std::filesystem::path f(file);
+        return f.is_absolute() || baseDir.empty() ? file : (std::filesystem::path(baseDir) / f).string();
+    }
+
+    /// Measured rings: `series` (a .rwl or .csv file) or `widths_mm` inline.
+    void readMeasuredRings(RingsParams& p) {
+        const auto series = r.string("rings.series");
+        const auto id = r.string("rings.series_id");
+        const auto ewFile = r.string("rings.series_earlywood");
+        const auto lwFile = r.string("rings.series_latewood");
+        const auto widths = r.numberList("rings.widths_mm", 0, 1000, true);
+        const auto fractions = r.numberList("rings.latewood_fractions", 0, 1);
+        p.firstYear = static_cast<int>(r.integer("rings.first_year", 0, -100000, 100000));
+        p.seriesSource = r.string("rings.series_source").value_or("");
+        for (const char* key : {"rings.series_id", "rings.series_earlywood", "rings.series_latewood"})
+            if (!series && r.has(key)) r.error(key, "needs rings.series (the file of ring widths it refers to)");
+        if (series && widths) r.error("rings.widths_mm", "give rings.series or rings.widths_mm, not both");
+        if (fractions && !widths) r.error("rings.latewood_fractions", "needs rings.widths_mm (one fraction per ring)");
+        if (ewFile.has_value() != lwFile.has_value())
+            r.error(ewFile ? "rings.series_earlywood" : "rings.series_latewood",
+                    "expected both rings.series_earlywood and rings.series_latewood (a pair of files)");
+        if (series) {
+            try {
+                const RingWidthFile total = readRingWidths(pathOf(*series));
+                std::optional<RingWidthFile> ew, lw;
+                if (ewFile && lwFile) ew = readRingWidths(pathOf(*ewFile)), lw = readRingWidths(pathOf(*lwFile));
+                const RingSeries s = selectRingSeries(total, id.value_or(""), ew ? &*ew : nullptr, lw ? &*lw : nullptr);
+                p.widthsMm = s.widthsMm;
+                p.latewoodFractions = s.latewoodFractions;
+                p.firstYear = s.firstYear;
+                p.seriesSource = s.description;
+                for (const std::string& w : total.warnings) warnings.push_back(w);
+                for (const std::string& w : s.warnings) warnings.push_back(w);
+            } catch (const InputError& e) {
+                r.error("rings.series", e.what());
+            }
+        } else if (widths) {
+            p.widthsMm = *widths;
+            if (fractions) {
+                if (fractions->size() != widths->size())
+                    r.error("rings.latewood_fractions", "expected one fraction per ring: " + std::to_string(widths->size()) +
+                                                            ", got " + std::to_string(fractions->size()));
+                p.latewoodFractions = *fractions;
+            }
+        }
+    }
+
     void readRings(RingsParams& p) {
+        readMeasuredRings(p);
+        const bool measured = !p.widthsMm.empty();
+        if (measured) {
+            const int n = static_cast<int>(p.widthsMm.size());
+            if (r.has("rings.years") && r.integer("rings.years", n, 1, 100000) != n)
+                r.error("rings.years", "the measured widths have " + std::to_string(n) + " rings; leave years out");
+            p.years = n;
+            double sum = 0;
+            for (double w : p.widthsMm) sum += w;
+            p.widthMm = sum / n;
+            for (const char* key : {"rings.width_mm", "rings.width_jitter", "rings.juvenile", "rings.juvenile_years"})
+                if (r.has(key)) {
+                    warnings.push_back(std::string(key) + " has no effect with measured ring widths (" +
+                                       (p.seriesSource.empty() ? std::string("rings.widths_mm") : p.seriesSource) + ")");
+                }
+            p.widthJitter = 0;
+            p.juvenile = 0;
+            p.juvenileYears = 0;
+        } else {
         p.years = static_cast<int>(r.integer("rings.years", p.years, 1, 5000));
         p.widthMm = r.number("rings.width_mm", p.widthMm, 0, 1000, true);
         p.widthJitter = r.number("rings.width_jitter", p.widthJitter, 0, 1, false, true);
         p.juvenile = r.number("rings.juvenile", p.juvenile, -1, 100, true);
         p.juvenileYears = companion("rings.juvenile_years", p.juvenile != 0, "rings.juvenile");
+        }
         p.fluctuation = r.number("rings.fluctuation", p.fluctuation, 0, 1, false, true);
         p.fluctuationYears = companion("rings.fluctuation_years", p.fluctuation > 0, "rings.fluctuation");
         p.fluctuationHarmonics =
@@ -320,11 +391,11 @@ struct Schema {
     }
 };
 
-LoadedConfig validate(const toml::table& root, const std::string& sourceName) {
+LoadedConfig validate(const toml::table& root, const std::string& sourceName, const std::string& baseDir = "") {
     LoadedConfig out;
     out.sourceName = sourceName;
     TomlReader reader(root, sourceName);
-    Schema schema{reader, out.warnings};
+    Schema schema{reader, out.warnings, baseDir};
     out.config = schema.read();
     reader.finish();
     return out;
@@ -364,7 +435,7 @@ LoadedConfig loadConfig(const ConfigSources& sources) {
         mergeInto(root, std::move(fragment));
     }
     for (const Override& o : sources.overrides) applyOverride(root, o);
-    return validate(root, name);
+    return validate(root, name, sources.path.empty() ? "" : std::filesystem::path(sources.path).parent_path().string());
 }
 
 namespace {
@@ -376,7 +447,11 @@ public:
     void number(const std::string& key, double v) { mOut << key << " = " << floatText(v) << "\n"; }
     void integer(const std::string& key, int64_t v) { mOut << key << " = " << v << "\n"; }
     void boolean(const std::string& key, bool v) { mOut << key << " = " << (v ? "true" : "false") << "\n"; }
-    void string(const std::string& key, const std::string& v) { mOut << key << " = \"" << v << "\"\n"; }
+    void string(const std::string& key, const std::string& v) {
+        mOut << key << " = \"";
+        for (char c : v) mOut << (c == '"' || c == '\\' ? "\\" : "") << c;
+        mOut << "\"\n";
+    }
     template <typename Container>
     void numbers(const std::string& key, const Container& values) {
         mOut << key << " = [";
@@ -418,11 +493,18 @@ std::string toToml(const LogConfig& c) {
     const RingsParams& r = c.rings;
     w.section("rings");
     w.integer("years", r.years);
-    w.number("width_mm", r.widthMm);
-    w.number("width_jitter", r.widthJitter);
-    w.number("juvenile", r.juvenile);
-    // Companions are written only when their effect is on (a zero would fail validation).
-    if (r.juvenile != 0) w.number("juvenile_years", r.juvenileYears);
+    if (r.widthsMm.empty()) {
+        w.number("width_mm", r.widthMm);
+        w.number("width_jitter", r.widthJitter);
+        w.number("juvenile", r.juvenile);
+        // Companions are written only when their effect is on (a zero would fail validation).
+        if (r.juvenile != 0) w.number("juvenile_years", r.juvenileYears);
+    } else {  // measured rings inline: the resolved config needs no file to grow the same log
+        w.numbers("widths_mm", r.widthsMm);
+        if (!r.latewoodFractions.empty()) w.numbers("latewood_fractions", r.latewoodFractions);
+        w.integer("first_year", r.firstYear);
+        if (!r.seriesSource.empty()) w.string("series_source", r.seriesSource);
+    }
     w.number("fluctuation", r.fluctuation);
     if (r.fluctuation > 0) w.number("fluctuation_years", r.fluctuationYears);
     w.integer("fluctuation_harmonics", r.fluctuationHarmonics);

@@ -198,6 +198,40 @@ std::optional<std::vector<std::string>> TomlReader::strings(const std::string& k
     return out;
 }
 
+std::optional<std::string> TomlReader::string(const std::string& key) {
+    const toml::node* node = find(key);
+    if (!node) return std::nullopt;
+    if (auto v = node->as_string()) return v->get();
+    error(key, "expected a string, got " + got(*node));
+    return std::nullopt;
+}
+
+std::optional<std::vector<double>> TomlReader::numberList(const std::string& key, double lo, double hi, bool loOpen) {
+    const toml::node* node = find(key);
+    if (!node) return std::nullopt;
+    const toml::array* arr = node->as_array();
+    std::vector<double> out;
+    bool ok = arr != nullptr && !arr->empty();
+    if (arr) {
+        for (const toml::node& e : *arr) {
+            std::optional<double> v;
+            if (auto f = e.as_floating_point()) v = f->get();
+            if (auto n = e.as_integer()) v = static_cast<double>(n->get());
+            if (!v || !(loOpen ? *v > lo : *v >= lo) || !(*v <= hi)) {
+                ok = false;
+                break;
+            }
+            out.push_back(*v);
+        }
+    }
+    if (!ok) {
+        error(key, "expected a non-empty array of numbers in " + std::string(loOpen ? "(" : "[") + formatNumber(lo) +
+                       ", " + formatNumber(hi) + "], got " + got(*node));
+        return std::nullopt;
+    }
+    return out;
+}
+
 void TomlReader::collectUnknown(const toml::table& table, const std::string& prefix,
                                 std::vector<std::pair<int, std::string>>& out) const {
     for (const auto& [k, node] : table) {

@@ -141,6 +141,8 @@ WoodField::WoodField(const LogConfig& config, std::optional<BoxMm> domain, doubl
                config.seed, footprintMm),
       mRays(config.rays, mRings, config.seed),
       mId(nextId()) {
+    if (!config.rings.latewoodFractions.empty())
+        mProfile.setRingLatewood(mRings.latewoodStarts(config.rings.latewoodFractions));
     mMaxRadius = (1 + mRings.angularBound()) * mRings.meanRadius(mRings.years());
     if (config.log.radiusMm) mMaxRadius = std::min(mMaxRadius, *config.log.radiusMm);
 }

@@ -2,7 +2,9 @@
 // earlywood→latewood smooth step, heartwood/sapwood, colour and density mixing.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "xylo/config/config.h"
 #include "xylo/core/smooth.h"
@@ -25,9 +27,26 @@ public:
     /// Latewood weight λ in [0, 1] at growth time t: a smooth step of width `transition`
     /// centred where the latewood starts; abrupt at the ring boundary (f = 0).
     double latewood(double tYears) const {
-        const double f = tYears - fastFloor(tYears);
-        if (mTransition <= 0) return f >= mLate ? 1.0 : 0.0;
-        return smoothstepClamped((f - mLate) / mTransition + 0.5);
+        const double whole = fastFloor(tYears);
+        const double f = tYears - whole;
+        double late = mLate, transition = mTransition;
+        if (!mRingLate.empty()) {
+            const size_t j = static_cast<size_t>(std::clamp(whole, 0.0, static_cast<double>(mRingLate.size() - 1)));
+            late = mRingLate[j];
+            transition = mRingTransition[j];
+        }
+        if (transition <= 0) return f >= late ? 1.0 : 0.0;
+        return smoothstepClamped((f - late) / transition + 0.5);
+    }
+
+    /// Each ring's own latewood start (a fraction of its year; Rings::latewoodStarts), for
+    /// measured earlywood and latewood widths. The transition is narrowed where a ring's
+    /// earlywood or latewood is shorter than half of it (to 2·min(start, 1 − start)).
+    void setRingLatewood(const std::vector<double>& starts) {
+        mRingLate = starts;
+        mRingTransition.resize(starts.size());
+        for (size_t j = 0; j < starts.size(); ++j)
+            mRingTransition[j] = std::min(mTransition, 2 * std::min(starts[j], 1 - starts[j]));
     }
 
     /// Heartwood weight in [0, 1]: 1 well inside the heartwood, 0 in the sapwood.
@@ -55,6 +74,7 @@ public:
 
 private:
     double mLate, mTransition, mHeartEnd, mHeartTransition;
+    std::vector<double> mRingLate, mRingTransition;  ///< per ring, when measured
     double mEarlyRefl, mLateRefl;
     ColorParams mColor;
     DensityParams mDensity;

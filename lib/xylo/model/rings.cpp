@@ -33,7 +33,8 @@ Rings::Rings(const RingsParams& p, uint64_t seed)
       mDt(1.0 / kSamplesPerYear),
       mInvDt(kSamplesPerYear),
       mFluctYears(p.fluctuationYears),
-      mSeed(seed) {
+      mSeed(seed),
+      mSeries(!p.widthsMm.empty()) {
     if (mBound >= 1) throw InputError("rings: fluctuation + eccentricity must stay below 1");
 
     // Year knots of the mean width, w_j at t = j + ½, j = −1 .. years + margin.
@@ -41,11 +42,27 @@ Rings::Rings(const RingsParams& p, uint64_t seed)
     mYearWidth.resize(knotCount);
     for (int i = 0; i < knotCount; ++i) {
         const int j = i - 1;
+        if (mSeries) {  // ring j's measured width (the first before the pith, the last beyond the bark)
+            mYearWidth[i] = p.widthsMm[static_cast<size_t>(std::clamp(j, 0, static_cast<int>(p.widthsMm.size()) - 1))];
+            continue;
+        }
         const double tMid = std::max(0.0, j + 0.5);
         double w = p.widthMm;
         if (p.juvenile != 0) w *= 1.0 + p.juvenile * std::exp(-tMid / p.juvenileYears);
         if (p.widthJitter > 0) w *= 1.0 + p.widthJitter * toSigned(hashCell(seed, Stream::RingWidth, j));
         mYearWidth[i] = w;
+    }
+    if (mSeries) {
+        // Measured rings: within ring j, w(t) runs from the width at its inner boundary to that at
+        // its outer (each the narrower of the two rings meeting there) by a smooth step, plus a
+        // bump 30u²(1 − u)² (zero with its slope at both ends, integral 1) scaled so that the
+        // ring's width, ∫ w over the year, is exactly the measured one. The scale is >= 0 (the
+        // boundaries are never wider than the ring), so w >= the narrowest ring, and w is C¹.
+        mSeriesEdge.resize(knotCount);
+        mSeriesBump.resize(knotCount - 1);
+        for (int i = 0; i < knotCount; ++i) mSeriesEdge[i] = std::min(mYearWidth[std::max(0, i - 1)], mYearWidth[i]);
+        for (int i = 0; i + 1 < knotCount; ++i)
+            mSeriesBump[i] = mYearWidth[i] - 0.5 * (mSeriesEdge[i] + mSeriesEdge[i + 1]);
     }
 
     // Harmonic scales c_k: a 1/k spectrum whose worst case sums to ε_max (|u cos + v sin| <= √2).
@@ -180,7 +197,40 @@ Rings::Rings(const RingsParams& p, uint64_t seed)
     }
 }
 
+double Rings::seriesWidthIntegral(int i, double x) const {
+    // ∫₀ˣ a + (b − a)(3u² − 2u³) + β·30u²(1 − u)² du.
+    const double a = mSeriesEdge[i], b = mSeriesEdge[i + 1], beta = mSeriesBump[i];
+    const double x3 = x * x * x, x4 = x3 * x, x5 = x4 * x;
+    return a * x + (b - a) * (x3 - 0.5 * x4) + beta * (10 * x3 - 15 * x4 + 6 * x5);
+}
+
+std::vector<double> Rings::latewoodStarts(const std::vector<double>& latewoodFractions) const {
+    std::vector<double> starts(latewoodFractions.size(), 0.0);
+    if (!mSeries) {
+        for (size_t j = 0; j < starts.size(); ++j) starts[j] = 1.0 - latewoodFractions[j];
+        return starts;
+    }
+    for (size_t j = 0; j < starts.size(); ++j) {
+        const int i = std::min(static_cast<int>(j) + 1, static_cast<int>(mSeriesBump.size()) - 1);
+        const double target = (1.0 - latewoodFractions[j]) * seriesWidthIntegral(i, 1.0);
+        double lo = 0, hi = 1;  // the integral increases with x (w > 0): bisect to 1e-15 of a year
+        for (int k = 0; k < 52; ++k) {
+            const double mid = 0.5 * (lo + hi);
+            (seriesWidthIntegral(i, mid) < target ? lo : hi) = mid;
+        }
+        starts[j] = 0.5 * (lo + hi);
+    }
+    return starts;
+}
+
 double Rings::widthAt(double t) const {
+    if (mSeries) {
+        const double fj = std::floor(t);
+        const int i = std::clamp(static_cast<int>(fj) + 1, 0, static_cast<int>(mSeriesBump.size()) - 1);
+        const double u = std::clamp(t - fj, 0.0, 1.0);
+        const double q = u * (1 - u);
+        return mSeriesEdge[i] + (mSeriesEdge[i + 1] - mSeriesEdge[i]) * smoothstep(u) + mSeriesBump[i] * 30 * q * q;
+    }
     const double x = t - 0.5;
     const double fj = std::floor(x);
     const int i = std::clamp(static_cast<int>(fj) + 1, 0, static_cast<int>(mYearWidth.size()) - 2);

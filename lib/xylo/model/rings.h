@@ -102,11 +102,19 @@ public:
     double angularBound() const { return mBound; }
     bool isCircular() const { return mColumns == 1 && mEccentricity == 0; }
 
-    /// The year-knot mean width w_j at t = j + ½ (for tests and docs).
+    /// The year-knot mean width w_j at t = j + ½ (for tests and docs); with measured rings,
+    /// ring j's width.
     double yearWidth(int j) const;
+    /// Whether the widths are measured ones (RingsParams::widthsMm): then ring j, R̄(j + 1) −
+    /// R̄(j), is exactly widthsMm[j].
+    bool measured() const { return mSeries; }
+    /// Where each ring's latewood starts, as a fraction of its year, for latewood fractions of
+    /// its width (the earlywood's share of R̄ reached): 1 − fraction when w is constant in a year.
+    std::vector<double> latewoodStarts(const std::vector<double>& latewoodFractions) const;
 
 private:
     double widthAt(double tYears) const;     ///< w(t), from the year knots (C¹ smoothstep)
+    double seriesWidthIntegral(int i, double x) const;  ///< measured rings: ∫ w over [0, x] of row i's year
     double harmonicAt(int column, double tYears) const;  ///< the unscaled coefficient u_k or v_k at t
     int sampleIndex(double tYears, double& u) const {
         // t·(1/dt) rather than t/dt: dt is a power of two, so the product is the same number
@@ -139,6 +147,9 @@ private:
     std::vector<double> mYearWidth;  ///< w_j for j = −1 .. years + margin
     double mFluctYears;
     uint64_t mSeed;
+    bool mSeries = false;                ///< measured ring widths
+    std::vector<double> mSeriesEdge;     ///< measured: w at t = j (index j + 1), the narrower ring's
+    std::vector<double> mSeriesBump;     ///< measured: ring j's bump scale (index j + 1)
     std::vector<double> mHarmonicScale;  ///< c_k
     int64_t mKnotsPerColumn = 0;
     std::vector<double> mKnots;          ///< [column − 1][knot]: u_k, v_k at m·fluctuation_years

@@ -1,0 +1,219 @@
+// Measured ring widths: the Tucson (.rwl) and CSV readers on hand-written files (both units, a
+// header, a missing ring, a gap, earlywood and latewood as a pair of files and as suffixed
+// cores, a malformed line), and a log grown from a series: each ring's width on the end face,
+// averaged around the ring, and its latewood fraction are the series'.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <numeric>
+
+#include "test_util.h"
+#include "xylo/config/load.h"
+#include "xylo/config/ring_series.h"
+#include "xylo/core/error.h"
+#include "xylo/core/format.h"
+#include "xylo/field/wood_field.h"
+
+namespace xylo {
+namespace {
+
+using ::testing::HasSubstr;
+
+const std::string kData = XYLO_TEST_DATA_DIR "/rings/";
+
+std::string messageOf(const std::function<void()>& f) {
+    try {
+        f();
+    } catch (const InputError& e) {
+        return e.what();
+    }
+    return "(no error)";
+}
+
+TEST(RingSeries, TucsonInHundredthsWithAHeaderAMissingRingAndAGap) {
+    const RingWidthFile f = readRingWidths(kData + "oak-site.rwl");
+    EXPECT_EQ(f.format, "tucson");
+    EXPECT_DOUBLE_EQ(f.unitMm, 0.01);  // 999 stop markers
+    EXPECT_EQ(f.site, "Test site, hand-written for xylo's tests");
+    EXPECT_EQ(f.species, "QUPE");
+    ASSERT_EQ(f.cores.size(), 2u);
+    EXPECT_EQ(f.cores[0].id, "XYZ01A");
+    EXPECT_EQ(f.cores[0].firstYear, 1953);
+    ASSERT_EQ(f.cores[0].widthsMm.size(), 19u);  // 1953–1971
+    EXPECT_DOUBLE_EQ(f.cores[0].widthsMm[0], 2.12);
+    EXPECT_DOUBLE_EQ(f.cores[0].widthsMm[18], 1.72);
+    EXPECT_EQ(f.cores[0].widthsMm[9], 0.0);  // 1962: a missing ring
+    EXPECT_TRUE(std::isnan(f.cores[1].widthsMm[5]));  // XYZ01B: 1956–1969 not measured
+
+    const RingSeries a = selectRingSeries(f, "");
+    EXPECT_EQ(a.firstYear, 1953);
+    ASSERT_EQ(a.widthsMm.size(), 19u);
+    EXPECT_DOUBLE_EQ(a.widthsMm[9], 0.01);  // grown one unit wide
+    EXPECT_THAT(a.warnings.at(0), HasSubstr("missing ring (width 0) in 1962"));
+    EXPECT_THAT(a.description, HasSubstr("core XYZ01A"));
+    EXPECT_THAT(a.description, HasSubstr("1953–1971 (19 rings, 0.01 mm units)"));
+
+    const RingSeries b = selectRingSeries(f, "XYZ01B");
+    ASSERT_EQ(b.widthsMm.size(), 22u);  // 1951–1972
+    // The gap, linear from 1.70 (1955) to 2.00 (1970) over 15 steps.
+    EXPECT_NEAR(b.widthsMm[5], 1.70 + 0.30 / 15, 1e-12);
+    EXPECT_NEAR(b.widthsMm[18], 1.70 + 0.30 * 14 / 15, 1e-12);
+    EXPECT_THAT(b.warnings.at(0), HasSubstr("not measured in 1956–1969"));
+
+    // The mean: year by year over the cores measured then (1951–1952 XYZ01B alone).
+    const RingSeries m = selectRingSeries(f, "mean");
+    EXPECT_EQ(m.firstYear, 1951);
+    ASSERT_EQ(m.widthsMm.size(), 22u);
+    EXPECT_DOUBLE_EQ(m.widthsMm[0], 2.50);
+    EXPECT_DOUBLE_EQ(m.widthsMm[2], (2.12 + 2.10) / 2);  // 1953
+    EXPECT_DOUBLE_EQ(m.widthsMm[5], 1.99);               // 1956: XYZ01A alone
+    EXPECT_DOUBLE_EQ(m.widthsMm[21], 2.20);              // 1972: XYZ01B alone
+
+    EXPECT_THAT(messageOf([&] { selectRingSeries(f, "XYZ02"); }), HasSubstr("no core XYZ02; it has XYZ01A, XYZ01B"));
+}
+
+TEST(RingSeries, TucsonInThousandthsWhere999IsAWidth) {
+    const RingWidthFile f = readRingWidths(kData + "fine.rwl");
+    EXPECT_DOUBLE_EQ(f.unitMm, 0.001);  // a −9999 stop marker
+    ASSERT_EQ(f.cores.size(), 1u);
+    EXPECT_THAT(f.cores[0].widthsMm, ::testing::ElementsAre(1.205, 0.999, 1.4, 0.85, 1.01));
+    EXPECT_TRUE(f.warnings.empty());
+}
+
+TEST(RingSeries, AMalformedLineIsRefusedWithItsNumber) {
+    const std::string m = messageOf([&] { readRingWidths(kData + "bad-line.rwl"); });
+    EXPECT_THAT(m, HasSubstr("bad-line.rwl:2: "));
+    EXPECT_THAT(m, HasSubstr("\"1x2\""));
+    // Years going backwards, and a line that is not Tucson at all.
+    const test::TempPath back("back.rwl"), prose("prose.rwl");
+    std::ofstream(back.path()) << "AB      1960   100   100\nAB      1955   100   999\n";
+    EXPECT_THAT(messageOf([&] { readRingWidths(back.path()); }), HasSubstr(":2: core AB: the line starts at 1955"));
+    std::ofstream(prose.path()) << "AB      1960   100   100\n\nthis is not a ring-width line\n";
+    EXPECT_THAT(messageOf([&] { readRingWidths(prose.path()); }), HasSubstr(":3: expected a core ID in columns 1–8"));
+    EXPECT_THAT(messageOf([&] { readRingWidths(kData + "none.rwl"); }), HasSubstr("none.rwl: cannot read"));
+}
+
+TEST(RingSeries, EarlywoodAndLatewoodAsAPairOrAsSuffixedCores) {
+    const RingWidthFile ew = readRingWidths(kData + "pair-ew.rwl"), lw = readRingWidths(kData + "pair-lw.rwl");
+    // The pair: the total is EW + LW when the total file has no such core; here ew itself is the
+    // total file too (a site's .rwl would be), so the total is ew's core.
+    const RingSeries pair = selectRingSeries(ew, "PAIR01", &ew, &lw);
+    ASSERT_EQ(pair.latewoodFractions.size(), 5u);
+    EXPECT_DOUBLE_EQ(pair.latewoodFractions[0], 0.8 / 2.0);
+    EXPECT_DOUBLE_EQ(pair.latewoodFractions[3], 0.4 / 2.0);
+    const RingSeries suffixed = selectRingSeries(readRingWidths(kData + "suffixes.rwl"), "SUF01");
+    ASSERT_EQ(suffixed.widthsMm.size(), 5u);
+    EXPECT_DOUBLE_EQ(suffixed.widthsMm[4], 1.30 + 1.70);  // no total core: EW + LW
+    EXPECT_DOUBLE_EQ(suffixed.latewoodFractions[4], 1.70 / 3.0);
+    EXPECT_THAT(suffixed.description, HasSubstr("earlywood and latewood"));
+    // The first core when none is named: the series, not one of its parts.
+    EXPECT_EQ(selectRingSeries(readRingWidths(kData + "suffixes.rwl"), "").widthsMm.size(), 5u);
+}
+
+TEST(RingSeries, CsvAsTreeRingToolsExportIt) {
+    const RingWidthFile f = readRingWidths(kData + "cores.csv");
+    EXPECT_EQ(f.format, "csv");
+    ASSERT_EQ(f.cores.size(), 2u);
+    EXPECT_EQ(f.cores[1].id, "B2");
+    const RingSeries a = selectRingSeries(f, "A1");
+    EXPECT_THAT(a.widthsMm, ::testing::ElementsAre(1.25, 0.95, 1.40, 0.001, 1.10));  // 1904 missing
+    const RingSeries b = selectRingSeries(f, "B2");
+    EXPECT_THAT(b.widthsMm, ::testing::ElementsAre(2.0, 2.0 - 0.5 / 3, 2.0 - 1.0 / 3, 1.5, 1.6));
+    const test::TempPath bad("bad.csv");
+    std::ofstream(bad.path()) << "year,A\n1901,1.2\n1902,wide\n";
+    EXPECT_THAT(messageOf([&] { readRingWidths(bad.path()); }), HasSubstr("bad.csv:3: column A: expected a width in mm"));
+}
+
+// A config naming a series: the widths become the rings (years their count, width_mm their
+// mean), and the resolved config carries them inline (it grows the same log without the file).
+TEST(RingSeries, AConfigGrowsItsRingsFromASeriesAndWritesThemInline) {
+    const test::TempPath dir("series_cfg");
+    std::filesystem::create_directories(dir.path());
+    std::filesystem::copy_file(kData + "oak-site.rwl", dir.path() + "/site.rwl");
+    const std::string cfg = dir.path() + "/log.toml";
+    std::ofstream(cfg) << "xylo = 1\n[rings]\nseries = \"site.rwl\"\nseries_id = \"XYZ01B\"\nwidth_mm = 3\n";
+    const LoadedConfig c = loadConfig(ConfigSources{cfg, {}, {}});
+    EXPECT_EQ(c.config.rings.years, 22);
+    EXPECT_EQ(c.config.rings.firstYear, 1951);
+    EXPECT_NEAR(c.config.rings.widthMm,
+                std::accumulate(c.config.rings.widthsMm.begin(), c.config.rings.widthsMm.end(), 0.0) / 22, 1e-12);
+    bool said = false;
+    for (const std::string& w : c.warnings) said = said || w.find("rings.width_mm has no effect") != std::string::npos;
+    EXPECT_TRUE(said);
+    const LogConfig again = parseConfig(toToml(c.config), "resolved.toml").config;
+    EXPECT_EQ(again.rings.widthsMm, c.config.rings.widthsMm);
+    EXPECT_EQ(again.rings.seriesSource, c.config.rings.seriesSource);
+    EXPECT_EQ(toToml(again), toToml(c.config));
+
+    std::ofstream(cfg) << "xylo = 1\n[rings]\nseries = \"site.rwl\"\nyears = 30\n";
+    EXPECT_THAT(messageOf([&] { loadConfig(ConfigSources{cfg, {}, {}}); }),
+                HasSubstr("rings.years: the measured widths have 19 rings"));
+    std::ofstream(cfg) << "xylo = 1\n[rings]\nseries = \"missing.rwl\"\n";
+    EXPECT_THAT(messageOf([&] { loadConfig(ConfigSources{cfg, {}, {}}); }), HasSubstr("rings.series: "));
+    std::ofstream(cfg) << "xylo = 1\n[rings]\nseries_id = \"A\"\n";
+    EXPECT_THAT(messageOf([&] { loadConfig(ConfigSources{cfg, {}, {}}); }), HasSubstr("needs rings.series"));
+}
+
+/// Where along direction θ of the end face at height y the field's `value` crosses `level`,
+/// between radii lo and hi (mm) where it is below and above: bisection to 1e-7 mm.
+template <typename F>
+double crossing(F&& value, double level, double lo, double hi) {
+    for (int i = 0; i < 40; ++i) {
+        const double mid = 0.5 * (lo + hi);
+        (value(mid) < level ? lo : hi) = mid;
+    }
+    return 0.5 * (lo + hi);
+}
+
+// The Done-when of issue 16: grown from a series with swings of 3× from year to year, a missing
+// ring, direction-dependent growth and eccentricity, every ring's width on the end face
+// averaged around it (64 directions: the fluctuation's 8 harmonics and the eccentricity average
+// out exactly over them) is the series' within 2 %, and its latewood fraction (from the
+// earlywood–latewood boundary, where the latewood weight is ½) the EW/LW pair's within 0.05.
+TEST(RingSeries, ALogGrownFromASeriesHasItsRingWidthsAndLatewoodFractions) {
+    std::vector<double> ew = {0.9, 1.6, 0.3, 1.2, 0.4, 2.0, 0.002, 0.8, 1.1, 0.5, 1.3, 0.7},
+                        lw = {0.5, 1.2, 0.1, 0.9, 0.6, 1.0, 0.001, 0.3, 1.0, 0.2, 0.4, 0.9};
+    std::string widths, fractions;
+    for (size_t j = 0; j < ew.size(); ++j) {
+        widths += (j ? ", " : "") + formatNumber(ew[j] + lw[j]);
+        fractions += (j ? ", " : "") + formatNumber(lw[j] / (ew[j] + lw[j]));
+    }
+    const LogConfig c = test::config("xylo = 1\nseed = 3\n[log]\nlength_mm = 100\n[rings]\nwidths_mm = [" + widths +
+                                     "]\nlatewood_fractions = [" + fractions +
+                                     "]\nfluctuation = 0.15\nfluctuation_years = 3\neccentricity = 0.1\n"
+                                     "taper_mm_per_m = 5\ntransition = 0.1\n");
+    const WoodField field(c);
+    const double y = 0;  // the end face: below it the taper has not yet narrowed the first ring
+    const int directions = 64;
+    std::vector<double> width(ew.size(), 0.0), late(ew.size(), 0.0);
+    for (int d = 0; d < directions; ++d) {
+        const double th = 2 * kPi * d / directions;
+        auto at = [&](double r) { return field.sample(Vec3d{r * std::cos(th), y, r * std::sin(th)}); };
+        auto age = [&](double r) {  // beyond the bark (t = years), past every ring
+            const WoodSample s = at(r);
+            return s.inside ? s.ageYears : 1e9;
+        };
+        std::vector<double> edge(ew.size() + 1);
+        edge[0] = 0;  // the pith
+        for (size_t j = 1; j <= ew.size(); ++j) edge[j] = crossing(age, static_cast<double>(j), edge[j - 1], 40);
+        for (size_t j = 0; j < ew.size(); ++j) {
+            width[j] += (edge[j + 1] - edge[j]) / directions;
+            const double boundary = crossing([&](double r) { return at(r).latewood; }, 0.5, edge[j] + 1e-9, edge[j + 1] - 1e-9);
+            late[j] += (edge[j + 1] - boundary) / (edge[j + 1] - edge[j]) / directions;
+        }
+    }
+    double worstWidth = 0, worstLate = 0;
+    for (size_t j = 0; j < ew.size(); ++j) {
+        const double want = ew[j] + lw[j];
+        worstWidth = std::max(worstWidth, std::fabs(width[j] / want - 1));
+        worstLate = std::max(worstLate, std::fabs(late[j] - lw[j] / want));
+        EXPECT_NEAR(width[j], want, 0.02 * want) << "ring " << j;
+        EXPECT_NEAR(late[j], lw[j] / want, 0.05) << "ring " << j;
+    }
+    std::cout << "worst ring width error " << worstWidth * 100 << " %, worst latewood fraction error " << worstLate << "\n";
+}
+
+}  // namespace
+}  // namespace xylo
