@@ -949,6 +949,36 @@ class Units(XyloTestCase):
                     self.assertAlmostEqual(x, y, places=6, msg=name)
 
 
+class MeasuredRings(XyloTestCase):
+    """A config growing its rings from a Tucson file: warnings for what was filled, the source in
+    the bake's metadata, and a malformed file refused with its line."""
+    RWL = ("%-8s%4d" % ("CORE1", 1990) + "".join("%6d" % v for v in (120, 85, 0, 140, 99, 999)) + "\n")
+
+    def test_a_series_grows_the_rings_and_the_bake_says_where_from(self):
+        self.write("site.rwl", self.RWL)
+        log = TINY.replace("years = 5\nwidth_mm = 2\n", 'series = "site.rwl"\n')
+        path, run = self.bake(log, "--grids", "age")
+        self.assertIn("missing ring (width 0) in 1992", run.err)
+        _, meta = vdb.readAll(str(path))
+        self.assertEqual(meta["xylo:rings"], "site.rwl, core CORE1, 1990–1994 (5 rings, 0.01 mm units)")
+        self.assertIn("widths_mm = [1.2, 0.85, 0.01, 1.4, 0.99]", meta["xylo:config"])
+        ages = active_values(vdb.read(str(path), "age"))
+        self.assertLessEqual(ages.max(), 5.0)
+        # The series' file elsewhere: relative to the config, not to the working folder.
+        (self.dir / "sub").mkdir()
+        self.write("sub/log.toml", log.replace("site.rwl", "../site.rwl"))
+        run = self.xylo("bake", "sub/log.toml", "--dry-run")
+        self.assertExit(run, 0)
+
+    def test_a_malformed_series_is_refused_with_its_line(self):
+        self.write("site.rwl", self.RWL + "CORE1   1995   1x0   999\n")
+        self.write("log.toml", TINY.replace("years = 5\nwidth_mm = 2\n", 'series = "site.rwl"\nseries_id = "CORE1"\n'))
+        self.assertRejected(["log.toml"], "rings.series", "site.rwl:2:", '"1x0"')
+        self.write("log.toml", TINY.replace("years = 5\nwidth_mm = 2\n", 'series = "site.rwl"\nseries_id = "CORE9"\n'))
+        self.write("site.rwl", self.RWL)
+        self.assertRejected(["log.toml"], "no core CORE9; it has CORE1")
+
+
 class Renderers(XyloTestCase):
     """The grids where people render them: NanoVDB files for GPU renderers, OpenVDB's vdb_render."""
 

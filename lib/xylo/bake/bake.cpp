@@ -148,6 +148,12 @@ openvdb::MetaMap bakeMetadata(const LogConfig& config, const BakeOptions& o) {
     m.insertMeta("xylo:units", openvdb::StringMetadata(unitsName(o.units)));
     m.insertMeta("xylo:up", openvdb::StringMetadata(upName(o.up)));
     m.insertMeta("xylo:voxel_mm", openvdb::DoubleMetadata(o.voxelMm));
+    // Measured rings: where they came from (file, site, core, years), as xylo info shows it.
+    if (!config.rings.widthsMm.empty())
+        m.insertMeta("xylo:rings", openvdb::StringMetadata(config.rings.seriesSource.empty()
+                                                               ? "measured widths (rings.widths_mm), first year " +
+                                                                     std::to_string(config.rings.firstYear)
+                                                               : config.rings.seriesSource));
     // The config as baked: the [bake] section says what these options were.
     LogConfig recorded = config;
     recorded.bake.voxelMm = o.voxelMm;
