@@ -22,6 +22,7 @@ namespace {
 struct BakeArgs {
     std::string config, output, voxel, region, grids, units = "m", report, up = "y";
     std::vector<std::string> sets, patches;
+    std::string species;
     int64_t seed = -1;
     int threads = 0;
     bool dryRun = false, quiet = false, gridsGiven = false, nanovdb = false;
@@ -32,6 +33,7 @@ int runBake(const BakeArgs& a) {
     ConfigSources sources;
     sources.path = a.config;
     sources.patches = a.patches;
+    sources.species = a.species;
     for (const std::string& s : a.sets) sources.overrides.push_back(parseSetOption(s));
     if (a.seed >= 0) sources.overrides.push_back({"seed", std::to_string(a.seed), "--seed"});
     if (!a.voxel.empty()) sources.overrides.push_back(voxelOverride(a.voxel));
@@ -105,6 +107,9 @@ Runner addBake(CLI::App& app) {
     cmd->add_option("--set", a->sets, "override a config key: --set grain.wavy.amplitude=0.1 (repeatable)")
         ->expected(1)
         ->take_all();
+    cmd->add_option("--species", a->species,
+                    "start from a species preset (xylo species lists them): beneath the config, or without one "
+                    "beneath the default's log");
     cmd->add_option("--patch", a->patches, "merge a TOML fragment over the config (repeatable)")
         ->expected(1)
         ->take_all();

@@ -21,6 +21,7 @@ struct CutArgs {
     std::string config, output, voxel, grids, units = "m", up = "y", meshUnits, scale, sawing, pithDistance, height, azimuth,
         place, cutlist, layout, rebuildVoxel, kerf, report, outputs = "vdb,glb,obj,exr,tet", tetSize, tetQuality, texels;
     std::vector<std::string> meshes, parts, sets, patches;
+    std::string species;
     int64_t seed = -1;
     int threads = 0;
     bool repair = false, quiet = false, gridsGiven = false, tetLinear = false;
@@ -36,6 +37,7 @@ int runCut(const CutArgs& a) {
     ConfigSources sources;
     sources.path = a.config;
     sources.patches = a.patches;
+    sources.species = a.species;
     for (const std::string& s : a.sets) sources.overrides.push_back(parseSetOption(s));
     if (a.seed >= 0) sources.overrides.push_back({"seed", std::to_string(a.seed), "--seed"});
     if (!a.voxel.empty()) sources.overrides.push_back(voxelOverride(a.voxel));
@@ -164,6 +166,7 @@ Runner addCut(CLI::App& app) {
                     "Y-up glTF or OBJ, so the .vdb lies on the part's .glb there; the fibre turned with it)");
     cmd->add_option("--set", a->sets, "override a config key (repeatable)")->expected(1)->take_all();
     cmd->add_option("--patch", a->patches, "merge a TOML fragment over the config (repeatable)")->expected(1)->take_all();
+    cmd->add_option("--species", a->species, "start from a species preset (xylo species lists them)");
     cmd->add_option("--seed", a->seed, "override the config's seed")->check(kNonNegativeInteger);
     cmd->add_option("--threads", a->threads, "worker threads (default: all cores)")->check(kNonNegativeInteger);
     cmd->add_flag("-q,--quiet", a->quiet, "no progress bar and no summary");

@@ -19,6 +19,7 @@ namespace {
 struct SampleArgs {
     std::string source, voxel;
     std::vector<std::string> at, sets, patches;
+    std::string species;
 };
 
 int runSample(const SampleArgs& a) {
@@ -33,13 +34,14 @@ int runSample(const SampleArgs& a) {
     const std::string ext = a.source.size() > 4 ? a.source.substr(a.source.size() - 4) : "";
     std::unique_ptr<SliceSource> source;
     if (ext == ".vdb") {
-        if (!a.sets.empty() || !a.patches.empty())
-            throw InputError("--set/--patch: only a .toml source can be changed; a .vdb is already baked");
+        if (!a.sets.empty() || !a.patches.empty() || !a.species.empty())
+            throw InputError("--set/--patch/--species: only a .toml source can be changed; a .vdb is already baked");
         source = vdbSource(a.source);
     } else {
         ConfigSources src;
         src.path = a.source;
         src.patches = a.patches;
+        src.species = a.species;
         for (const std::string& s : a.sets) src.overrides.push_back(parseSetOption(s));
         const LoadedConfig loaded = loadConfig(src);
         for (const std::string& w : loaded.warnings) std::cerr << "xylo: warning: " << w << "\n";
@@ -96,6 +98,7 @@ Runner addSample(CLI::App& app) {
                     "a config's footprint: a voxel of this size in mm, as xylo bake evaluates a voxel (default: a point)");
     cmd->add_option("--set", a->sets, "override a config key (a .toml source)")->expected(1)->take_all();
     cmd->add_option("--patch", a->patches, "merge a TOML fragment over the config (a .toml source)")->expected(1)->take_all();
+    cmd->add_option("--species", a->species, "start from a species preset (a .toml source)");
     return [a] { return runSample(*a); };
 }
 

@@ -24,6 +24,7 @@ struct SliceArgs {
     std::string source, output, png, lic, preset, channels, report;
     std::string origin, normal, up, size, light, view, sweep;
     std::vector<std::string> sets, patches;
+    std::string species;
     std::optional<double> height, azimuth, distance, angle;
     int px = 1024, spp = 4, threads = 0, delay = 8, licLength = 20;
     std::optional<double> kd, ks, shininess, eta, fiberWeight, fiberWidthDeg;
@@ -59,7 +60,7 @@ int runSlice(const SliceArgs& a) {
     request.distanceMm = a.distance;
     request.angleDeg = a.angle;
 
-    const OpenedSource opened = openSliceSource(a.source, a.patches, a.sets, request);
+    const OpenedSource opened = openSliceSource(a.source, a.patches, a.sets, request, a.species);
     for (const std::string& w : opened.warnings) std::cerr << "xylo: warning: " << w << "\n";
     const SliceSource& source = *opened.source;
     const SlicePlane& plane = opened.plane;
@@ -181,6 +182,7 @@ Runner addSlice(CLI::App& app) {
     cmd->add_option("--delay", a->delay, "sweep GIF frame delay in 1/100 s");
     cmd->add_option("--lic-length", a->licLength, "LIC streamline half length in pixels");
     cmd->add_option("--set", a->sets, "override a config key (a .toml source)")->expected(1)->take_all();
+    cmd->add_option("--species", a->species, "start from a species preset beneath the config (a .toml source)");
     cmd->add_option("--patch", a->patches, "merge a TOML fragment over the config (a .toml source)")
         ->expected(1)
         ->take_all();

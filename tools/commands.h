@@ -16,5 +16,6 @@ Runner addFit(CLI::App& app);
 Runner addCut(CLI::App& app);
 Runner addConvert(CLI::App& app);
 Runner addSample(CLI::App& app);
+Runner addSpecies(CLI::App& app);
 
 }  // namespace xylo::cli

@@ -28,6 +28,8 @@ int main(int argc, char** argv) {
     commands.back().first = app.get_subcommand("convert");
     commands.emplace_back(nullptr, xylo::cli::addSample(app));
     commands.back().first = app.get_subcommand("sample");
+    commands.emplace_back(nullptr, xylo::cli::addSpecies(app));
+    commands.back().first = app.get_subcommand("species");
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

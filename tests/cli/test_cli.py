@@ -979,6 +979,53 @@ class MeasuredRings(XyloTestCase):
         self.assertRejected(["log.toml"], "no core CORE9; it has CORE1")
 
 
+class Species(XyloTestCase):
+    """Every species preset bakes and slices (a small block), as --species and as a config's key."""
+
+    def names(self):
+        run = self.xylo("species")
+        self.assertExit(run, 0, ["species"])
+        return [line.split()[0] for line in run.out.splitlines() if line.strip()]
+
+    def test_every_preset_bakes_and_slices(self):
+        names = self.names()
+        self.assertGreaterEqual(len(names), 14)
+        kinds = {re.split(r"\s{2,}", line)[1] for line in self.xylo("species").out.splitlines() if line.strip()}
+        for kind in ("ring-porous hardwood", "semi-ring-porous hardwood", "diffuse-porous hardwood", "softwood",
+                     "interlocked tropical hardwood"):
+            self.assertTrue(any(kind in k for k in kinds), kind)
+        for name in names:
+            with self.subTest(species=name):
+                args = ["bake", "--species", name, "--region", "20,50,-4,28,54,4", "--voxel", "0.5",
+                        "-o", f"out/{name}.vdb", "-q"]
+                run = self.xylo(*args)
+                self.assertExit(run, 0, args)
+                grids = grid_names(self.out / f"{name}.vdb")
+                self.assertEqual("vessel" in grids, name not in ("sugi", "hinoki", "scots-pine", "norway-spruce"))
+                _, meta = vdb.readAll(str(self.out / f"{name}.vdb"))
+                self.assertIn("grown from the species preset " + name, meta["xylo:config"])
+                self.write(f"{name}.toml", f'xylo = 1\nspecies = "{name}"\n[log]\nlength_mm = 100\n[rings]\nyears = 20\n')
+                args = ["slice", f"{name}.toml", "--preset", "radial", "--height", "50", "--size", "30,10", "--px", "60",
+                        "-o", f"out/{name}.exr", "-q"]
+                run = self.xylo(*args)
+                self.assertExit(run, 0, args)
+                self.assertTrue((self.out / f"{name}.exr").stat().st_size > 0)
+
+    def test_a_config_overrides_its_species_and_unknown_names_get_the_nearest(self):
+        path, _ = self.bake('xylo = 1\nspecies = "white-oak"\n[log]\nlength_mm = 10\n[rings]\nyears = 5\nwidth_mm = 4\n'
+                            '[bake]\nvoxel_mm = 1\n')
+        _, meta = vdb.readAll(str(path))
+        self.assertIn("width_mm = 4.0", meta["xylo:config"])   # the config's
+        self.assertIn("per_mm = 6.9", meta["xylo:config"])     # the species'
+        path.unlink()
+        self.assertRejected([str(self.write("x.toml", 'xylo = 1\nspecies = "whiteoak"\n'))], "species", "did you mean white-oak?")
+        run = self.xylo("bake", "--species", "sugy", "--dry-run")
+        self.assertCleanError(run, ["bake", "--species", "sugy"], ["did you mean sugi?"])
+        run = self.xylo("species", "hinoki")
+        self.assertExit(run, 0)
+        self.assertIn("[S11]", run.out)  # the preset with its sources
+
+
 class Renderers(XyloTestCase):
     """The grids where people render them: NanoVDB files for GPU renderers, OpenVDB's vdb_render."""
 

@@ -9,12 +9,21 @@ add_custom_command(
   DEPENDS ${XYLO_DEFAULT_CONFIG} ${PROJECT_SOURCE_DIR}/cmake/embed.cmake
   COMMENT "Embedding configs/default.toml")
 
+file(GLOB XYLO_SPECIES_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/configs/species/*.toml)
+add_custom_command(
+  OUTPUT ${XYLO_GENERATED}/species.inc
+  COMMAND ${CMAKE_COMMAND} -DSPECIES_DIR=${PROJECT_SOURCE_DIR}/configs/species -DOUT=${XYLO_GENERATED}/species.inc
+          -P ${PROJECT_SOURCE_DIR}/cmake/embed_species.cmake
+  DEPENDS ${XYLO_SPECIES_FILES} ${PROJECT_SOURCE_DIR}/cmake/embed_species.cmake
+  COMMENT "Embedding configs/species/*.toml")
+
 add_library(xylo_config STATIC
   attributes.cpp
   config.cpp
   load.cpp
   ring_series.cpp
   toml_reader.cpp
-  ${XYLO_GENERATED}/default_config.inc)
+  ${XYLO_GENERATED}/default_config.inc
+  ${XYLO_GENERATED}/species.inc)
 target_include_directories(xylo_config PRIVATE ${XYLO_GENERATED})
 target_link_libraries(xylo_config PUBLIC xylo_core tomlplusplus::tomlplusplus)

@@ -161,6 +161,7 @@ struct BakeParams {
 struct LogConfig {
     int schema = kSchemaVersion;
     uint64_t seed = 1;
+    std::string species;  ///< the preset it was grown from (configs/species), or empty
     LogParams log;
     RingsParams rings;
     GrainParams grain;

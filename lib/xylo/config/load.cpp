@@ -20,6 +20,7 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 #include "default_config.inc"  // defines kDefaultConfigText, generated from configs/default.toml
+#include "species.inc"         // defines kEmbeddedSpecies, generated from configs/species/*.toml
 
 toml::table parseText(std::string_view text, const std::string& sourceName) {
     try {
@@ -143,6 +144,12 @@ struct Schema {
         p.radiusMm = r.optionalNumber("log.radius_mm", 0, 1e5, true);
     }
 
+    /// Whether `key` was set by a species preset (not by the config, a patch or --set).
+    bool fromSpecies(const std::string& key) {
+        const toml::node* n = r.find(key);
+        return n && n->source().path && n->source().path->rfind("species ", 0) == 0;
+    }
+
     /// A file a key names: relative to the config's own folder (or the working folder).
     std::string pathOf(const std::string& file) const {
         const std::filesystem::path f(file);
@@ -237,7 +244,13 @@ struct Schema {
         p.earlywoodReflectance = r.number("rings.earlywood_reflectance", p.earlywoodReflectance, 0, 1, true);
         p.latewoodReflectance = r.number("rings.latewood_reflectance", p.latewoodReflectance, 0, 1, true);
         p.taperMmPerM = r.number("rings.taper_mm_per_m", p.taperMmPerM, 0, 1000);
-        p.sapwoodYears = static_cast<int>(r.integer("rings.sapwood_years", std::min(p.sapwoodYears, p.years), 0, p.years));
+        // A species preset's sapwood (its typical number of sapwood rings) is capped at the log's
+        // rings: a young log is sapwood throughout. A config's own value must fit.
+        if (const toml::node* n = r.find("rings.sapwood_years"); n && n->as_integer() && fromSpecies("rings.sapwood_years"))
+            p.sapwoodYears = static_cast<int>(std::clamp<int64_t>(n->as_integer()->get(), 0, p.years));
+        else
+            p.sapwoodYears =
+                static_cast<int>(r.integer("rings.sapwood_years", std::min(p.sapwoodYears, p.years), 0, p.years));
         p.heartwoodTransitionYears =
             r.number("rings.heartwood_transition_years", p.heartwoodTransitionYears, 0, 1000);
     }
@@ -301,7 +314,10 @@ struct Schema {
         const bool on = p.densityPerMm2 > 0;
         p.widthMm = companion("rays.width_mm", on, "rays.density_per_mm2", 0, 100);
         p.heightMm = companion("rays.height_mm", on, "rays.density_per_mm2", 0, 1e4);
-        p.lengthYears = companion("rays.length_years", on, "rays.density_per_mm2", 0, rings.years);
+        if (fromSpecies("rays.length_years") && r.find("rays.length_years")->value<double>().value_or(0) > rings.years)
+            p.lengthYears = rings.years;  // a preset's long rays in a young log: as long as the log's rings
+        else
+            p.lengthYears = companion("rays.length_years", on, "rays.density_per_mm2", 0, rings.years);
         p.reflectance = r.number("rays.reflectance", p.reflectance, 0, 1);
     }
 
@@ -416,15 +432,94 @@ Override parseSetOption(const std::string& text) {
 
 std::string_view defaultConfigText() { return kDefaultConfigText; }
 
+namespace {
+
+/// The log `xylo … --species NAME` grows without a config: the default's log and bake, every
+/// other key the species'.
+constexpr const char* kSpeciesBaseText = "xylo = 1\nseed = 7\n[log]\nlength_mm = 200\n[rings]\nyears = 40\n"
+                                         "[bake]\nvoxel_mm = 0.5\n";
+
+const EmbeddedSpecies* findSpecies(const std::string& name) {
+    for (const EmbeddedSpecies& s : kEmbeddedSpecies)
+        if (name == s.name) return &s;
+    return nullptr;
+}
+
+std::string unknownSpecies(const std::string& name) {
+    std::string nearest, all;
+    int best = 1 << 30;
+    for (const EmbeddedSpecies& s : kEmbeddedSpecies) {
+        const int d = editDistance(name, s.name);
+        if (d < best) best = d, nearest = s.name;
+        all += (all.empty() ? "" : ", ") + std::string(s.name);
+    }
+    return "no species \"" + name + "\"" + (best <= std::max<int>(3, static_cast<int>(name.size()) / 3)
+                                               ? "; did you mean " + nearest + "?"
+                                               : "") +
+           " (xylo species lists them: " + all + ")";
+}
+
+/// The preset's keys, without its [species] table, as a TOML table whose nodes name the preset.
+toml::table speciesTable(const EmbeddedSpecies& s) {
+    toml::table t = parseText(s.text, std::string("species ") + s.name);
+    t.erase("species");
+    return t;
+}
+
+/// A config that names a species (its `species` key, or `--species`): the species' preset
+/// beneath it, every key the config sets over the preset's.
+toml::table withSpecies(toml::table&& root, const std::string& cliSpecies, std::string& speciesOut) {
+    std::string name = cliSpecies;
+    if (const toml::node* v = root.get("species")) {
+        if (!v->as_string())
+            throw InputError(describeSource(v->source()) + ": species: expected a species name (a string; xylo species "
+                                                           "lists them)");
+        if (name.empty()) name = v->as_string()->get();
+        if (!findSpecies(v->as_string()->get()) && cliSpecies.empty())
+            throw InputError(describeSource(v->source()) + ": species: " + unknownSpecies(name));
+    }
+    root.erase("species");
+    if (name.empty()) return std::move(root);
+    const EmbeddedSpecies* s = findSpecies(name);
+    if (!s) throw InputError("--species: " + unknownSpecies(name));
+    toml::table merged = speciesTable(*s);
+    mergeInto(merged, std::move(root));
+    speciesOut = name;
+    return merged;
+}
+
+}  // namespace
+
+std::vector<SpeciesInfo> speciesList() {
+    std::vector<SpeciesInfo> out;
+    for (const EmbeddedSpecies& s : kEmbeddedSpecies) {
+        const toml::table t = parseText(s.text, s.name);
+        SpeciesInfo i;
+        i.name = s.name;
+        i.kind = t["species"]["kind"].value_or(std::string());
+        i.description = t["species"]["description"].value_or(std::string());
+        i.text = s.text;
+        out.push_back(std::move(i));
+    }
+    return out;
+}
+
 LoadedConfig parseConfig(std::string_view text, const std::string& sourceName, const std::vector<Override>& overrides) {
     toml::table root = parseText(text, sourceName);
     for (const Override& o : overrides) applyOverride(root, o);
-    return validate(root, sourceName);
+    std::string species;
+    root = withSpecies(std::move(root), "", species);
+    LoadedConfig out = validate(root, sourceName);
+    out.config.species = species;
+    return out;
 }
 
 LoadedConfig loadConfig(const ConfigSources& sources) {
     const std::string name = sources.path.empty() ? std::string("<default config>") : sources.path;
-    toml::table root = sources.path.empty() ? parseText(kDefaultConfigText, name) : parseFile(sources.path);
+    toml::table root = sources.path.empty() ? parseText(sources.species.empty() ? std::string_view(kDefaultConfigText)
+                                                                               : std::string_view(kSpeciesBaseText),
+                                                        sources.species.empty() ? name : "<species base log>")
+                                            : parseFile(sources.path);
     for (const std::string& patch : sources.patches) {
         toml::table fragment = parseFile(patch);
         if (const toml::node* v = fragment.get("xylo")) {
@@ -435,7 +530,12 @@ LoadedConfig loadConfig(const ConfigSources& sources) {
         mergeInto(root, std::move(fragment));
     }
     for (const Override& o : sources.overrides) applyOverride(root, o);
-    return validate(root, name, sources.path.empty() ? "" : std::filesystem::path(sources.path).parent_path().string());
+    std::string species;
+    root = withSpecies(std::move(root), sources.species, species);
+    LoadedConfig out =
+        validate(root, name, sources.path.empty() ? "" : std::filesystem::path(sources.path).parent_path().string());
+    out.config.species = species;
+    return out;
 }
 
 namespace {
@@ -443,6 +543,7 @@ namespace {
 /// A small ordered TOML writer: sections in schema order, numbers in their shortest exact form.
 class TomlWriter {
 public:
+    void comment(const std::string& text) { mOut << "# " << text << "\n"; }
     void section(const std::string& name) { mOut << (mOut.tellp() > 0 ? "\n" : "") << "[" << name << "]\n"; }
     void number(const std::string& key, double v) { mOut << key << " = " << floatText(v) << "\n"; }
     void integer(const std::string& key, int64_t v) { mOut << key << " = " << v << "\n"; }
@@ -483,6 +584,7 @@ private:
 
 std::string toToml(const LogConfig& c) {
     TomlWriter w;
+    if (!c.species.empty()) w.comment("grown from the species preset " + c.species + " (every key resolved below)");
     w.integer("xylo", kSchemaVersion);
     w.integer("seed", static_cast<int64_t>(c.seed));
 

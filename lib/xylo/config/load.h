@@ -22,6 +22,9 @@ Override parseSetOption(const std::string& text);
 
 struct ConfigSources {
     std::string path;                  ///< the config file; empty: the embedded default
+    /// --species NAME: that preset beneath the config (over the config's own `species` key);
+    /// without a config file, beneath the default's log and bake (not its wood).
+    std::string species;
     std::vector<std::string> patches;  ///< TOML fragments merged over it, in order
     std::vector<Override> overrides;   ///< applied last, in order
 };
@@ -41,6 +44,14 @@ LoadedConfig parseConfig(std::string_view text, const std::string& sourceName,
 
 /// The fully resolved config as TOML, every key written: reading it back gives the same LogConfig.
 std::string toToml(const LogConfig& config);
+
+/// A species preset (configs/species/NAME.toml, embedded in the program).
+struct SpeciesInfo {
+    std::string name, kind, description;
+    std::string text;  ///< the preset's TOML, with its sources
+};
+/// Every preset, sorted by name.
+std::vector<SpeciesInfo> speciesList();
 
 /// The embedded default config (configs/default.toml at build time).
 std::string_view defaultConfigText();

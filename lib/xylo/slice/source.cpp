@@ -167,18 +167,20 @@ std::unique_ptr<SliceSource> configSource(const LogConfig& config, const std::st
 std::unique_ptr<SliceSource> vdbSource(const std::string& path) { return std::make_unique<VdbSource>(path); }
 
 OpenedSource openSliceSource(const std::string& path, const std::vector<std::string>& patches,
-                             const std::vector<std::string>& sets, const PlaneRequest& request) {
+                             const std::vector<std::string>& sets, const PlaneRequest& request,
+                             const std::string& species) {
     const std::string ext = std::filesystem::path(path).extension().string();
     OpenedSource out;
     if (ext == ".vdb") {
-        if (!patches.empty() || !sets.empty())
-            throw InputError("--set/--patch: only a .toml source can be changed; a .vdb is already baked");
+        if (!patches.empty() || !sets.empty() || !species.empty())
+            throw InputError("--set/--patch/--species: only a .toml source can be changed; a .vdb is already baked");
         out.source = vdbSource(path);
         out.plane = makePlane(request, out.source->bounds());
     } else if (ext == ".toml") {
         ConfigSources src;
         src.path = path;
         src.patches = patches;
+        src.species = species;
         for (const std::string& s : sets) src.overrides.push_back(parseSetOption(s));
         LoadedConfig loaded = loadConfig(src);
         out.warnings = std::move(loaded.warnings);

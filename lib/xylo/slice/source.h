@@ -50,6 +50,7 @@ struct OpenedSource {
 /// `request` made in the source's log. Throws InputError for another extension, a patch or set
 /// of a .vdb, and whatever loading the config or the file, or making the plane, throws.
 OpenedSource openSliceSource(const std::string& path, const std::vector<std::string>& patches,
-                             const std::vector<std::string>& sets, const PlaneRequest& request);
+                             const std::vector<std::string>& sets, const PlaneRequest& request,
+                             const std::string& species = "");
 
 }  // namespace xylo

@@ -1,0 +1,16 @@
+# Writes every configs/species/*.toml (SPECIES_DIR) into OUT as an array of {name, text} raw
+# strings, sorted by name: the species presets are part of the program, as the default config is.
+file(GLOB files "${SPECIES_DIR}/*.toml")
+list(SORT files)
+set(body "// Generated from ${SPECIES_DIR}/*.toml; do not edit.\nstruct EmbeddedSpecies {\n    const char* name;\n    const char* text;\n};\nconstexpr EmbeddedSpecies kEmbeddedSpecies[] = {\n")
+foreach(f IN LISTS files)
+  get_filename_component(name "${f}" NAME_WE)
+  file(READ "${f}" content)
+  string(FIND "${content}" ")xylo\"" clash)
+  if(NOT clash EQUAL -1)
+    message(FATAL_ERROR "${f} contains the raw-string delimiter )xylo\"")
+  endif()
+  string(APPEND body "    {\"${name}\", R\"xylo(${content})xylo\"},\n")
+endforeach()
+string(APPEND body "};\n")
+file(WRITE "${OUT}" "${body}")
