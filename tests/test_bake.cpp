@@ -9,6 +9,7 @@
 #include <nanovdb/util/IO.h>
 
 #include "test_util.h"
+#include "xylo/config/load.h"
 #include "xylo/bake/bake.h"
 #include "xylo/bake/estimate.h"
 #include "xylo/bake/nanovdb_io.h"
@@ -569,6 +570,72 @@ TEST(NanoVdb, StatisticsAreMinMaxUnlessAllAreAskedFor) {
     // The standard deviation of 0.5 + 0.001 i, i = 0..999: 0.001 * sqrt((1000² - 1) / 12).
     EXPECT_NEAR(b.grid<float>()->tree().root().stdDeviation(), 0.001 * std::sqrt((1e6 - 1) / 12), 1e-5);
     EXPECT_NEAR(b.grid<float>()->tree().root().average(), 0.5 + 0.001 * 999 / 2, 1e-5);
+}
+
+// What each species preset says is what its bake has (issue 16). Ring widths: along four radii
+// of a baked end strip, the distance between the 15- and 27-year crossings of
+// `age` over 12 is the preset's width_mm times its juvenile factor there, within 10 % (the
+// hashed ±20 % year-to-year jitter over 12 rings, 1σ ≈ 3.3 %, and the direction-dependent
+// growth, ±8 % at most in one direction and averaging out over four; linear between 0.5 mm
+// voxels, the crossings are within 0.01 mm). Vessels per mm² of a
+// diffuse-porous preset: from a baked end slab's `vessel` grid (0.01 mm voxels, 4 × 4 mm) by
+// the Boolean-model estimator λ = −ln(1 − φ) / (π(μ² + σ²)), exact in expectation for a Poisson
+// process of discs whose radii have mean μ and deviation σ (overlapping vessels included),
+// within 12 % (1600 mm⁻² … 16 mm² of face hold 100–2000 vessels: 2.5–10 % Poisson noise).
+TEST(Species, EveryPresetsRingsAndPoresAreWhatItSays) {
+    int diffuse = 0;
+    for (const SpeciesInfo& s : speciesList()) {
+        SCOPED_TRACE(s.name);
+        const LogConfig c = test::config("xylo = 1\nspecies = \"" + s.name + "\"\n[log]\nlength_mm = 100\n[rings]\nyears = 30\n");
+        ASSERT_EQ(c.species, s.name);
+        const double w = c.rings.widthMm;
+        const double juvenile = 1 + c.rings.juvenile * std::exp(-21.0 / std::max(1e-9, c.rings.juvenileYears));
+        BakeOptions o = bakeOptionsFrom(c);
+        o.voxelMm = 0.5;
+        o.grids = {&attribute("age")};
+        const double reach = 32 * w * 1.2;
+        double sum = 0;
+        for (int d = 0; d < 4; ++d) {
+            const double cx = d == 0 ? 1 : d == 1 ? -1 : 0, cz = d == 2 ? 1 : d == 3 ? -1 : 0;
+            o.regionMm = BoxMm{{std::min(0.0, cx * reach) - 0.1, 50, std::min(0.0, cz * reach) - 0.1},
+                               {std::max(0.0, cx * reach) + 0.1, 50.1, std::max(0.0, cz * reach) + 0.1}};
+            const BakeResult r = bake(c, o);
+            const auto age = openvdb::gridConstPtrCast<openvdb::FloatGrid>(r.grids[0]);
+            auto acc = age->getConstAccessor();
+            auto crossing = [&](double level) {  // along the strip from the pith, linear between voxels
+                for (int k = 1; k * 0.5 < reach; ++k) {
+                    const openvdb::Coord a(static_cast<int>(cx * (k - 1)), 100, static_cast<int>(cz * (k - 1)));
+                    const openvdb::Coord b(static_cast<int>(cx * k), 100, static_cast<int>(cz * k));
+                    const double ta = acc.getValue(a), tb = acc.getValue(b);
+                    if (acc.isValueOn(a) && acc.isValueOn(b) && ta < level && tb >= level)
+                        return 0.5 * ((k - 1) + (level - ta) / (tb - ta));
+                }
+                ADD_FAILURE() << "age " << level << " not reached";
+                return 0.0;
+            };
+            sum += (crossing(27) - crossing(15)) / 12;
+        }
+        EXPECT_NEAR(sum / 4, w * juvenile, 0.10 * w * juvenile);
+        std::cout << s.name << ": ring width " << sum / 4 << " mm, preset " << w * juvenile << "\n";
+
+        if (c.vessels.kind != VesselKind::Diffuse) continue;
+        ++diffuse;
+        BakeOptions v = bakeOptionsFrom(c);
+        v.voxelMm = 0.01;
+        v.grids = {&attribute("vessel")};
+        v.units = WorldUnits::Millimetres;  // 10 µm voxels: below what a transform in metres represents
+        const double x0 = 15 * w;
+        v.regionMm = BoxMm{{x0, 50, -2}, {x0 + 4, 50.005, 2}};
+        const BakeResult r = bake(c, v);
+        const auto vessel = openvdb::gridConstPtrCast<openvdb::FloatGrid>(r.grids[0]);
+        double occupied = 0;
+        for (auto it = vessel->cbeginValueOn(); it; ++it) occupied += *it;
+        const double phi = occupied / (400.0 * 400.0);
+        const double mu = c.vessels.radiusMm, sd = c.vessels.radiusSdMm;
+        const double lambda = -std::log(1 - phi) / (kPi * (mu * mu + sd * sd));
+        EXPECT_NEAR(lambda, c.vessels.densityPerMm2, 0.12 * c.vessels.densityPerMm2) << "phi " << phi;
+    }
+    EXPECT_GE(diffuse, 5);
 }
 
 }  // namespace
