@@ -74,6 +74,17 @@ TEST(RingSeries, TucsonInHundredthsWithAHeaderAMissingRingAndAGap) {
     EXPECT_THAT(messageOf([&] { selectRingSeries(f, "XYZ02"); }), HasSubstr("no core XYZ02; it has XYZ01A, XYZ01B"));
 }
 
+// dplR writes a 7-character site code, so the header's line number sits right after it.
+TEST(RingSeries, AHeaderWithASevenCharacterSiteCodeKeepsTheSiteName) {
+    const test::TempPath f("seven.rwl");
+    std::ofstream(f.path()) << "abc12341 Some Ridge (north slope)\nabc12342 Nowhere      Abies\n"
+                            << "abc12343 AH\nAB01    2000   100   120 -9999\n";
+    const RingWidthFile r = readRingWidths(f.path());
+    EXPECT_EQ(r.site, "Some Ridge (north slope)");
+    ASSERT_EQ(r.cores.size(), 1u);
+    EXPECT_THAT(r.cores[0].widthsMm, ::testing::ElementsAre(0.1, 0.12));
+}
+
 TEST(RingSeries, TucsonInThousandthsWhere999IsAWidth) {
     const RingWidthFile f = readRingWidths(kData + "fine.rwl");
     EXPECT_DOUBLE_EQ(f.unitMm, 0.001);  // a −9999 stop marker

@@ -83,8 +83,8 @@ RingWidthFile readTucson(const std::string& path, const std::vector<std::string>
         const std::string where = path + ":" + std::to_string(number) + ": ";
         const auto year = line.size() >= 12 ? parseInteger(line.substr(8, 4)) : std::nullopt;
         if (!year) {
-            if (data.empty() && number <= 3) {  // an ITRDB header line: site code, 1–3, text
-                if (line.size() > 9 && trim(line.substr(6, 2)) == "1") {
+            if (data.empty() && number <= 3) {  // an ITRDB header line: site code, 1–3 in column 8, text
+                if (line.size() > 9 && line[7] == '1' && (line[8] == ' ' || line[8] == '\t')) {
                     f.site = trim(line.substr(9, std::min<size_t>(52, line.size() - 9)));
                     if (line.size() > 61) f.species = trim(line.substr(61, 4));
                 }
