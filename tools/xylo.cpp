@@ -13,23 +13,16 @@ int main(int argc, char** argv) {
     CLI::App app{"xylo " XYLO_VERSION " — volumetric baking of procedural solid wood (Kawai 2000 and beyond)", "xylo"};
     app.set_version_flag("--version", "xylo " XYLO_VERSION);
     app.require_subcommand(1);
-    std::vector<std::pair<CLI::App*, xylo::cli::Runner>> commands;
-    commands.emplace_back(nullptr, xylo::cli::addBake(app));
-    commands.back().first = app.get_subcommand("bake");
-    commands.emplace_back(nullptr, xylo::cli::addInfo(app));
-    commands.back().first = app.get_subcommand("info");
-    commands.emplace_back(nullptr, xylo::cli::addSlice(app));
-    commands.back().first = app.get_subcommand("slice");
-    commands.emplace_back(nullptr, xylo::cli::addFit(app));
-    commands.back().first = app.get_subcommand("fit");
-    commands.emplace_back(nullptr, xylo::cli::addCut(app));
-    commands.back().first = app.get_subcommand("cut");
-    commands.emplace_back(nullptr, xylo::cli::addConvert(app));
-    commands.back().first = app.get_subcommand("convert");
-    commands.emplace_back(nullptr, xylo::cli::addSample(app));
-    commands.back().first = app.get_subcommand("sample");
-    commands.emplace_back(nullptr, xylo::cli::addSpecies(app));
-    commands.back().first = app.get_subcommand("species");
+    namespace cli = xylo::cli;
+    std::vector<std::pair<CLI::App*, cli::Runner>> commands;
+    using Add = cli::Runner (*)(CLI::App&);
+    for (const auto& [name, add] : std::initializer_list<std::pair<const char*, Add>>{
+             {"bake", cli::addBake}, {"info", cli::addInfo}, {"slice", cli::addSlice}, {"fit", cli::addFit},
+             {"cut", cli::addCut}, {"convert", cli::addConvert}, {"sample", cli::addSample},
+             {"species", cli::addSpecies}}) {
+        cli::Runner run = add(app);  // registers the subcommand `name`
+        commands.emplace_back(app.get_subcommand(name), std::move(run));
+    }
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
