@@ -219,11 +219,11 @@ struct Schema {
             p.juvenile = 0;
             p.juvenileYears = 0;
         } else {
-        p.years = static_cast<int>(r.integer("rings.years", p.years, 1, 5000));
-        p.widthMm = r.number("rings.width_mm", p.widthMm, 0, 1000, true);
-        p.widthJitter = r.number("rings.width_jitter", p.widthJitter, 0, 1, false, true);
-        p.juvenile = r.number("rings.juvenile", p.juvenile, -1, 100, true);
-        p.juvenileYears = companion("rings.juvenile_years", p.juvenile != 0, "rings.juvenile");
+            p.years = static_cast<int>(r.integer("rings.years", p.years, 1, 5000));
+            p.widthMm = r.number("rings.width_mm", p.widthMm, 0, 1000, true);
+            p.widthJitter = r.number("rings.width_jitter", p.widthJitter, 0, 1, false, true);
+            p.juvenile = r.number("rings.juvenile", p.juvenile, -1, 100, true);
+            p.juvenileYears = companion("rings.juvenile_years", p.juvenile != 0, "rings.juvenile");
         }
         p.fluctuation = r.number("rings.fluctuation", p.fluctuation, 0, 1, false, true);
         p.fluctuationYears = companion("rings.fluctuation_years", p.fluctuation > 0, "rings.fluctuation");

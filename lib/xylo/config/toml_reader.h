@@ -47,8 +47,6 @@ public:
     std::optional<std::string> string(const std::string& key);
     /// An array of numbers of any length, each in [lo, hi] (open at `lo` when `loOpen`).
     std::optional<std::vector<double>> numberList(const std::string& key, double lo, double hi, bool loOpen = false);
-    /// Where `key` was set ("oak.toml:12"), for messages about what a key's value names.
-    std::string whereIs(const std::string& key) const { return where(key); }
 
     /// Records an error about `key` (the first one wins; reading goes on so every key is known).
     void error(const std::string& key, const std::string& message);
