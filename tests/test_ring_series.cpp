@@ -158,6 +158,17 @@ TEST(RingSeries, AConfigGrowsItsRingsFromASeriesAndWritesThemInline) {
     EXPECT_EQ(again.rings.seriesSource, c.config.rings.seriesSource);
     EXPECT_EQ(toToml(again), toToml(c.config));
 
+    // The earlywood and latewood files' own warnings are said too (here: no stop marker).
+    std::ofstream(dir.path() + "/ew.rwl") << "XYZ01B  1951   100   100   100   100   100\n";
+    std::ofstream(dir.path() + "/lw.rwl") << "XYZ01B  1951    50    50    50    50    50   999\n";
+    std::ofstream(cfg) << "xylo = 1\n[rings]\nseries = \"site.rwl\"\nseries_id = \"XYZ01B\"\n"
+                       << "series_earlywood = \"ew.rwl\"\nseries_latewood = \"lw.rwl\"\n";
+    const LoadedConfig pair = loadConfig(ConfigSources{cfg, {}, {}});
+    said = false;
+    for (const std::string& w : pair.warnings) said = said || w.find("ew.rwl: core XYZ01B (line 1) has no stop marker") != std::string::npos;
+    EXPECT_TRUE(said);
+    EXPECT_EQ(pair.config.rings.latewoodFractions.size(), 22u);
+
     std::ofstream(cfg) << "xylo = 1\n[rings]\nseries = \"site.rwl\"\nyears = 30\n";
     EXPECT_THAT(messageOf([&] { loadConfig(ConfigSources{cfg, {}, {}}); }),
                 HasSubstr("rings.years: the measured widths have 19 rings"));

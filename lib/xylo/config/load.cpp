@@ -183,8 +183,10 @@ struct Schema {
                 p.latewoodFractions = s.latewoodFractions;
                 p.firstYear = s.firstYear;
                 p.seriesSource = s.description;
-                for (const std::string& w : total.warnings) warnings.push_back(w);
-                for (const std::string& w : s.warnings) warnings.push_back(w);
+                using Files = std::initializer_list<const RingWidthFile*>;
+                for (const RingWidthFile* f : Files{&total, ew ? &*ew : nullptr, lw ? &*lw : nullptr})
+                    if (f) warnings.insert(warnings.end(), f->warnings.begin(), f->warnings.end());
+                warnings.insert(warnings.end(), s.warnings.begin(), s.warnings.end());
             } catch (const InputError& e) {
                 r.error("rings.series", e.what());
             }
