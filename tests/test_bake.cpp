@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <map>
 #include <queue>
+#include <sstream>
 
 #include <nanovdb/util/IO.h>
 
@@ -16,6 +17,7 @@
 #include "xylo/bake/vdb_io.h"
 #include "xylo/core/error.h"
 #include "xylo/field/wood_field.h"
+#include "xylo/model/rings.h"
 
 namespace xylo {
 namespace {
@@ -636,6 +638,91 @@ TEST(Species, EveryPresetsRingsAndPoresAreWhatItSays) {
         EXPECT_NEAR(lambda, c.vessels.densityPerMm2, 0.12 * c.vessels.densityPerMm2) << "phi " << phi;
     }
     EXPECT_GE(diffuse, 5);
+}
+
+
+// Ring-porous rows (and semi-ring-porous wood's falling diffuse vessels) are what each preset
+// says (issue 16). Rows overlap heavily at a preset's own radii (ash's band is half covered), so
+// no per-disc count or Boolean estimator applies; the test keeps the preset's number, band and
+// jitter and makes every radius a quarter (the rows' positions do not depend on it): the band is
+// then 3 % covered at most and a vessel's area is its own. The whole end face inside t < 2.9
+// (rows j = 1, 2; row 3 starts at t = 3, 0.1 year = 0.2 mm or more away, beyond any quarter
+// radius) is baked at 0.01 mm with `age`; rows then hold P · 2√(π A(j)) vessels, A(j) the area of
+// {age < j} (the ring's mean circumference, 2πR̄ √(1 + var R / R̄²), within 0.2 % of it for the
+// ±8 % angular growth). Measured vessel area over expected area within 8 %: the radii's spread
+// over 300–800 vessels (σ(r²)/E(r²) ≤ 0.5: 1.8–3 %), overlaps (≤ 3 %), rounding each ring's count.
+// Semi-ring: the diffuse density and radius fall linearly across each year; the expected area
+// in each part of the year is their integral over the baked `age`, in three parts (rows' band,
+// the rest of the earlywood half, the latewood half) within 10 % each (600–1500 diffuse vessels
+// each, 3–4 % noise, plus the rows' share in the first).
+TEST(Species, RingPorousRowsAndSemiRingPoresAreWhatThePresetSays) {
+    int checked = 0;
+    for (const SpeciesInfo& s : speciesList()) {
+        const LogConfig preset = test::config("xylo = 1\nspecies = \"" + s.name + "\"\n");
+        const VesselParams& pv = preset.vessels;
+        if (pv.kind != VesselKind::Ring && pv.kind != VesselKind::SemiRing) continue;
+        const bool semi = pv.kind == VesselKind::SemiRing;
+        for (const bool rowsOnly : semi ? std::vector<bool>{true, false} : std::vector<bool>{true}) {
+            SCOPED_TRACE(s.name + (rowsOnly ? " rows" : " rows and diffuse"));
+            std::ostringstream toml;
+            toml << "xylo = 1\nspecies = \"" << s.name << "\"\n[log]\nlength_mm = 100\n[rings]\nyears = 30\n"
+                 << "[vessels]\nradius_mm = " << 0.25 * pv.radiusMm << "\nradius_sd_mm = " << 0.25 * pv.radiusSdMm << "\n";
+            if (semi && !rowsOnly) toml << "latewood_radius_mm = " << 0.25 * pv.latewoodRadiusMm << "\n";
+            if (semi && rowsOnly) toml << "kind = \"ring\"\n";  // the same rows, alone
+            const LogConfig c = test::config(toml.str());
+            const VesselParams& v = c.vessels;
+            ASSERT_EQ(v.perMm, pv.perMm);
+            ASSERT_EQ(v.band, pv.band);
+
+            BakeOptions o = bakeOptionsFrom(c);
+            o.voxelMm = 0.01;
+            o.units = WorldUnits::Millimetres;
+            o.grids = {&attribute("age"), &attribute("vessel")};
+            const double h = 1.15 * (1 + std::max(0.0, c.rings.eccentricity)) * Rings(c.rings, c.seed).meanRadius(2.9) + 0.2;
+            o.regionMm = BoxMm{{-h, 50, -h}, {h, 50.005, h}};
+            const BakeResult r = bake(c, o);
+            const auto age = openvdb::gridConstPtrCast<openvdb::FloatGrid>(r.grids[0]);
+            const auto vessel = openvdb::gridConstPtrCast<openvdb::FloatGrid>(r.grids[1]);
+            auto vAcc = vessel->getConstAccessor();
+            const double cell = 0.01 * 0.01;  // mm² of end face per voxel
+            // The three parts of the year (semi-ring) or one (ring-porous rows).
+            auto part = [&](double f) { return rowsOnly ? 0 : f < v.band + 0.03 ? 0 : f < 0.55 ? 1 : 2; };
+            double measured[3] = {0, 0, 0}, expected[3] = {0, 0, 0}, below[3] = {0, 0, 0};
+            const double pi = kPi;
+            const openvdb::CoordBBox box = age->evalActiveVoxelBoundingBox();
+            double edgeAge = 1e9;
+            for (auto it = age->cbeginValueOn(); it; ++it) {
+                const double t = *it;
+                const openvdb::Coord ijk = it.getCoord();
+                if (ijk.x() == box.min().x() || ijk.x() == box.max().x() || ijk.z() == box.min().z() || ijk.z() == box.max().z())
+                    edgeAge = std::min(edgeAge, t);
+                if (t >= 2.9) continue;
+                for (int j = 1; j <= 2; ++j) below[j] += t < j ? cell : 0.0;
+                const double f = t - std::floor(t);
+                const int k = part(f);
+                measured[k] += vAcc.getValue(it.getCoord()) * cell;
+                if (!rowsOnly) {
+                    const double density = v.densityPerMm2 + (v.latewoodDensityPerMm2 - v.densityPerMm2) * f;
+                    const double mu = v.radiusMm + (v.latewoodRadiusMm - v.radiusMm) * f;
+                    expected[k] += density * pi * (mu * mu + v.radiusSdMm * v.radiusSdMm) * cell;
+                }
+            }
+            // The edge of the box is outside t = 2.9 everywhere: nothing of the face was cut off.
+            EXPECT_GE(edgeAge, 2.9);
+            const double disc = pi * (v.radiusMm * v.radiusMm + v.radiusSdMm * v.radiusSdMm);
+            double rows = 0;
+            for (int j = 1; j <= 2; ++j) rows += v.perMm * 2 * std::sqrt(pi * below[j]);
+            expected[0] += rows * disc;
+            const int parts = rowsOnly ? 1 : 3;
+            for (int k = 0; k < parts; ++k) {
+                EXPECT_NEAR(measured[k] / expected[k], 1.0, rowsOnly ? 0.08 : 0.10) << "part " << k;
+                std::cout << s.name << (rowsOnly ? " rows" : " part " + std::to_string(k)) << ": vessel area "
+                          << measured[k] << " mm², expected " << expected[k] << " (" << rows << " row vessels)\n";
+            }
+            ++checked;
+        }
+    }
+    EXPECT_GE(checked, 7);  // 6 ring-porous presets, and walnut twice
 }
 
 }  // namespace
