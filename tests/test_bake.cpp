@@ -583,9 +583,10 @@ TEST(NanoVdb, StatisticsAreMinMaxUnlessAllAreAskedFor) {
 // diffuse-porous preset: from a baked end slab's `vessel` grid (0.01 mm voxels, 4 × 4 mm) by
 // the Boolean-model estimator λ = −ln(1 − φ) / (π(μ² + σ²)), exact in expectation for a Poisson
 // process of discs whose radii have mean μ and deviation σ (overlapping vessels included),
-// within 12 % (1600 mm⁻² … 16 mm² of face hold 100–2000 vessels: 2.5–10 % Poisson noise).
+// within 12 % (1600 mm⁻² … 16 mm² of face hold 100–2000 vessels: 2.5–10 % Poisson noise);
+// a softwood's vessel grid is empty there.
 TEST(Species, EveryPresetsRingsAndPoresAreWhatItSays) {
-    int diffuse = 0;
+    int diffuse = 0, softwood = 0;
     for (const SpeciesInfo& s : speciesList()) {
         SCOPED_TRACE(s.name);
         const LogConfig c = test::config("xylo = 1\nspecies = \"" + s.name + "\"\n[log]\nlength_mm = 100\n[rings]\nyears = 30\n");
@@ -620,8 +621,7 @@ TEST(Species, EveryPresetsRingsAndPoresAreWhatItSays) {
         EXPECT_NEAR(sum / 4, w * juvenile, 0.10 * w * juvenile);
         std::cout << s.name << ": ring width " << sum / 4 << " mm, preset " << w * juvenile << "\n";
 
-        if (c.vessels.kind != VesselKind::Diffuse) continue;
-        ++diffuse;
+        if (c.vessels.kind != VesselKind::Diffuse && c.vessels.kind != VesselKind::None) continue;
         BakeOptions v = bakeOptionsFrom(c);
         v.voxelMm = 0.01;
         v.grids = {&attribute("vessel")};
@@ -632,12 +632,19 @@ TEST(Species, EveryPresetsRingsAndPoresAreWhatItSays) {
         const auto vessel = openvdb::gridConstPtrCast<openvdb::FloatGrid>(r.grids[0]);
         double occupied = 0;
         for (auto it = vessel->cbeginValueOn(); it; ++it) occupied += *it;
+        if (c.vessels.kind == VesselKind::None) {  // a softwood: not one pore on 16 mm² of end face
+            EXPECT_EQ(occupied, 0.0);
+            ++softwood;
+            continue;
+        }
+        ++diffuse;
         const double phi = occupied / (400.0 * 400.0);
         const double mu = c.vessels.radiusMm, sd = c.vessels.radiusSdMm;
         const double lambda = -std::log(1 - phi) / (kPi * (mu * mu + sd * sd));
         EXPECT_NEAR(lambda, c.vessels.densityPerMm2, 0.12 * c.vessels.densityPerMm2) << "phi " << phi;
     }
     EXPECT_GE(diffuse, 5);
+    EXPECT_GE(softwood, 4);
 }
 
 
