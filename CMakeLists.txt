@@ -53,6 +53,7 @@ find_package(GIF REQUIRED)
 # Fit plots (xylo_fit): cairo draws the curves and, through fontconfig, the text.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)  # content hashes and file digests of .vdb files
 # Part meshes (xylo_cut): CGAL's mesh processing (fairing and bounding boxes need Eigen), glTF.
 find_package(CGAL CONFIG REQUIRED)
 find_package(Eigen3 CONFIG REQUIRED)

@@ -5,7 +5,7 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build ccache pkg-config
   libopenvdb-dev libopenvdb-tools python3-openvdb libnanovdb-dev libboost-iostreams-dev
-  libtbb-dev libblosc-dev libopenexr-dev libimath-dev libjemalloc-dev
+  libtbb-dev libblosc-dev libopenexr-dev libimath-dev libjemalloc-dev libxxhash-dev
   libcgal-dev libgmp-dev libmpfr-dev libtet1.5-dev tetgen libtinygltf-dev libtinyobjloader-dev
   libceres-dev libeigen3-dev
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev

@@ -15,6 +15,13 @@ target_compile_definitions(xylo_model_tests PRIVATE XYLO_CONFIGS_DIR="${PROJECT_
                                                     XYLO_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 gtest_discover_tests(xylo_model_tests DISCOVERY_TIMEOUT 60)
 
+# .vdb integrity: hashes, verification, the child reader (xylo itself), stale temporaries.
+add_executable(xylo_integrity_tests test_integrity.cpp)
+target_link_libraries(xylo_integrity_tests PRIVATE xylo_bake GTest::gtest_main)
+target_compile_definitions(xylo_integrity_tests PRIVATE XYLO_BIN="$<TARGET_FILE:xylo>")
+add_dependencies(xylo_integrity_tests xylo)
+gtest_discover_tests(xylo_integrity_tests DISCOVERY_TIMEOUT 60)
+
 add_executable(xylo_bake_tests test_bake.cpp test_leaf_bake.cpp)
 target_link_libraries(xylo_bake_tests PRIVATE xylo_bake GTest::gtest_main)
 gtest_discover_tests(xylo_bake_tests DISCOVERY_TIMEOUT 60)

@@ -73,6 +73,7 @@ int runBake(const BakeArgs& a) {
     if (a.output.empty()) throw InputError("bake: expected -o OUT.vdb (or --dry-run)");
     requireMemory(est, options, available);
     checkWritable(a.output);
+    if (vdbFileEstimate(est.gridBytes) > 64e6) requireDiskSpace(a.output, vdbFileEstimate(est.gridBytes));
     if (!a.report.empty()) checkWritable(a.report);
     // --nanovdb: OUT.nvdb beside OUT.vdb.
     const std::string nanoPath = a.nanovdb ? nanoVdbPathFor(a.output) : "";

@@ -27,6 +27,7 @@ int runConvert(const ConvertArgs& a) {
     if (ext != ".nvdb") throw InputError("convert: -o " + a.output + ": expected a NanoVDB file name ending in .nvdb");
     checkWritable(a.output);
     VdbContents in = readVdb(a.input);
+    if (!in.note.empty()) std::cerr << "xylo: warning: " << a.input << ": unverifiable: " << in.note << "\n";
     openvdb::GridPtrVec grids;
     if (a.grids.empty()) {
         grids = in.grids;

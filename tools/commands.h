@@ -17,5 +17,7 @@ Runner addCut(CLI::App& app);
 Runner addConvert(CLI::App& app);
 Runner addSample(CLI::App& app);
 Runner addSpecies(CLI::App& app);
+Runner addVerify(CLI::App& app);
+Runner addCheckVdb(CLI::App& app);  ///< the hidden child reader of untrusted .vdb files
 
 }  // namespace xylo::cli

@@ -105,7 +105,7 @@ BakeFile bakeToFile(const LogConfig& config, const BakeOptions& o, const std::st
     const auto writeStart = std::chrono::steady_clock::now();
     if (o.progress) std::fprintf(stderr, "writing %s ...", path.c_str()), std::fflush(stderr);
     BakeFile out;
-    out.fileBytes = writeVdbAtomic(path, result.grids, result.metadata, o.interrupt);
+    out.fileBytes = writeVdbAtomic(path, result.grids, result.metadata, o.interrupt, &out.hashSeconds);
     if (o.progress) std::fprintf(stderr, "\r\033[K");
     out.writeSeconds = seconds(writeStart);
     if (!nanoPath.empty()) {
@@ -130,6 +130,7 @@ void writeBakeReport(const std::string& path, const std::string& output, const B
     j["setup_seconds"] = b.stats.setupSeconds;
     j["compute_seconds"] = b.stats.computeSeconds;
     j["write_seconds"] = b.writeSeconds;
+    j["hash_seconds"] = b.hashSeconds;  // of write_seconds: content hashes and file digest
     j["total_seconds"] = b.totalSeconds;
     j["estimated_bytes"] = estimatedBytes;
     if (!b.nano.written.empty())

@@ -92,6 +92,7 @@ struct BakeFile {
     std::vector<const Attribute*> grids;
     uint64_t fileBytes = 0;
     double writeSeconds = 0, totalSeconds = 0;
+    double hashSeconds = 0;  ///< of writeSeconds: the content hashes and the file digest
     NanoVdbFile nano;  ///< with a NanoVDB path: what was written there
 };
 

@@ -43,6 +43,8 @@ FileSummary summarizeVdb(const std::string& path) {
     std::error_code ec;
     f.fileBytes = std::filesystem::file_size(path, ec);
     f.units = "m";
+    f.integrity = contents.trust == VdbCheck::Verified ? "verified" : "unverifiable";
+    f.integrityNote = contents.trust == VdbCheck::Verified ? "content hash " + contents.contentHash : contents.note;
     for (auto it = contents.metadata->beginMeta(); it != contents.metadata->endMeta(); ++it) {
         f.metadata.emplace_back(it->first, it->second->str());
         if (it->first == "xylo:units") f.units = it->second->str();
@@ -84,6 +86,7 @@ std::string formatSummary(const FileSummary& f) {
     std::ostringstream os;
     os.setf(std::ios::fixed);
     os << f.path << ": " << f.grids.size() << " grids, " << f.fileBytes << " bytes, world units " << f.units << "\n";
+    os << "  integrity: " << f.integrity << " (" << f.integrityNote << ")\n";
     for (const GridSummary& g : f.grids) {
         os.precision(4);
         os << "  " << g.name << "  " << g.type << (g.half ? " (saved as half)" : "") << ", class " << g.gridClass;
@@ -119,6 +122,8 @@ nlohmann::json summaryToJson(const FileSummary& f) {
     j["path"] = f.path;
     j["file_bytes"] = f.fileBytes;
     j["units"] = f.units;
+    j["integrity"] = f.integrity;
+    j["integrity_note"] = f.integrityNote;
     j["metadata"] = nlohmann::json::object();
     for (const auto& [k, v] : f.metadata) j["metadata"][k] = v;
     j["grids"] = nlohmann::json::array();

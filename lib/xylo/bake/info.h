@@ -22,6 +22,8 @@ struct FileSummary {
     std::string path;
     uint64_t fileBytes = 0;
     std::string units;  ///< "m" or "mm" (xylo:units; "m" when missing)
+    std::string integrity;      ///< "verified" or "unverifiable" (vdb_io.h; damaged files throw)
+    std::string integrityNote;  ///< the content hash, or why it is unverifiable
     std::vector<std::pair<std::string, std::string>> metadata;
     std::vector<GridSummary> grids;
 };

@@ -1,8 +1,11 @@
-// Writing .vdb files whole or not at all, and reading them back with clear errors.
+// Writing .vdb files whole or not at all, with content hashes and a file digest, and reading
+// them back verified — or, when xylo cannot vouch for a file's bytes, checked first in a
+// separate process where a crash or a runaway allocation cannot take xylo down.
 #pragma once
 
 #include <atomic>
 #include <string>
+#include <vector>
 
 #include <openvdb/openvdb.h>
 
@@ -11,19 +14,60 @@
 namespace xylo {
 
 /// Writes the grids and file metadata to `path` atomically: a temporary file in the same
-/// folder, fsync'd, then renamed over `path`. On any failure the temporary is removed and an
-/// existing `path` is left as it was. If `interrupt` is set by the time the data is on disk,
-/// the temporary is removed and Interrupted thrown. Returns the file's size in bytes.
+/// folder, fsync'd, then renamed over `path`. Each grid and the file get their content hash
+/// (vdb_hash.h; the grids' metadata gain it) and the file its digest. On any failure the
+/// temporary is removed and an existing `path` is left as it was. If `interrupt` is set by
+/// the time the data is on disk, the temporary is removed and Interrupted thrown. A large file
+/// (over 64 MB expected) is refused first when its folder's file system lacks the space
+/// (vdbFileEstimate). Returns the file's size in bytes; `hashSeconds` (if given) receives the
+/// time the hashes and the digest took.
 uint64_t writeVdbAtomic(const std::string& path, const openvdb::GridPtrVec& grids, const openvdb::MetaMap& metadata,
-                        const std::atomic<bool>* interrupt = nullptr);
+                        const std::atomic<bool>* interrupt = nullptr, double* hashSeconds = nullptr);
 
-/// Opens and reads every grid of a .vdb; throws InputError for a missing, truncated or
-/// corrupt file.
+/// The expected size of a .vdb holding `gridBytes` of grids in memory: half of it (xylo's
+/// Blosc-compressed bakes come to 0.6 of their grids' memory; the file system's refusal, which
+/// is handled as any failed write, catches the rest).
+inline double vdbFileEstimate(double gridBytes) { return 0.5 * gridBytes; }
+
+/// What a check of a .vdb found.
+struct VdbCheck {
+    enum Verdict { Verified, Unverifiable, Damaged, Unreadable } verdict = Unreadable;
+    std::string message;      ///< one line: what was found (without the path)
+    std::string contentHash;  ///< the file's content hash, when verified
+    std::vector<std::string> grids;
+};
+const char* verdictName(VdbCheck::Verdict v);  ///< "verified", "unverifiable", "damaged", "unreadable"
+
+/// Checks a .vdb without keeping its grids; never throws for a bad file and never crashes
+/// on one. Verified: the file digest matches (the bytes are those xylo wrote) and every content
+/// hash matches what is read. Otherwise the file is read in a child process (memory and time
+/// limited): Damaged when it carries xylo's hashes and they do not match (naming the grid), or
+/// the reader crashed, ran out of its limits or failed on it; Unverifiable when it reads and has
+/// no xylo hashes (another tool wrote it).
+VdbCheck verifyVdb(const std::string& path);
+
+/// Reads every grid of a .vdb, verified as verifyVdb does; throws InputError naming the file
+/// (and the grid) for a missing, damaged or unreadable one. An unverifiable file is read (after
+/// the child process read it safely) with `trust` saying so.
 struct VdbContents {
     openvdb::GridPtrVec grids;
     openvdb::MetaMap::Ptr metadata;
+    VdbCheck::Verdict trust = VdbCheck::Unverifiable;  ///< Verified or Unverifiable
+    std::string contentHash;                           ///< when verified
+    std::string note;                                  ///< for an unverifiable file: why, one line (no path)
 };
 VdbContents readVdb(const std::string& path);
+
+/// The executable run as the reader helper (`EXE __check-vdb`): xylo itself. Set by the tests;
+/// empty → /proc/self/exe when that is named xylo.
+void setVdbCheckExecutable(const std::string& path);
+
+/// The helper's side (`xylo __check-vdb`): reads requests from standard input, one JSON object
+/// per line ({"path", "limit" bytes, "seconds"}), and for each forks a process that reads the
+/// file grid by grid under those limits and reports on standard output ({"reading": NAME}
+/// before each grid, then {"result": …}); then says how that process ended ({"ended", "exit",
+/// "signal"}). Returns 0 at the end of its input.
+int runVdbCheckHelper();
 
 /// Starts OpenVDB once (idempotent).
 void initVdb();

@@ -11,9 +11,23 @@ namespace xylo {
 /// file, and the path is not a folder. Throws InputError naming the path.
 void checkWritable(const std::string& path);
 
+/// "HOST-PID": what every temporary xylo makes carries in its name (".NAME.xylo-tmp-HOST-PID-N"
+/// files, ".xylo-cut-HOST-PID-XXXXXX" staging folders), so that one left by a killed process
+/// can be told from a live writer's.
+std::string temporaryTag();
+
+/// Removes the temporaries in `folder` whose writer, on this host, no longer runs (never a live
+/// process's, never another host's). Returns how many were removed.
+int removeStaleTemporaries(const std::string& folder);
+
+/// Throws InputError when the file system of `path`'s folder has less than `bytes` (and 5 %)
+/// free, with the estimate and what is free in the message; nothing when it cannot tell.
+void requireDiskSpace(const std::string& path, double bytes);
+
 /// A file that appears at its path only when complete: write to tempPath(), then commit()
 /// fsyncs it, renames it over the path and fsyncs the folder. Destroyed uncommitted, it removes
-/// the temporary, so a failure leaves an existing file at the path as it was.
+/// the temporary, so a failure leaves an existing file at the path as it was. The first
+/// AtomicFile of a process in a folder removes the folder's stale temporaries.
 class AtomicFile {
 public:
     explicit AtomicFile(std::string path);

@@ -80,7 +80,8 @@ class Staging {
 public:
     /// A new folder of its own (mkdtemp: never one that exists, so never another run's).
     explicit Staging(const fs::path& outDir) {
-        std::string tmpl = (outDir / ".xylo-cut-XXXXXX").string();
+        removeStaleTemporaries(outDir.string());
+        std::string tmpl = (outDir / (".xylo-cut-" + temporaryTag() + "-XXXXXX")).string();
         if (!mkdtemp(tmpl.data()))
             throw RuntimeError(outDir.string() + ": cannot make a staging folder in it: " + std::strerror(errno));
         mDir = tmpl;

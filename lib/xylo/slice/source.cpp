@@ -37,6 +37,7 @@ class VdbSource final : public SliceSource {
 public:
     explicit VdbSource(const std::string& path) : mPath(path) {
         VdbContents c = readVdb(path);
+        if (!c.note.empty()) mNote = path + ": unverifiable: " + c.note;
         std::string units = "m";
         if (auto m = c.metadata->getMetadata<openvdb::StringMetadata>("xylo:units")) units = m->value();
         if (auto m = c.metadata->getMetadata<openvdb::StringMetadata>("xylo:config")) mConfig = m->value();
@@ -82,6 +83,7 @@ public:
         return a.components() == 1 ? mFloat.count(a.name) > 0 : mVec.count(a.name) > 0;
     }
     std::string description() const override { return "vdb " + mPath; }
+    const std::string& note() const { return mNote; }  ///< why the file is unverifiable, or empty
     std::string configToml() const override { return mConfig; }
     BoxMm bounds() const override { return mBounds; }
 
@@ -146,6 +148,7 @@ public:
     }
 
 private:
+    std::string mNote;
     std::string mPath, mConfig;
     double mMmPerUnit = 1000;
     WorldUp mUp = WorldUp::Y;
@@ -174,7 +177,9 @@ OpenedSource openSliceSource(const std::string& path, const std::vector<std::str
     if (ext == ".vdb") {
         if (!patches.empty() || !sets.empty() || !species.empty())
             throw InputError("--set/--patch/--species: only a .toml source can be changed; a .vdb is already baked");
-        out.source = vdbSource(path);
+        auto vdb = std::make_unique<VdbSource>(path);
+        if (!vdb->note().empty()) out.warnings.push_back(vdb->note());
+        out.source = std::move(vdb);
         out.plane = makePlane(request, out.source->bounds());
     } else if (ext == ".toml") {
         ConfigSources src;

@@ -42,7 +42,7 @@ std::unique_ptr<SliceSource> vdbSource(const std::string& path);
 struct OpenedSource {
     std::unique_ptr<SliceSource> source;
     SlicePlane plane;
-    std::vector<std::string> warnings;  ///< the config's keys that have no effect
+    std::vector<std::string> warnings;  ///< the config's keys that have no effect; an unverifiable .vdb
 };
 /// `path` ending in .toml: a config (`patches` merged over it and `sets`, "key=value" as --set
 /// gives them, applied, as `xylo bake` takes them), its field's tables bounded by the plane's

@@ -1,0 +1,53 @@
+// `xylo verify FILE.vdb... [--json]`: is each file what xylo wrote? And the hidden reader
+// helper `xylo __check-vdb` that verify, info, slice and convert run files whose bytes xylo
+// cannot vouch for through (vdb_io.h).
+#include <iostream>
+
+#include <nlohmann/json.hpp>
+
+#include "commands.h"
+#include "xylo/bake/vdb_io.h"
+
+namespace xylo::cli {
+
+Runner addVerify(CLI::App& app) {
+    auto* cmd = app.add_subcommand(
+        "verify", "Check .vdb files against their content hashes and file digest: verified, unverifiable "
+                  "(no hash: another tool wrote it), damaged or unreadable. Exit 0 when all are verified, 1 when "
+                  "some are unverifiable, 2 when any is damaged or unreadable");
+    auto paths = std::make_shared<std::vector<std::string>>();
+    auto json = std::make_shared<bool>(false);
+    cmd->add_option("FILE", *paths, "one or more .vdb files")->required();
+    cmd->add_flag("--json", *json, "print a JSON array, one object per file");
+    return [paths, json] {
+        int code = 0;
+        nlohmann::json all = nlohmann::json::array();
+        for (const std::string& p : *paths) {
+            const VdbCheck c = verifyVdb(p);
+            code = std::max(code, c.verdict == VdbCheck::Verified ? 0 : c.verdict == VdbCheck::Unverifiable ? 1 : 2);
+            if (*json) {
+                all.push_back({{"file", p},
+                               {"verdict", verdictName(c.verdict)},
+                               {"message", c.message},
+                               {"content_hash", c.contentHash},
+                               {"grids", c.grids}});
+            } else {
+                std::cout << p << ": " << verdictName(c.verdict);
+                if (c.verdict == VdbCheck::Verified)
+                    std::cout << " (" << c.grids.size() << " grids, content hash " << c.contentHash << ")\n";
+                else
+                    std::cout << ": " << c.message << "\n";
+            }
+        }
+        if (*json) std::cout << all.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
+        return code;
+    };
+}
+
+Runner addCheckVdb(CLI::App& app) {
+    auto* cmd = app.add_subcommand("__check-vdb", "");  // internal; an empty group hides it
+    cmd->group("");
+    return [] { return runVdbCheckHelper(); };
+}
+
+}  // namespace xylo::cli
