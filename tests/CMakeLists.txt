@@ -41,6 +41,11 @@ find_program(XYLO_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 add_test(NAME cli COMMAND ${XYLO_SYSTEM_PYTHON} -m unittest -v test_cli test_slice_cli test_fit_cli test_cut_cli test_figures test_blender
          WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 set_tests_properties(cli PROPERTIES ENVIRONMENT "XYLO_BIN=$<TARGET_FILE:xylo>;PYTHONDONTWRITEBYTECODE=1" TIMEOUT 600)
+# Damaged files never accepted, killed bakes leave no debris (issue 17): beside the CLI suite, so
+# that CTest runs the two at once.
+add_test(NAME reliability COMMAND ${XYLO_SYSTEM_PYTHON} -m unittest -v test_reliability
+         WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/cli)
+set_tests_properties(reliability PROPERTIES ENVIRONMENT "XYLO_BIN=$<TARGET_FILE:xylo>;PYTHONDONTWRITEBYTECODE=1" TIMEOUT 900)
 
 add_executable(xylo_slice_tests test_slice.cpp)
 target_link_libraries(xylo_slice_tests PRIVATE xylo_slice xylo_image GTest::gtest_main)

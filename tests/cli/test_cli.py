@@ -907,8 +907,9 @@ class InfoErrors(XyloTestCase):
         for _ in range(5):
             run = self.xylo("info", "cut.vdb", limit_resources=True)
             outcomes.append((run.rc, run.err_bytes, run.err[:100]))
+        # xylo's own file, cut: its digest says so before any reader is asked.
         bad = [o for o in outcomes
-               if o[0] != 2 or o[1] >= 4000 or "bad_alloc" in o[2] or "cut.vdb: not a readable .vdb file" not in o[2]]
+               if o[0] != 2 or o[1] >= 4000 or "bad_alloc" in o[2] or "cut.vdb: damaged: " not in o[2]]
         self.assertEqual(bad, [], "(exit, stderr bytes, stderr start) of the runs that did not refuse cleanly "
                                   "within 1 GB of memory and 1 MB of output (exit -25: SIGXFSZ)")
 

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <filesystem>
 #include <functional>
+#include <fstream>
 #include <iostream>
 #include <mutex>
 
@@ -17,6 +18,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 #include <nlohmann/json.hpp>
+#include <openvdb/io/Stream.h>
 
 #include "xylo/bake/vdb_hash.h"
 #include "xylo/core/atomic_file.h"
@@ -85,7 +87,21 @@ struct Parsed {
     openvdb::MetaMap::Ptr metadata;
 };
 
-/// OpenVDB's reader, grid by grid (`before` is told each grid's name first).
+/// A file whose bytes are those xylo wrote, in its own order of grids (OpenVDB's stream reader;
+/// a stream that throws at its end, should a file still end early).
+Parsed parseVouched(const std::string& path) {
+    initVdb();
+    Parsed p;
+    std::ifstream in(path, std::ios::binary);
+    in.exceptions(std::ios::failbit | std::ios::badbit | std::ios::eofbit);
+    openvdb::io::Stream stream(in, /*delayLoad=*/false);
+    p.metadata = stream.getMetadata();
+    p.grids = *stream.getGrids();
+    return p;
+}
+
+/// OpenVDB's file reader, grid by grid (`before` is told each grid's name first), in name
+/// order: how the reader process reads a file xylo cannot vouch for, and then xylo too.
 Parsed parse(const std::string& path, const std::function<void(const std::string&)>& before = {}) {
     initVdb();
     Parsed p;
@@ -344,7 +360,7 @@ VdbCheck check(const std::string& path, Parsed* keep) {
         // The bytes are those xylo wrote: read them here.
         Parsed p;
         try {
-            p = parse(path);
+            p = parseVouched(path);
         } catch (const std::exception& e) {
             c.verdict = VdbCheck::Damaged;
             return c.message = "its digest matches but OpenVDB cannot read it (" + shortened(e.what()) + ")", c;
@@ -377,7 +393,7 @@ VdbCheck check(const std::string& path, Parsed* keep) {
     if (r.contains("error")) {
         c.verdict = digest.status == DigestCheck::Mismatch ? VdbCheck::Damaged : VdbCheck::Unreadable;
         const std::string what = r["error"].is_string() ? r["error"].get<std::string>() : "?";
-        c.message = digestSays + "OpenVDB cannot read it" + where + " (" + shortened(what) + ")";
+        c.message = digestSays + "not a readable .vdb file (OpenVDB fails" + where + ": " + shortened(what) + ")";
         return c;
     }
     for (const auto& g : r.value("grids", nlohmann::json::array())) c.grids.push_back(g.get<std::string>());
@@ -458,7 +474,10 @@ int runVdbCheckHelper() {
         std::cout.flush();
         const pid_t pid = ::fork();
         if (pid == 0) {
-            const rlimit as{limit, limit}, core{0, 0};
+            rlimit as{};  // the limit, or the one this process was given if that is lower
+            ::getrlimit(RLIMIT_AS, &as);
+            as.rlim_cur = std::min<rlim_t>(as.rlim_cur, limit);
+            const rlimit core{0, 0};
             ::setrlimit(RLIMIT_AS, &as);
             ::setrlimit(RLIMIT_CORE, &core);
             ::alarm(seconds);  // SIGALRM ends a reader that hangs
