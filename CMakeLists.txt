@@ -12,6 +12,16 @@ endif()
 
 option(XYLO_BUILD_TESTS "Build the test suite" ON)
 option(XYLO_BUILD_BENCH "Build the benchmarks" ON)
+# libFuzzer targets in tests/fuzz (clang; scripts/fuzz.sh): every library instrumented for the
+# fuzzer and built with ASan and UBSan.
+option(XYLO_FUZZ "Build the libFuzzer targets (clang)" OFF)
+if(XYLO_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "XYLO_FUZZ needs clang (CXX=clang++): libFuzzer is clang's")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # Link-time optimisation: the field's inner loop calls into the model's parts (rings, grain,
 # cells, vessels, rays) for every voxel, and seen whole the program inlines and specialises
@@ -77,4 +87,7 @@ if(XYLO_BUILD_TESTS)
 endif()
 if(XYLO_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(XYLO_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

@@ -11,6 +11,7 @@ packages=(
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
   libpng-dev libgif-dev libcairo2-dev fonts-dejavu-core
   libgtest-dev libbenchmark-dev
+  clang libclang-rt-14-dev
   python3-numpy python3-pil
   calculix-ccx python3-meshio
   blender

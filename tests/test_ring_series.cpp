@@ -104,6 +104,25 @@ TEST(RingSeries, AMalformedLineIsRefusedWithItsNumber) {
     std::ofstream(prose.path()) << "AB      1960   100   100\n\nthis is not a ring-width line\n";
     EXPECT_THAT(messageOf([&] { readRingWidths(prose.path()); }), HasSubstr(":3: expected a core ID in columns 1–8"));
     EXPECT_THAT(messageOf([&] { readRingWidths(kData + "none.rwl"); }), HasSubstr("none.rwl: cannot read"));
+    // Found by tests/fuzz/fuzz_rings: a number of more digits than a long holds threw
+    // std::out_of_range from std::stol (exit 1, "stol") instead of naming the line.
+    const test::TempPath huge("huge.rwl");
+    std::ofstream(huge.path()) << "FI0" << std::string(125, '5') << "   999   1010 -9999\n";
+    EXPECT_THAT(messageOf([&] { readRingWidths(huge.path()); }), HasSubstr("huge.rwl:1: "));
+    // Also found by it: a year that leaves a gap of millions of years asked for gigabytes to
+    // fill it.
+    const test::TempPath gap("gap.csv");
+    std::ofstream(gap.path()) << "year,A\n1904,0.1\n190511904,0.2\n";
+    EXPECT_THAT(messageOf([&] { readRingWidths(gap.path()); }), HasSubstr("gap.csv:3: core A would span the years 1904–190511904"));
+    // And: the mean of cores over 58 000 years copied every core once a year (minutes; now
+    // linear). Its values: B alone where A is not measured, the two's mean where both are.
+    const test::TempPath longCsv("long.csv");
+    std::ofstream(longCsv.path()) << "year,A,B\n1901,1.0,\n1914,,1.5\n59905,1.1,1.6\n";
+    const RingSeries mean = selectRingSeries(readRingWidths(longCsv.path()), "mean");
+    ASSERT_EQ(mean.widthsMm.size(), 59905u - 1901u + 1u);
+    EXPECT_DOUBLE_EQ(mean.widthsMm[0], 1.0);                 // 1901: A alone
+    EXPECT_DOUBLE_EQ(mean.widthsMm[1914 - 1901], 1.5);       // 1914: B alone
+    EXPECT_DOUBLE_EQ(mean.widthsMm.back(), (1.1 + 1.6) / 2);  // 59905: both
 }
 
 TEST(RingSeries, EarlywoodAndLatewoodAsAPairOrAsSuffixedCores) {

@@ -37,6 +37,7 @@ std::optional<long> parseInteger(const std::string& text) {
     if (i == t.size()) return std::nullopt;
     for (size_t k = i; k < t.size(); ++k)
         if (!std::isdigit(static_cast<unsigned char>(t[k]))) return std::nullopt;
+    if (t.size() - i > 9) return std::nullopt;  // no year or width has ten digits (and stol would throw)
     return std::stol(t);
 }
 
@@ -60,6 +61,16 @@ std::vector<std::string> readLines(const std::string& path) {
         lines.push_back(line);
     }
     return lines;
+}
+
+/// A core from `first` to `last` spans at most kMaxSpanYears (the oldest trees measured are under
+/// 5000 years; a log grown from a series has at most 100000 rings): past that a year is a typo,
+/// and filling the gap would ask for gigabytes. Found by tests/fuzz/fuzz_rings.
+constexpr long kMaxSpanYears = 100000;
+void requireSpan(const std::string& where, const std::string& id, long first, long last) {
+    if (last - first > kMaxSpanYears)
+        throw InputError(where + "core " + id + " would span the years " + std::to_string(first) + "–" +
+                         std::to_string(last) + ": over " + std::to_string(kMaxSpanYears) + " years (a mistyped year?)");
 }
 
 std::string show(const std::string& s) { return "\"" + (s.size() > 40 ? s.substr(0, 40) + "…" : s) + "\""; }
@@ -153,6 +164,7 @@ RingWidthFile readTucson(const std::string& path, const std::vector<std::string>
         if (t.year < expected)
             throw InputError(where + "core " + t.id + ": the line starts at " + std::to_string(t.year) +
                              ", but its widths already reach " + std::to_string(expected - 1) + " (years must increase)");
+        requireSpan(where, core.id, core.firstYear, t.year + static_cast<long>(t.values.size()));
         while (core.firstYear + static_cast<long>(core.widthsMm.size()) < t.year) core.widthsMm.push_back(kNaN);
         for (long v : t.values) {
             if (stopped[it->second]) break;
@@ -222,6 +234,7 @@ RingWidthFile readCsv(const std::string& path, const std::vector<std::string>& l
         for (size_t c = 1; c < cells.size(); ++c) {
             RingCore& core = f.cores[c - 1];
             core.firstYear = static_cast<int>(first);
+            requireSpan(where, core.id, first, *year);
             while (first + static_cast<long>(core.widthsMm.size()) < *year) core.widthsMm.push_back(kNaN);
             const std::string v = lower(cells[c]);
             if (v.empty() || v == "na" || v == "nan") {
@@ -284,8 +297,9 @@ Years meanOf(const std::vector<const RingCore*>& cores) {
     for (int y = lo; y <= hi; ++y) {
         double sum = 0;
         int n = 0;
-        for (const RingCore* c : cores) {
-            const double w = yearsOf(*c).at(y);
+        for (const RingCore* c : cores) {  // the core's width that year, read in place
+            const long i = static_cast<long>(y) - c->firstYear;
+            const double w = i >= 0 && i < static_cast<long>(c->widthsMm.size()) ? c->widthsMm[static_cast<size_t>(i)] : kNaN;
             if (std::isfinite(w)) sum += w, ++n;
         }
         m.v.push_back(n ? sum / n : kNaN);
