@@ -5,7 +5,7 @@
   `xylo verify` in one run, and a sample of them by `xylo info` and `xylo slice`: no signal, no
   hang, and not one accepted — each is refused by the reader or by the hashes.
 - Kills: a bake over an existing good file killed by SIGKILL at 24 moments (through its work
-  and its writing): the good file survives byte for byte each time, and after the next
+  and its writing; up to 60 tries, as a bake may finish before its moment): the good file survives byte for byte each time, and after the next
   successful command in the folder no temporary is left.
 
 Run with Debian's interpreter:
@@ -175,12 +175,15 @@ class Kills(unittest.TestCase):
             self.assertEqual(r.returncode, 0, r.stderr)
             good = (out / "log.vdb").read_bytes()
             rng = random.Random(23)
-            kills, finished, left = 0, 0, set()
+            kills, finished, attempts, left = 0, 0, 0, set()
             # Kill moments spread over the whole bake, a third of them in its last 40 % (the
-            # writing, where a temporary exists).
-            moments = [rng.uniform(0.02, 0.6) * whole for _ in range(16)] + \
-                      [rng.uniform(0.6, 0.98) * whole for _ in range(8)]
-            for at in moments:
+            # writing, where a temporary exists), as fractions of the fastest bake seen so far
+            # (the first run of a fresh build is the slowest).
+            while kills < 24 and attempts < 60:
+                attempts += 1
+                fraction = rng.uniform(0.6, 0.95) if attempts % 3 == 0 else rng.uniform(0.02, 0.6)
+                at = fraction * whole
+                began = time.monotonic()
                 proc = subprocess.Popen([XYLO, "bake", "slow.toml", "-o", "out/log.vdb", "-q"], cwd=tmp,
                                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
                 time.sleep(at)
@@ -190,13 +193,14 @@ class Kills(unittest.TestCase):
                 rc = proc.wait(timeout=120)
                 if rc == 0:  # it finished first: the new file is the good one now
                     finished += 1
+                    whole = min(whole, time.monotonic() - began)
                     good = (out / "log.vdb").read_bytes()
                     self.assertEqual(run(["verify", "out/log.vdb"], tmp).returncode, 0)
                 else:
                     self.assertEqual(rc, -signal.SIGKILL)
                     self.assertEqual((out / "log.vdb").read_bytes(), good, f"killed at {at:.2f} s: the file changed")
                 left.update(temporaries(out))
-            print(f"\n{kills} kills over a {whole:.1f} s bake ({finished} bakes finished first); "
+            print(f"\n{kills} kills over a {whole:.1f} s bake ({finished} of {attempts} bakes finished first); "
                   f"{len(left)} temporaries left behind by them")
             self.assertGreaterEqual(kills, 20)
             self.assertGreater(len(left), 0, "no kill hit the writing: the test did not test the clean-up")
