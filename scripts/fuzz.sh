@@ -18,6 +18,7 @@ mkdir -p build-fuzz/artifacts
 for t in "${targets[@]}"; do
   seeds=tests/fuzz/corpus/${t#fuzz_}
   work=build-fuzz/corpus/${t#fuzz_}
+  [ -d "$seeds" ] || { echo "fuzz.sh: $t has no seed corpus at $seeds" >&2; exit 2; }
   mkdir -p "$work"
   cp -n "$seeds"/* "$work"/ 2>/dev/null || true
   echo "fuzz.sh: $t for ${seconds} s from $(ls "$seeds" | wc -l) seeds"
