@@ -6,6 +6,23 @@ import zlib
 from pathlib import Path
 
 
+# A bake of a few seconds (for the SIGINT and SIGKILL tests): 20 rings, 100 mm, 0.3 mm voxels.
+SLOW = """\
+xylo = 1
+seed = 3
+
+[log]
+length_mm = 100
+
+[rings]
+years = 20
+width_mm = 2
+
+[bake]
+voxel_mm = 0.3
+"""
+
+
 def xylo_binary():
     """The xylo binary named by $XYLO_BIN, as an absolute path; a clear error if it is not one."""
     path = os.environ.get("XYLO_BIN")

@@ -19,7 +19,7 @@ import tomllib
 import unittest
 from dataclasses import dataclass
 from pathlib import Path
-from cli_util import xylo_binary
+from cli_util import SLOW, xylo_binary
 
 try:
     import numpy as np
@@ -37,7 +37,7 @@ def setUpModule():
 
 # ---------------------------------------------------------------------------------------
 # Configs. All tiny: a 5-year log of 2 mm rings (radius 10 mm), 10 mm long, 1 mm voxels,
-# about 3 k voxels, except SLOW, which takes a few seconds (for the SIGINT tests).
+# about 3 k voxels (SLOW, in cli_util, takes a few seconds: for the SIGINT tests).
 
 TINY = """\
 xylo = 1
@@ -153,20 +153,6 @@ region_mm = [-5, 0, -5, 5, 10, 5]
 """
 
 # ~19 M voxels: about 4 s on 2 cores here (3 s compute, 1 s write).
-SLOW = """\
-xylo = 1
-seed = 3
-
-[log]
-length_mm = 100
-
-[rings]
-years = 20
-width_mm = 2
-
-[bake]
-voxel_mm = 0.3
-"""
 
 DEFAULT_GRIDS = {"density", "color", "reflectance", "fiber", "age"}
 VESSELS_ON = ["--set", "vessels.kind=diffuse", "--set", "vessels.radius_mm=0.1", "--set", "vessels.density_per_mm2=2"]

@@ -22,7 +22,7 @@ import time
 import unittest
 from pathlib import Path
 
-from cli_util import xylo_binary
+from cli_util import SLOW, xylo_binary
 
 XYLO = None
 
@@ -53,21 +53,6 @@ length_years = 2
 voxel_mm = 1
 """
 
-# A bake of a few seconds (for the kills): 20 rings, 100 mm, 0.3 mm voxels.
-SLOW = """\
-xylo = 1
-seed = 3
-
-[log]
-length_mm = 100
-
-[rings]
-years = 20
-width_mm = 2
-
-[bake]
-voxel_mm = 0.3
-"""
 
 
 def setUpModule():

@@ -24,15 +24,6 @@ double availableMemoryBytes() {
     return 0;
 }
 
-std::string formatBytes(double b) {
-    char buf[64];
-    if (b >= 1e9) std::snprintf(buf, sizeof buf, "%.2f GB", b / 1e9);
-    else if (b >= 1e6) std::snprintf(buf, sizeof buf, "%.1f MB", b / 1e6);
-    else if (b >= 1e3) std::snprintf(buf, sizeof buf, "%.1f kB", b / 1e3);
-    else std::snprintf(buf, sizeof buf, "%.0f B", b);
-    return buf;
-}
-
 void requireMemory(const BakeEstimate& est, const BakeOptions& o, double available) {
     if (available > 0 && est.totalBytes > available)
         throw InputError("bake needs about " + formatBytes(est.totalBytes) + " (" + std::to_string(est.activeVoxels) +

@@ -5,6 +5,7 @@
 #include <cstdint>
 
 #include "xylo/bake/bake.h"
+#include "xylo/core/format.h"  // formatBytes
 
 namespace xylo {
 
@@ -26,7 +27,5 @@ void requireMemory(const BakeEstimate& estimate, const BakeOptions& options, dou
 /// Memory the machine can give now (MemAvailable), bytes; 0 if unknown.
 double availableMemoryBytes();
 
-/// "1.23 GB" style.
-std::string formatBytes(double bytes);
 
 }  // namespace xylo

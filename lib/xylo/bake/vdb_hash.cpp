@@ -9,7 +9,6 @@
 #include <type_traits>
 
 #include <fcntl.h>
-#include <sys/stat.h>
 #include <unistd.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -192,9 +191,6 @@ public:
     explicit FileBytes(const std::string& path, int flags = O_RDONLY) : mPath(path) {
         mFd = ::open(path.c_str(), flags);
         if (mFd < 0) throw InputError(path + ": cannot open: " + std::strerror(errno));
-        struct stat st {};
-        if (::fstat(mFd, &st) != 0) throw InputError(path + ": cannot stat: " + std::strerror(errno));
-        mSize = static_cast<uint64_t>(st.st_size);
         ::posix_fadvise(mFd, 0, 0, POSIX_FADV_SEQUENTIAL);
     }
     ~FileBytes() {
@@ -257,7 +253,6 @@ public:
 private:
     std::string mPath;
     int mFd = -1;
-    uint64_t mSize = 0;
 };
 
 }  // namespace

@@ -274,13 +274,16 @@ std::string coreList(const RingWidthFile& f) {
 }
 
 /// A year-indexed series: values from `first` on, NaN where not measured.
+/// The width of `year` in widths starting at `first`; NaN outside them.
+double widthIn(int first, const std::vector<double>& widths, int year) {
+    const long i = static_cast<long>(year) - first;
+    return i >= 0 && i < static_cast<long>(widths.size()) ? widths[static_cast<size_t>(i)] : kNaN;
+}
+
 struct Years {
     int first = 0;
     std::vector<double> v;
-    double at(int year) const {
-        const long i = static_cast<long>(year) - first;
-        return i >= 0 && i < static_cast<long>(v.size()) ? v[static_cast<size_t>(i)] : kNaN;
-    }
+    double at(int year) const { return widthIn(first, v, year); }
     int last() const { return first + static_cast<int>(v.size()) - 1; }
 };
 
@@ -297,9 +300,8 @@ Years meanOf(const std::vector<const RingCore*>& cores) {
     for (int y = lo; y <= hi; ++y) {
         double sum = 0;
         int n = 0;
-        for (const RingCore* c : cores) {  // the core's width that year, read in place
-            const long i = static_cast<long>(y) - c->firstYear;
-            const double w = i >= 0 && i < static_cast<long>(c->widthsMm.size()) ? c->widthsMm[static_cast<size_t>(i)] : kNaN;
+        for (const RingCore* c : cores) {  // read in place (a Years of the core would copy it)
+            const double w = widthIn(c->firstYear, c->widthsMm, y);
             if (std::isfinite(w)) sum += w, ++n;
         }
         m.v.push_back(n ? sum / n : kNaN);

@@ -15,6 +15,7 @@
 #include <unistd.h>
 
 #include "xylo/core/error.h"
+#include "xylo/core/format.h"
 
 namespace xylo {
 
@@ -123,15 +124,9 @@ void requireDiskSpace(const std::string& path, double bytes) {
     struct statvfs st {};
     if (bytes <= 0 || ::statvfs(parentOf(path).c_str(), &st) != 0) return;  // unknown: the write will say
     const double free = static_cast<double>(st.f_bavail) * static_cast<double>(st.f_frsize);
-    if (free < bytes * 1.05) {
-        auto gb = [](double b) {
-            char buf[32];
-            std::snprintf(buf, sizeof buf, b >= 1e9 ? "%.2f GB" : "%.1f MB", b >= 1e9 ? b / 1e9 : b / 1e6);
-            return std::string(buf);
-        };
-        throw InputError(path + ": not enough disk space: the file needs about " + gb(bytes) +
-                         " (estimated), and the file system of " + parentOf(path) + " has " + gb(free) + " free");
-    }
+    if (free < bytes * 1.05)
+        throw InputError(path + ": not enough disk space: the file needs about " + formatBytes(bytes) +
+                         " (estimated), and the file system of " + parentOf(path) + " has " + formatBytes(free) + " free");
 }
 
 AtomicFile::AtomicFile(std::string path) : mPath(std::move(path)), mTemp(temporaryPath(mPath)) {

@@ -8,6 +8,16 @@
 
 namespace xylo {
 
+/// "1.23 GB", "4.5 MB", "12.0 kB", "512 B".
+inline std::string formatBytes(double b) {
+    char buf[64];
+    if (b >= 1e9) std::snprintf(buf, sizeof buf, "%.2f GB", b / 1e9);
+    else if (b >= 1e6) std::snprintf(buf, sizeof buf, "%.1f MB", b / 1e6);
+    else if (b >= 1e3) std::snprintf(buf, sizeof buf, "%.1f kB", b / 1e3);
+    else std::snprintf(buf, sizeof buf, "%.0f B", b);
+    return buf;
+}
+
 /// Shortest text that reads back as the same double ("0.2", "1e-05", "300").
 inline std::string formatNumber(double value) {
     if (std::isnan(value)) return "nan";
