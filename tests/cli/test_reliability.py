@@ -5,11 +5,13 @@
   `xylo verify` in one run, and a sample of them by `xylo info` and `xylo slice`: no signal, no
   hang, and not one accepted — each is refused by the reader or by the hashes.
 - Kills: a bake over an existing good file killed by SIGKILL at 24 moments (through its work
-  and its writing; up to 60 tries, as a bake may finish before its moment): the good file survives byte for byte each time, and after the next
-  successful command in the folder no temporary is left.
+  and its writing; up to 60 tries, as a bake may finish before its moment): each time the file
+  is either the good one byte for byte or, when the kill came after the rename, a new one that
+  verifies — never a part of one — and after the next successful command in the folder no
+  temporary is left.
 
 Run with Debian's interpreter:
-  XYLO_BIN=build/tools/xylo /usr/bin/python3 -m unittest -v tests/cli/test_reliability.py
+  XYLO_BIN=$PWD/build/tools/xylo PYTHONPATH=tests/cli /usr/bin/python3 -m unittest -v test_reliability
 """
 
 import json
@@ -160,7 +162,7 @@ class Kills(unittest.TestCase):
             self.assertEqual(r.returncode, 0, r.stderr)
             good = (out / "log.vdb").read_bytes()
             rng = random.Random(23)
-            kills, finished, attempts, left = 0, 0, 0, set()
+            kills, finished, committed, attempts, left = 0, 0, 0, 0, set()
             # Kill moments spread over the whole bake, a third of them in its last 40 % (the
             # writing, where a temporary exists), as fractions of the fastest bake seen so far
             # (the first run of a fresh build is the slowest).
@@ -183,10 +185,18 @@ class Kills(unittest.TestCase):
                     self.assertEqual(run(["verify", "out/log.vdb"], tmp).returncode, 0)
                 else:
                     self.assertEqual(rc, -signal.SIGKILL)
-                    self.assertEqual((out / "log.vdb").read_bytes(), good, f"killed at {at:.2f} s: the file changed")
+                    now = (out / "log.vdb").read_bytes()
+                    if now != good:
+                        # Killed after the rename, before the process ended (the report, the exit):
+                        # the new file is complete, never a part of one.
+                        committed += 1
+                        r = run(["verify", "out/log.vdb"], tmp)
+                        self.assertEqual(r.returncode, 0, f"killed at {at:.2f} s: the file changed and "
+                                                          f"does not verify: {r.stdout}{r.stderr}")
+                        good = now
                 left.update(temporaries(out))
             print(f"\n{kills} kills over a {whole:.1f} s bake ({finished} of {attempts} bakes finished first); "
-                  f"{len(left)} temporaries left behind by them")
+                  f"{committed} killed after their rename, {len(left)} temporaries left behind by them")
             self.assertGreaterEqual(kills, 20)
             self.assertGreater(len(left), 0, "no kill hit the writing: the test did not test the clean-up")
             # The next successful command in the folder removes every dead writer's temporary.
