@@ -15,12 +15,33 @@ option(XYLO_BUILD_BENCH "Build the benchmarks" ON)
 # libFuzzer targets in tests/fuzz (clang; scripts/fuzz.sh): every library instrumented for the
 # fuzzer and built with ASan and UBSan.
 option(XYLO_FUZZ "Build the libFuzzer targets (clang)" OFF)
+# Sanitizer builds (scripts/sanitize.sh): "address,undefined" (ASan + UBSan, g++ or clang) or
+# "thread" (TSan). Every report stops the program (no recovery), so a test that provokes one fails.
+# jemalloc stays out of them (the sanitizers bring their own allocator), and the .vdb reader child
+# has its time limit but no address-space limit (ASan and TSan reserve terabytes of shadow memory).
+set(XYLO_SANITIZE "" CACHE STRING "Sanitizers for the whole build: address,undefined or thread")
+if(XYLO_FUZZ AND XYLO_SANITIZE STREQUAL "")
+  set(XYLO_SANITIZE "address,undefined" CACHE STRING "" FORCE)
+endif()
+if(XYLO_FUZZ AND NOT XYLO_SANITIZE STREQUAL "address,undefined")
+  message(FATAL_ERROR "XYLO_FUZZ goes with XYLO_SANITIZE=address,undefined, not '${XYLO_SANITIZE}'")
+endif()
+if(NOT XYLO_SANITIZE STREQUAL "")
+  if(NOT XYLO_SANITIZE MATCHES "^(address,undefined|thread)$")
+    message(FATAL_ERROR "XYLO_SANITIZE: 'address,undefined' or 'thread', not '${XYLO_SANITIZE}'")
+  endif()
+  add_compile_options(-fsanitize=${XYLO_SANITIZE} -fno-omit-frame-pointer -g)
+  if(XYLO_SANITIZE STREQUAL "address,undefined")
+    add_compile_options(-fno-sanitize-recover=undefined)
+  endif()
+  add_link_options(-fsanitize=${XYLO_SANITIZE})
+  add_compile_definitions(XYLO_SANITIZED=1)
+endif()
 if(XYLO_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "XYLO_FUZZ needs clang (CXX=clang++): libFuzzer is clang's")
   endif()
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -g)
-  add_link_options(-fsanitize=address,undefined)
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 # Link-time optimisation: the field's inner loop calls into the model's parts (rings, grain,
@@ -72,7 +93,11 @@ find_package(tinyobjloader CONFIG REQUIRED)  # an OBJ's UVs (CGAL's reader drops
 # OpenVDB recommends a concurrent allocator; a bake allocates hundreds of thousands of leaf
 # nodes from several threads. Linked into the programs (xylo and the benchmark's reference
 # tool alike), it replaces malloc process-wide.
-find_library(XYLO_JEMALLOC NAMES jemalloc REQUIRED)
+if(XYLO_SANITIZE STREQUAL "")
+  find_library(XYLO_JEMALLOC NAMES jemalloc REQUIRED)
+else()
+  set(XYLO_JEMALLOC "")
+endif()
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 # Same voxels on every machine: no fused multiply-add contraction (baseline x86-64 has none, and

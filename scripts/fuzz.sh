@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets (tests/fuzz, clang with ASan and UBSan) into build-fuzz/ and runs
+# Builds the libFuzzer targets (tests/fuzz, clang with ASan and UBSan) into build-asan/ and runs
 # each for SECONDS (default 300) from its seed corpus in tests/fuzz/corpus/TARGET, which it
-# never changes: the run grows a copy in build-fuzz/corpus/TARGET. A crash, a leak, a sanitizer
-# report or a broken property stops with its input in build-fuzz/artifacts/ and exit 1; make
+# never changes: the run grows a copy in build-asan/corpus/TARGET. A crash, a leak, a sanitizer
+# report or a broken property stops with its input in build-asan/artifacts/ and exit 1; make
 # each one a regression test (and add its input to the seed corpus).
 #   bash scripts/fuzz.sh [SECONDS] [TARGET...]     e.g. scripts/fuzz.sh 3600 fuzz_rings
 set -euo pipefail
@@ -11,24 +11,23 @@ seconds=${1:-300}
 shift || true
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=(fuzz_config fuzz_rings fuzz_vdb_digest)
-CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DXYLO_FUZZ=ON \
-  -DXYLO_BUILD_TESTS=OFF -DXYLO_BUILD_BENCH=OFF -DXYLO_LTO=OFF >/dev/null
-cmake --build build-fuzz -j"$(nproc)" --target "${targets[@]}"
-mkdir -p build-fuzz/artifacts
+bash scripts/sanitize.sh address --configure  # build-asan/: shared with the ASan + UBSan test build
+cmake --build build-asan -j"$(nproc)" --target "${targets[@]}"
+mkdir -p build-asan/artifacts
 for t in "${targets[@]}"; do
   seeds=tests/fuzz/corpus/${t#fuzz_}
-  work=build-fuzz/corpus/${t#fuzz_}
+  work=build-asan/corpus/${t#fuzz_}
   [ -d "$seeds" ] || { echo "fuzz.sh: $t has no seed corpus at $seeds" >&2; exit 2; }
   mkdir -p "$work"
   cp -n "$seeds"/* "$work"/ 2>/dev/null || true
   echo "fuzz.sh: $t for ${seconds} s from $(ls "$seeds" | wc -l) seeds"
-  if ! build-fuzz/tests/fuzz/"$t" -max_total_time="$seconds" -max_len=16384 -timeout=10 -rss_limit_mb=2048 \
-        -artifact_prefix=build-fuzz/artifacts/"$t"- -print_final_stats=1 "$work" "$seeds" \
-        > build-fuzz/"$t".log 2>&1; then
-    grep -E "ERROR|SUMMARY|Test unit written" build-fuzz/"$t".log | head -5 >&2
-    echo "fuzz.sh: $t failed; its input is in build-fuzz/artifacts/ and the log in build-fuzz/$t.log" >&2
+  if ! build-asan/tests/fuzz/"$t" -max_total_time="$seconds" -max_len=16384 -timeout=10 -rss_limit_mb=2048 \
+        -artifact_prefix=build-asan/artifacts/"$t"- -print_final_stats=1 "$work" "$seeds" \
+        > build-asan/"$t".log 2>&1; then
+    grep -E "ERROR|SUMMARY|Test unit written" build-asan/"$t".log | head -5 >&2
+    echo "fuzz.sh: $t failed; its input is in build-asan/artifacts/ and the log in build-asan/$t.log" >&2
     exit 1
   fi
-  grep -E "^stat::number_of_executed_units" build-fuzz/"$t".log | sed "s/^/  /" || true
+  grep -E "^stat::number_of_executed_units" build-asan/"$t".log | sed "s/^/  /" || true
 done
 echo "fuzz.sh: no failure in ${#targets[@]} targets"

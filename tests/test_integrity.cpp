@@ -105,7 +105,9 @@ TEST(ContentHash, HalfFloatsHashAsTheyAreSaved) {
     EXPECT_EQ(c.verdict, VdbCheck::Verified) << c.message;
     // Rounded to half, a float grid's hash is not the full-precision one's.
     for (size_t i = 0; i < r.grids.size(); ++i)
-        if (r.grids[i]->saveFloatAsHalf()) EXPECT_NE(gridContentHash(*r.grids[i]), gridContentHash(*full.grids[i]));
+        if (r.grids[i]->saveFloatAsHalf()) {
+            EXPECT_NE(gridContentHash(*r.grids[i]), gridContentHash(*full.grids[i]));
+        }
 }
 
 TEST(ContentHash, AVoxelATileTheTransformOrMetadataChangeIt) {

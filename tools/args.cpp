@@ -35,6 +35,12 @@ Vec3d parseVec3(const std::string& text, const std::string& option) {
     return {v[0], v[1], v[2]};
 }
 
+void requireExtension(const std::string& path, const std::string& extension, const std::string& option,
+                      const std::string& what) {
+    if (path.size() <= extension.size() || path.compare(path.size() - extension.size(), extension.size(), extension) != 0)
+        throw InputError(option + " " + path + ": expected " + what + ", a name ending in " + extension);
+}
+
 std::string tomlArray(const std::vector<double>& values) {
     std::string out = "[";
     for (size_t i = 0; i < values.size(); ++i) out += (i ? ", " : "") + formatNumber(values[i]);

@@ -16,6 +16,12 @@ namespace xylo::cli {
 std::vector<double> parseNumbers(const std::string& text, size_t count, const std::string& option,
                                  const std::string& what);
 Vec3d parseVec3(const std::string& text, const std::string& option);
+
+/// Refuses an output name that does not end in `extension` (".vdb", ".exr", ...; the case
+/// matters): "OPTION PATH: expected WHAT, a name ending in EXTENSION" — xylo writes what the
+/// option says, whatever the name, so a wrong name is a mistake to catch before any work.
+void requireExtension(const std::string& path, const std::string& extension, const std::string& option,
+                      const std::string& what);
 /// The numbers as a TOML array ("[1, 2, 3]"), for overrides.
 std::string tomlArray(const std::vector<double>& values);
 

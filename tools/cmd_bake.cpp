@@ -71,6 +71,7 @@ int runBake(const BakeArgs& a) {
         return 0;
     }
     if (a.output.empty()) throw InputError("bake: expected -o OUT.vdb (or --dry-run)");
+    requireExtension(a.output, ".vdb", "-o", "an OpenVDB file (--nanovdb adds the .nvdb)");
     requireMemory(est, options, available);
     checkWritable(a.output);
     if (vdbFileEstimate(est.gridBytes) > 64e6) requireDiskSpace(a.output, vdbFileEstimate(est.gridBytes));

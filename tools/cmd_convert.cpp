@@ -23,8 +23,7 @@ struct ConvertArgs {
 
 int runConvert(const ConvertArgs& a) {
     if (a.output.empty()) throw InputError("convert: expected -o OUT.nvdb");
-    const std::string ext = a.output.size() >= 5 ? a.output.substr(a.output.size() - 5) : "";
-    if (ext != ".nvdb") throw InputError("convert: -o " + a.output + ": expected a NanoVDB file name ending in .nvdb");
+    requireExtension(a.output, ".nvdb", "-o", "a NanoVDB file");
     checkWritable(a.output);
     VdbContents in = readVdb(a.input);
     if (!in.note.empty()) std::cerr << "xylo: warning: " << a.input << ": unverifiable: " << in.note << "\n";

@@ -4,6 +4,7 @@
 
 #include <glog/logging.h>
 
+#include "args.h"
 #include "commands.h"
 #include "xylo/core/atomic_file.h"  // checkWritable
 #include "xylo/core/error.h"
@@ -48,13 +49,17 @@ int runFit(const FitArgs& a) {
     const auto model = fitModelFromName(a.model);
     if (!model) throw InputError("--model: expected spiral, wavy, wavy+spiral, interlocked or auto, got " + a.model);
     if (!(a.outlierSigma > 0)) throw InputError("--outlier-sigma: expected a number > 0");
-    if (!a.output.empty()) checkWritable(a.output);
+    if (!a.output.empty()) {
+        requireExtension(a.output, ".toml", "-o", "the TOML fragment of the fitted grain");
+        checkWritable(a.output);
+    }
     if (!a.plot.empty()) {
         checkPlotPath(a.plot);
         checkWritable(a.plot);
     }
     if (!a.saveProfile.empty()) {
         if (a.image.empty()) throw InputError("fit: --save-profile writes the profile measured in an --image");
+        requireExtension(a.saveProfile, ".csv", "--save-profile", "a profile CSV");
         checkWritable(a.saveProfile);
     }
 

@@ -25,7 +25,12 @@ struct SampleArgs {
 int runSample(const SampleArgs& a) {
     if (a.at.empty()) throw InputError("sample: expected --at x,y,z (mm, log frame; repeatable)");
     std::vector<Vec3d> points;
-    for (const std::string& s : a.at) points.push_back(parseVec3(s, "--at"));
+    for (const std::string& s : a.at) {
+        points.push_back(parseVec3(s, "--at"));
+        const Vec3d& p = points.back();
+        if (!(std::fabs(p.x) <= 1e7 && std::fabs(p.y) <= 1e7 && std::fabs(p.z) <= 1e7))
+            throw InputError("--at: expected a point in mm with each coordinate within ±1e7 (10 km), got " + s);
+    }
     double voxelMm = 0;
     if (!a.voxel.empty()) {
         voxelMm = parseNumbers(a.voxel, 1, "--voxel", "a size in mm")[0];

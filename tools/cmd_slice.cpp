@@ -40,6 +40,9 @@ std::string stemOf(const std::string& path) {
 int runSlice(const SliceArgs& a) {
     if (a.output.empty() && a.png.empty() && a.lic.empty())
         throw InputError("slice: expected an output: -o OUT.exr, --png OUT.png or --lic OUT.png");
+    if (!a.output.empty()) requireExtension(a.output, ".exr", "-o", "the EXR of the slice's data (--png for a picture)");
+    if (!a.png.empty()) requireExtension(a.png, ".png", "--png", "a PNG picture");
+    if (!a.lic.empty()) requireExtension(a.lic, ".png", "--lic", "a PNG picture");
     for (const std::string* out : {&a.output, &a.png, &a.lic, &a.report})
         if (!out->empty()) checkWritable(*out);
 
@@ -128,6 +131,11 @@ int runSlice(const SliceArgs& a) {
             throw InputError("--sweep: expected a whole number of steps in [2, 1000], got " + formatNumber(s[2]));
         for (const Vec3d& l : sweepLights(plane, s[0], s[1], sweepSteps)) o.lights.push_back(l);
     }
+
+    if (a.delay < 0 || a.delay > 65535)
+        throw InputError("--delay: expected a GIF frame delay in 1/100 s in [0, 65535], got " + std::to_string(a.delay));
+    if (a.licLength < 0 || a.licLength > 4096)
+        throw InputError("--lic-length: expected a half length in pixels in [0, 4096], got " + std::to_string(a.licLength));
 
     o.interrupt = installInterruptHandler();
     const SliceResult r = slice(source, o);

@@ -474,11 +474,15 @@ int runVdbCheckHelper() {
         std::cout.flush();
         const pid_t pid = ::fork();
         if (pid == 0) {
+#if !XYLO_SANITIZED  // a sanitizer's shadow memory is terabytes of address space already
             rlimit as{};  // the limit, or the one this process was given if that is lower
             ::getrlimit(RLIMIT_AS, &as);
             as.rlim_cur = std::min<rlim_t>(as.rlim_cur, limit);
-            const rlimit core{0, 0};
             ::setrlimit(RLIMIT_AS, &as);
+#else
+            (void)limit;
+#endif
+            const rlimit core{0, 0};
             ::setrlimit(RLIMIT_CORE, &core);
             ::alarm(seconds);  // SIGALRM ends a reader that hangs
             reportOn(path);

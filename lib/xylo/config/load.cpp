@@ -11,6 +11,7 @@
 #include "xylo/config/attributes.h"
 #include "xylo/config/ring_series.h"
 #include "xylo/config/toml_reader.h"
+#include "xylo/core/atomic_file.h"
 #include "xylo/core/error.h"
 
 namespace xylo {
@@ -33,10 +34,7 @@ toml::table parseText(std::string_view text, const std::string& sourceName) {
 }
 
 toml::table parseFile(const std::string& path) {
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(path, ec))
-        throw InputError(path + ": cannot read: " +
-                         (std::filesystem::exists(path, ec) ? "not a regular file" : "no such file"));
+    checkReadable(path);
     try {
         return toml::parse_file(path);
     } catch (const toml::parse_error& e) {

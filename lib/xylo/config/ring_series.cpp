@@ -4,11 +4,13 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <limits>
 #include <optional>
 #include <sstream>
 
+#include "xylo/core/atomic_file.h"
 #include "xylo/core/error.h"
 #include "xylo/core/format.h"
 
@@ -53,8 +55,9 @@ std::optional<double> parseDecimal(const std::string& text) {
 }
 
 std::vector<std::string> readLines(const std::string& path) {
+    checkReadable(path);
     std::ifstream in(path, std::ios::binary);
-    if (!in) throw InputError(path + ": cannot read the ring widths (no such file?)");
+    if (!in) throw InputError(path + ": cannot read: " + std::strerror(errno));
     std::vector<std::string> lines;
     for (std::string line; std::getline(in, line);) {
         if (!line.empty() && line.back() == '\r') line.pop_back();

@@ -74,6 +74,17 @@ void fsyncPath(const std::string& path, bool directory) {
 
 }  // namespace
 
+void checkReadable(const std::string& path) {
+    std::error_code ec;
+    const fs::file_status st = fs::status(path, ec);
+    const char* why = !fs::exists(st)           ? "no such file"
+                      : fs::is_directory(st)    ? "is a folder; expected a file"
+                      : !fs::is_regular_file(st) ? "not a regular file"
+                                                 : nullptr;
+    if (why) throw InputError(path + ": cannot read: " + why);
+    if (::access(path.c_str(), R_OK) != 0) throw InputError(path + ": cannot read: " + std::strerror(errno));
+}
+
 void checkWritable(const std::string& path) {
     if (path.empty()) throw InputError("output: expected a file path");
     std::error_code ec;

@@ -7,6 +7,10 @@
 
 namespace xylo {
 
+/// Checks that an input file can be read: it exists, is a regular file (not a folder, a device
+/// or a pipe) and this process may read it. Throws InputError "PATH: cannot read: REASON".
+void checkReadable(const std::string& path);
+
 /// Checks, before any work, that `path` can be written: its folder exists and accepts a new
 /// file, and the path is not a folder. Throws InputError naming the path.
 void checkWritable(const std::string& path);

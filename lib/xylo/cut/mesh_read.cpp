@@ -16,6 +16,7 @@
 #include <tiny_gltf.h>
 #include <tiny_obj_loader.h>
 
+#include "xylo/core/atomic_file.h"
 #include "xylo/core/error.h"
 #include "xylo/cut/mesh_soup.h"
 
@@ -29,8 +30,7 @@ std::string lowerExtension(const std::string& path) {
 }
 
 std::string readWholeFile(const std::string& path) {
-    std::error_code ec;
-    if (!std::filesystem::exists(path, ec)) throw InputError(path + ": no such file");
+    checkReadable(path);
     std::ifstream in(path, std::ios::binary);
     if (!in) throw InputError(path + ": cannot open: " + std::strerror(errno));
     std::ostringstream bytes;

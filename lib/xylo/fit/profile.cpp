@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -34,8 +35,9 @@ std::vector<std::string> split(const std::string& line) {
 }  // namespace
 
 Profile readProfileCsv(const std::string& path, std::optional<double> ringWidthMm) {
+    checkReadable(path);
     std::ifstream in(path);
-    if (!in) throw InputError(path + ": cannot read the profile (no such file, or not readable)");
+    if (!in) throw InputError(path + ": cannot read: " + std::strerror(errno));
     if (ringWidthMm && !(*ringWidthMm > 1e-6 && *ringWidthMm < 1e6))
         throw InputError("--ring-width: expected a ring width in mm between 1e-6 and 1e6, got " +
                          formatNumber(*ringWidthMm));

@@ -117,9 +117,7 @@ void writeExr(const std::string& path, const ImageF& image, const ImageAttribute
 }
 
 ImageF readExr(const std::string& path, ImageAttributes* attributes, const std::vector<std::string>* only) {
-    std::error_code ec;
-    if (!fs::exists(path, ec)) throw InputError(path + ": no such file");
-    if (!fs::is_regular_file(path, ec)) throw InputError(path + ": not a regular file");
+    checkReadable(path);
     bool tiled = false, deep = false;
     if (!Imf::isOpenExrFile(path.c_str(), tiled, deep))
         throw InputError(path + ": not an OpenEXR file (no EXR magic number)");

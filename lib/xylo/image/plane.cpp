@@ -129,6 +129,17 @@ std::optional<SlicePlane> planeFromAttributes(const ImageAttributes& attrs, int 
 
 SlicePlane makePlane(const PlaneRequest& q, const BoxMm& log) {
     SlicePlane p;
+    // Numbers first: a NaN height or azimuth would make a plane of NaNs that no check below sees.
+    auto finite = [](const std::optional<double>& v, const char* option, const char* expected) {
+        if (v && !(std::fabs(*v) < 1e7))
+            throw InputError(std::string(option) + ": expected " + expected + ", got " + formatNumber(*v));
+    };
+    finite(q.height, "--height", "a height in mm");
+    finite(q.azimuthDeg, "--azimuth", "an angle in degrees");
+    finite(q.distanceMm, "--distance", "a distance in mm");
+    if (q.angleDeg && !(*q.angleDeg >= 0 && *q.angleDeg <= 90))
+        throw InputError("--angle: expected degrees in [0, 90] (0 = radial, 90 = tangential), got " +
+                         formatNumber(*q.angleDeg));
     const double radius = std::max(log.hi.x, log.hi.z);
     const double lengthMm = log.hi.y - log.lo.y;
     const double height = q.height.value_or(0.5 * (log.lo.y + log.hi.y));
@@ -161,7 +172,6 @@ SlicePlane makePlane(const PlaneRequest& q, const BoxMm& log) {
         // radial plane (angle 0) toward the tangential one (90°) about the tree axis.
         const double distance = q.distanceMm.value_or(0.5 * radius);
         const double angle = (q.preset == "tangential" ? 90.0 : q.angleDeg.value_or(45.0)) * kDeg;
-        if (!(std::fabs(distance) < 1e7)) throw InputError("--distance: expected a distance in mm");
         origin = rHat * distance + Vec3d{0, height, 0};
         normal = thetaHat * std::cos(angle) + rHat * std::sin(angle);
         defaultH = std::min(lengthMm, 2 * radius);
@@ -174,6 +184,8 @@ SlicePlane makePlane(const PlaneRequest& q, const BoxMm& log) {
     }
     if (q.origin) origin = *q.origin;
     if (q.normal) normal = *q.normal;
+    if (!(std::fabs(origin.x) < 1e7 && std::fabs(origin.y) < 1e7 && std::fabs(origin.z) < 1e7))
+        throw InputError("--origin: expected a point in mm, got " + vecText(origin));
 
     if (!(length(normal) > 1e-12) || !std::isfinite(length(normal)))
         throw InputError("--normal: expected a non-zero direction, got " + vecText(normal));

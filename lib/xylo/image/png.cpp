@@ -190,9 +190,7 @@ std::vector<uint8_t> encodePng(int width, int height, const uint8_t* rgb, bool s
 }
 
 std::vector<uint8_t> readPng(const std::string& path, int& width, int& height) {
-    std::error_code ec;
-    if (!fs::exists(path, ec)) throw InputError(path + ": no such file");
-    if (!fs::is_regular_file(path, ec)) throw InputError(path + ": not a regular file");
+    checkReadable(path);
     PngState st{};
     st.fp = std::fopen(path.c_str(), "rb");
     if (!st.fp) throw InputError(path + ": cannot open: " + std::strerror(errno));
