@@ -38,7 +38,7 @@ gtest_discover_tests(xylo_shade_tests DISCOVERY_TIMEOUT 60)
 
 # The command line, through the built binary (Debian's python3 sees python3-openvdb).
 find_program(XYLO_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
-add_test(NAME cli COMMAND ${XYLO_SYSTEM_PYTHON} -m unittest -v test_cli test_slice_cli test_fit_cli test_cut_cli test_figures test_blender
+add_test(NAME cli COMMAND ${XYLO_SYSTEM_PYTHON} -m unittest -v test_cli test_slice_cli test_fit_cli test_cut_cli test_figures test_blender test_bad_input
          WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 set_tests_properties(cli PROPERTIES ENVIRONMENT "XYLO_BIN=$<TARGET_FILE:xylo>;PYTHONDONTWRITEBYTECODE=1" TIMEOUT 600)
 # Damaged files never accepted, killed bakes leave no debris (issue 17): beside the CLI suite, so

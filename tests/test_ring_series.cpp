@@ -154,6 +154,13 @@ TEST(RingSeries, CsvAsTreeRingToolsExportIt) {
     const test::TempPath bad("bad.csv");
     std::ofstream(bad.path()) << "year,A\n1901,1.2\n1902,wide\n";
     EXPECT_THAT(messageOf([&] { readRingWidths(bad.path()); }), HasSubstr("bad.csv:3: column A: expected a width in mm"));
+    // A width beyond a metre is refused where it stands (it used to reach the bake, which then
+    // blamed bake.voxel_mm for the log it made).
+    std::ofstream(bad.path()) << "year,A\n1901,1.2\n1902,1e300\n";
+    EXPECT_THAT(messageOf([&] { readRingWidths(bad.path()); }),
+                HasSubstr("bad.csv:3: column A: expected a width in mm (>= 0 and at most 1000, or empty / NA), got \"1e300\""));
+    std::ofstream(bad.path()) << "year,A\n1901,1.2\n1902,1000\n";
+    EXPECT_EQ(readRingWidths(bad.path()).cores[0].widthsMm[1], 1000.0);
 }
 
 // A config naming a series: the widths become the rings (years their count, width_mm their

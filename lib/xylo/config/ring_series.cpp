@@ -202,6 +202,10 @@ std::vector<std::string> splitCsv(const std::string& line) {
     return cells;
 }
 
+// A ring a metre wide is no tree's: a CSV value beyond it is a mistake (a unit, a column), not a
+// measurement. (A Tucson field has six digits of 0.01 mm at most.)
+constexpr double kMaxCsvWidthMm = 1000;
+
 RingWidthFile readCsv(const std::string& path, const std::vector<std::string>& lines) {
     RingWidthFile f;
     f.path = path;
@@ -245,9 +249,9 @@ RingWidthFile readCsv(const std::string& path, const std::vector<std::string>& l
                 continue;
             }
             const auto w = parseDecimal(cells[c]);
-            if (!w || *w < 0)
-                throw InputError(where + "column " + header[c] + ": expected a width in mm (>= 0, or empty / NA), got " +
-                                 show(cells[c]));
+            if (!w || *w < 0 || *w > kMaxCsvWidthMm)
+                throw InputError(where + "column " + header[c] +
+                                 ": expected a width in mm (>= 0 and at most 1000, or empty / NA), got " + show(cells[c]));
             core.widthsMm.push_back(*w);
         }
         previous = year;

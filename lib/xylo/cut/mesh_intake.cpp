@@ -424,7 +424,7 @@ void repair(PartWork& work, const Findings& found, const MeshIntakeOptions& opti
         }
         const size_t n = found.holes.size();
         part.repairs.push_back("filled " + std::to_string(n) + (n == 1 ? " hole (" : " holes (") +
-                               std::to_string(triangles) + " triangles" +
+                               std::to_string(triangles) + (triangles == 1 ? " triangle" : " triangles") +
                                (unfaired ? ", " + std::to_string(unfaired) + " left unfaired" : "") + ")");
         orientOutward(mesh, cleaning);
     } else {
@@ -490,6 +490,8 @@ std::string sizeWarning(const MeshPart& part, const std::string& where, double m
     return text + advice;
 }
 
+constexpr double kFarMm = 1e7;  // 10 km
+
 MeshIntake intakeSoup(PolygonSoup soup, const std::string& where, const MeshIntakeOptions& options) {
     MeshIntake intake;
     intake.pointsRead = soup.points.size();
@@ -517,6 +519,15 @@ MeshIntake intakeSoup(PolygonSoup soup, const std::string& where, const MeshInta
 
     for (Vec3d& p : soup.points) p *= options.mmPerUnit;
     const SourceIndex source(soup);
+    // A face's corner beyond 10 km is no furniture's (a stray point no face uses is dropped by
+    // cleaning): said here, before it makes the part "flat" or its bounding box overflow.
+    for (const auto& polygon : soup.polygons)
+        for (size_t v : polygon) {
+            const Vec3d& p = soup.points[v];
+            if (!(std::fabs(p.x) <= kFarMm && std::fabs(p.y) <= kFarMm && std::fabs(p.z) <= kFarMm))
+                throw InputError(where + ": " + source.vertexName(v) + " is at (" + num(p.x) + ", " + num(p.y) + ", " +
+                                 num(p.z) + ") mm, beyond 10 km: check the file's units (--mesh-units) or that vertex");
+        }
     // The file's UVs, if any, to be found again by position once the parts are made.
     const std::vector<std::vector<Vec2d>> fileUvs = std::move(soup.polygonUvs);
     const std::string uvsNotRead = soup.uvsNotRead;
