@@ -30,9 +30,15 @@ if(NOT XYLO_SANITIZE STREQUAL "")
   if(NOT XYLO_SANITIZE MATCHES "^(address,undefined|thread)$")
     message(FATAL_ERROR "XYLO_SANITIZE: 'address,undefined' or 'thread', not '${XYLO_SANITIZE}'")
   endif()
-  add_compile_options(-fsanitize=${XYLO_SANITIZE} -fno-omit-frame-pointer -g)
+  # Line tables are all a sanitizer's report needs, at a fraction of full debug information's
+  # compile time (-g doubles it for OpenVDB's templates).
+  add_compile_options(-fsanitize=${XYLO_SANITIZE} -fno-omit-frame-pointer
+                      $<IF:$<CXX_COMPILER_ID:Clang>,-gline-tables-only,-g1>)
   if(XYLO_SANITIZE STREQUAL "address,undefined")
     add_compile_options(-fno-sanitize-recover=undefined)
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")  # TBB's idioms that UBSan reports (see the file)
+      add_compile_options(-fsanitize-ignorelist=${PROJECT_SOURCE_DIR}/cmake/ubsan-ignorelist.txt)
+    endif()
   endif()
   add_link_options(-fsanitize=${XYLO_SANITIZE})
   add_compile_definitions(XYLO_SANITIZED=1)

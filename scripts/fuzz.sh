@@ -10,7 +10,7 @@ cd "$(dirname "$0")/.."
 seconds=${1:-300}
 shift || true
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(fuzz_config fuzz_rings fuzz_vdb_digest)
+[ ${#targets[@]} -gt 0 ] || targets=(fuzz_config fuzz_rings fuzz_profile fuzz_image fuzz_mesh fuzz_vdb_digest fuzz_vdb_read)
 bash scripts/sanitize.sh address --configure  # build-asan/: shared with the ASan + UBSan test build
 cmake --build build-asan -j"$(nproc)" --target "${targets[@]}"
 mkdir -p build-asan/artifacts
@@ -21,7 +21,11 @@ for t in "${targets[@]}"; do
   mkdir -p "$work"
   cp -n "$seeds"/* "$work"/ 2>/dev/null || true
   echo "fuzz.sh: $t for ${seconds} s from $(ls "$seeds" | wc -l) seeds"
-  if ! build-asan/tests/fuzz/"$t" -max_total_time="$seconds" -max_len=16384 -timeout=10 -rss_limit_mb=2048 \
+  # A hang is a finding, except where xylo bounds it itself: the .vdb reader child has an alarm
+  # of 30 s (vdb_io.cpp), which a libFuzzer timeout must not pre-empt.
+  timeout=10
+  [ "$t" = fuzz_vdb_read ] && timeout=70
+  if ! build-asan/tests/fuzz/"$t" -max_total_time="$seconds" -max_len=16384 -timeout="$timeout" -rss_limit_mb=2048 \
         -artifact_prefix=build-asan/artifacts/"$t"- -print_final_stats=1 "$work" "$seeds" \
         > build-asan/"$t".log 2>&1; then
     grep -E "ERROR|SUMMARY|Test unit written" build-asan/"$t".log | head -5 >&2

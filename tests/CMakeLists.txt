@@ -22,6 +22,11 @@ target_compile_definitions(xylo_integrity_tests PRIVATE XYLO_BIN="$<TARGET_FILE:
 add_dependencies(xylo_integrity_tests xylo)
 gtest_discover_tests(xylo_integrity_tests DISCOVERY_TIMEOUT 60)
 
+# A bake's content hash, printed: the same in every build and for every thread count
+# (scripts/sanitize.sh and scripts/test.sh compare the normal build's with the sanitized ones').
+add_executable(bake_hash bake_hash.cpp)
+target_link_libraries(bake_hash PRIVATE xylo_bake)
+
 add_executable(xylo_bake_tests test_bake.cpp test_leaf_bake.cpp)
 target_link_libraries(xylo_bake_tests PRIVATE xylo_bake GTest::gtest_main)
 gtest_discover_tests(xylo_bake_tests DISCOVERY_TIMEOUT 60)
@@ -66,8 +71,11 @@ target_link_libraries(xylo_image_profile_tests PRIVATE xylo_fit xylo_slice xylo_
 gtest_discover_tests(xylo_image_profile_tests DISCOVERY_TIMEOUT 60)
 
 # Part meshes: intake (read, clean, check, repair; CGAL inside xylo_cut) and cutting.
-add_executable(xylo_mesh_tests test_mesh_intake.cpp)
-target_link_libraries(xylo_mesh_tests PRIVATE xylo_cut GTest::gtest_main)
+# The intake alone (its object library, without the rest of xylo_cut: the quick sanitizer run
+# in CI builds it so).
+add_executable(xylo_mesh_tests test_mesh_intake.cpp $<TARGET_OBJECTS:xylo_mesh_intake>)
+target_link_libraries(xylo_mesh_tests PRIVATE xylo_bake CGAL::CGAL TinyGLTF::TinyGLTF tinyobjloader::tinyobjloader
+                                              GTest::gtest_main)
 gtest_discover_tests(xylo_mesh_tests DISCOVERY_TIMEOUT 60)
 add_executable(xylo_cut_tests test_cut.cpp)
 target_link_libraries(xylo_cut_tests PRIVATE xylo_cut GTest::gmock GTest::gtest_main)

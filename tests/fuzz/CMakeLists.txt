@@ -20,5 +20,6 @@ xylo_fuzz_target(fuzz_profile)
 target_link_libraries(fuzz_profile PRIVATE xylo_fit)
 xylo_fuzz_target(fuzz_image)
 target_link_libraries(fuzz_image PRIVATE xylo_fit xylo_image)
-xylo_fuzz_target(fuzz_mesh)
-target_link_libraries(fuzz_mesh PRIVATE xylo_cut)
+# The mesh intake's objects alone, without the rest of xylo_cut (a shorter build in CI).
+xylo_fuzz_target(fuzz_mesh $<TARGET_OBJECTS:xylo_mesh_intake>)
+target_link_libraries(fuzz_mesh PRIVATE xylo_bake CGAL::CGAL TinyGLTF::TinyGLTF tinyobjloader::tinyobjloader)

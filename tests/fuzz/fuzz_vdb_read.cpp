@@ -17,8 +17,10 @@
 #include "xylo/core/error.h"
 
 // The helper's children run under ASan without an address-space limit (vdb_io.cpp): ASan's own
-// cap on one allocation stands in for it, and an allocation refused returns null (bad_alloc).
-extern "C" const char* __asan_default_options() { return "max_allocation_size_mb=2048:allocator_may_return_null=1"; }
+// cap on one allocation stands in for it (the inputs are at most 16 kB; a grid they hold needs
+// far less, while a damaged count that asks for gigabytes would have the child fill them for
+// seconds), and an allocation refused returns null (bad_alloc).
+extern "C" const char* __asan_default_options() { return "max_allocation_size_mb=256:allocator_may_return_null=1"; }
 
 extern "C" int LLVMFuzzerInitialize(int* argc, char*** argv) {
     if (*argc >= 2 && std::string((*argv)[1]) == "__check-vdb") std::exit(xylo::runVdbCheckHelper());

@@ -4,12 +4,20 @@
 # in a child process, never libtet: tet_mesh.cpp) with per-element material axes (fe_mesh.cpp). Linked by the command line and the
 # cut tests only. Surface textures (surface_texture.cpp): UV atlases and texels baked from the field, written as
 # glTF (gltf_out.cpp), OBJ + MTL + PNG and OpenEXR maps (obj_out.cpp).
-add_library(xylo_cut STATIC
+# The mesh intake (read, clean, check, repair) as objects of its own, so that the fuzz target of
+# the mesh readers (tests/fuzz/fuzz_mesh.cpp) links it without the rest of cutting.
+add_library(xylo_mesh_intake OBJECT
   mesh.cpp
-  shapes.cpp
   mesh_intake.cpp
   mesh_read.cpp
-  mesh_rebuild.cpp
+  mesh_rebuild.cpp)
+target_link_libraries(xylo_mesh_intake PUBLIC xylo_bake PRIVATE CGAL::CGAL Eigen3::Eigen TinyGLTF::TinyGLTF
+                                                                 tinyobjloader::tinyobjloader)
+target_compile_definitions(xylo_mesh_intake PRIVATE CGAL_EIGEN3_ENABLED)
+set_target_properties(xylo_mesh_intake PROPERTIES INTERPROCEDURAL_OPTIMIZATION OFF)
+add_library(xylo_cut STATIC
+  $<TARGET_OBJECTS:xylo_mesh_intake>
+  shapes.cpp
   obb.cpp
   placement.cpp
   part_bake.cpp

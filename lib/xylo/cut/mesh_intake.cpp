@@ -502,6 +502,12 @@ MeshIntake intakeSoup(PolygonSoup soup, const std::string& where, const MeshInta
         throw InputError(where + ": no faces (" + std::to_string(soup.points.size()) +
                          " points): a point cloud is not a part");
 
+    // Faces naming missing points first: the index of where things are (SourceIndex) follows them.
+    for (size_t f = 0; f < soup.polygons.size(); ++f)
+        for (size_t v : soup.polygons[f])
+            if (v >= soup.points.size())
+                throw InputError(where + ": face " + std::to_string(f) + " refers to vertex " + std::to_string(v) +
+                                 " (0-based), but the file has " + std::to_string(soup.points.size()) + " vertices");
     const SourceIndex rawNames(soup);  // for the first checks, before scaling
     for (size_t i = 0; i < soup.points.size(); ++i) {
         const Vec3d& p = soup.points[i];
@@ -511,11 +517,6 @@ MeshIntake intakeSoup(PolygonSoup soup, const std::string& where, const MeshInta
                                  (std::isnan(p[k]) ? "not a number (NaN)" : "infinite") + ": (" + num(p.x) + ", " +
                                  num(p.y) + ", " + num(p.z) + "); fix or delete it in the modeller and export again");
     }
-    for (size_t f = 0; f < soup.polygons.size(); ++f)
-        for (size_t v : soup.polygons[f])
-            if (v >= soup.points.size())
-                throw InputError(where + ": face " + std::to_string(f) + " refers to vertex " + std::to_string(v) +
-                                 " (0-based), but the file has " + std::to_string(soup.points.size()) + " vertices");
 
     for (Vec3d& p : soup.points) p *= options.mmPerUnit;
     const SourceIndex source(soup);
