@@ -45,12 +45,22 @@ gtest_discover_tests(xylo_shade_tests DISCOVERY_TIMEOUT 60)
 find_program(XYLO_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 add_test(NAME cli COMMAND ${XYLO_SYSTEM_PYTHON} -m unittest -v test_cli test_slice_cli test_fit_cli test_cut_cli test_figures test_blender test_bad_input
          WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/cli)
-set_tests_properties(cli PROPERTIES ENVIRONMENT "XYLO_BIN=$<TARGET_FILE:xylo>;PYTHONDONTWRITEBYTECODE=1" TIMEOUT 600)
+# In a sanitizer build (scripts/sanitize.sh) the tests know it (no address-space limits on xylo)
+# and have three times as long (ASan's xylo takes two to three times the normal one's).
+set(XYLO_TEST_ENV "XYLO_BIN=$<TARGET_FILE:xylo>;PYTHONDONTWRITEBYTECODE=1")
+set(XYLO_TIME_SCALE 1)
+if(NOT XYLO_SANITIZE STREQUAL "")
+  string(APPEND XYLO_TEST_ENV ";XYLO_SANITIZED=1")
+  set(XYLO_TIME_SCALE 3)
+endif()
+math(EXPR XYLO_CLI_TIMEOUT "600 * ${XYLO_TIME_SCALE}")
+math(EXPR XYLO_RELIABILITY_TIMEOUT "900 * ${XYLO_TIME_SCALE}")
+set_tests_properties(cli PROPERTIES ENVIRONMENT "${XYLO_TEST_ENV}" TIMEOUT ${XYLO_CLI_TIMEOUT})
 # Damaged files never accepted, killed bakes leave no debris (issue 17): beside the CLI suite, so
 # that CTest runs the two at once.
 add_test(NAME reliability COMMAND ${XYLO_SYSTEM_PYTHON} -m unittest -v test_reliability
          WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/cli)
-set_tests_properties(reliability PROPERTIES ENVIRONMENT "XYLO_BIN=$<TARGET_FILE:xylo>;PYTHONDONTWRITEBYTECODE=1" TIMEOUT 900)
+set_tests_properties(reliability PROPERTIES ENVIRONMENT "${XYLO_TEST_ENV}" TIMEOUT ${XYLO_RELIABILITY_TIMEOUT})
 
 add_executable(xylo_slice_tests test_slice.cpp)
 target_link_libraries(xylo_slice_tests PRIVATE xylo_slice xylo_image GTest::gtest_main)

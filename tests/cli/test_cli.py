@@ -182,9 +182,12 @@ def run_xylo(args, cwd, timeout=60, limit_resources=False):
     """Runs xylo with args in cwd, stdout and stderr to files; returns a Run.
 
     os.wait4 reaps the child so that its own peak RSS is known. limit_resources caps its
-    address space and the size of any file it writes (stderr included)."""
+    address space and the size of any file it writes (stderr included) — not the address space of
+    a sanitized xylo (XYLO_SANITIZED, set by CTest in a sanitizer build): ASan's shadow memory is
+    terabytes of it, and ASan's own allocator checks each allocation."""
     def limits():
-        resource.setrlimit(resource.RLIMIT_AS, (INFO_MEMORY_LIMIT, INFO_MEMORY_LIMIT))
+        if not os.environ.get("XYLO_SANITIZED"):
+            resource.setrlimit(resource.RLIMIT_AS, (INFO_MEMORY_LIMIT, INFO_MEMORY_LIMIT))
         resource.setrlimit(resource.RLIMIT_FSIZE, (INFO_OUTPUT_LIMIT, INFO_OUTPUT_LIMIT))
 
     with tempfile.TemporaryFile() as out, tempfile.TemporaryFile() as err:

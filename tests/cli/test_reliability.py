@@ -143,10 +143,10 @@ class Corruption(unittest.TestCase):
                     r = run(["info", name], tmp, timeout=120)
                     self.assertEqual(r.returncode, 2, r.stdout + r.stderr)
                     self.assertIn(name, r.stderr)
-                    r = run(["slice", name, "--preset", "end", "--px", "4", "-o", "s.png"], tmp, timeout=120)
+                    r = run(["slice", name, "--preset", "end", "--px", "4", "-o", "s.exr"], tmp, timeout=120)
                     self.assertEqual(r.returncode, 2, r.stderr)
                     self.assertIn(name, r.stderr)
-                    self.assertFalse((tmp / "s.png").exists())
+                    self.assertFalse((tmp / "s.exr").exists())
 
 
 class Kills(unittest.TestCase):
