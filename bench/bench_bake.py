@@ -24,6 +24,7 @@ import argparse
 import json
 import os
 import resource
+import shutil
 import statistics
 import subprocess
 import sys
@@ -180,6 +181,8 @@ def main():
     if a.json:
         with open(a.json, "w") as f:
             json.dump(results, f, indent=2)
+    if not a.dir:
+        shutil.rmtree(work, ignore_errors=True)
 
 
 if __name__ == "__main__":

@@ -14,6 +14,11 @@ targets=("$@")
 bash scripts/sanitize.sh address --configure  # build-asan/: shared with the ASan + UBSan test build
 cmake --build build-asan -j"$(nproc)" --target "${targets[@]}"
 mkdir -p build-asan/artifacts
+# The targets write each input to a file in $TMPDIR (the readers take paths): their own folder,
+# emptied after the run (a run that ends mid-input leaves that input's file).
+export TMPDIR=$PWD/build-asan/fuzz-tmp
+rm -rf "$TMPDIR" && mkdir -p "$TMPDIR"
+trap 'rm -rf "$TMPDIR"' EXIT
 for t in "${targets[@]}"; do
   seeds=tests/fuzz/corpus/${t#fuzz_}
   work=build-asan/corpus/${t#fuzz_}

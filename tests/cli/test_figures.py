@@ -6,6 +6,7 @@
 
 import importlib.util
 import os
+import shutil
 import subprocess
 import tempfile
 import unittest
@@ -24,8 +25,10 @@ class Figures(unittest.TestCase):
         xylo = os.environ.get("XYLO_BIN")
         self.assertTrue(xylo, "XYLO_BIN must point at the xylo binary")
         out = tempfile.mkdtemp(prefix="xylo-figures-")
+        failed = []
         for name in figures.FIGURES:
             with self.subTest(figure=name):
+                failed.append(name)  # until it is shown to match
                 path = os.path.join(out, f"{name}.png")
                 subprocess.run(figures.command(xylo, os.path.join(ROOT, "configs", "kawai2000"), name, path),
                                check=True, timeout=120)
@@ -41,6 +44,10 @@ class Figures(unittest.TestCase):
                         os.path.join(out, f"{name}-diff.png"))
                 self.assertTrue(ok, f"{name}: mean difference {diff.mean():.3f} levels, {100 * large:.3f} % of "
                                     f"pixels off by > 8; the new picture and its difference are in {out}")
+                failed.remove(name)
+
+        if not failed:  # a failure keeps the pictures and their differences to look at
+            shutil.rmtree(out, ignore_errors=True)
 
 
 if __name__ == "__main__":

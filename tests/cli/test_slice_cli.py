@@ -3,6 +3,7 @@
 #   XYLO_BIN=build/tools/xylo /usr/bin/python3 -m unittest -v tests/cli/test_slice_cli.py
 
 import os
+import shutil
 import subprocess
 import tempfile
 import unittest
@@ -40,6 +41,7 @@ def setUpModule():
 class SliceCase(unittest.TestCase):
     def setUp(self):
         self.dir = Path(tempfile.mkdtemp(prefix="xylo-slice-"))
+        self.addCleanup(shutil.rmtree, self.dir, ignore_errors=True)
         (self.dir / "log.toml").write_text(LOG)
 
     def run_xylo(self, *args):

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <string>
 
 #include <unistd.h>
@@ -20,7 +21,7 @@
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if (size == 0) return 0;
     const bool exr = data[0] & 1;
-    static const std::string base = "/tmp/xylo-fuzz-image-" + std::to_string(getpid());
+    static const std::string base = (std::filesystem::temp_directory_path() / ("xylo-fuzz-image-" + std::to_string(getpid()))).string();
     const std::string path = base + (exr ? ".exr" : ".png");
     std::FILE* f = std::fopen(path.c_str(), "wb");
     if (!f) return 0;

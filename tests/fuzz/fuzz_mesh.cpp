@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <string>
 
 #include <unistd.h>
@@ -16,7 +17,7 @@
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if (size == 0) return 0;
     static const char* const extensions[] = {".obj", ".ply", ".off", ".stl", ".gltf", ".glb", ".obj", ".stl"};
-    static const std::string base = "/tmp/xylo-fuzz-mesh-" + std::to_string(getpid());
+    static const std::string base = (std::filesystem::temp_directory_path() / ("xylo-fuzz-mesh-" + std::to_string(getpid()))).string();
     const std::string path = base + extensions[data[0] & 7];
     std::FILE* f = std::fopen(path.c_str(), "wb");
     if (!f) return 0;

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <string>
 
 #include <unistd.h>
@@ -15,7 +16,7 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if (size == 0) return 0;
-    static const std::string path = "/tmp/xylo-fuzz-profile-" + std::to_string(getpid()) + ".csv";
+    static const std::string path = (std::filesystem::temp_directory_path() / ("xylo-fuzz-profile-" + std::to_string(getpid()))).string() + ".csv";
     std::FILE* f = std::fopen(path.c_str(), "wb");
     if (!f) return 0;
     std::fwrite(data + 1, 1, size - 1, f);

@@ -3,6 +3,7 @@
 // file. A file that reads must give a series or a refusal, never a crash.
 #include <cstdint>
 #include <cstdio>
+#include <filesystem>
 #include <string>
 
 #include <unistd.h>
@@ -12,7 +13,7 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if (size == 0) return 0;
-    static const std::string base = "/tmp/xylo-fuzz-rings-" + std::to_string(getpid());
+    static const std::string base = (std::filesystem::temp_directory_path() / ("xylo-fuzz-rings-" + std::to_string(getpid()))).string();
     const std::string path = base + ((data[0] & 1) ? ".csv" : ".rwl");
     std::FILE* f = std::fopen(path.c_str(), "wb");
     if (!f) return 0;

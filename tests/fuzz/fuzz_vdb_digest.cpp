@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <string>
 
 #include <unistd.h>
@@ -13,7 +14,7 @@
 #include "xylo/core/error.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-    static const std::string path = "/tmp/xylo-fuzz-digest-" + std::to_string(getpid()) + ".vdb";
+    static const std::string path = (std::filesystem::temp_directory_path() / ("xylo-fuzz-digest-" + std::to_string(getpid()))).string() + ".vdb";
     std::FILE* f = std::fopen(path.c_str(), "wb");
     if (!f) return 0;
     std::fwrite(data, 1, size, f);

@@ -29,7 +29,7 @@ extern "C" int LLVMFuzzerInitialize(int* argc, char*** argv) {
 }
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-    static const std::string path = "/tmp/xylo-fuzz-vdb-" + std::to_string(getpid()) + ".vdb";
+    static const std::string path = (std::filesystem::temp_directory_path() / ("xylo-fuzz-vdb-" + std::to_string(getpid()))).string() + ".vdb";
     std::FILE* f = std::fopen(path.c_str(), "wb");
     if (!f) return 0;
     std::fwrite(data, 1, size, f);
