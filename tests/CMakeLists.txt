@@ -35,6 +35,7 @@ gtest_discover_tests(xylo_bake_tests DISCOVERY_TIMEOUT 60)
 # (to pin the thread count) directly.
 add_executable(xylo_image_tests test_image.cpp)
 target_link_libraries(xylo_image_tests PRIVATE xylo_image GIF::GIF OpenEXR::OpenEXR Imath::Imath TBB::tbb GTest::gtest_main)
+target_compile_definitions(xylo_image_tests PRIVATE XYLO_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 gtest_discover_tests(xylo_image_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(xylo_shade_tests test_marschner.cpp)

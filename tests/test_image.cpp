@@ -179,6 +179,17 @@ TEST(Exr, RejectsMissingTextAndTruncatedFiles) {
     test::TempPath headerOnly("truncated_header.exr");
     writeBytes(headerOnly.path(), bytes.substr(0, 60));
     expectExrRejected(headerOnly.path());
+
+    // Found by fuzz_image: 3.6 kB whose damaged header asks for a gigabyte of pixels. It used to
+    // be allocated and filled (seconds, and the memory) before OpenEXR found the data missing;
+    // now the claim is weighed against the file's size first.
+    const std::string huge = std::string(XYLO_TEST_DATA_DIR) + "/images/regression-huge-window.exr";
+    try {
+        readExr(huge);
+        ADD_FAILURE() << "read " << huge;
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("damaged OpenEXR file: its header asks for"), std::string::npos) << e.what();
+    }
 }
 
 TEST(Exr, WriteRejectsBadArguments) {

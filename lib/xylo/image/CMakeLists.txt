@@ -6,4 +6,4 @@ add_library(xylo_image STATIC
   lic.cpp
   plane.cpp)
 target_link_libraries(xylo_image PUBLIC xylo_core
-                      PRIVATE OpenEXR::OpenEXR Imath::Imath PNG::PNG GIF::GIF TBB::tbb)
+                      PRIVATE OpenEXR::OpenEXR OpenEXR::OpenEXRCore Imath::Imath PNG::PNG GIF::GIF TBB::tbb)

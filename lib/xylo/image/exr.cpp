@@ -21,9 +21,11 @@
 #include <ImfTestFile.h>
 #include <ImfThreading.h>
 #include <ImfVecAttribute.h>
+#include <openexr.h>
 
 #include "xylo/core/atomic_file.h"
 #include "xylo/core/error.h"
+#include "xylo/core/format.h"
 
 namespace xylo {
 
@@ -55,6 +57,38 @@ void startExrThreads() {
         if (Imf::globalThreadCount() == 0)
             Imf::setGlobalThreadCount(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
     });
+}
+
+// A header's size is only a claim: a few damaged bytes of it can ask for gigabytes that the
+// file's pixel data could never fill (fuzz_image found a 3.6 kB file asking for 2 GB, which
+// Imf::InputFile's constructor alone spends seconds allocating for). OpenEXR's core API reads
+// the header without allocating for it; OpenEXR's codecs compress a real image a few times, a
+// flat one a few hundred: beyond 1024 bytes of floats per byte of file (and 64 MB) the claim is
+// not believed. Files the core cannot read go on to Imf::InputFile, whose message names why.
+void requirePlausibleSize(const std::string& path) {
+    exr_context_t ctxt = nullptr;
+    exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
+    init.error_handler_fn = [](exr_const_context_t, exr_result_t, const char*) {};  // Imf says it
+    if (exr_start_read(&ctxt, path.c_str(), &init) != EXR_ERR_SUCCESS) {
+        exr_finish(&ctxt);
+        return;
+    }
+    exr_attr_box2i_t dw{};
+    const exr_attr_chlist_t* channels = nullptr;
+    const bool known = exr_get_data_window(ctxt, 0, &dw) == EXR_ERR_SUCCESS &&
+                       exr_get_channels(ctxt, 0, &channels) == EXR_ERR_SUCCESS && channels;
+    const int count = known ? channels->num_channels : 0;
+    exr_finish(&ctxt);
+    if (!known) return;
+    const int64_t w = int64_t(dw.max.x) - dw.min.x + 1, h = int64_t(dw.max.y) - dw.min.y + 1;
+    if (w < 1 || h < 1) return;  // Imf's "invalid data window" below
+    std::error_code ec;
+    const uint64_t fileBytes = fs::file_size(path, ec);
+    const double floatBytes = 4.0 * double(count) * double(w) * double(h);
+    if (floatBytes > std::max(double(uint64_t(64) << 20), 1024.0 * double(fileBytes)))
+        throw InputError(path + ": damaged OpenEXR file: its header asks for " + std::to_string(w) + "x" +
+                         std::to_string(h) + " pixels of " + std::to_string(count) + " channels (" +
+                         formatBytes(floatBytes) + ") from a file of " + formatBytes(double(fileBytes)));
 }
 
 }  // namespace
@@ -123,6 +157,7 @@ ImageF readExr(const std::string& path, ImageAttributes* attributes, const std::
         throw InputError(path + ": not an OpenEXR file (no EXR magic number)");
     if (deep) throw InputError(path + ": a deep OpenEXR file; expected flat (scanline or tiled) images");
 
+    requirePlausibleSize(path);
     startExrThreads();
     try {
         Imf::InputFile in(path.c_str());

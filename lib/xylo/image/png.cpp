@@ -41,6 +41,7 @@ struct PngState {
     bool srgb;             // writing: an sRGB chunk (colour), or none (data)
     uint8_t* rgbOut;       // reading: malloc'd, owned by the caller after success
     png_uint_32 width, height;
+    uint64_t fileBytes;    // reading: the file's size, to weigh the header's claim against
 };
 
 constexpr png_uint_32 kMaxSidePx = 32768;
@@ -110,6 +111,10 @@ void readRows(png_structp png, png_infop info, PngState* st) {
     st->height = png_get_image_height(png, info);
     const size_t rowBytes = static_cast<size_t>(st->width) * 3;
     if (png_get_rowbytes(png, info) != rowBytes) png_error(png, "unexpected row size");
+    // zlib inflates at most ~1032 bytes per byte: a header that asks for more pixels than the
+    // file could ever hold is damaged (and would have us allocate gigabytes for it).
+    if (rowBytes * st->height > std::max<uint64_t>(uint64_t(64) << 20, 1100 * st->fileBytes))
+        png_error(png, "damaged: its header asks for more pixels than the file can hold");
     st->rgbOut = static_cast<uint8_t*>(std::malloc(rowBytes * st->height));
     if (!st->rgbOut) png_error(png, "out of memory");
     // With interlace handling each pass refines the same rows in place.
@@ -192,6 +197,8 @@ std::vector<uint8_t> encodePng(int width, int height, const uint8_t* rgb, bool s
 std::vector<uint8_t> readPng(const std::string& path, int& width, int& height) {
     checkReadable(path);
     PngState st{};
+    std::error_code ec;
+    st.fileBytes = std::filesystem::file_size(path, ec);
     st.fp = std::fopen(path.c_str(), "rb");
     if (!st.fp) throw InputError(path + ": cannot open: " + std::strerror(errno));
     png_byte signature[8] = {};
