@@ -15,6 +15,7 @@ packages=(
   python3-numpy python3-pil
   calculix-ccx python3-meshio
   blender
+  slurmd slurmctld slurm-client munge
 )
 
 missing=()

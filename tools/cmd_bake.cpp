@@ -1,14 +1,17 @@
 // `xylo bake CONFIG -o OUT.vdb`: load and resolve the config, estimate, bake, write atomically.
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <sstream>
 
 #include "commands.h"
 #include "args.h"
+#include "bake_args.h"
 #include "interrupt.h"
 #include "xylo/bake/bake.h"
 #include "xylo/bake/estimate.h"
+#include "xylo/bake/shard.h"
 #include "xylo/bake/vdb_io.h"  // checkWritable
 #include "xylo/config/load.h"
 #include "xylo/core/error.h"
@@ -20,76 +23,127 @@ namespace xylo::cli {
 namespace {
 
 struct BakeArgs {
-    std::string config, output, voxel, region, grids, units = "m", report, up = "y";
-    std::vector<std::string> sets, patches;
-    std::string species;
-    int64_t seed = -1;
+    std::shared_ptr<BakeConfigArgs> cfg = std::make_shared<BakeConfigArgs>();
+    std::string output, report, shard, manifest;
     int threads = 0;
-    bool dryRun = false, quiet = false, gridsGiven = false, nanovdb = false;
+    bool dryRun = false, quiet = false, nanovdb = false;
 };
 
+/// --shard K (with --manifest) or K/N (of a config): K and N.
+std::pair<int, int> parseShard(const std::string& text, bool withManifest) {
+    const std::string what = withManifest ? "a shard index K (0 … N−1 of the manifest's N)"
+                                          : "K/N: shard K (0 … N−1) of N equal slabs";
+    const size_t slash = text.find('/');
+    auto whole = [&](const std::string& t) {
+        if (t.empty() || t.size() > 9 || t.find_first_not_of("0123456789") != std::string::npos)
+            throw InputError("--shard: expected " + what + ", got \"" + text + "\"");
+        return std::stoi(t);
+    };
+    if (withManifest) {
+        if (slash != std::string::npos) throw InputError("--shard: with --manifest, expected " + what + ", got \"" + text + "\"");
+        return {whole(text), 0};
+    }
+    if (slash == std::string::npos) throw InputError("--shard: expected " + what + " (or --manifest M --shard K), got \"" + text + "\"");
+    const int k = whole(text.substr(0, slash)), n = whole(text.substr(slash + 1));
+    if (n < 1 || k >= n) throw InputError("--shard: expected " + what + ", got \"" + text + "\"");
+    return {k, n};
+}
 
 int runBake(const BakeArgs& a) {
-    ConfigSources sources;
-    sources.path = a.config;
-    sources.patches = a.patches;
-    sources.species = a.species;
-    for (const std::string& s : a.sets) sources.overrides.push_back(parseSetOption(s));
-    if (a.seed >= 0) sources.overrides.push_back({"seed", std::to_string(a.seed), "--seed"});
-    if (!a.voxel.empty()) sources.overrides.push_back(voxelOverride(a.voxel));
-    if (!a.region.empty())
-        sources.overrides.push_back(
-            {"bake.region_mm", tomlArray(parseNumbers(a.region, 6, "--region", "x0,y0,z0,x1,y1,z1 in mm")),
-             "--region " + a.region});
-    if (a.gridsGiven) sources.overrides.push_back(gridsOverride(a.grids));
-    const WorldUnits units = parseWorldUnits(a.units);
-    const WorldUp up = parseWorldUp(a.up);
-
-    const LoadedConfig loaded = loadConfig(sources);
-    for (const std::string& w : loaded.warnings) std::cerr << "xylo: warning: " << w << "\n";
-    const LogConfig& config = loaded.config;
-    BakeOptions options = bakeOptionsFrom(config);
-    options.units = units;
-    options.up = up;
+    // What to bake: a config (whole, or shard K of N slabs), or shard K of a manifest.
+    ShardPlan plan;
+    int shard = -1;
+    std::string manifestNote;
+    LogConfig config;
+    BakeOptions options;
+    std::string sourceName, output = a.output;
+    if (!a.manifest.empty()) {
+        if (a.cfg->anyGiven())
+            throw InputError("--manifest: the manifest fixes the config and its options (CONFIG, --set, --voxel, …); "
+                             "give only --shard K, and -o, --threads, --report, -q");
+        if (a.shard.empty()) throw InputError("--manifest: expected --shard K (0 … N−1)");
+        if (a.dryRun || a.nanovdb) throw InputError("--manifest: --dry-run and --nanovdb are for whole bakes");
+        plan = readManifest(a.manifest);
+        shard = parseShard(a.shard, true).first;
+        const int n = static_cast<int>(plan.shards.size());
+        if (shard >= n)
+            throw InputError("--shard " + a.shard + ": the manifest " + a.manifest + " has shards 0 … " + std::to_string(n - 1));
+        const std::string own = shardPath(a.manifest, plan, shard);
+        if (output.empty()) output = own;
+        if (output == own) {
+            const ShardCheck c = checkShard(a.manifest, plan, shard);
+            if (c.status == ShardCheck::Complete) {
+                if (!a.quiet)
+                    std::cout << "shard " << shard << "/" << n << " of plan " << plan.id << ": " << output
+                              << " is complete and verified (content hash " << c.contentHash << "); skipped\n";
+                return 0;
+            }
+            if (c.status != ShardCheck::Missing)
+                std::cerr << "xylo: " << output << ": " << c.message << "; baking it again\n";
+            std::error_code ec;
+            std::filesystem::create_directories(std::filesystem::path(output).parent_path(), ec);
+        }
+        config = plan.config;
+        options = shardOptions(plan, shard);
+        sourceName = a.manifest;
+        manifestNote = " (shard " + std::to_string(shard) + "/" + std::to_string(n) + " of plan " + plan.id + ")";
+    } else {
+        ResolvedBake r = resolveBake(*a.cfg);
+        config = r.loaded.config;
+        options = r.options;
+        sourceName = r.loaded.sourceName;
+        if (!a.shard.empty()) {
+            const auto [k, n] = parseShard(a.shard, false);
+            PlanRequest request;
+            request.shards = n;
+            request.calibrate = false;
+            plan = planShards(config, options, request);
+            if (static_cast<int>(plan.shards.size()) != n)
+                throw InputError("--shard " + a.shard + ": the bake is " + std::to_string(plan.shards.size()) +
+                                 " leaf layers (8 voxels) long along the tree's axis: at most that many slabs");
+            shard = k;
+            options = shardOptions(plan, k);
+            manifestNote = " (shard " + a.shard + " of plan " + plan.id + ")";
+        }
+    }
     options.threads = a.threads;
     options.progress = !a.quiet && Progress::stderrIsTerminal();
     options.interrupt = nullptr;  // set once the handler is installed, just before the work
-    bakeTransform(options.voxelMm, units);  // refuse unrepresentable voxels before anything else
 
-    requireVoxels(config, options);
     const BakeEstimate est = estimateBake(config, options);
     const double available = availableMemoryBytes();
     std::string gridList;
     for (const Attribute* g : options.grids) gridList += (gridList.empty() ? "" : ",") + std::string(g->name);
 
     if (a.dryRun) {
-        std::cout << "# resolved config (" << loaded.sourceName << ")\n" << toToml(config) << "\n\n";
+        std::cout << "# resolved config (" << sourceName << ")\n" << toToml(config) << "\n\n";
+        if (shard >= 0) std::cout << "#" << manifestNote << "\n";
         std::cout << "# voxels: " << (est.exact ? "" : "about ") << est.activeVoxels << " active in " << est.leaves
                   << " leaves, grids " << gridList << "\n";
         std::cout << "# memory: about " << formatBytes(est.totalBytes) << " (grids " << formatBytes(est.gridBytes)
                   << ", tables " << formatBytes(est.tableBytes) << "); available " << formatBytes(available) << "\n";
         return 0;
     }
-    if (a.output.empty()) throw InputError("bake: expected -o OUT.vdb (or --dry-run)");
-    requireExtension(a.output, ".vdb", "-o", "an OpenVDB file (--nanovdb adds the .nvdb)");
+    if (output.empty()) throw InputError("bake: expected -o OUT.vdb (or --dry-run)");
+    requireExtension(output, ".vdb", "-o", "an OpenVDB file (--nanovdb adds the .nvdb)");
     requireMemory(est, options, available);
-    checkWritable(a.output);
-    if (vdbFileEstimate(est.gridBytes) > 64e6) requireDiskSpace(a.output, vdbFileEstimate(est.gridBytes));
+    checkWritable(output);
+    if (vdbFileEstimate(est.gridBytes) > 64e6) requireDiskSpace(output, vdbFileEstimate(est.gridBytes));
     if (!a.report.empty()) checkWritable(a.report);
     // --nanovdb: OUT.nvdb beside OUT.vdb.
-    const std::string nanoPath = a.nanovdb ? nanoVdbPathFor(a.output) : "";
+    const std::string nanoPath = a.nanovdb ? nanoVdbPathFor(output) : "";
     if (!nanoPath.empty()) checkWritable(nanoPath);
 
     options.interrupt = installInterruptHandler();
-    const BakeFile baked = bakeToFile(config, options, a.output, nanoPath);
-    if (!a.report.empty()) writeBakeReport(a.report, a.output, baked, est.totalBytes);
+    const BakeFile baked = bakeToFile(config, options, output, nanoPath);
+    if (!a.report.empty()) writeBakeReport(a.report, output, baked, est.totalBytes);
     if (!a.quiet) {
         char line[512];
         std::snprintf(line, sizeof line, "wrote %s: %llu voxels, %zu grids (%s), %s, %.2f s (compute %.2f s, write %.2f s)",
-                      a.output.c_str(), static_cast<unsigned long long>(baked.stats.activeVoxels), options.grids.size(),
+                      output.c_str(), static_cast<unsigned long long>(baked.stats.activeVoxels), options.grids.size(),
                       gridList.c_str(), formatBytes(static_cast<double>(baked.fileBytes)).c_str(), baked.totalSeconds,
                       baked.stats.setupSeconds + baked.stats.computeSeconds, baked.writeSeconds);
-        std::cout << line << "\n";
+        std::cout << line << manifestNote << "\n";
         if (!nanoPath.empty()) std::cout << nanoVdbSummary(nanoPath, baked.nano) << "\n";
     }
     return 0;
@@ -100,28 +154,16 @@ int runBake(const BakeArgs& a) {
 Runner addBake(CLI::App& app) {
     auto* cmd = app.add_subcommand("bake", "Bake a log config into sparse OpenVDB grids");
     auto a = std::make_shared<BakeArgs>();
-    cmd->add_option("CONFIG", a->config, "log config (.toml); default: the embedded configs/default.toml");
+    addBakeConfigOptions(cmd, a->cfg);
     cmd->add_option("-o,--output", a->output, "the .vdb to write (appears only when complete)");
-    cmd->add_option("--voxel", a->voxel, "voxel size in mm (bake.voxel_mm)");
-    cmd->add_option("--region", a->region, "x0,y0,z0,x1,y1,z1 in mm, log frame (bake.region_mm)");
-    cmd->add_option("--grids", a->grids, "comma-separated grid names (bake.grids)")
-        ->each([a](const std::string&) { a->gridsGiven = true; });
-    cmd->add_option("--set", a->sets, "override a config key: --set grain.wavy.amplitude=0.1 (repeatable)")
-        ->expected(1)
-        ->take_all();
-    cmd->add_option("--species", a->species,
-                    "start from a species preset (xylo species lists them): beneath the config, or without one "
-                    "beneath the default's log");
-    cmd->add_option("--patch", a->patches, "merge a TOML fragment over the config (repeatable)")
-        ->expected(1)
-        ->take_all();
+    cmd->add_option("--shard", a->shard,
+                    "bake one shard: K/N, slab K (0 … N−1) of N along the tree's axis; or K of --manifest "
+                    "(xylo plan). Shards together are the whole bake, voxel for voxel (xylo merge)");
+    cmd->add_option("--manifest", a->manifest,
+                    "a plan's manifest (xylo plan): bake its shard --shard K into the file it names (skipped when "
+                    "that is complete and verified)");
     cmd->add_flag("--dry-run", a->dryRun, "print the resolved config, voxel count and memory estimate; write nothing");
     cmd->add_option("--threads", a->threads, "worker threads (default: all cores)")->check(kNonNegativeInteger);
-    cmd->add_option("--seed", a->seed, "override the config's seed")->check(kNonNegativeInteger);
-    cmd->add_option("--units", a->units, "world units of the grids: m (default, renderers' convention) or mm");
-    cmd->add_option("--up", a->up,
-                    "the world axis the tree's axis is: y (default: the log frame, glTF) or z (Blender, CAD: the log "
-                    "stands upright, the fibre turned with it)");
     cmd->add_option("--report", a->report, "also write the bake's statistics as JSON to this file");
     cmd->add_flag("--nanovdb", a->nanovdb,
                   "also write the grids as NanoVDB beside the .vdb (OUT.nvdb), for GPU renderers such as pbrt-v4");

@@ -18,6 +18,8 @@ Runner addConvert(CLI::App& app);
 Runner addSample(CLI::App& app);
 Runner addSpecies(CLI::App& app);
 Runner addVerify(CLI::App& app);
+Runner addPlan(CLI::App& app);
+Runner addMerge(CLI::App& app);
 Runner addCheckVdb(CLI::App& app);  ///< the hidden child reader of untrusted .vdb files
 
 }  // namespace xylo::cli

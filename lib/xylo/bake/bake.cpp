@@ -105,7 +105,7 @@ BakeFile bakeToFile(const LogConfig& config, const BakeOptions& o, const std::st
     const auto writeStart = std::chrono::steady_clock::now();
     if (o.progress) std::fprintf(stderr, "writing %s ...", path.c_str()), std::fflush(stderr);
     BakeFile out;
-    out.fileBytes = writeVdbAtomic(path, result.grids, result.metadata, o.interrupt, &out.hashSeconds);
+    out.fileBytes = writeVdbAtomic(path, result.grids, result.metadata, o.interrupt, &out.hashSeconds, &out.contentHash);
     if (o.progress) std::fprintf(stderr, "\r\033[K");
     out.writeSeconds = seconds(writeStart);
     if (!nanoPath.empty()) {
@@ -177,6 +177,7 @@ BakeResult bake(const LogConfig& config, const BakeOptions& o) {
 
     BakeResult result;
     result.metadata = bakeMetadata(config, o);
+    for (const auto& [key, value] : o.extraMetadata) result.metadata.insertMeta(key, openvdb::StringMetadata(value));
 
     auto finish = [&](const openvdb::GridPtrVec& grids) {
         for (const auto& g : grids) {

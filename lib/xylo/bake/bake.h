@@ -48,6 +48,8 @@ struct BakeOptions {
     int threads = 0;                 ///< 0: all cores
     bool progress = false;           ///< draw a progress bar on stderr
     const std::atomic<bool>* interrupt = nullptr;  ///< set (e.g. by SIGINT) to stop early
+    /// String metadata added to the file's (a shard's plan and index: shard.h); not in xylo:config.
+    std::vector<std::pair<std::string, std::string>> extraMetadata;
 };
 
 /// The options a config asks for (the [bake] section), before command-line changes.
@@ -93,6 +95,7 @@ struct BakeFile {
     uint64_t fileBytes = 0;
     double writeSeconds = 0, totalSeconds = 0;
     double hashSeconds = 0;  ///< of writeSeconds: the content hashes and the file digest
+    std::string contentHash;  ///< the file's (vdb_hash.h)
     NanoVdbFile nano;  ///< with a NanoVDB path: what was written there
 };
 

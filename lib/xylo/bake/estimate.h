@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
 #include "xylo/bake/bake.h"
 #include "xylo/core/format.h"  // formatBytes
@@ -19,6 +20,23 @@ struct BakeEstimate {
 };
 
 BakeEstimate estimateBake(const LogConfig& config, const BakeOptions& options);
+
+/// The estimate of a bake by leaf layers along the tree's axis (layer L: index rows 8L … 8L+7),
+/// so that slabs of it are estimated without counting again (xylo plan).
+struct LayerProfile {
+    openvdb::CoordBBox box;       ///< the bake's index box (bakeIndexBox)
+    bool exact = true;
+    int32_t firstLayer = 0;       ///< the layer of box.min().y()
+    std::vector<double> voxels;   ///< active voxels per layer
+    std::vector<double> leaves;   ///< leaves per layer
+    std::vector<double> nodes1;   ///< level-1 internal nodes per 128-row layer (from box.min().y() >> 7)
+    std::vector<double> nodes2;   ///< level-2 internal nodes per 4096-row layer
+};
+LayerProfile estimateLayers(const LogConfig& config, const BakeOptions& options);
+/// The estimate of the rows j0 … j1 (clipped to the box; leaf-aligned for exact leaf counts).
+/// Over the whole box it is estimateBake's.
+BakeEstimate estimateSlab(const LayerProfile& profile, const LogConfig& config, const BakeOptions& options,
+                          int32_t j0, int32_t j1);
 
 /// Throws InputError when the estimate is over `availableBytes` (0: unknown, never refused),
 /// saying how much it needs and how to shrink it.

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <sstream>
 #include <type_traits>
+#include <vector>
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -171,10 +172,10 @@ bool skipFileMeta(const std::string& name) { return name == kContentHashKey || n
 
 /// The placeholder's bytes as OpenVDB writes a string metadata item: the name (a 32-bit length,
 /// then its characters), the type name likewise, the value's byte count, then the value.
-std::string digestRecordPrefix() {
+std::string recordPrefix(const std::string& name) {
     std::string s;
     auto length = [&](uint32_t n) { s.append(reinterpret_cast<const char*>(&n), 4); };  // little-endian host
-    const std::string name = kFileDigestKey, type = "string";
+    const std::string type = "string";
     length(static_cast<uint32_t>(name.size()));
     s += name;
     length(static_cast<uint32_t>(type.size()));
@@ -182,6 +183,7 @@ std::string digestRecordPrefix() {
     length(32);
     return s;
 }
+std::string digestRecordPrefix() { return recordPrefix(kFileDigestKey); }
 const std::string kPlaceholder(32, '0');
 
 /// The digest of a file's bytes with the 32 at `at` read as '0' (at = npos: none), read in
@@ -320,6 +322,29 @@ void writeFileDigest(const std::string& path) {
     const std::string hex = digest.hex();
     const ssize_t n = ::pwrite(file.fd(), hex.data(), hex.size(), static_cast<off_t>(at));
     if (n != static_cast<ssize_t>(hex.size())) throw RuntimeError(path + ": cannot write its digest: " + std::strerror(errno));
+}
+
+const std::string kContentHashPlaceholder(32, 'f');
+
+void writeFileContentHash(const std::string& path, const Hash128& hash, size_t searchBytes) {
+    const FileBytes file(path, O_RDWR);
+    std::vector<char> buf(searchBytes);
+    size_t have = 0;
+    while (have < buf.size()) {
+        const ssize_t n = ::read(file.fd(), buf.data() + have, buf.size() - have);
+        if (n < 0 && errno == EINTR) continue;
+        if (n < 0) throw RuntimeError(path + ": cannot read: " + std::strerror(errno));
+        if (n == 0) break;
+        have += static_cast<size_t>(n);
+    }
+    const std::string prefix = recordPrefix(kContentHashKey);
+    const void* hit = ::memmem(buf.data(), have, prefix.data(), prefix.size());
+    const size_t off = hit ? static_cast<size_t>(static_cast<const char*>(hit) - buf.data()) + prefix.size() : 0;
+    if (!hit || off + 32 > have || std::string(buf.data() + off, 32) != kContentHashPlaceholder)
+        throw RuntimeError(path + ": the written file has no content-hash placeholder");
+    const std::string hex = hash.hex();
+    if (::pwrite(file.fd(), hex.data(), hex.size(), static_cast<off_t>(off)) != static_cast<ssize_t>(hex.size()))
+        throw RuntimeError(path + ": cannot write its content hash: " + std::strerror(errno));
 }
 
 DigestCheck checkFileDigest(const std::string& path) {

@@ -48,6 +48,13 @@ void stampContentHashes(const openvdb::GridPtrVec& grids, openvdb::MetaMap& meta
 /// RuntimeError when the file has no placeholder or cannot be rewritten.
 void writeFileDigest(const std::string& path);
 
+/// The placeholder the file's content hash is written as when it is not yet known (a file
+/// written grid by grid), and its filling-in: the first string record named kContentHashKey
+/// within the file's first `searchBytes` (its metadata) gets `hash`. Throws RuntimeError when
+/// there is none.
+extern const std::string kContentHashPlaceholder;
+void writeFileContentHash(const std::string& path, const Hash128& hash, size_t searchBytes = 64u << 20);
+
 /// What the file's bytes say of its digest.
 struct DigestCheck {
     enum Status { Match, Mismatch, Absent } status = Absent;

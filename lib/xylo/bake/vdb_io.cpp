@@ -18,7 +18,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 #include <nlohmann/json.hpp>
+#include <openvdb/io/GridDescriptor.h>
 #include <openvdb/io/Stream.h>
+#include <openvdb/io/io.h>
+#include <set>
 
 #include "xylo/bake/vdb_hash.h"
 #include "xylo/core/atomic_file.h"
@@ -37,7 +40,7 @@ void initVdb() {
 }
 
 uint64_t writeVdbAtomic(const std::string& path, const openvdb::GridPtrVec& grids, const openvdb::MetaMap& metadata,
-                        const std::atomic<bool>* interrupt, double* hashSeconds) {
+                        const std::atomic<bool>* interrupt, double* hashSeconds, std::string* contentHash) {
     initVdb();
     double memory = 0;
     for (const auto& g : grids) memory += static_cast<double>(g->memUsage());
@@ -60,9 +63,105 @@ uint64_t writeVdbAtomic(const std::string& path, const openvdb::GridPtrVec& grid
     writeFileDigest(out.tempPath());
     hashing += std::chrono::duration<double>(Clock::now() - h1).count();
     if (hashSeconds) *hashSeconds = hashing;
+    if (contentHash) *contentHash = meta.metaValue<std::string>(kContentHashKey);
     out.commit(interrupt);
     std::error_code ec;
     return fs::file_size(path, ec);
+}
+
+namespace {
+
+/// OpenVDB's archive writer, a grid at a time: its header, the file's metadata and the grid
+/// count first, then each grid as Archive::write writes it (descriptor, metadata, transform,
+/// topology, buffers), through the protected interface io::File and io::Stream are made of.
+class GridByGridArchive final : public openvdb::io::Archive {
+public:
+    void begin(std::ostream& os, const openvdb::MetaMap& metadata, int gridCount) {
+        mStreamMetadata = std::make_shared<openvdb::io::StreamMetadata>();
+        openvdb::io::setStreamMetadataPtr(os, mStreamMetadata, /*transfer=*/false);
+        openvdb::io::setDataCompression(os, compression());
+        openvdb::io::setWriteGridStatsMetadata(os, isGridStatsMetadataEnabled());
+        writeHeader(os, /*seekable=*/true);
+        metadata.writeMeta(os);
+        const int32_t count = gridCount;
+        os.write(reinterpret_cast<const char*>(&count), sizeof count);
+    }
+    void add(std::ostream& os, const openvdb::GridBase::ConstPtr& grid) {
+        openvdb::io::GridDescriptor gd(grid->getName(), grid->type(), grid->saveFloatAsHalf());
+        writeGrid(gd, grid, os, /*seekable=*/true);
+        openvdb::io::setDataCompression(os, compression());  // mask compression is set per grid
+    }
+
+private:
+    openvdb::io::StreamMetadata::Ptr mStreamMetadata;
+};
+
+}  // namespace
+
+struct VdbStreamWriter::Impl {
+    explicit Impl(const std::string& path) : file(path) {}
+    AtomicFile file;
+    std::ofstream os;
+    GridByGridArchive archive;
+    openvdb::MetaMap metadata;
+    std::vector<Hash128> hashes;
+    std::set<std::string> names;
+    int announced = 0;
+};
+
+VdbStreamWriter::VdbStreamWriter(const std::string& path, const openvdb::MetaMap& metadata, int gridCount)
+    : mImpl(std::make_unique<Impl>(path)) {
+    initVdb();
+    Impl& m = *mImpl;
+    m.metadata = metadata;
+    m.metadata.removeMeta(kContentHashKey);
+    m.metadata.removeMeta(kFileDigestKey);
+    openvdb::MetaMap written(m.metadata);
+    written.insertMeta(kContentHashKey, openvdb::StringMetadata(kContentHashPlaceholder));
+    written.insertMeta(kFileDigestKey, openvdb::StringMetadata(std::string(32, '0')));
+    m.announced = gridCount;
+    m.os.open(m.file.tempPath(), std::ios::binary | std::ios::trunc);
+    if (!m.os) throw RuntimeError(path + ": cannot write: " + std::strerror(errno));
+    try {
+        m.archive.setCompression(openvdb::io::COMPRESS_BLOSC | openvdb::io::COMPRESS_ACTIVE_MASK);
+        m.archive.begin(m.os, written, gridCount);
+    } catch (const openvdb::Exception& e) {
+        throw RuntimeError(path + ": writing failed: " + e.what());
+    }
+}
+
+VdbStreamWriter::~VdbStreamWriter() = default;
+
+void VdbStreamWriter::add(const openvdb::GridBase::Ptr& grid) {
+    Impl& m = *mImpl;
+    if (!m.names.insert(grid->getName()).second)
+        throw RuntimeError(m.file.path() + ": grid " + grid->getName() + " added twice");
+    const std::optional<Hash128> h = gridContentHash(*grid);
+    if (!h) throw RuntimeError("grid " + grid->getName() + ": type " + grid->type() + " cannot be hashed");
+    grid->insertMeta(kContentHashKey, openvdb::StringMetadata(h->hex()));
+    m.hashes.push_back(*h);
+    try {
+        m.archive.add(m.os, grid);
+    } catch (const openvdb::Exception& e) {
+        throw RuntimeError(m.file.path() + ": writing failed: " + e.what());
+    }
+    if (!m.os) throw RuntimeError(m.file.path() + ": writing failed: " + std::strerror(errno));
+}
+
+uint64_t VdbStreamWriter::commit(const std::atomic<bool>* interrupt) {
+    Impl& m = *mImpl;
+    if (static_cast<int>(m.hashes.size()) != m.announced)
+        throw RuntimeError(m.file.path() + ": " + std::to_string(m.hashes.size()) + " grids written, " +
+                           std::to_string(m.announced) + " announced");
+    m.os.close();
+    if (!m.os) throw RuntimeError(m.file.path() + ": writing failed: " + std::strerror(errno));
+    const Hash128 file = fileContentHash(m.hashes, m.metadata);
+    writeFileContentHash(m.file.tempPath(), file);
+    writeFileDigest(m.file.tempPath());
+    m.file.commit(interrupt);
+    mContentHash = file.hex();
+    std::error_code ec;
+    return fs::file_size(m.file.path(), ec);
 }
 
 const char* verdictName(VdbCheck::Verdict v) {

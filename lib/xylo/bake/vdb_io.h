@@ -4,6 +4,7 @@
 #pragma once
 
 #include <atomic>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -20,9 +21,34 @@ namespace xylo {
 /// the time the data is on disk, the temporary is removed and Interrupted thrown. A large file
 /// (over 64 MB expected) is refused first when its folder's file system lacks the space
 /// (vdbFileEstimate). Returns the file's size in bytes; `hashSeconds` (if given) receives the
-/// time the hashes and the digest took.
+/// time the hashes and the digest took, `contentHash` (if given) the file's content hash.
 uint64_t writeVdbAtomic(const std::string& path, const openvdb::GridPtrVec& grids, const openvdb::MetaMap& metadata,
-                        const std::atomic<bool>* interrupt = nullptr, double* hashSeconds = nullptr);
+                        const std::atomic<bool>* interrupt = nullptr, double* hashSeconds = nullptr,
+                        std::string* contentHash = nullptr);
+
+/// Writes a .vdb grid by grid, whole or not at all, with the content hashes and digest
+/// writeVdbAtomic gives: a merge holds one grid in memory at a time. The file's content hash,
+/// which depends on every grid, is written as a placeholder in the file's metadata and filled in
+/// by commit(). Destroyed uncommitted, it removes its temporary.
+class VdbStreamWriter {
+public:
+    /// `gridCount`: how many grids add() will be given (the file says it before the first).
+    VdbStreamWriter(const std::string& path, const openvdb::MetaMap& metadata, int gridCount);
+    ~VdbStreamWriter();
+    VdbStreamWriter(const VdbStreamWriter&) = delete;
+    VdbStreamWriter& operator=(const VdbStreamWriter&) = delete;
+    /// Stamps the grid's content hash into its metadata and writes it; it may be freed after.
+    void add(const openvdb::GridBase::Ptr& grid);
+    /// Fills in the content hash and the digest, then renames the file into place. Throws
+    /// RuntimeError when fewer or more grids than announced were added.
+    uint64_t commit(const std::atomic<bool>* interrupt = nullptr);
+    const std::string& contentHash() const { return mContentHash; }
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> mImpl;
+    std::string mContentHash;
+};
 
 /// The expected size of a .vdb holding `gridBytes` of grids in memory: half of it (xylo's
 /// Blosc-compressed bakes come to 0.6 of their grids' memory; the file system's refusal, which
