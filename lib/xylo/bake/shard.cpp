@@ -228,9 +228,16 @@ ShardPlan planShards(const LogConfig& config, const BakeOptions& options, const 
         }
         const bool finest = static_cast<int>(xs.size()) < bx && static_cast<int>(zs.size()) < bz;
         if (finest || bx >= 4096) {
+            // What a brick of one leaf at the middle of the bake needs.
+            BakeOptions one = options;
+            const openvdb::Coord c = openvdb::Coord::round(plan.box.getCenter());
+            one.regionMm = regionOf(openvdb::CoordBBox(openvdb::Coord(c.x() & ~7, c.y() & ~7, c.z() & ~7),
+                                                       openvdb::Coord((c.x() & ~7) + 7, (c.y() & ~7) + 7, (c.z() & ~7) + 7)),
+                                    options.voxelMm);
             throw InputError("--max-memory: " + formatBytes(r.maxMemoryBytes) +
-                             " per shard is below what one brick of a leaf's size (8 voxels) needs with the field's "
-                             "tables; allow more memory, or use a larger --voxel");
+                             " per shard is below what even a brick of one leaf (8³ voxels) needs, about " +
+                             formatBytes(estimateBake(config, one).totalBytes) +
+                             " with the field's tables; allow more memory, or use a larger --voxel");
         }
         bx = std::max(bx + 1, bx * 2);
         bz = std::max(bz + 1, bz * 2);
@@ -601,6 +608,8 @@ SlurmFiles writeSlurmScripts(const std::string& dirIn, const std::string& manife
     const std::string tag = plan.id.substr(0, 8);
     const std::string part = partition.empty() ? "" : "#SBATCH --partition=" + partition + "\n";
     SlurmFiles files{dir + "/bake.sbatch", dir + "/merge.sbatch", dir + "/submit.sh"};
+    // The program: $XYLO when the environment names one (a wrapper, another build), else the plan's.
+    const std::string program = "if [ -z \"${XYLO:-}\" ]; then XYLO=" + quoted(xylo) + "; fi\n";
     std::ostringstream bake;
     bake << "#!/bin/bash\n"
          << "# xylo plan " << plan.id << ": one array task per shard (" << n << "), written by xylo plan --slurm.\n"
@@ -614,16 +623,37 @@ SlurmFiles writeSlurmScripts(const std::string& dirIn, const std::string& manife
          << "#SBATCH --time=" << slurmTime(2 * worstSeconds + 300) << "\n"
          << "#SBATCH --output=" << dir << "/logs/bake-%A_%a.out\n"
          << "#SBATCH --open-mode=append\n"
-         << part << "XYLO=\"${XYLO:-" << xylo << "}\"\n"
+         << part
+         << "#\n"
+         << "# Why the retry is a self-requeue, and why it is done before this script ends:\n"
+         << "# - Slurm does not requeue a task that fails by itself (--requeue covers node failures and\n"
+         << "#   preemption only), and RequeueExit is the cluster's setting, not a job's: the task asks.\n"
+         << "# - The merge waits with afterok on the whole array and --kill-on-invalid-dep=yes: a task that\n"
+         << "#   ends FAILED, even for a moment, cancels the merge for good (within seconds, under\n"
+         << "#   DependencyParameters=kill_invalid_depend). So the task requeues itself while it still runs:\n"
+         << "#   it then never ends FAILED, only goes back to PENDING, and the merge keeps waiting. Only the\n"
+         << "#   last allowed attempt's failure is final (and then cancels the merge, as it should).\n"
+         << "# - scontrol requeue ends this script (SIGTERM) once Slurm has accepted it: nothing after it\n"
+         << "#   runs then. The next attempt (SLURM_RESTART_COUNT=1, 2, ...) appends to the same log.\n"
+         << "# - Slurm holds a requeued job for the cluster's credential lifetime (AuthInfo cred_expire,\n"
+         << "#   120 s by default) after it has finished ending. `scontrol update StartTime=now` cannot\n"
+         << "#   shorten that from here: it would have to run after this script has ended (run inside the\n"
+         << "#   job it is accepted but overwritten when the requeue takes effect). Expect that wait per retry.\n"
+         << "# - Each attempt bakes the shard into a temporary and renames it whole, and removes a killed\n"
+         << "#   attempt's temporary; an attempt finding the shard complete and verified skips it.\n"
+         << program
          << "attempt=$(( ${SLURM_RESTART_COUNT:-0} + 1 ))\n"
-         << "echo \"shard $SLURM_ARRAY_TASK_ID, attempt $attempt, on $(hostname)\"\n"
+         << "echo \"shard $SLURM_ARRAY_TASK_ID, attempt $attempt of at most " << retries + 1
+         << ", on $(hostname), $(date '+%F %T')\"\n"
          << "\"$XYLO\" bake --manifest " << quoted(manifest)
-         << " --shard \"$SLURM_ARRAY_TASK_ID\" --threads \"${SLURM_CPUS_PER_TASK:-" << plan.threadsPerShard
-         << "}\" \n"
+         << " --shard \"$SLURM_ARRAY_TASK_ID\" --threads \"${SLURM_CPUS_PER_TASK:-" << plan.threadsPerShard << "}\"\n"
          << "status=$?\n"
          << "if [ \"$status\" -ne 0 ] && [ \"$attempt\" -le " << retries << " ]; then\n"
-         << "  echo \"shard $SLURM_ARRAY_TASK_ID failed (exit $status); requeued\" >&2\n"
-         << "  scontrol requeue \"${SLURM_ARRAY_JOB_ID}_${SLURM_ARRAY_TASK_ID}\"\n"
+         << "  echo \"shard $SLURM_ARRAY_TASK_ID failed (exit $status) on attempt $attempt; requeueing it\" >&2\n"
+         << "  scontrol requeue \"${SLURM_ARRAY_JOB_ID}_${SLURM_ARRAY_TASK_ID}\" ||\n"
+         << "    echo \"shard $SLURM_ARRAY_TASK_ID: scontrol requeue failed; the task fails\" >&2\n"
+         << "elif [ \"$status\" -ne 0 ]; then\n"
+         << "  echo \"shard $SLURM_ARRAY_TASK_ID failed (exit $status) on attempt $attempt, the last allowed\" >&2\n"
          << "fi\n"
          << "exit \"$status\"\n";
     writeScript(files.bake, bake.str());
@@ -633,17 +663,25 @@ SlurmFiles writeSlurmScripts(const std::string& dirIn, const std::string& manife
     for (const Attribute* a : plan.options.grids) components += a->components(), widest = std::max(widest, a->components());
     const double largestGrid = plan.total.gridBytes * widest / std::max(1, components);
     merge << "#!/bin/bash\n"
-          << "# xylo plan " << plan.id << ": after every shard (afterok), verify them"
-          << (mergeOutput.empty() ? "" : " and merge them into " + mergeOutput) << ".\n"
+          << "# xylo plan " << plan.id << ": after every shard (afterok), "
+          << (mergeOutput.empty() ? "verify them" : "merge them into " + mergeOutput + " and verify it") << ".\n"
           << "#SBATCH --job-name=xylo-merge-" << tag << "\n"
           << "#SBATCH --cpus-per-task=1\n"
           << "#SBATCH --mem=" << mb(3 * largestGrid + 512e6) << "M\n"
           << "#SBATCH --time=" << slurmTime(600 + 2e-8 * static_cast<double>(plan.total.activeVoxels) * plan.options.grids.size()) << "\n"
           << "#SBATCH --output=" << dir << "/logs/merge-%j.out\n"
-          << part << "XYLO=\"${XYLO:-" << xylo << "}\"\n"
-          << "set -e\n"
-          << "\"$XYLO\" verify " << quoted(manifest) << "\n";
-    if (!mergeOutput.empty()) merge << "\"$XYLO\" merge " << quoted(manifest) << " -o " << quoted(mergeOutput) << "\n";
+          << part << program
+          << "set -e\n";
+    if (!mergeOutput.empty()) {
+        // xylo merge checks every shard first (complete, verified, this plan's), then writes the
+        // file whole or not at all; `xylo verify` of the result puts its content hash in the log.
+        merge << "\"$XYLO\" merge " << quoted(manifest) << " -o " << quoted(mergeOutput) << "\n"
+              << "\"$XYLO\" verify " << quoted(mergeOutput) << "\n";
+    } else {
+        merge << "\"$XYLO\" verify";
+        for (int k = 0; k < n; ++k) merge << " \\\n  " << quoted(shardPath(manifest, plan, k));
+        merge << "\n";
+    }
     writeScript(files.merge, merge.str());
     std::ostringstream submit;
     submit << "#!/bin/bash\n"
