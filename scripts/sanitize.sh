@@ -18,7 +18,7 @@ quick=${2:-}
 # targets run beside it.
 # EXE or EXE=GTEST_FILTER; the species tests bake whole end faces at 0.01 mm, four minutes each
 # under ASan, and stay for the whole run.
-QUICK_ASAN="xylo_model_tests xylo_bake_tests=-Species.* xylo_image_tests xylo_slice_tests xylo_fit_tests xylo_mesh_tests"
+QUICK_ASAN="xylo_model_tests xylo_bake_tests=-Species.*:Shards.ManifestAndShardsAreChecked xylo_image_tests xylo_slice_tests xylo_fit_tests xylo_mesh_tests"
 # TSan: the tests that run the bake and the slices on several threads (TBB's default: all cores).
 TSAN_TESTS=(xylo_bake_tests "Bake.ThreadCountDoesNotChangeAVoxel:Bake.*Thread*:LeafBake.*"
             xylo_slice_tests "Slice.*")

@@ -27,8 +27,12 @@ gtest_discover_tests(xylo_integrity_tests DISCOVERY_TIMEOUT 60)
 add_executable(bake_hash bake_hash.cpp)
 target_link_libraries(bake_hash PRIVATE xylo_bake)
 
-add_executable(xylo_bake_tests test_bake.cpp test_leaf_bake.cpp)
+add_executable(xylo_bake_tests test_bake.cpp test_leaf_bake.cpp test_shard.cpp)
 target_link_libraries(xylo_bake_tests PRIVATE xylo_bake GTest::gtest_main)
+# The shard tests' damaged file goes through xylo's child reader: the xylo of the same build (not
+# a dependency, so that the quick sanitizer run builds the tests without the whole program; it
+# leaves that test out).
+target_compile_definitions(xylo_bake_tests PRIVATE XYLO_BIN="$<TARGET_FILE:xylo>")
 gtest_discover_tests(xylo_bake_tests DISCOVERY_TIMEOUT 60)
 
 # Image files and LIC; giflib (to read GIFs back), OpenEXR (to write a HALF file) and TBB
