@@ -160,7 +160,7 @@ int runSlice(const SliceArgs& a) {
 Runner addSlice(CLI::App& app) {
     auto* cmd = app.add_subcommand("slice", "Cut a plane of a config or a .vdb into EXR data and PNG pictures");
     auto a = std::make_shared<SliceArgs>();
-    cmd->add_option("SOURCE", a->source, "a log config (.toml, exact at any resolution) or a baked .vdb")->required();
+    cmd->add_option("SOURCE", a->source, "a log config (.toml, exact at any resolution), a baked .vdb, or a plan's manifest (.json: only the shards the plane touches are read)")->required();
     cmd->add_option("-o,--output", a->output, "the EXR to write (FLOAT data channels, ZIP)");
     cmd->add_option("--png", a->png, "an 8-bit sRGB preview of the shaded colour");
     cmd->add_option("--lic", a->lic, "a line-integral-convolution picture of the fibre flow");

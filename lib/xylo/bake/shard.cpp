@@ -457,8 +457,9 @@ ShardCheck checkShard(const std::string& manifestPath, const ShardPlan& plan, in
 
 namespace {
 
-/// Merges `from` into `into` (same type): OpenVDB's tree merge, nodes moved, not copied.
-void mergeGrid(openvdb::GridBase& into, openvdb::GridBase& from) {
+}  // namespace
+
+void mergeGridInto(openvdb::GridBase& into, openvdb::GridBase& from) {
     const bool known = into.apply<openvdb::GridTypes>([&](auto& typed) {
         using GridT = std::decay_t<decltype(typed)>;
         auto* other = dynamic_cast<GridT*>(&from);
@@ -467,6 +468,8 @@ void mergeGrid(openvdb::GridBase& into, openvdb::GridBase& from) {
     });
     if (!known) throw RuntimeError("grid " + into.getName() + ": type " + into.type() + " cannot be merged");
 }
+
+namespace {
 
 /// A grid as a shard's file holds it, without what the file added (statistics, its hash).
 void stripFileMetadata(openvdb::GridBase& grid) {
@@ -525,7 +528,7 @@ MergeStats mergeShards(const std::string& manifestPath, const ShardPlan& plan, c
             stripFileMetadata(*g);
             voxels += g->activeVoxelCount();
             if (!merged) merged = g;
-            else mergeGrid(*merged, *g);
+            else mergeGridInto(*merged, *g);
             bar.add();
         }
         if (merged->activeVoxelCount() != voxels)

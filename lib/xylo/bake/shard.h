@@ -111,6 +111,10 @@ struct MergeStats {
 MergeStats mergeShards(const std::string& manifestPath, const ShardPlan& plan, const std::string& out,
                        bool progress = false, const std::atomic<bool>* interrupt = nullptr);
 
+/// Merges `from`'s tree into `into`'s (the same grid type; OpenVDB's Tree::merge, MERGE_NODES:
+/// nodes moved, not copied; `from` is left empty). Throws RuntimeError for different types.
+void mergeGridInto(openvdb::GridBase& into, openvdb::GridBase& from);
+
 /// The shards a box of the log (mm, log frame) touches, padded by `padMm`.
 std::vector<int> shardsTouching(const ShardPlan& plan, const BoxMm& box, double padMm);
 /// The single bake's box of voxel centres, mm, log frame.

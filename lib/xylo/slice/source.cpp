@@ -1,6 +1,7 @@
 // The two slice sources: the config's WoodField and a .vdb's grids sampled trilinearly.
 #include "xylo/slice/source.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -8,6 +9,7 @@
 #include <openvdb/tools/Interpolation.h>
 
 #include "xylo/bake/bake.h"
+#include "xylo/bake/shard.h"
 #include "xylo/bake/vdb_io.h"
 #include "xylo/config/load.h"
 #include "xylo/core/error.h"
@@ -35,9 +37,22 @@ private:
 
 class VdbSource final : public SliceSource {
 public:
-    explicit VdbSource(const std::string& path) : mPath(path) {
+    explicit VdbSource(const std::string& path) : VdbSource(std::vector<std::string>{path}, "vdb " + path) {}
+    /// Several files of one bake (a plan's shards): their grids merged by name, the first's metadata.
+    VdbSource(const std::vector<std::string>& paths, std::string description)
+        : mPath(paths.at(0)), mDescription(std::move(description)) {
+        const std::string& path = paths[0];
         VdbContents c = readVdb(path);
         if (!c.note.empty()) mNote = path + ": unverifiable: " + c.note;
+        for (size_t i = 1; i < paths.size(); ++i) {
+            VdbContents more = readVdb(paths[i]);
+            for (const auto& g : more.grids) {
+                auto same = std::find_if(c.grids.begin(), c.grids.end(),
+                                         [&](const openvdb::GridBase::Ptr& h) { return h->getName() == g->getName(); });
+                if (same == c.grids.end()) throw InputError(paths[i] + ": grid " + g->getName() + " is not in " + path);
+                mergeGridInto(**same, *g);
+            }
+        }
         std::string units = "m";
         if (auto m = c.metadata->getMetadata<openvdb::StringMetadata>("xylo:units")) units = m->value();
         if (auto m = c.metadata->getMetadata<openvdb::StringMetadata>("xylo:config")) mConfig = m->value();
@@ -66,23 +81,38 @@ public:
         const openvdb::GridBase& ref = mReference ? static_cast<const openvdb::GridBase&>(*mReference)
                                                   : static_cast<const openvdb::GridBase&>(*mReferenceVec);
         mTransform = ref.transform().copy();
-        // The active voxels' centres in the log frame (the grid's transform, then xylo:up undone).
-        const openvdb::CoordBBox bb = ref.evalActiveVoxelBoundingBox();
+        mBounds = logBoxOf(ref.transform(), ref.evalActiveVoxelBoundingBox(), mMmPerUnit, mUp);
+    }
+
+    /// The name of the grid that says where the log is, among `names`: a dense attribute's, a
+    /// float one if there is one (vessel and ray are sparse).
+    static std::string referenceName(const std::vector<std::string>& names) {
+        auto has = [&](const char* n) { return std::find(names.begin(), names.end(), n) != names.end(); };
+        for (const int components : {1, 3})
+            for (const Attribute& a : attributeTable())
+                if (!a.sparse && a.components() == components && has(a.name)) return a.name;
+        return {};
+    }
+
+    /// The centres of the voxels of `bb` in the log frame, mm: the grid's transform, then
+    /// xylo:up undone.
+    static BoxMm logBoxOf(const openvdb::math::Transform& xform, const openvdb::CoordBBox& bb, double mmPerUnit,
+                          WorldUp up) {
         Vec3d lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
         for (int corner = 0; corner < 8; ++corner) {
             const openvdb::Coord ijk(corner & 1 ? bb.max().x() : bb.min().x(), corner & 2 ? bb.max().y() : bb.min().y(),
                                      corner & 4 ? bb.max().z() : bb.min().z());
-            const openvdb::Vec3d w = ref.indexToWorld(ijk) * mMmPerUnit;
-            const Vec3d p = worldToLogAxes(mUp, Vec3d{w.x(), w.y(), w.z()});
+            const openvdb::Vec3d w = xform.indexToWorld(ijk) * mmPerUnit;
+            const Vec3d p = worldToLogAxes(up, Vec3d{w.x(), w.y(), w.z()});
             for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], p[k]), hi[k] = std::max(hi[k], p[k]);
         }
-        mBounds = {lo, hi};
+        return {lo, hi};
     }
 
     bool has(const Attribute& a) const override {
         return a.components() == 1 ? mFloat.count(a.name) > 0 : mVec.count(a.name) > 0;
     }
-    std::string description() const override { return "vdb " + mPath; }
+    std::string description() const override { return mDescription; }
     const std::string& note() const { return mNote; }  ///< why the file is unverifiable, or empty
     std::string configToml() const override { return mConfig; }
     BoxMm bounds() const override { return mBounds; }
@@ -149,7 +179,7 @@ public:
 
 private:
     std::string mNote;
-    std::string mPath, mConfig;
+    std::string mPath, mDescription, mConfig;
     double mMmPerUnit = 1000;
     WorldUp mUp = WorldUp::Y;
     openvdb::math::Transform::Ptr mTransform;
@@ -159,6 +189,41 @@ private:
     openvdb::Vec3SGrid::ConstPtr mReferenceVec;
     BoxMm mBounds;
 };
+
+/// The log's box as the merged file's VdbSource would have it (its reference grid's active
+/// voxels), from the statistics OpenVDB writes in each shard's grid metadata: every shard's
+/// header is read, none of its trees.
+BoxMm manifestBounds(const std::string& path, const ShardPlan& plan) {
+    std::vector<std::string> names;
+    for (const Attribute* a : plan.options.grids) names.emplace_back(a->name);
+    const std::string ref = VdbSource::referenceName(names);
+    if (ref.empty()) throw InputError(path + ": the plan bakes none of xylo's dense grids");
+    openvdb::CoordBBox all;
+    openvdb::math::Transform::Ptr xform;
+    initVdb();
+    for (size_t k = 0; k < plan.shards.size(); ++k) {
+        const std::string file = shardPath(path, plan, static_cast<int>(k));
+        std::error_code ec;
+        if (!std::filesystem::exists(file, ec)) continue;  // said below if the plane needs it
+        try {
+            openvdb::io::File f(file);
+            f.open(/*delayLoad=*/false);
+            const openvdb::GridBase::Ptr g = f.readGridMetadata(ref);
+            f.close();
+            if (!xform) xform = g->transform().copy();
+            const auto count = g->getMetadata<openvdb::Int64Metadata>(openvdb::GridBase::META_FILE_VOXEL_COUNT);
+            const auto lo = g->getMetadata<openvdb::Vec3IMetadata>(openvdb::GridBase::META_FILE_BBOX_MIN);
+            const auto hi = g->getMetadata<openvdb::Vec3IMetadata>(openvdb::GridBase::META_FILE_BBOX_MAX);
+            if (!count || !lo || !hi) throw InputError(file + ": grid " + ref + " has no bounding box in its metadata");
+            if (count->value() == 0) continue;
+            all.expand(openvdb::CoordBBox(openvdb::Coord(lo->value()), openvdb::Coord(hi->value())));
+        } catch (const openvdb::Exception& e) {
+            throw InputError(file + ": cannot read its header: " + e.what());
+        }
+    }
+    if (!xform || all.empty()) return planBoundsMm(plan);  // no shard there yet: the plan's box
+    return VdbSource::logBoxOf(*xform, all, plan.options.units == WorldUnits::Metres ? 1000.0 : 1.0, plan.options.up);
+}
 
 }  // namespace
 
@@ -181,6 +246,31 @@ OpenedSource openSliceSource(const std::string& path, const std::vector<std::str
         if (!vdb->note().empty()) out.warnings.push_back(vdb->note());
         out.source = std::move(vdb);
         out.plane = makePlane(request, out.source->bounds());
+    } else if (ext == ".json") {
+        // A plan's manifest: only the shards the plane's box touches (a pixel and two voxels
+        // beyond it, for the trilinear look-up) are read.
+        if (!patches.empty() || !sets.empty() || !species.empty())
+            throw InputError("--set/--patch/--species: only a .toml source can be changed; a manifest's shards are baked");
+        const ShardPlan plan = readManifest(path);
+        out.plane = makePlane(request, manifestBounds(path, plan));
+        const std::vector<int> needed =
+            shardsTouching(plan, planeBounds(out.plane), out.plane.pixelMm + 2 * plan.options.voxelMm);
+        if (needed.empty()) throw InputError(path + ": the plane misses every shard of the plan");
+        std::vector<std::string> files;
+        std::string missing, list;
+        for (const int k : needed) {
+            const ShardCheck c = checkShard(path, plan, k);
+            if (c.status != ShardCheck::Complete)
+                missing += "\n  shard " + std::to_string(k) + " (" + shardPath(path, plan, k) + "): " + c.message;
+            files.push_back(shardPath(path, plan, k));
+            list += (list.empty() ? "" : ", ") + std::to_string(k);
+        }
+        if (!missing.empty())
+            throw InputError(path + ": the plane needs shards that are not complete:" + missing +
+                             "\nbake them with: xylo bake --manifest " + path + " --shard K");
+        out.source = std::make_unique<VdbSource>(
+            files, "manifest " + path + " (shard" + (needed.size() > 1 ? "s " : " ") + list + " of " +
+                       std::to_string(plan.shards.size()) + ")");
     } else if (ext == ".toml") {
         ConfigSources src;
         src.path = path;
@@ -195,7 +285,7 @@ OpenedSource openSliceSource(const std::string& path, const std::vector<std::str
         const Vec3d pad{out.plane.pixelMm, out.plane.pixelMm, out.plane.pixelMm};
         out.source = configSource(loaded.config, path, {box.lo - pad, box.hi + pad}, out.plane.pixelMm / 2);
     } else {
-        throw InputError(path + ": expected a .toml config or a baked .vdb");
+        throw InputError(path + ": expected a .toml config, a baked .vdb or a plan's manifest (.json)");
     }
     return out;
 }
