@@ -32,7 +32,7 @@ struct BakeArgs {
 /// --shard K (with --manifest) or K/N (of a config): K and N.
 std::pair<int, int> parseShard(const std::string& text, bool withManifest) {
     const std::string what = withManifest ? "a shard index K (0 … N−1 of the manifest's N)"
-                                          : "K/N: shard K (0 … N−1) of N equal slabs";
+                                          : "K/N: shard K (0 … N−1) of N slabs along the tree's axis";
     const size_t slash = text.find('/');
     auto whole = [&](const std::string& t) {
         if (t.empty() || t.size() > 9 || t.find_first_not_of("0123456789") != std::string::npos)

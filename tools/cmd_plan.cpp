@@ -21,8 +21,7 @@ namespace {
 
 struct PlanArgs {
     std::shared_ptr<BakeConfigArgs> cfg = std::make_shared<BakeConfigArgs>();
-    std::string output, slurm, partition, mergeOutput, xylo, bricks, shardFolder;
-    double maxMemoryGb = -1;
+    std::string output, slurm, partition, mergeOutput, xylo, bricks, shardFolder, maxMemory;
     int shards = 1, threadsPerShard = 1, retries = 2;
     bool noCalibrate = false, json = false;
 };
@@ -37,9 +36,13 @@ std::string selfPath() {
 int runPlan(const PlanArgs& a) {
     const ResolvedBake r = resolveBake(*a.cfg);
     PlanRequest request;
-    if (a.maxMemoryGb >= 0 && !(a.maxMemoryGb > 0 && a.maxMemoryGb < 1e6))
-        throw InputError("--max-memory: expected GB per shard, a number > 0, got " + formatNumber(a.maxMemoryGb));
-    request.maxMemoryBytes = a.maxMemoryGb > 0 ? a.maxMemoryGb * 1e9 : availableMemoryBytes();
+    if (!a.maxMemory.empty()) {
+        const double gb = parseNumbers(a.maxMemory, 1, "--max-memory", "GB per shard")[0];
+        if (!(gb > 0 && gb < 1e6)) throw InputError("--max-memory: expected GB per shard, a number > 0, got " + a.maxMemory);
+        request.maxMemoryBytes = gb * 1e9;
+    } else {
+        request.maxMemoryBytes = availableMemoryBytes();
+    }
     if (a.shards < 1 || a.shards > 1000000) throw InputError("--shards: expected 1 … 1000000, got " + std::to_string(a.shards));
     request.shards = a.shards;
     if (a.threadsPerShard < 1 || a.threadsPerShard > 1024)
@@ -99,7 +102,7 @@ Runner addPlan(CLI::App& app) {
                 "a Slurm job array that bakes them");
     auto a = std::make_shared<PlanArgs>();
     addBakeConfigOptions(cmd, a->cfg);
-    cmd->add_option("--max-memory", a->maxMemoryGb, "GB per shard (default: this machine's available memory)");
+    cmd->add_option("--max-memory", a->maxMemory, "GB per shard (default: this machine's available memory)");
     cmd->add_option("--shards", a->shards, "at least this many shards (default 1: as few as the memory allows)");
     cmd->add_option("--bricks", a->bricks,
                     "AxB: split across x and z too, into A × B columns of slabs (default: only where one slab "

@@ -54,6 +54,12 @@ PROFILE = "y_mm,angle_deg\n" + "".join(f"{2 * i},{(i % 7) - 3}\n" for i in range
 # name -> text or bytes; a name ending in "/" is a folder.
 FILES = {
     "good.toml": GOOD,
+    "m-empty.json": "",
+    "m-truncated.json": '{"format": "xylo-shard-manifest", "version"',
+    "m-other.json": '{"a": 1}\n',
+    "m-version.json": '{"format": "xylo-shard-manifest", "version": 2}\n',
+    "m-no-config.json": '{"format": "xylo-shard-manifest", "version": 1}\n',
+    "m-folder.json/": None,
     "nan.toml": config_with("bake", "voxel_mm = nan"),
     "inf.toml": config_with("bake", "voxel_mm = inf"),
     "minus-inf.toml": config_with("bake", "voxel_mm = -inf"),
