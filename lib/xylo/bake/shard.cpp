@@ -303,6 +303,7 @@ nlohmann::json manifestJson(const ShardPlan& p) {
              {{"active_voxels", p.total.activeVoxels},
               {"exact", p.total.exact},
               {"single_bake_memory_bytes", p.total.totalBytes},
+              {"grid_bytes", p.total.gridBytes},
               {"largest_shard_memory_bytes", worstMemory},
               {"disk_bytes", disk},
               {"core_hours", coreSeconds / 3600}}},
@@ -387,7 +388,11 @@ ShardPlan readManifest(const std::string& path) {
         p.calibration.voxels = need(cal, "voxels", "calibration.").get<uint64_t>();
         p.calibration.seconds = need(cal, "seconds", "calibration.").get<double>();
         p.calibration.threads = need(cal, "threads", "calibration.").get<int>();
-        p.total = estimateBake(p.config, p.options);
+        const nlohmann::json& total = need(j, "total", "");
+        p.total.activeVoxels = need(total, "active_voxels", "total.").get<uint64_t>();
+        p.total.exact = need(total, "exact", "total.").get<bool>();
+        p.total.totalBytes = need(total, "single_bake_memory_bytes", "total.").get<double>();
+        p.total.gridBytes = need(total, "grid_bytes", "total.").get<double>();
         const nlohmann::json& shards = need(j, "shards", "");
         if (!shards.is_array() || shards.empty()) throw fail("shards", "expected a non-empty array");
         uint64_t volume = 0;
@@ -624,7 +629,7 @@ SlurmFiles writeSlurmScripts(const std::string& dirIn, const std::string& manife
          << "#SBATCH --cpus-per-task=" << plan.threadsPerShard << "\n"
          << "#SBATCH --mem=" << mb(worstMemory * 1.25 + 256e6) << "M\n"
          << "#SBATCH --time=" << slurmTime(2 * worstSeconds + 300) << "\n"
-         << "#SBATCH --output=" << dir << "/logs/bake-%A_%a.out\n"
+         << "#SBATCH --output=\"" << dir << "/logs/bake-%A_%a.out\"\n"  // sbatch takes quotes here
          << "#SBATCH --open-mode=append\n"
          << part
          << "#\n"
@@ -672,7 +677,7 @@ SlurmFiles writeSlurmScripts(const std::string& dirIn, const std::string& manife
           << "#SBATCH --cpus-per-task=1\n"
           << "#SBATCH --mem=" << mb(3 * largestGrid + 512e6) << "M\n"
           << "#SBATCH --time=" << slurmTime(600 + 2e-8 * static_cast<double>(plan.total.activeVoxels) * plan.options.grids.size()) << "\n"
-          << "#SBATCH --output=" << dir << "/logs/merge-%j.out\n"
+          << "#SBATCH --output=\"" << dir << "/logs/merge-%j.out\"\n"
           << part << program
           << "set -e\n";
     if (!mergeOutput.empty()) {
