@@ -10,7 +10,7 @@ cd "$(dirname "$0")/.."
 seconds=${1:-300}
 shift || true
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(fuzz_config fuzz_rings fuzz_profile fuzz_image fuzz_mesh fuzz_vdb_digest fuzz_vdb_read)
+[ ${#targets[@]} -gt 0 ] || targets=(fuzz_config fuzz_rings fuzz_manifest fuzz_profile fuzz_image fuzz_mesh fuzz_vdb_digest fuzz_vdb_read)
 bash scripts/sanitize.sh address --configure  # build-asan/: shared with the ASan + UBSan test build
 cmake --build build-asan -j"$(nproc)" --target "${targets[@]}"
 mkdir -p build-asan/artifacts

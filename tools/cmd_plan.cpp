@@ -75,6 +75,10 @@ int runPlan(const PlanArgs& a) {
         request.shardFolder = std::filesystem::path(a.output).stem().string() + "-shards";
 
     const ShardPlan plan = planShards(r.loaded.config, r.options, request);
+    if (static_cast<int>(plan.shards.size()) < a.shards)
+        std::cerr << "xylo: warning: --shards " << a.shards << ": the bake has only " << plan.shards.size()
+                  << " leaf layers (8 voxels each) to split" << (plan.layout == "bricks" ? " in each column" : "")
+                  << "; planned " << plan.shards.size() << " shards (--bricks AxB splits across too)\n";
     if (a.json) std::cout << manifestJson(plan).dump(2) << "\n";
     else std::cout << formatPlan(plan);
     if (!a.output.empty()) {
