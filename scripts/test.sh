@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The README's second command: installs what is missing (as root), builds, and runs the whole
-# test suite (model, bake, CLI) with CTest, plus quick runs of the bake, fit, cut, texture and hash
-# benchmarks, the quick sanitizer run and a short run of each fuzz target.
+# test suite (model, bake, CLI) with CTest, plus quick runs of the bake, fit, cut, texture, hash and
+# Slurm benchmarks, the quick sanitizer run and a short run of each fuzz target.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/deps.sh
@@ -22,4 +22,5 @@ build/bench/texture_speed "" 1 1 1 leg >/dev/null  # textures against slices, sm
 bash scripts/sanitize.sh address --quick
 bash scripts/fuzz.sh 10 >/dev/null
 /usr/bin/python3 bench/bench_hash.py --build build --quick >/dev/null
+/usr/bin/python3 bench/bench_slurm.py --build build --quick >/dev/null  # a private Slurm cluster, 1 and 2 shards
 echo "test.sh: all tests passed"

@@ -48,7 +48,7 @@ gtest_discover_tests(xylo_shade_tests DISCOVERY_TIMEOUT 60)
 
 # The command line, through the built binary (Debian's python3 sees python3-openvdb).
 find_program(XYLO_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
-add_test(NAME cli COMMAND ${XYLO_SYSTEM_PYTHON} -m unittest -v test_cli test_slice_cli test_fit_cli test_cut_cli test_figures test_blender test_bad_input
+add_test(NAME cli COMMAND ${XYLO_SYSTEM_PYTHON} -m unittest -v test_cli test_slice_cli test_fit_cli test_cut_cli test_figures test_blender test_bad_input test_shard_cli
          WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 # In a sanitizer build (scripts/sanitize.sh) the tests know it (no address-space limits on xylo)
 # and have three times as long (ASan's xylo takes two to three times the normal one's).
@@ -66,6 +66,12 @@ set_tests_properties(cli PROPERTIES ENVIRONMENT "${XYLO_TEST_ENV}" TIMEOUT ${XYL
 add_test(NAME reliability COMMAND ${XYLO_SYSTEM_PYTHON} -m unittest -v test_reliability
          WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 set_tests_properties(reliability PROPERTIES ENVIRONMENT "${XYLO_TEST_ENV}" TIMEOUT ${XYLO_RELIABILITY_TIMEOUT})
+# The Slurm scripts end to end on a private cluster (a shard killed once, retried, merged; skipped
+# when Slurm is not installed). Its cluster takes free ports of its own: no RUN_SERIAL.
+add_test(NAME slurm COMMAND ${XYLO_SYSTEM_PYTHON} -m unittest -v test_slurm
+         WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/cli)
+math(EXPR XYLO_SLURM_TIMEOUT "300 * ${XYLO_TIME_SCALE}")
+set_tests_properties(slurm PROPERTIES ENVIRONMENT "${XYLO_TEST_ENV}" TIMEOUT ${XYLO_SLURM_TIMEOUT})
 
 add_executable(xylo_slice_tests test_slice.cpp)
 target_link_libraries(xylo_slice_tests PRIVATE xylo_slice xylo_image GTest::gtest_main)

@@ -686,9 +686,7 @@ SlurmFiles writeSlurmScripts(const std::string& dirIn, const std::string& manife
         merge << "\"$XYLO\" merge " << quoted(manifest) << " -o " << quoted(mergeOutput) << "\n"
               << "\"$XYLO\" verify " << quoted(mergeOutput) << "\n";
     } else {
-        merge << "\"$XYLO\" verify";
-        for (int k = 0; k < n; ++k) merge << " \\\n  " << quoted(shardPath(manifest, plan, k));
-        merge << "\n";
+        merge << "\"$XYLO\" verify " << quoted(manifest) << "\n";  // every shard: complete, this plan's
     }
     writeScript(files.merge, merge.str());
     std::ostringstream submit;

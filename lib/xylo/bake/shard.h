@@ -126,7 +126,8 @@ std::string formatPlan(const ShardPlan& plan, const std::vector<std::string>& st
 
 /// A Slurm job array for the plan: DIR/bake.sbatch (one task per shard, --requeue, memory and
 /// time from the plan, SLURM_ARRAY_TASK_ID → --shard, a failed attempt requeued up to
-/// `retries` times), DIR/merge.sbatch (verifies, then merges to `mergeOutput`) and DIR/submit.sh
+/// `retries` times), DIR/merge.sbatch (merges to `mergeOutput` — the merge checks every shard
+/// first — and verifies the result; without one, verifies the shards) and DIR/submit.sh
 /// (submits both, the merge after the array: afterok). `xylo` is the program the jobs run.
 struct SlurmFiles {
     std::string bake, merge, submit;
