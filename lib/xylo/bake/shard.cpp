@@ -612,6 +612,10 @@ SlurmFiles writeSlurmScripts(const std::string& dirIn, const std::string& manife
     }
     // Memory: the estimate, a quarter more and 256 MB for the program; time: twice the estimate
     // and five minutes (the plan's figure is from a calibration or an estimate, not a promise).
+    // With a limit, never more than it (the machine the user planned for), never less than the estimate.
+    const double bakeMemory = plan.maxMemoryBytes > 0
+                                  ? std::max(worstMemory, std::min(plan.maxMemoryBytes, worstMemory * 1.25 + 256e6))
+                                  : worstMemory * 1.25 + 256e6;
     const auto mb = [](double bytes) { return std::to_string(static_cast<int64_t>(std::ceil(bytes / (1 << 20)))); };
     const std::string tag = plan.id.substr(0, 8);
     const std::string part = partition.empty() ? "" : "#SBATCH --partition=" + partition + "\n";
@@ -627,7 +631,7 @@ SlurmFiles writeSlurmScripts(const std::string& dirIn, const std::string& manife
          << "#SBATCH --array=0-" << n - 1 << "\n"
          << "#SBATCH --requeue\n"
          << "#SBATCH --cpus-per-task=" << plan.threadsPerShard << "\n"
-         << "#SBATCH --mem=" << mb(worstMemory * 1.25 + 256e6) << "M\n"
+         << "#SBATCH --mem=" << mb(bakeMemory) << "M\n"
          << "#SBATCH --time=" << slurmTime(2 * worstSeconds + 300) << "\n"
          << "#SBATCH --output=\"" << dir << "/logs/bake-%A_%a.out\"\n"  // sbatch takes quotes here
          << "#SBATCH --open-mode=append\n"

@@ -285,7 +285,7 @@ OpenedSource openSliceSource(const std::string& path, const std::vector<std::str
         const Vec3d pad{out.plane.pixelMm, out.plane.pixelMm, out.plane.pixelMm};
         out.source = configSource(loaded.config, path, {box.lo - pad, box.hi + pad}, out.plane.pixelMm / 2);
     } else {
-        throw InputError(path + ": expected a .toml config, a baked .vdb or a plan's manifest (.json)");
+        throw InputError(path + ": expected a .toml config or a baked .vdb (or a plan's manifest, .json)");
     }
     return out;
 }
