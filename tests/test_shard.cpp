@@ -96,10 +96,11 @@ struct Case {
 TEST(Shards, TogetherAreTheSingleBake) {
     const LogConfig config = defaultLog();
     const std::vector<Case> cases = {
-        {"1 slab", 1},
-        {"3 slabs", 3},
-        {"7 slabs", 7},
-        {"7 slabs of an uneven region", 7, 0, 0, BoxMm{{-41.3, 13.37, -52.9}, {47.1, 170.05, 33.3}}},
+        {"1 slab", 1, 0, 0, std::nullopt, false, WorldUp::Y, WorldUnits::Metres},
+        {"3 slabs", 3, 0, 0, std::nullopt, false, WorldUp::Y, WorldUnits::Metres},
+        {"7 slabs", 7, 0, 0, std::nullopt, false, WorldUp::Y, WorldUnits::Metres},
+        {"7 slabs of an uneven region", 7, 0, 0, BoxMm{{-41.3, 13.37, -52.9}, {47.1, 170.05, 33.3}}, false,
+         WorldUp::Y, WorldUnits::Metres},
         {"2 x 3 bricks, half, up z, mm", 4, 2, 3, std::nullopt, true, WorldUp::Z, WorldUnits::Millimetres},
     };
     for (const Case& c : cases) {

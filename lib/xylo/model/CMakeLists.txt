@@ -5,5 +5,6 @@ add_library(xylo_model STATIC
   fiber_cells.cpp
   random.cpp
   vessels.cpp
-  rays.cpp)
+  rays.cpp
+  knots.cpp)
 target_link_libraries(xylo_model PUBLIC xylo_config)

@@ -1,0 +1,86 @@
+// Knots (docs/knots.md): branches born at the pith, their curved axes, their radius growing with
+// the stem's growth time, their life (live, dead, overgrown), which points of the log they hold,
+// and a spatial index so that a point visits only the branches that can reach it. The field
+// does not use them yet (docs/knots.md, "Steps").
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "xylo/core/vec.h"
+
+namespace xylo {
+
+/// One branch, as docs/knots.md defines it. Lengths in mm, times in years of the stem's growth.
+struct BranchParams {
+    double y0 = 0;          ///< height where it leaves the pith
+    double theta0 = 0;      ///< azimuth there (radians)
+    double d = 0;           ///< D of y(r) = y0 + D √r + E r (mm^½)
+    double e = 0;           ///< E: the slope far from the pith
+    double g = 0;           ///< G of θ(r) = θ0 + G ln(1 + r / 1 mm)
+    double radiusRate = 0;  ///< ρ_rate: mm of branch radius per year of the stem's growth
+    double t0 = 0;          ///< birth: the stem's growth time at the pith at y0
+    double tDeath = 0;      ///< it stops growing (a dead knot beyond)
+    double tOver = 0;       ///< overgrown (clear wood beyond)
+    double rEnd = 0;        ///< where the branch ends, mm from the pith
+};
+
+enum class KnotState : uint8_t { Clear = 0, Live = 1, Dead = 2 };
+
+class Branch {
+public:
+    /// Throws std::invalid_argument for a branch that cannot be (non-finite values, a negative
+    /// rate or length, t0 ≤ tDeath ≤ tOver not holding).
+    explicit Branch(const BranchParams& params);
+
+    const BranchParams& params() const { return mP; }
+    /// Below this distance from the pith the axis' direction is taken at it (y' is unbounded at
+    /// r = 0 when D > 0).
+    static constexpr double kMinR = 0.01;
+    static constexpr double kTwistR = 1.0;  ///< r1 of θ(r), mm
+
+    double axisY(double r) const;       ///< y(r)
+    double axisTheta(double r) const;   ///< θ(r)
+    double slopeY(double r) const;      ///< y'(r), at max(r, kMinR)
+    double twistRate(double r) const;   ///< θ'(r)
+    Vec3d axisPoint(double r) const;    ///< a(r), log frame
+    Vec3d axisDirection(double r) const;  ///< a'(r) normalised, at max(r, kMinR)
+
+    /// ρ at the stem's growth time t: 0 before t0, ρ_rate (t − t0) to tDeath, constant to tOver, 0 after.
+    double radiusAt(double t) const;
+    double maxRadius() const;  ///< ρ(tDeath)
+    KnotState stateAt(double t) const;
+
+    /// The distance of `p` (log frame) from the axis, perpendicular to it, in the tangent plane
+    /// of the cylinder through p: √((Δy cos φ)² + (Δs cos ψ)²) (docs/knots.md, "Membership");
+    /// +∞ beyond rEnd.
+    double distance(const Vec3d& p) const;
+    /// What the branch makes of `p`, where the stem's growth time is `t`: Live or Dead inside
+    /// the knot (d ≤ ρ(t)), Clear outside it or beyond its life.
+    KnotState at(const Vec3d& p, double t) const;
+
+    /// Heights no point of the knot lies beyond, whatever the growth time: [yLo, yHi].
+    double reachLo() const { return mReachLo; }
+    double reachHi() const { return mReachHi; }
+
+private:
+    BranchParams mP;
+    double mReachLo = 0, mReachHi = 0;
+};
+
+/// The branches binned by their reach along the tree axis into slabs of a fixed height: a point
+/// (or a column of points) visits only the branches of its slabs.
+class KnotIndex {
+public:
+    KnotIndex(std::vector<Branch> branches, double slabMm);
+    const std::vector<Branch>& branches() const { return mBranches; }
+    /// The indices of the branches whose reach meets [yLo, yHi], ascending, each once.
+    void candidates(double yLo, double yHi, std::vector<int>& out) const;
+
+private:
+    std::vector<Branch> mBranches;
+    double mSlab, mY0 = 0;
+    std::vector<std::vector<int>> mSlabs;
+};
+
+}  // namespace xylo
