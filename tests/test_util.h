@@ -32,7 +32,7 @@ phase = 0.4
 )";
 
 /// A file path in the system's temporary folder, unique to this process, removed when the
-/// test ends.
+/// test ends (with everything in it, when a test made it a folder).
 class TempPath {
 public:
     explicit TempPath(const std::string& name)
@@ -40,7 +40,7 @@ public:
                     .string()) {}
     ~TempPath() {
         std::error_code ec;
-        std::filesystem::remove(mPath, ec);
+        std::filesystem::remove_all(mPath, ec);
     }
     TempPath(const TempPath&) = delete;
     TempPath& operator=(const TempPath&) = delete;
