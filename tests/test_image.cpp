@@ -190,6 +190,17 @@ TEST(Exr, RejectsMissingTextAndTruncatedFiles) {
     } catch (const InputError& e) {
         EXPECT_NE(std::string(e.what()).find("damaged OpenEXR file: its header asks for"), std::string::npos) << e.what();
     }
+    // Found by fuzz_image (in CI): 2.9 kB whose string attribute claims 1.9 GB. Imf::InputFile
+    // resized a string to it (out of memory under the fuzzer's 2 GB); the core reader refuses
+    // the header, and so does xylo now, before Imf reads it.
+    const std::string string = std::string(XYLO_TEST_DATA_DIR) + "/images/regression-huge-string.exr";
+    try {
+        readExr(string);
+        ADD_FAILURE() << "read " << string;
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("damaged OpenEXR file: its header does not read"), std::string::npos)
+            << e.what();
+    }
 }
 
 TEST(Exr, WriteRejectsBadArguments) {

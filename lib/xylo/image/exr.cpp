@@ -69,9 +69,13 @@ void requirePlausibleSize(const std::string& path) {
     exr_context_t ctxt = nullptr;
     exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
     init.error_handler_fn = [](exr_const_context_t, exr_result_t, const char*) {};  // Imf says it
-    if (exr_start_read(&ctxt, path.c_str(), &init) != EXR_ERR_SUCCESS) {
+    // A header the core reader refuses is refused here: Imf::InputFile would read on and
+    // allocate what its damaged attribute sizes claim (fuzz_image: a 2.9 kB file whose string
+    // attribute claims 1.9 GB, which Imf resized a string to).
+    if (const exr_result_t rv = exr_start_read(&ctxt, path.c_str(), &init); rv != EXR_ERR_SUCCESS) {
         exr_finish(&ctxt);
-        return;
+        throw InputError(path + ": damaged OpenEXR file: its header does not read (" +
+                         exr_get_default_error_message(rv) + ")");
     }
     exr_attr_box2i_t dw{};
     const exr_attr_chlist_t* channels = nullptr;
