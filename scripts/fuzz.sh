@@ -28,8 +28,12 @@ for t in "${targets[@]}"; do
   echo "fuzz.sh: $t for ${seconds} s from $(ls "$seeds" | wc -l) seeds"
   # A hang is a finding, except where xylo bounds it itself: the .vdb reader child has an alarm
   # of 30 s (vdb_io.cpp), which a libFuzzer timeout must not pre-empt.
+  # The mesh repair of a self-intersecting part is legitimately slow under ASan (a 170-byte cube
+  # with crossed faces: 1.1 s of intake in the release build, over 10 s under ASan, found in CI):
+  # a minute, not the default ten seconds.
   timeout=10
   [ "$t" = fuzz_vdb_read ] && timeout=70
+  [ "$t" = fuzz_mesh ] && timeout=60
   if ! build-asan/tests/fuzz/"$t" -max_total_time="$seconds" -max_len=16384 -timeout="$timeout" -rss_limit_mb=2048 \
         -artifact_prefix=build-asan/artifacts/"$t"- -print_final_stats=1 "$work" "$seeds" \
         > build-asan/"$t".log 2>&1; then
