@@ -15,6 +15,7 @@
 #include <CGAL/Polygon_mesh_processing/border.h>
 #include <CGAL/Polygon_mesh_processing/connected_components.h>
 #include <CGAL/Polygon_mesh_processing/distance.h>
+#include <CGAL/exceptions.h>
 #include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
 #include <CGAL/Polygon_mesh_processing/orientation.h>
 #include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
@@ -616,7 +617,15 @@ MeshIntake intakeSoup(PolygonSoup soup, const std::string& where, const MeshInta
         }
         const bool repaired = !f.ok();
         if (repaired) {
-            repair(w, f, options, head, cleaning, part);
+            try {
+                repair(w, f, options, head, cleaning, part);
+            } catch (const CGAL::Failure_exception& e) {
+                // fuzz_mesh: a CGAL assertion inside the repair of a badly broken part took xylo
+                // down (terminate); the part is refused instead.
+                refusals.push_back(head + " cannot be repaired: CGAL stopped on it (" + e.message() +
+                                   (e.expression().empty() ? "" : ": " + e.expression()) + ")");
+                continue;
+            }
             const Findings after = inspect(w.mesh);
             if (!after.ok()) {
                 for (std::string& line : describe(after, w.mesh, head, source, true)) refusals.push_back(std::move(line));
