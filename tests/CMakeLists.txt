@@ -10,7 +10,8 @@ add_executable(xylo_model_tests
   test_vessels.cpp
   test_rays.cpp
   test_ring_series.cpp
-  test_knots.cpp)
+  test_knots.cpp
+  test_knot_field.cpp)
 target_link_libraries(xylo_model_tests PRIVATE xylo_field GTest::gmock GTest::gtest_main)
 target_compile_definitions(xylo_model_tests PRIVATE XYLO_CONFIGS_DIR="${PROJECT_SOURCE_DIR}/configs"
                                                     XYLO_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")

@@ -59,8 +59,8 @@ TEST(Attributes, TheTableIsConsistent) {
         EXPECT_FALSE(std::string(a.unit).empty()) << a.name;
         EXPECT_EQ(a.available == nullptr, std::string(a.requirement).empty()) << a.name << ": a condition says what it needs";
     }
-    EXPECT_EQ(findAttribute("knot"), nullptr);
-    EXPECT_THROW(attribute("knot"), std::logic_error);
+    EXPECT_EQ(findAttribute("knots"), nullptr);
+    EXPECT_THROW(attribute("knots"), std::logic_error);
     EXPECT_EQ(attribute("density").channel(0), "density.V");
     EXPECT_EQ(attribute("color").channel(1), "color.G");
     EXPECT_EQ(attribute("fiber").channel(2), "fiber.Z");

@@ -12,6 +12,7 @@ namespace {
 
 bool vesselsOn(const LogConfig& c) { return c.vesselsOn(); }
 bool raysOn(const LogConfig& c) { return c.raysOn(); }
+bool knotsOn(const LogConfig& c) { return c.knotsOn(); }
 
 const std::vector<Attribute>& table() {
     // Built on first use, whatever the order of static initialisation.
@@ -32,6 +33,8 @@ const std::vector<Attribute>& table() {
          offsetof(WoodSample, ageYears), false},
         {"ray", AttributeKind::Scalar, "ray occupancy in [0, 1]", true, true, true, false, raysOn,
          "rays (rays.density_per_mm2 is 0)", offsetof(WoodSample, ray), true},
+        {"knot", AttributeKind::Scalar, "knot: 0 clear wood, 1 live, 2 dead", false, true, true, false, knotsOn,
+         "knots (knots.placement is \"none\" and no [[knots.branch]] is listed)", offsetof(WoodSample, knot), false},
     };
     return rows;
 }

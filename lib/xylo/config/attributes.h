@@ -31,6 +31,7 @@ struct WoodSample {
     double densityGcm3 = 0;
     double vessel = 0;          ///< occupancy in [0, 1]
     double ray = 0;             ///< occupancy in [0, 1]
+    double knot = 0;            ///< 0 clear wood, 1 a live knot, 2 a dead knot (its bark ring included)
     Vec3d fiber{0, 1, 0};       ///< unit fibre direction, log frame, y component >= 0
     Vec3d gradAge, gradTheta0;  ///< ∇t (years/mm) and ∇θ0 (rad/mm)
 };

@@ -83,6 +83,51 @@ struct FiberParams {
     double lengthMm = 0.0;      ///< fibre length along y; 0 = the paper's infinite fibres
 };
 
+using Rgb = std::array<double, 3>;
+
+enum class KnotPlacement { None, Whorls, Scattered };
+
+/// One branch of an explicit list (`[[knots.branch]]`); unset values take the [knots] table's.
+struct KnotBranchParams {
+    double yMm = 0;                          ///< height where it leaves the pith
+    double azimuthDeg = 0;                   ///< θ0 there, degrees from +x toward +z
+    std::optional<double> rise, slope, twist, radiusPerYearMm, lifeYears, occlusionYears, lengthMm;
+    bool operator==(const KnotBranchParams& o) const {
+        return yMm == o.yMm && azimuthDeg == o.azimuthDeg && rise == o.rise && slope == o.slope && twist == o.twist &&
+               radiusPerYearMm == o.radiusPerYearMm && lifeYears == o.lifeYears && occlusionYears == o.occlusionYears &&
+               lengthMm == o.lengthMm;
+    }
+};
+
+/// Knots (docs/knots.md): branches from the pith, placed in whorls or scattered from the seed,
+/// or listed. Off unless `placement` is not "none" or a branch is listed.
+struct KnotParams {
+    KnotPlacement placement = KnotPlacement::None;
+    double whorlSpacingMm = 0;       ///< whorls: the height of an annual shoot (required with whorls)
+    int perWhorl = 4;                ///< whorls: branches per whorl
+    double perM = 0;                 ///< scattered: branches per metre of log (required with scattered)
+    double heightJitterMm = 0;       ///< each placed branch's height varies by ± this
+    double azimuthJitterDeg = 15;    ///< whorls: each branch's azimuth varies by ± this
+    double rise = 2.0;               ///< D of y(r) = y0 + D √r + E r (mm^½)
+    double slope = 0.3;              ///< E
+    double twist = 0.0;              ///< G of θ(r) = θ0 + G ln(1 + r / 1 mm)
+    double radiusPerYearMm = 0.5;    ///< ρ_rate
+    double lifeYears = 15;           ///< t_death − t0
+    double occlusionYears = 4;       ///< t_over − t_death
+    std::optional<double> lengthMm;  ///< r_end; unset: to the bark
+    double vary = 0.0;               ///< placed branches' relative variation of rise, slope, rate and life
+    double barkMm = 0.4;             ///< a dead knot's bark ring
+    double flowReach = 4.0;          ///< flow-grain cut-off, in knot radii (k)
+    double blendYears = 0.5;         ///< smooth-minimum width joining stem and branch growth times (live knots)
+    double densityFactor = 1.6;      ///< knot wood's density over the stem wood's
+    Rgb liveRgb{0.80, 0.62, 0.50};   ///< multiplies the ring colour in a live knot
+    Rgb deadRgb{0.55, 0.40, 0.30};   ///< multiplies it in a dead knot
+    Rgb barkRgb{0.10, 0.07, 0.05};   ///< the bark ring's albedo
+    std::vector<KnotBranchParams> branches;  ///< `[[knots.branch]]`, in the file's order
+
+    bool on() const { return placement != KnotPlacement::None || !branches.empty(); }
+};
+
 enum class VesselKind { None, Diffuse, Ring, SemiRing };
 
 struct VesselParams {
@@ -106,7 +151,6 @@ struct RayParams {
     double reflectance = 0.85;   ///< rays are lighter and glossier than the fibres
 };
 
-using Rgb = std::array<double, 3>;
 
 struct ColorParams {
     Rgb earlywoodRgb{0.62, 0.42, 0.24};
@@ -171,12 +215,15 @@ struct LogConfig {
     ColorParams color;
     DensityParams density;
     ElasticParams elastic;
+    KnotParams knots;
     BakeParams bake;
 
     bool raysOn() const { return rays.densityPerMm2 > 0; }
     bool vesselsOn() const { return vessels.kind != VesselKind::None; }
+    bool knotsOn() const { return knots.on(); }
 };
 
 const char* vesselKindName(VesselKind kind);
+const char* knotPlacementName(KnotPlacement placement);
 
 }  // namespace xylo

@@ -118,6 +118,7 @@ struct Schema {
         readColor(c.color);
         readDensity(c.density);
         readElastic(c.elastic);
+        readKnots(c.knots, c.log);
         readBake(c);
         return c;
     }
@@ -363,6 +364,78 @@ struct Schema {
         }
     }
 
+    void readKnots(KnotParams& p, const LogParams& log) {
+        const std::string placement =
+            r.choice("knots.placement", knotPlacementName(p.placement), {"none", "whorls", "scattered"});
+        p.placement = placement == "whorls"      ? KnotPlacement::Whorls
+                    : placement == "scattered" ? KnotPlacement::Scattered
+                                               : KnotPlacement::None;
+        const bool whorls = p.placement == KnotPlacement::Whorls, scattered = p.placement == KnotPlacement::Scattered;
+        const std::string because = "knots.placement = \"" + placement + "\"";
+        auto needed = [&](const std::string& key, bool need, double hi) {
+            const auto v = r.optionalNumber(key, 0, hi, true);
+            if (need && !r.has(key)) r.errorAt("knots.placement", key, "required (a number > 0) with " + because);
+            return v.value_or(0.0);
+        };
+        p.whorlSpacingMm = needed("knots.whorl_spacing_mm", whorls, 1e5);
+        p.perWhorl = static_cast<int>(r.integer("knots.per_whorl", p.perWhorl, 1, 16));
+        p.perM = needed("knots.per_m", scattered, 1000);
+        p.heightJitterMm = r.number("knots.height_jitter_mm", p.heightJitterMm, 0, 1e4);
+        p.azimuthJitterDeg = r.number("knots.azimuth_jitter_deg", p.azimuthJitterDeg, 0, 180);
+        for (const char* key : {"knots.whorl_spacing_mm", "knots.per_whorl", "knots.azimuth_jitter_deg"})
+            if (!whorls && scattered && r.has(key)) warnings.push_back(std::string(key) + " has no effect with " + because);
+        if (whorls && r.has("knots.per_m")) warnings.push_back("knots.per_m has no effect with " + because);
+        p.rise = r.number("knots.rise", p.rise, -100, 100);
+        p.slope = r.number("knots.slope", p.slope, -10, 10);
+        p.twist = r.number("knots.twist", p.twist, -10, 10);
+        p.radiusPerYearMm = r.number("knots.radius_per_year_mm", p.radiusPerYearMm, 0, 100, true);
+        p.lifeYears = r.number("knots.life_years", p.lifeYears, 0, 5000);
+        p.occlusionYears = r.number("knots.occlusion_years", p.occlusionYears, 0, 5000);
+        p.lengthMm = r.optionalNumber("knots.length_mm", 0, 1e6, true);
+        p.vary = r.number("knots.vary", p.vary, 0, 0.9);
+        p.barkMm = r.number("knots.bark_mm", p.barkMm, 0, 100);
+        p.flowReach = r.number("knots.flow_reach", p.flowReach, 1, 20);
+        p.blendYears = r.number("knots.blend_years", p.blendYears, 0, 10);
+        p.densityFactor = r.number("knots.density_factor", p.densityFactor, 0, 10, true);
+        if (auto v = r.numbers<3>("knots.live_rgb", 0, 2)) p.liveRgb = *v;
+        if (auto v = r.numbers<3>("knots.dead_rgb", 0, 2)) p.deadRgb = *v;
+        if (auto v = r.numbers<3>("knots.bark_rgb", 0, 1)) p.barkRgb = *v;
+        // Placed branches are held in memory: a bound that no real log comes near.
+        constexpr double kMaxBranches = 100000;
+        const double placed = whorls ? log.lengthMm / std::max(p.whorlSpacingMm, 1e-300) * p.perWhorl
+                            : scattered ? log.lengthMm / 1000 * p.perM
+                                        : 0;
+        if (placed > kMaxBranches)
+            r.error(whorls ? "knots.whorl_spacing_mm" : "knots.per_m",
+                    "places about " + formatNumber(std::round(placed)) + " branches along a log of " +
+                        formatNumber(log.lengthMm) + " mm; at most " + formatNumber(kMaxBranches) + " are allowed");
+        const toml::node* list = r.find("knots.branch");
+        if (!list) return;
+        const toml::array* array = list->as_array();
+        if (!array || !array->is_array_of_tables()) {
+            r.error("knots.branch", "expected branches as an array of tables, [[knots.branch]] with y_mm and azimuth_deg");
+            return;
+        }
+        for (size_t i = 0; i < array->size(); ++i) {
+            const std::string k = "knots.branch." + std::to_string(i) + ".";
+            KnotBranchParams b;
+            for (const char* key : {"y_mm", "azimuth_deg"})
+                if (!r.has(k + key))
+                    r.error("knots.branch", "branch " + std::to_string(i + 1) + " (of [[knots.branch]]): " + key +
+                                                " required");
+            b.yMm = r.number(k + "y_mm", 0, -1e6, 1e6);
+            b.azimuthDeg = r.number(k + "azimuth_deg", 0, -1e6, 1e6);
+            b.rise = r.optionalNumber(k + "rise", -100, 100);
+            b.slope = r.optionalNumber(k + "slope", -10, 10);
+            b.twist = r.optionalNumber(k + "twist", -10, 10);
+            b.radiusPerYearMm = r.optionalNumber(k + "radius_per_year_mm", 0, 100, true);
+            b.lifeYears = r.optionalNumber(k + "life_years", 0, 5000);
+            b.occlusionYears = r.optionalNumber(k + "occlusion_years", 0, 5000);
+            b.lengthMm = r.optionalNumber(k + "length_mm", 0, 1e6, true);
+            p.branches.push_back(b);
+        }
+    }
+
     void readBake(LogConfig& c) {
         BakeParams& p = c.bake;
         p.voxelMm = r.number("bake.voxel_mm", p.voxelMm, 0, 1e4, true);
@@ -545,6 +618,8 @@ class TomlWriter {
 public:
     void comment(const std::string& text) { mOut << "# " << text << "\n"; }
     void section(const std::string& name) { mOut << (mOut.tellp() > 0 ? "\n" : "") << "[" << name << "]\n"; }
+    /// An element of an array of tables: [[name]].
+    void arraySection(const std::string& name) { mOut << "\n[[" << name << "]]\n"; }
     void number(const std::string& key, double v) { mOut << key << " = " << floatText(v) << "\n"; }
     void integer(const std::string& key, int64_t v) { mOut << key << " = " << v << "\n"; }
     void boolean(const std::string& key, bool v) { mOut << key << " = " << (v ? "true" : "false") << "\n"; }
@@ -696,6 +771,46 @@ std::string toToml(const LogConfig& c) {
         w.number("nu_lt", e.nuLT);
         w.number("nu_rt", e.nuRT);
         w.boolean("scale_with_density", e.scaleWithDensity);
+    }
+
+    // Written only when knots are on, so that every knot-free config resolves to the text it
+    // did before [knots] existed (their outputs' xylo:config and content hashes unchanged).
+    if (c.knotsOn()) {
+        const KnotParams& k = c.knots;
+        w.section("knots");
+        w.string("placement", knotPlacementName(k.placement));
+        if (k.placement == KnotPlacement::Whorls) {
+            w.number("whorl_spacing_mm", k.whorlSpacingMm);
+            w.integer("per_whorl", k.perWhorl);
+            w.number("azimuth_jitter_deg", k.azimuthJitterDeg);
+        }
+        if (k.placement == KnotPlacement::Scattered) w.number("per_m", k.perM);
+        w.number("height_jitter_mm", k.heightJitterMm);
+        w.number("rise", k.rise);
+        w.number("slope", k.slope);
+        w.number("twist", k.twist);
+        w.number("radius_per_year_mm", k.radiusPerYearMm);
+        w.number("life_years", k.lifeYears);
+        w.number("occlusion_years", k.occlusionYears);
+        if (k.lengthMm) w.number("length_mm", *k.lengthMm);
+        w.number("vary", k.vary);
+        w.number("bark_mm", k.barkMm);
+        w.number("flow_reach", k.flowReach);
+        w.number("blend_years", k.blendYears);
+        w.number("density_factor", k.densityFactor);
+        w.numbers("live_rgb", k.liveRgb);
+        w.numbers("dead_rgb", k.deadRgb);
+        w.numbers("bark_rgb", k.barkRgb);
+        for (const KnotBranchParams& b : k.branches) {
+            w.arraySection("knots.branch");
+            w.number("y_mm", b.yMm);
+            w.number("azimuth_deg", b.azimuthDeg);
+            const std::pair<const char*, const std::optional<double>*> optional[] = {
+                {"rise", &b.rise}, {"slope", &b.slope}, {"twist", &b.twist}, {"radius_per_year_mm", &b.radiusPerYearMm},
+                {"life_years", &b.lifeYears}, {"occlusion_years", &b.occlusionYears}, {"length_mm", &b.lengthMm}};
+            for (const auto& [key, value] : optional)
+                if (*value) w.number(key, **value);
+        }
     }
 
     w.section("bake");

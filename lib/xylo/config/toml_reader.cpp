@@ -36,16 +36,26 @@ int editDistance(const std::string& a, const std::string& b) {
 TomlReader::TomlReader(const toml::table& root, std::string fallbackSource)
     : mRoot(root), mFallbackSource(std::move(fallbackSource)) {}
 
+namespace {
+/// The child `part` of a table, or element `part` (a decimal index) of an array: an array of
+/// tables' elements are addressed as knots.branch.0.y_mm.
+const toml::node* child(const toml::node& node, const std::string& part) {
+    if (const toml::table* table = node.as_table()) return table->get(part);
+    const toml::array* array = node.as_array();
+    if (!array || part.empty() || part.size() > 9 ||
+        !std::all_of(part.begin(), part.end(), [](char c) { return c >= '0' && c <= '9'; }))
+        return nullptr;
+    return array->get(static_cast<size_t>(std::stoul(part)));
+}
+}  // namespace
+
 const toml::node* TomlReader::find(const std::string& key) {
     mKnown.insert(key);
     const toml::node* node = &mRoot;
     size_t start = 0;
     while (node) {
         const size_t dot = key.find('.', start);
-        const std::string part = key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
-        const toml::table* table = node->as_table();
-        if (!table) return nullptr;
-        node = table->get(part);
+        node = child(*node, key.substr(start, dot == std::string::npos ? std::string::npos : dot - start));
         if (dot == std::string::npos) break;
         start = dot + 1;
     }
@@ -59,9 +69,7 @@ std::string TomlReader::where(const std::string& key) const {
     size_t start = 0;
     while (node) {
         const size_t dot = key.find('.', start);
-        const toml::table* table = node->as_table();
-        if (!table) break;
-        node = table->get(key.substr(start, dot == std::string::npos ? std::string::npos : dot - start));
+        node = child(*node, key.substr(start, dot == std::string::npos ? std::string::npos : dot - start));
         if (node) deepest = node;
         if (dot == std::string::npos) break;
         start = dot + 1;
@@ -236,6 +244,19 @@ void TomlReader::collectUnknown(const toml::table& table, const std::string& pre
                                 std::vector<std::pair<int, std::string>>& out) const {
     for (const auto& [k, node] : table) {
         const std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+        // An array of tables whose elements' keys are known ([[knots.branch]]): each element's.
+        if (const toml::array* array = node.as_array(); array && array->is_array_of_tables() &&
+                                                        std::any_of(mKnown.begin(), mKnown.end(), [&](const std::string& known) {
+                                                            return known.rfind(key + ".", 0) == 0;
+                                                        })) {
+            for (size_t i = 0; i < array->size(); ++i) {
+                const std::string element = key + "." + std::to_string(i);
+                if (std::any_of(mKnown.begin(), mKnown.end(),
+                                [&](const std::string& known) { return known.rfind(element + ".", 0) == 0; }))
+                    collectUnknown(*array->get(i)->as_table(), element, out);
+            }
+            continue;
+        }
         if (mKnown.count(key)) continue;
         // A table is known when some known key lies beneath it.
         const bool isKnownTable =

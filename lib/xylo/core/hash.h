@@ -16,6 +16,7 @@ enum class Stream : uint64_t {
     VesselRing = 7,
     Ray = 8,
     LicNoise = 9,
+    Knot = 10,
 };
 
 /// SplitMix64's finaliser: a bijective 64-bit mix with full avalanche.

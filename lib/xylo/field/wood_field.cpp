@@ -85,6 +85,10 @@ struct WoodField::PointState {
     double axisT[3], axisTheta[3], axisY[3];
     Rays::Reach reach;
     bool area;  ///< anti-aliased over its footprint (set with the axes; false at the pith)
+    /// What the knots make of it (set when the field has knots); t and θ0 above are then the
+    /// knot's (its growth time, the streamline's θ0), tStem the stem's own growth time.
+    KnotEffect knot;
+    double tStem;
 };
 
 struct WoodField::RayList {
@@ -145,6 +149,13 @@ WoodField::WoodField(const LogConfig& config, std::optional<BoxMm> domain, doubl
         mProfile.setRingLatewood(mRings.latewoodStarts(config.rings.latewoodFractions));
     mMaxRadius = (1 + mRings.angularBound()) * mRings.meanRadius(mRings.years());
     if (config.log.radiusMm) mMaxRadius = std::min(mMaxRadius, *config.log.radiusMm);
+    if (config.knotsOn()) {
+        // A branch is born at the pith, in the year the stem's pith at its height grew
+        // (R̄(t) = τ y: zero without taper).
+        const Rings& rings = mRings;
+        mKnots = std::make_unique<Knots>(config.knots, config.seed, config.log.lengthMm, mMaxRadius,
+                                         [&rings](double y) { return rings.meanGrowthTime(std::max(0.0, rings.taper() * y)); });
+    }
 }
 
 WoodField::~WoodField() = default;
@@ -224,6 +235,18 @@ void WoodField::makeSubsamples(Subsamples& s) const {
 }
 
 void WoodField::locate(Column& c, double y, const Grain::Axial& axial, bool wantGradients, PointState& p) const {
+    locateStem(c, y, axial, wantGradients, p);
+    if (!mKnots) return;
+    p.knot = KnotEffect{};
+    if (!p.inside || p.pith) return;
+    p.knot = mKnots->at(c.r, c.theta, y, p.t, p.phase.dPhiDy, p.rbY);
+    if (!p.knot.touched) return;
+    p.tStem = p.t;
+    p.t = p.knot.age;
+    if (p.knot.theta0Shift != 0) p.theta0 = wrapTwoPi(p.theta0 + p.knot.theta0Shift);
+}
+
+void WoodField::locateStem(Column& c, double y, const Grain::Axial& axial, bool wantGradients, PointState& p) const {
     const double tau = mRings.taper();
     double bark = c.barkNoTaperMm;
     if (mConfig.log.radiusMm) bark = std::min(bark, *mConfig.log.radiusMm + tau * y);
@@ -281,10 +304,33 @@ void WoodField::vesselsNear(const Window& w, double thetaRef, std::vector<uint32
     mVessels.near(w.tLo - eps, w.tHi + eps, thetaRef + 0.5 * (w.dLo + w.dHi), 0.5 * (w.dHi - w.dLo) + eps, out);
 }
 
+void WoodField::knotAttributes(const PointState& p, WoodSample& s) const {
+    const KnotParams& k = mKnots->params();
+    const bool live = p.knot.state == KnotState::Live;
+    s.knot = live ? 1 : 2;
+    s.fiber = p.knot.axis;
+    s.latewood = mProfile.latewood(p.t);
+    s.ringReflectance = mProfile.ringReflectance(s.latewood);
+    s.fiberShift = s.ray = s.vessel = 0;
+    // Knot wood: the branch's rings in the stem's colours, darker (live) or darker still (dead),
+    // the bark ring's own albedo; the reflectance scaled as the colour is; denser.
+    const Rgb base = mProfile.baseColor(s.latewood, mProfile.heartwood(p.tStem));
+    const Rgb& factor = live ? k.liveRgb : k.deadRgb;
+    double sumBase = 0, sum = 0;
+    for (int i = 0; i < 3; ++i) {
+        s.color[i] = std::clamp(p.knot.bark ? k.barkRgb[i] : base[i] * factor[i], 0.0, 1.0);
+        sumBase += base[i];
+        sum += s.color[i];
+    }
+    s.reflectance = std::clamp(s.ringReflectance * (sumBase > 0 ? sum / sumBase : 1.0), 0.0, 1.0);
+    s.densityGcm3 = mProfile.densityGcm3(s.latewood) * k.densityFactor;
+}
+
 void WoodField::attributes(const PointState& p, const Subsamples& sub, const RayList& rays,
                            const std::vector<uint32_t>* vessels, FiberCells::Cache& cells, WoodSample& s) const {
     s.inside = p.inside;
     if (!p.inside) return;
+    s.knot = 0;
     const double t = p.t;
     s.ageYears = t;
     s.theta0Rad = p.theta0;
@@ -298,6 +344,21 @@ void WoodField::attributes(const PointState& p, const Subsamples& sub, const Ray
         Vec3d d = normalize(cross(p.gradT, p.gradTheta0));
         if (d.y < 0) d = -d;
         if (d != Vec3d{}) fiber = d;
+    }
+    if (mKnots && p.knot.touched) {
+        if (p.knot.state != KnotState::Clear) {
+            s.ageYears = p.t;
+            s.theta0Rad = p.theta0;
+            knotAttributes(p, s);
+            return;
+        }
+        // Round a knot: the fibre turned within the growth layer (about ∇t), so it stays in it.
+        if (p.knot.turn != 0 && !p.pith && p.gradT != Vec3d{}) {
+            const Vec3d n = normalize(p.gradT);
+            Vec3d f = normalize(fiber * std::cos(p.knot.turn) + cross(n, fiber) * std::sin(p.knot.turn));
+            if (f.y < 0) f = -f;
+            if (f != Vec3d{}) fiber = f;
+        }
     }
     s.fiber = fiber;
     const bool footprint = p.area;  // (then p's axes are set)

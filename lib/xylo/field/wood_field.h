@@ -18,6 +18,7 @@
 #include "xylo/core/vec.h"
 #include "xylo/model/fiber_cells.h"
 #include "xylo/model/grain.h"
+#include "xylo/model/knots.h"
 #include "xylo/model/profile.h"
 #include "xylo/model/rays.h"
 #include "xylo/model/rings.h"
@@ -101,6 +102,8 @@ public:
     const Rings& rings() const { return mRings; }
     const Grain& grain() const { return mGrain; }
     const Vessels& vessels() const { return mVessels; }
+    /// The config's knots, or null when it has none.
+    const Knots* knots() const { return mKnots.get(); }
 
     /// The log's bounding box, mm.
     BoxMm logBounds() const { return logBounds(mRings, mConfig); }
@@ -149,6 +152,9 @@ private:
     void keptColumn(Scratch& sc, int slot, double x, double z) const;
     /// Stage one: inside?, t, θ0 and (if asked) their gradients.
     void locate(Column& c, double y, const Grain::Axial& axial, bool wantGradients, PointState& p) const;
+    void locateStem(Column& c, double y, const Grain::Axial& axial, bool wantGradients, PointState& p) const;
+    /// Stage three inside a knot: the branch's wood.
+    void knotAttributes(const PointState& p, WoodSample& s) const;
     /// Where some points (a block, or a column of it) lie in (t, θ0 − thetaRef, y), each widened
     /// by its footprint's reach; and the smallest R̄ among them.
     struct Window {
@@ -201,6 +207,7 @@ private:
     RingProfile mProfile;
     Vessels mVessels;
     Rays mRays;
+    std::unique_ptr<Knots> mKnots;
     double mMaxRadius;
     /// Unique per field object, so that per-thread scratch never mixes two fields' columns.
     uint64_t mId;

@@ -1,4 +1,5 @@
-// Branch geometry, life and membership (docs/knots.md), and the index over branches.
+// Branch geometry, life and membership (docs/knots.md), the index over branches, the placement
+// of a config's branches and what they make of a point: the knot itself and the flow round it.
 #include "xylo/model/knots.h"
 
 #include <algorithm>
@@ -6,9 +7,13 @@
 #include <limits>
 #include <stdexcept>
 
+#include "xylo/core/hash.h"
+#include "xylo/core/smooth.h"
+#include "xylo/model/random.h"
+
 namespace xylo {
 
-Branch::Branch(const BranchParams& p) : mP(p) {
+Branch::Branch(const BranchParams& p, double reachRadius) : mP(p) {
     for (const double v : {p.y0, p.theta0, p.d, p.e, p.g, p.radiusRate, p.t0, p.tDeath, p.tOver, p.rEnd})
         if (!std::isfinite(v)) throw std::invalid_argument("branch: a value is not finite");
     if (p.radiusRate < 0 || p.rEnd < 0) throw std::invalid_argument("branch: a negative radius rate or length");
@@ -17,7 +22,7 @@ Branch::Branch(const BranchParams& p) : mP(p) {
     // samples spaced geometrically from kMinR (where y' is steepest) to rEnd, widened by what
     // they can change between neighbouring samples and by a millimetre. Below kMinR the
     // membership takes φ at kMinR, and y moves by at most D √kMinR = 0.1 D.
-    const double rho = maxRadius();
+    const double rho = reachRadius < 0 ? maxRadius() : std::max(reachRadius, maxRadius());
     double lo = std::numeric_limits<double>::infinity(), hi = -lo;
     const int n = 512;
     double prev = 0;
@@ -92,6 +97,13 @@ KnotIndex::KnotIndex(std::vector<Branch> branches, double slabMm) : mBranches(st
     }
 }
 
+const std::vector<int>& KnotIndex::slab(double y) const {
+    static const std::vector<int> kNone;
+    const double s = std::floor((y - mY0) / mSlab);
+    if (!(s >= 0 && s < static_cast<double>(mSlabs.size()))) return kNone;
+    return mSlabs[static_cast<size_t>(s)];
+}
+
 void KnotIndex::candidates(double yLo, double yHi, std::vector<int>& out) const {
     out.clear();
     if (mSlabs.empty() || !(yHi >= yLo)) return;
@@ -105,6 +117,184 @@ void KnotIndex::candidates(double yLo, double yHi, std::vector<int>& out) const 
                 out.push_back(i);
     std::sort(out.begin(), out.end());
     out.erase(std::unique(out.begin(), out.end()), out.end());
+}
+
+namespace {
+
+/// How far from its axis a branch of these parameters can change the stem: the flow's cut-off,
+/// or the growth-time blend past a live knot's surface, whichever is farther.
+double influenceRadius(const KnotParams& k, const BranchParams& b) {
+    return std::max(k.flowReach * b.radiusRate * (b.tDeath - b.t0), b.radiusRate * (b.tDeath - b.t0 + k.blendYears));
+}
+
+constexpr double kSlabMm = 20.0;
+
+}  // namespace
+
+std::vector<BranchParams> placeBranches(const KnotParams& k, uint64_t seed, double lengthMm, double barkRadiusMm,
+                                        const std::function<double(double)>& birthTime) {
+    std::vector<BranchParams> out;
+    const double rEnd = k.lengthMm.value_or(barkRadiusMm);
+    auto add = [&](double y, double theta, double d, double e, double g, double rate, double life, double occlusion,
+                   double end) {
+        BranchParams b;
+        b.y0 = y;
+        b.theta0 = wrapTwoPi(theta);
+        b.d = d;
+        b.e = e;
+        b.g = g;
+        b.radiusRate = rate;
+        b.t0 = birthTime(y);
+        b.tDeath = b.t0 + life;
+        b.tOver = b.tDeath + occlusion;
+        b.rEnd = end;
+        out.push_back(b);
+    };
+    // Placed branches: each of rise, slope, radius rate and life scaled by 1 + vary·u, u in [−1, 1]
+    // hashed per branch; born within `margin` of the log, as far below it as one can rise into it.
+    auto placed = [&](uint64_t h, double y, double theta) {
+        auto f = [&](uint64_t n) { return 1.0 + k.vary * toSigned(hashNext(h, 10 + n)); };
+        add(y, theta, k.rise * f(0), k.slope * f(1), k.twist, k.radiusPerYearMm * f(2), k.lifeYears * f(3),
+            k.occlusionYears, rEnd);
+    };
+    const double rhoMax = k.radiusPerYearMm * (1 + k.vary) * (k.lifeYears * (1 + k.vary) + k.blendYears);
+    const double margin = (std::fabs(k.rise) * std::sqrt(rEnd) + std::fabs(k.slope) * rEnd) * (1 + k.vary) +
+                          std::max(1.0, k.flowReach) * rhoMax * 2 + k.heightJitterMm + 1.0;
+    if (k.placement == KnotPlacement::Whorls) {
+        const double spacing = k.whorlSpacingMm;
+        const double phase = toUnit(hashCell(seed, Stream::Knot, 0, -1));
+        const auto j0 = static_cast<int64_t>(std::floor(-margin / spacing - phase));
+        const auto j1 = static_cast<int64_t>(std::ceil((lengthMm + margin) / spacing));
+        for (int64_t j = j0; j <= j1; ++j) {
+            const double yj = (static_cast<double>(j) + phase) * spacing;
+            const double base = kTwoPi * toUnit(hashCell(seed, Stream::Knot, j, 0));
+            for (int b = 0; b < k.perWhorl; ++b) {
+                const uint64_t h = hashCell(seed, Stream::Knot, j, b + 1);
+                const double theta = base + kTwoPi * b / k.perWhorl +
+                                     k.azimuthJitterDeg * kPi / 180 * toSigned(hashNext(h, 0));
+                placed(h, yj + k.heightJitterMm * toSigned(hashNext(h, 1)), theta);
+            }
+        }
+    } else if (k.placement == KnotPlacement::Scattered) {
+        // A Poisson process along the log: per metre, a Poisson count, each uniform within it.
+        constexpr double kSegmentMm = 1000.0;
+        const auto m0 = static_cast<int64_t>(std::floor(-margin / kSegmentMm));
+        const auto m1 = static_cast<int64_t>(std::floor((lengthMm + margin) / kSegmentMm));
+        for (int64_t m = m0; m <= m1; ++m) {
+            const int64_t n = poisson(hashCell(seed, Stream::Knot, m, 1 << 20), k.perM);
+            for (int64_t i = 0; i < n; ++i) {
+                const uint64_t h = hashCell(seed, Stream::Knot, m, 1 << 20, i + 1);
+                placed(h, (static_cast<double>(m) + toUnit(hashNext(h, 0))) * kSegmentMm,
+                       kTwoPi * toUnit(hashNext(h, 1)));
+            }
+        }
+    }
+    for (const KnotBranchParams& b : k.branches)
+        add(b.yMm, b.azimuthDeg * kPi / 180, b.rise.value_or(k.rise), b.slope.value_or(k.slope), b.twist.value_or(k.twist),
+            b.radiusPerYearMm.value_or(k.radiusPerYearMm), b.lifeYears.value_or(k.lifeYears),
+            b.occlusionYears.value_or(k.occlusionYears), b.lengthMm.value_or(rEnd));
+    return out;
+}
+
+namespace {
+std::vector<Branch> indexedBranches(const KnotParams& k, const std::vector<BranchParams>& params) {
+    std::vector<Branch> out;
+    out.reserve(params.size());
+    for (const BranchParams& b : params) out.emplace_back(b, influenceRadius(k, b));
+    return out;
+}
+}  // namespace
+
+Knots::Knots(const KnotParams& params, uint64_t seed, double lengthMm, double barkRadiusMm,
+             const std::function<double(double)>& birthTime)
+    : mP(params),
+      mIndex(indexedBranches(params, placeBranches(params, seed, lengthMm, barkRadiusMm, birthTime)), kSlabMm) {}
+
+KnotEffect Knots::at(double r, double theta, double y, double t, double grainSlope, double rbY) const {
+    KnotEffect out;
+    out.age = t;
+    // The branch whose scaled distance |z| = d / ρ is smallest among those whose influence holds
+    // the point (docs/knots.md): inside it if |z| <= 1 (the first such branch, in index order).
+    int best = -1;
+    double bestQ2 = 0, bestXi = 0, bestEta = 0, bestCs = 1, bestCy = 1, bestRho = 0;
+    const std::vector<Branch>& branches = mIndex.branches();
+    for (const int i : mIndex.slab(y)) {
+        const Branch& b = branches[static_cast<size_t>(i)];
+        if (y < b.reachLo() || y > b.reachHi()) continue;
+        const BranchParams& bp = b.params();
+        if (t < bp.t0 || t > bp.tOver || r > bp.rEnd) continue;
+        const double rho = b.radiusAt(t);
+        if (!(rho > 0)) continue;
+        const double slope = b.slopeY(r), twist = std::max(r, Branch::kMinR) * b.twistRate(r);
+        const double cy = 1 / std::sqrt(1 + slope * slope), cs = 1 / std::sqrt(1 + twist * twist);
+        const double eta = (y - b.axisY(r)) * cy / rho;
+        const double reach = std::max(mP.flowReach, t <= bp.tDeath ? 1 + mP.blendYears * bp.radiusRate / rho : 1.0);
+        if (std::fabs(eta) >= reach) continue;
+        const double xi = r * wrapPi(theta - b.axisTheta(r)) * cs / rho;
+        const double q2 = xi * xi + eta * eta;
+        if (q2 >= reach * reach) continue;
+        if (q2 <= 1) {
+            // Inside: the branch's own rings round its axis, its fibres along it.
+            const double d = std::sqrt(q2) * rho;
+            const double tb = bp.t0 + d / bp.radiusRate;
+            out.touched = true;
+            out.state = t <= bp.tDeath ? KnotState::Live : KnotState::Dead;
+            Vec3d axis = b.axisDirection(r);
+            out.axis = axis.y < 0 ? -axis : axis;
+            if (out.state == KnotState::Live) {
+                out.age = tb;
+                if (mP.blendYears > 0) {  // smooth minimum of the stem's t and the branch's (Larsson)
+                    const double h = std::max(mP.blendYears - std::fabs(t - tb), 0.0) / mP.blendYears;
+                    out.age = std::min(t, tb) - h * h * mP.blendYears * 0.25;
+                }
+            } else {
+                out.age = tb;
+                out.bark = d >= rho - mP.barkMm;
+            }
+            return out;
+        }
+        if (best < 0 || q2 < bestQ2) best = i, bestQ2 = q2, bestXi = xi, bestEta = eta, bestCs = cs, bestCy = cy, bestRho = rho;
+    }
+    if (best < 0) return out;
+    const Branch& b = branches[static_cast<size_t>(best)];
+    const BranchParams& bp = b.params();
+    const double q = std::sqrt(bestQ2);
+    // The growth-time blend just outside a live knot: the stem's rings bend into it.
+    if (t <= bp.tDeath && mP.blendYears > 0) {
+        const double tb = bp.t0 + q * bestRho / bp.radiusRate;
+        const double h = std::max(mP.blendYears - std::fabs(t - tb), 0.0) / mP.blendYears;
+        if (h > 0) {
+            out.touched = true;
+            out.age = std::min(t, tb) - h * h * mP.blendYears * 0.25;
+        }
+    }
+    if (!(q < mP.flowReach) || !(rbY > 0) || !(r > 0)) return out;
+    // Flow-grain: in the layer's (arc, y) coordinates scaled so the knot's section is the unit
+    // circle, the potential flow round it with the free stream along the undeflected fibre (the
+    // direction that keeps θ0 constant: (G r / R̄, 1)), its disturbance faded to zero at |z| = k by
+    // s(|z|) = 1 − smoothstep((|z| − 1) / (k − 1)). Stream function, in the stream's frame (X
+    // along it, Y across): ψ = Y (1 − s / |z|²); the fibre runs along ψ's level lines.
+    const double es = grainSlope * r / rbY, ey = 1.0;
+    double ax = es * bestCs, ay = ey * bestCy;
+    const double an = std::hypot(ax, ay);
+    ax /= an;
+    ay /= an;  // (cos α, sin α) in the scaled coordinates
+    const double X = bestXi * ax + bestEta * ay, Y = -bestXi * ay + bestEta * ax;
+    const double u = (q - 1) / (mP.flowReach - 1);
+    const double s = 1 - smoothstep(u), ds = -smoothstepDerivative(u) / (mP.flowReach - 1);
+    const double qq = s / bestQ2, dqq = ds / bestQ2 - 2 * s / (bestQ2 * q);  // s/|z|² and its d/d|z|
+    const double uX = 1 - qq - dqq * Y * Y / q, uY = dqq * X * Y / q;  // ∂ψ/∂Y, −∂ψ/∂X
+    // Back to the scaled (ξ, η), then to (arc, y): the scaling's inverse keeps the tangency.
+    const double wXi = uX * ax - uY * ay, wEta = uX * ay + uY * ax;
+    const double ws = wXi / bestCs, wy = wEta / bestCy;
+    out.turn = std::atan2(ey * ws - es * wy, es * ws + ey * wy);
+    // The streamline through the point is the one that far upstream lies δY = ψ − Y across the
+    // stream: θ0 is that one's (rings and fibre cells follow the deflected fibres).
+    const double dY = -qq * Y;
+    const double dArc = -dY * ay * bestRho / bestCs, dHeight = dY * ax * bestRho / bestCy;
+    out.theta0Shift = dArc / r - grainSlope / rbY * dHeight;
+    out.touched = true;
+    return out;
 }
 
 }  // namespace xylo

@@ -1,12 +1,15 @@
 // Knots (docs/knots.md): branches born at the pith, their curved axes, their radius growing with
 // the stem's growth time, their life (live, dead, overgrown), which points of the log they hold,
-// and a spatial index so that a point visits only the branches that can reach it. The field
-// does not use them yet (docs/knots.md, "Steps").
+// a spatial index so that a point visits only the branches that can reach it, the placement of a
+// config's branches and what the knots make of a point of the stem (docs/knots.md): inside a
+// knot, or the stem's fibres deflected round one (flow-grain).
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
+#include "xylo/config/config.h"
 #include "xylo/core/vec.h"
 
 namespace xylo {
@@ -31,7 +34,9 @@ class Branch {
 public:
     /// Throws std::invalid_argument for a branch that cannot be (non-finite values, a negative
     /// rate or length, t0 ≤ tDeath ≤ tOver not holding).
-    explicit Branch(const BranchParams& params);
+    /// `reachRadius`: how far from the axis (perpendicular, mm) the branch's influence goes, for
+    /// its reach along y; below 0, its largest radius.
+    explicit Branch(const BranchParams& params, double reachRadius = -1);
 
     const BranchParams& params() const { return mP; }
     /// Below this distance from the pith the axis' direction is taken at it (y' is unbounded at
@@ -76,11 +81,51 @@ public:
     const std::vector<Branch>& branches() const { return mBranches; }
     /// The indices of the branches whose reach meets [yLo, yHi], ascending, each once.
     void candidates(double yLo, double yHi, std::vector<int>& out) const;
+    /// The branches of the slab holding height y (a superset of those whose reach holds y).
+    const std::vector<int>& slab(double y) const;
 
 private:
     std::vector<Branch> mBranches;
     double mSlab, mY0 = 0;
     std::vector<std::vector<int>> mSlabs;
 };
+
+/// What the knots make of one point of the stem.
+struct KnotEffect {
+    KnotState state = KnotState::Clear;  ///< inside a knot: Live or Dead
+    bool bark = false;                   ///< in a dead knot's bark ring
+    bool touched = false;                ///< anything below differs from the knot-free point
+    double age = 0;                      ///< the growth time its rings are looked up at (touched)
+    Vec3d axis{0, 1, 0};                 ///< inside: the branch's direction (y >= 0)
+    double theta0Shift = 0;              ///< around: θ0 moves to the streamline's (radians)
+    double turn = 0;                     ///< around: the fibre turns about ∇t by this, from ŷ toward θ̂ (radians)
+};
+
+/// A config's knots: its branches placed (docs/knots.md, "Placement") and indexed, and what they
+/// make of a point.
+class Knots {
+public:
+    /// @param birthTime the stem's growth time at the pith at a height (t0 of a branch born there)
+    /// @param barkRadiusMm the log's largest radius (where an unbounded branch ends)
+    Knots(const KnotParams& params, uint64_t seed, double logLengthMm, double barkRadiusMm,
+          const std::function<double(double yMm)>& birthTime);
+
+    const KnotParams& params() const { return mP; }
+    const KnotIndex& index() const { return mIndex; }
+
+    /// The point at distance r from the pith, azimuth θ, height y, where the stem's growth time is
+    /// t, its grain slope dΦ/dy is `grainSlope` and the layer's mean radius at this height is `rbY`.
+    /// Far from every knot (beyond the flow's cut-off and the growth-time blend) `touched` is false:
+    /// the point is the knot-free field's, bit for bit.
+    KnotEffect at(double r, double theta, double y, double t, double grainSlope, double rbY) const;
+
+private:
+    KnotParams mP;
+    KnotIndex mIndex;
+};
+
+/// The branches a config's [knots] places (whorls, scattered, listed), as Knots indexes them.
+std::vector<BranchParams> placeBranches(const KnotParams& params, uint64_t seed, double logLengthMm,
+                                        double barkRadiusMm, const std::function<double(double yMm)>& birthTime);
 
 }  // namespace xylo
