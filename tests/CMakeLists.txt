@@ -50,7 +50,7 @@ gtest_discover_tests(xylo_shade_tests DISCOVERY_TIMEOUT 60)
 
 # The command line, through the built binary (Debian's python3 sees python3-openvdb).
 find_program(XYLO_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
-add_test(NAME cli COMMAND ${XYLO_SYSTEM_PYTHON} -m unittest -v test_cli test_slice_cli test_fit_cli test_cut_cli test_figures test_blender test_bad_input test_shard_cli
+add_test(NAME cli COMMAND ${XYLO_SYSTEM_PYTHON} -m unittest -v test_cli test_slice_cli test_fit_cli test_cut_cli test_figures test_blender test_bad_input test_shard_cli test_knots_cli
          WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 # In a sanitizer build (scripts/sanitize.sh) the tests know it (no address-space limits on xylo)
 # and have three times as long (ASan's xylo takes two to three times the normal one's).

@@ -546,5 +546,44 @@ TEST(CalculiX, SpiralGrainOfOneInTenCostsTheStiffnessTheTensorRulePredicts) {
     EXPECT_NEAR(measured, eTensor / e.eLMpa, 0.04);
 }
 
+// A knot through the leg: a horizontal branch born at the pith at 450 mm, running out along the
+// log's x through the leg (a quarter of its span from the clamp, across its whole depth, along
+// the load), live throughout, 6.0 mm in radius where the leg is (0.06 mm a year for the 100 years
+// to r = 250 mm: a knot 12 mm across a 20 mm face). Inside it the fibres run along the branch,
+// across the leg (its modulus along the leg is E_R or E_T); round it they turn within their growth
+// layers (flow-grain). Expectation: the knotty leg is less stiff — the Wood Handbook (FPL-GTR-282,
+// ch. 5, "Knots") has knots and the cross grain round them lower the modulus of a beam, by less
+// than its strength; Foley (2003) and Lukacevic et al. model that loss as the flow-grain fibre
+// deviation round the knot. Bounds: at least 2 % softer; at most what a beam of Euler–Bernoulli
+// with the knot's 12 mm of the 20 mm width gone (no stiffness at all) over the knot's diameter
+// plus its flow zone (4 radii each way: 48 mm) would lose: ΔI / I = 0.6 there, the extra
+// deflection ∫ M m (1/0.4 − 1) / (E I) over that length, +30 % here (the section's lost width
+// is the knot's at its axis; the flow zone's is far less).
+TEST(CalculiX, AKnotMakesTheLegLessStiff) {
+    if (!fs::exists("/usr/bin/ccx")) GTEST_SKIP() << "CalculiX (calculix-ccx) is not installed";
+    const std::string knotty = std::string(kBeamLog) +
+                               "[knots]\nrise = 0\nslope = 0\nradius_per_year_mm = 0.06\nlife_years = 300\n"
+                               "occlusion_years = 0\n[[knots.branch]]\ny_mm = 450\nazimuth_deg = 0\n";
+    const Cantilever clear = solveCantilever(kBeamLog, placeAt(250, 500, 0, 0, 0, 0), "clear");
+    const Cantilever knot = solveCantilever(knotty, placeAt(250, 500, 0, 0, 0, 0), "knot");
+    expectNoMaterialWarnings(knot);
+    // The knot's elements: their L along the branch (the log's x, the part's x here).
+    const LogConfig config = test::config(knotty);
+    const WoodField field(config);
+    const WoodSample inKnot = field.sample({250, 450, 2});
+    ASSERT_EQ(inKnot.knot, 1);
+    EXPECT_GT(std::fabs(inKnot.fiber.x), 0.999);
+    const double softer = knot.tipMm / clear.tipMm;
+    // The bound: Euler–Bernoulli, clamp at s = 0, load at L, the segment [a − h, a + h] with I × 0.4.
+    const double L = kBeamMm, a = 50, h = 24;
+    auto cube = [](double x) { return x * x * x; };
+    const double base = cube(L) / 3, extra = (1 / 0.4 - 1) * (cube(L - a + h) - cube(L - a - h)) / 3;
+    std::printf("[ ccx      ] knot: %.5f mm against clear %.5f mm: deflection x %.4f (bound x %.4f; %zu C3D10)\n",
+                knot.tipMm, clear.tipMm, softer, 1 + extra / base, knot.elements);
+    RecordProperty("knot_over_clear", std::to_string(softer));
+    EXPECT_GT(softer, 1.02);
+    EXPECT_LT(softer, 1 + extra / base);
+}
+
 }  // namespace
 }  // namespace xylo

@@ -250,6 +250,15 @@ TEST(KnotField, DeadKnotsHaveTheirBarkRing) {
     EXPECT_EQ(in.knot, 1);
     EXPECT_NEAR(dot(in.fiber, live.axisDirection(20)), 1.0, 1e-12);
     EXPECT_LT(in.ageYears, 1.0 + 1e-9);  // t0 + d / rate with d = 0.5 cos 30° mm: 0.87 year
+    // Its growth time's gradient (the FE's R axis) points away from the branch's axis, across it,
+    // and is 1 / rate long: the central difference of d / rate (1e-5 mm; error ~1e-9) within 1e-6.
+    EXPECT_NEAR(dot(normalize(in.gradAge), live.axisDirection(20)), 0.0, 1e-9);
+    const Vec3d q = live.axisPoint(20) + Vec3d{0, 0.5, 0.3};
+    const double h = 1e-5;
+    const Vec3d numeric{(live.distance(q + Vec3d{h, 0, 0}) - live.distance(q - Vec3d{h, 0, 0})) / (2 * h * 0.5),
+                        (live.distance(q + Vec3d{0, h, 0}) - live.distance(q - Vec3d{0, h, 0})) / (2 * h * 0.5),
+                        (live.distance(q + Vec3d{0, 0, h}) - live.distance(q - Vec3d{0, 0, h})) / (2 * h * 0.5)};
+    EXPECT_LT(length(f.sample(q).gradAge - numeric), 1e-6);
 }
 
 TEST(KnotField, ConfigReadsWritesAndRefuses) {

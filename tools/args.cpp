@@ -1,8 +1,9 @@
-// Comma-separated numbers from the command line.
+// Comma-separated numbers from the command line, and a command's config.
 #include "args.h"
 
 #include <cmath>
 #include <cstdlib>
+#include <iostream>
 #include <sstream>
 
 #include <cstdio>
@@ -55,6 +56,18 @@ const CLI::Validator kNonNegativeInteger(
         return {};
     },
     "INT>=0");
+
+LoadedConfig loadCommandConfig(const std::string& path, const std::vector<std::string>& sets,
+                               const std::vector<std::string>& patches, const std::string& species) {
+    ConfigSources src;
+    src.path = path;
+    src.patches = patches;
+    src.species = species;
+    for (const std::string& s : sets) src.overrides.push_back(parseSetOption(s));
+    LoadedConfig loaded = loadConfig(src);
+    for (const std::string& w : loaded.warnings) std::cerr << "xylo: warning: " << w << "\n";
+    return loaded;
+}
 
 Override voxelOverride(const std::string& text) {
     char* end = nullptr;

@@ -27,6 +27,10 @@ std::string tomlArray(const std::vector<double>& values);
 
 /// --voxel MM as the override of bake.voxel_mm; InputError unless a finite number > 0.
 Override voxelOverride(const std::string& text);
+/// A command's config: the file (empty: the default), its --patch files, --set options and
+/// --species, loaded; warnings printed on stderr.
+LoadedConfig loadCommandConfig(const std::string& path, const std::vector<std::string>& sets,
+                               const std::vector<std::string>& patches, const std::string& species);
 /// --grids a,b,c as the override of bake.grids (empty names skipped; the config checks the rest).
 Override gridsOverride(const std::string& text);
 /// CLI11 validator: a whole number >= 0 (CLI11's own prints its 300-digit upper bound); for

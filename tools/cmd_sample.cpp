@@ -43,13 +43,7 @@ int runSample(const SampleArgs& a) {
             throw InputError("--set/--patch/--species: only a .toml source can be changed; a .vdb is already baked");
         source = vdbSource(a.source);
     } else {
-        ConfigSources src;
-        src.path = a.source;
-        src.patches = a.patches;
-        src.species = a.species;
-        for (const std::string& s : a.sets) src.overrides.push_back(parseSetOption(s));
-        const LoadedConfig loaded = loadConfig(src);
-        for (const std::string& w : loaded.warnings) std::cerr << "xylo: warning: " << w << "\n";
+        const LoadedConfig loaded = loadCommandConfig(a.source, a.sets, a.patches, a.species);
         BoxMm domain{points[0], points[0]};
         for (const Vec3d& p : points)
             for (int k = 0; k < 3; ++k) domain.lo[k] = std::min(domain.lo[k], p[k]), domain.hi[k] = std::max(domain.hi[k], p[k]);

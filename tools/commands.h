@@ -17,6 +17,7 @@ Runner addCut(CLI::App& app);
 Runner addConvert(CLI::App& app);
 Runner addSample(CLI::App& app);
 Runner addSpecies(CLI::App& app);
+Runner addKnots(CLI::App& app);
 Runner addVerify(CLI::App& app);
 Runner addPlan(CLI::App& app);
 Runner addMerge(CLI::App& app);

@@ -19,7 +19,7 @@ int main(int argc, char** argv) {
     for (const auto& [name, add] : std::initializer_list<std::pair<const char*, Add>>{
              {"bake", cli::addBake}, {"info", cli::addInfo}, {"slice", cli::addSlice}, {"fit", cli::addFit},
              {"cut", cli::addCut}, {"convert", cli::addConvert}, {"sample", cli::addSample},
-             {"species", cli::addSpecies}, {"verify", cli::addVerify}, {"plan", cli::addPlan},
+             {"species", cli::addSpecies}, {"knots", cli::addKnots}, {"verify", cli::addVerify}, {"plan", cli::addPlan},
              {"merge", cli::addMerge}, {"__check-vdb", cli::addCheckVdb}}) {
         cli::Runner run = add(app);  // registers the subcommand `name`
         commands.emplace_back(app.get_subcommand(name), std::move(run));

@@ -124,6 +124,15 @@ for name in ["nan", "inf", "zero", "negative", "huge", "wrong-type"]:
 for name in ["empty", "truncated", "no-stop", "folder"]:
     FILES[f"rings-{name}.toml"] = rings_config(f"rw-{name}.rwl")
 FILES["rings-missing.toml"] = rings_config("rw-none.rwl")
+# knots (issue 19)
+FILES["knots-no-spacing.toml"] = config_with("knots", 'placement = "whorls"')
+FILES["knots-placement.toml"] = config_with("knots", 'placement = "spiral"')
+FILES["knots-rate-nan.toml"] = config_with("knots", 'placement = "scattered"\nper_m = 2\nradius_per_year_mm = nan')
+FILES["knots-branch-table.toml"] = "xylo = 1\n[knots.branch]\ny_mm = 5\nazimuth_deg = 0\n"
+FILES["knots-branch-no-y.toml"] = "xylo = 1\n[[knots.branch]]\nazimuth_deg = 0\n"
+FILES["knots-branch-typo.toml"] = "xylo = 1\n[[knots.branch]]\ny_mm = 5\nazimuth_deg = 0\nrise_mm = 2\n"
+FILES["knots-too-many.toml"] = ("xylo = 1\n[log]\nlength_mm = 100000\n[knots]\nplacement = \"whorls\"\n"
+                                "whorl_spacing_mm = 0.5\n")
 
 
 def binary_stl(triangles, claimed):

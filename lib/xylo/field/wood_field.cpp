@@ -38,6 +38,7 @@ struct WoodField::Column {
     double barkNoTaperMm;  ///< R(years, θ)
     bool pith;
     Rings::Cache cache;    ///< table rows of this direction (pure; see Rings::Cache)
+    KnotColumn knots;      ///< the branches that can reach it, in one slab of heights (pure)
 };
 
 /// The subsample pattern of every footprint that is not a point (bake.samples subsamples).
@@ -216,6 +217,7 @@ void WoodField::columnAt(double x, double z, Column& c) const {
     c.thetaHat = {-c.angle.sinTheta, 0, c.angle.cosTheta};
     c.barkNoTaperMm = mRings.radius(mRings.years(), c.angle);  // its own cache: t is far from the bark's
     c.cache = Rings::Cache{};
+    c.knots.valid = false;
 }
 
 void WoodField::makeSubsamples(Subsamples& s) const {
@@ -239,7 +241,8 @@ void WoodField::locate(Column& c, double y, const Grain::Axial& axial, bool want
     if (!mKnots) return;
     p.knot = KnotEffect{};
     if (!p.inside || p.pith) return;
-    p.knot = mKnots->at(c.r, c.theta, y, p.t, p.phase.dPhiDy, p.rbY);
+    mKnots->column(c.r, c.theta, y, c.knots);
+    p.knot = mKnots->at(c.knots, y, p.t, p.phase.dPhiDy, p.rbY);
     if (!p.knot.touched) return;
     p.tStem = p.t;
     p.t = p.knot.age;
@@ -309,6 +312,8 @@ void WoodField::knotAttributes(const PointState& p, WoodSample& s) const {
     const bool live = p.knot.state == KnotState::Live;
     s.knot = live ? 1 : 2;
     s.fiber = p.knot.axis;
+    // The knot's material axes: L along the branch, R away from its axis (its own rings).
+    if (p.knot.gradAge != Vec3d{}) s.gradAge = p.knot.gradAge;
     s.latewood = mProfile.latewood(p.t);
     s.ringReflectance = mProfile.ringReflectance(s.latewood);
     s.fiberShift = s.ray = s.vessel = 0;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 
@@ -83,25 +84,45 @@ KnotState Branch::at(const Vec3d& p, double t) const {
     return distance(p) <= radiusAt(t) ? s : KnotState::Clear;
 }
 
-KnotIndex::KnotIndex(std::vector<Branch> branches, double slabMm) : mBranches(std::move(branches)), mSlab(slabMm) {
+KnotIndex::KnotIndex(std::vector<Branch> branches, double slabMm, double yLo, double yHi)
+    : mBranches(std::move(branches)), mSlab(slabMm) {
     if (!(slabMm > 0)) throw std::invalid_argument("knot index: slab height must be > 0");
     if (mBranches.empty()) return;
     double lo = mBranches[0].reachLo(), hi = mBranches[0].reachHi();
     for (const Branch& b : mBranches) lo = std::min(lo, b.reachLo()), hi = std::max(hi, b.reachHi());
+    // Only heights in [yLo, yHi] are asked about (the log's).
+    lo = std::max(lo, yLo);
+    hi = std::min(hi, yHi);
+    if (!(lo <= hi)) return;
     mY0 = lo;
+    // Slabs of the height asked for, or taller, so that the lists hold at most ~16 entries per
+    // branch (a few fat branches over a long log would otherwise fill memory).
+    auto entries = [&](double slab) {
+        double n = 0;
+        for (const Branch& b : mBranches)
+            n += std::max(0.0, std::floor((std::min(hi, b.reachHi()) - lo) / slab) -
+                                   std::floor((std::max(lo, b.reachLo()) - lo) / slab) + 1);
+        return n;
+    };
+    while (entries(mSlab) > 16.0 * static_cast<double>(mBranches.size()) + 1e5 && mSlab < hi - lo) mSlab *= 2;
     mSlabs.resize(static_cast<size_t>(std::floor((hi - lo) / mSlab)) + 1);
     for (size_t i = 0; i < mBranches.size(); ++i) {
-        const auto a = static_cast<size_t>(std::floor((mBranches[i].reachLo() - mY0) / mSlab));
-        const auto b = std::min(mSlabs.size() - 1, static_cast<size_t>(std::floor((mBranches[i].reachHi() - mY0) / mSlab)));
-        for (size_t s = a; s <= b; ++s) mSlabs[s].push_back(static_cast<int>(i));
+        const Branch& b = mBranches[i];
+        if (b.reachHi() < lo || b.reachLo() > hi) continue;
+        const auto a = static_cast<size_t>(std::floor((std::max(lo, b.reachLo()) - mY0) / mSlab));
+        const auto e = std::min(mSlabs.size() - 1, static_cast<size_t>(std::floor((std::min(hi, b.reachHi()) - mY0) / mSlab)));
+        for (size_t k = a; k <= e; ++k) mSlabs[k].push_back(static_cast<int>(i));
     }
 }
 
-const std::vector<int>& KnotIndex::slab(double y) const {
-    static const std::vector<int> kNone;
+int64_t KnotIndex::slabIndex(double y) const {
     const double s = std::floor((y - mY0) / mSlab);
-    if (!(s >= 0 && s < static_cast<double>(mSlabs.size()))) return kNone;
-    return mSlabs[static_cast<size_t>(s)];
+    return s >= 0 && s < static_cast<double>(mSlabs.size()) ? static_cast<int64_t>(s) : -1;
+}
+
+const std::vector<int>& KnotIndex::slabAt(int64_t index) const {
+    static const std::vector<int> kNone;
+    return index < 0 ? kNone : mSlabs[static_cast<size_t>(index)];
 }
 
 void KnotIndex::candidates(double yLo, double yHi, std::vector<int>& out) const {
@@ -158,8 +179,9 @@ std::vector<BranchParams> placeBranches(const KnotParams& k, uint64_t seed, doub
             k.occlusionYears, rEnd);
     };
     const double rhoMax = k.radiusPerYearMm * (1 + k.vary) * (k.lifeYears * (1 + k.vary) + k.blendYears);
-    const double margin = (std::fabs(k.rise) * std::sqrt(rEnd) + std::fabs(k.slope) * rEnd) * (1 + k.vary) +
-                          std::max(1.0, k.flowReach) * rhoMax * 2 + k.heightJitterMm + 1.0;
+    // (At most 10 m: a branch born farther from the log than that reaching into it is no tree's.)
+    const double margin = std::min(10000.0, (std::fabs(k.rise) * std::sqrt(rEnd) + std::fabs(k.slope) * rEnd) * (1 + k.vary) +
+                                                std::max(1.0, k.flowReach) * rhoMax * 2 + k.heightJitterMm + 1.0);
     if (k.placement == KnotPlacement::Whorls) {
         const double spacing = k.whorlSpacingMm;
         const double phase = toUnit(hashCell(seed, Stream::Knot, 0, -1));
@@ -208,29 +230,66 @@ std::vector<Branch> indexedBranches(const KnotParams& k, const std::vector<Branc
 Knots::Knots(const KnotParams& params, uint64_t seed, double lengthMm, double barkRadiusMm,
              const std::function<double(double)>& birthTime)
     : mP(params),
-      mIndex(indexedBranches(params, placeBranches(params, seed, lengthMm, barkRadiusMm, birthTime)), kSlabMm) {}
+      mIndex(indexedBranches(params, placeBranches(params, seed, lengthMm, barkRadiusMm, birthTime)), kSlabMm, 0,
+             lengthMm) {
+    for (const Branch& b : mIndex.branches()) mInfluence.push_back(influenceRadius(mP, b.params()) * (1 + 1e-9) + 1e-9);
+}
+
+void Knots::column(double r, double theta, double y, KnotColumn& c) const {
+    const int64_t slab = mIndex.slabIndex(y);
+    if (c.valid && c.slab == slab && std::memcmp(&c.r, &r, sizeof r) == 0 && std::memcmp(&c.theta, &theta, sizeof theta) == 0)
+        return;
+    c.valid = true;
+    c.slab = slab;
+    c.r = r;
+    c.theta = theta;
+    c.entries.clear();
+    const std::vector<Branch>& branches = mIndex.branches();
+    for (const int i : mIndex.slabAt(slab)) {
+        const Branch& b = branches[static_cast<size_t>(i)];
+        if (r > b.params().rEnd) continue;
+        KnotColumn::Entry e;
+        e.branch = i;
+        e.slope = b.slopeY(r);
+        e.twist = std::max(r, Branch::kMinR) * b.twistRate(r);
+        e.cy = 1 / std::sqrt(1 + e.slope * e.slope);
+        e.cs = 1 / std::sqrt(1 + e.twist * e.twist);
+        e.arcScaled = r * wrapPi(theta - b.axisTheta(r)) * e.cs;
+        // Beyond its influence across the axis at any height: not this column's.
+        if (std::fabs(e.arcScaled) >= mInfluence[static_cast<size_t>(i)]) continue;
+        e.axisY = b.axisY(r);
+        c.entries.push_back(e);
+    }
+}
 
 KnotEffect Knots::at(double r, double theta, double y, double t, double grainSlope, double rbY) const {
+    KnotColumn c;
+    column(r, theta, y, c);
+    return at(c, y, t, grainSlope, rbY);
+}
+
+KnotEffect Knots::at(const KnotColumn& c, double y, double t, double grainSlope, double rbY) const {
     KnotEffect out;
     out.age = t;
+    const double r = c.r, theta = c.theta;
     // The branch whose scaled distance |z| = d / ρ is smallest among those whose influence holds
     // the point (docs/knots.md): inside it if |z| <= 1 (the first such branch, in index order).
     int best = -1;
     double bestQ2 = 0, bestXi = 0, bestEta = 0, bestCs = 1, bestCy = 1, bestRho = 0;
     const std::vector<Branch>& branches = mIndex.branches();
-    for (const int i : mIndex.slab(y)) {
+    for (const KnotColumn::Entry& e : c.entries) {
+        const int i = e.branch;
         const Branch& b = branches[static_cast<size_t>(i)];
         if (y < b.reachLo() || y > b.reachHi()) continue;
         const BranchParams& bp = b.params();
-        if (t < bp.t0 || t > bp.tOver || r > bp.rEnd) continue;
+        if (t < bp.t0 || t > bp.tOver) continue;
         const double rho = b.radiusAt(t);
         if (!(rho > 0)) continue;
-        const double slope = b.slopeY(r), twist = std::max(r, Branch::kMinR) * b.twistRate(r);
-        const double cy = 1 / std::sqrt(1 + slope * slope), cs = 1 / std::sqrt(1 + twist * twist);
-        const double eta = (y - b.axisY(r)) * cy / rho;
+        const double slope = e.slope, twist = e.twist, cy = e.cy, cs = e.cs;
+        const double eta = (y - e.axisY) * cy / rho;
         const double reach = std::max(mP.flowReach, t <= bp.tDeath ? 1 + mP.blendYears * bp.radiusRate / rho : 1.0);
         if (std::fabs(eta) >= reach) continue;
-        const double xi = r * wrapPi(theta - b.axisTheta(r)) * cs / rho;
+        const double xi = e.arcScaled / rho;
         const double q2 = xi * xi + eta * eta;
         if (q2 >= reach * reach) continue;
         if (q2 <= 1) {
@@ -241,6 +300,18 @@ KnotEffect Knots::at(double r, double theta, double y, double t, double grainSlo
             out.state = t <= bp.tDeath ? KnotState::Live : KnotState::Dead;
             Vec3d axis = b.axisDirection(r);
             out.axis = axis.y < 0 ? -axis : axis;
+            if (d > 0) {
+                // ∇d from d² = (Δy cos φ)² + (Δs cos ψ)², Δy = y − y(r), Δs = r (θ − θ(r)), at
+                // fixed φ and ψ (their change with r, where D or G is not 0, is left out): the
+                // r-dependence through y(r) and θ(r) makes it perpendicular to the axis (1, r θ', y')
+                // but for the Δs / r term, second order in the offset.
+                const double dy = eta * rho / cy, dArc = xi * rho / cs;
+                const double cy2 = cy * cy, cs2 = cs * cs;
+                const Vec3d rHat{std::cos(theta), 0, std::sin(theta)}, thetaHat{-std::sin(theta), 0, std::cos(theta)};
+                const Vec3d g = rHat * (-dy * cy2 * slope + dArc * cs2 * ((r > 0 ? dArc / r : 0.0) - twist)) + thetaHat * (dArc * cs2) +
+                                Vec3d{0, dy * cy2, 0};
+                out.gradAge = g * (1 / (d * bp.radiusRate));
+            }
             if (out.state == KnotState::Live) {
                 out.age = tb;
                 if (mP.blendYears > 0) {  // smooth minimum of the stem's t and the branch's (Larsson)

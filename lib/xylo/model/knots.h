@@ -77,12 +77,15 @@ private:
 /// (or a column of points) visits only the branches of its slabs.
 class KnotIndex {
 public:
-    KnotIndex(std::vector<Branch> branches, double slabMm);
+    /// Heights outside [yLo, yHi] have no candidates (the log's: nothing else is asked about).
+    KnotIndex(std::vector<Branch> branches, double slabMm, double yLo = -1e300, double yHi = 1e300);
     const std::vector<Branch>& branches() const { return mBranches; }
     /// The indices of the branches whose reach meets [yLo, yHi], ascending, each once.
     void candidates(double yLo, double yHi, std::vector<int>& out) const;
-    /// The branches of the slab holding height y (a superset of those whose reach holds y).
-    const std::vector<int>& slab(double y) const;
+    /// The slab holding height y (−1: none), and its branches (a superset of those whose reach
+    /// holds a height of the slab; none for −1).
+    int64_t slabIndex(double y) const;
+    const std::vector<int>& slabAt(int64_t index) const;
 
 private:
     std::vector<Branch> mBranches;
@@ -97,8 +100,28 @@ struct KnotEffect {
     bool touched = false;                ///< anything below differs from the knot-free point
     double age = 0;                      ///< the growth time its rings are looked up at (touched)
     Vec3d axis{0, 1, 0};                 ///< inside: the branch's direction (y >= 0)
+    /// Inside: the gradient of the branch's growth time (years/mm), perpendicular to its axis and
+    /// pointing away from it (zero on the axis): the knot's own radial direction.
+    Vec3d gradAge{0, 0, 0};
     double theta0Shift = 0;              ///< around: θ0 moves to the streamline's (radians)
     double turn = 0;                     ///< around: the fibre turns about ∇t by this, from ŷ toward θ̂ (radians)
+};
+
+/// The branches that can reach one column of points (one r and θ) within one slab of heights,
+/// with what depends on r and θ alone: a column's points (a voxel column, 8 heights) share it.
+struct KnotColumn {
+    struct Entry {
+        int branch;
+        double axisY;      ///< y(r)
+        double slope;      ///< y'(r)
+        double twist;      ///< r θ'(r)
+        double cy, cs;     ///< cos φ, cos ψ
+        double arcScaled;  ///< Δs cos ψ: the arc from the axis, scaled
+    };
+    bool valid = false;
+    int64_t slab = -1;
+    double r = 0, theta = 0;
+    std::vector<Entry> entries;
 };
 
 /// A config's knots: its branches placed (docs/knots.md, "Placement") and indexed, and what they
@@ -118,10 +141,15 @@ public:
     /// Far from every knot (beyond the flow's cut-off and the growth-time blend) `touched` is false:
     /// the point is the knot-free field's, bit for bit.
     KnotEffect at(double r, double theta, double y, double t, double grainSlope, double rbY) const;
+    /// The same, for a point of a column filled by column() (the results are the same bit for bit).
+    KnotEffect at(const KnotColumn& column, double y, double t, double grainSlope, double rbY) const;
+    /// Fills `column` for the column (r, θ) at height y, unless it already holds that column's slab.
+    void column(double r, double theta, double y, KnotColumn& column) const;
 
 private:
     KnotParams mP;
     KnotIndex mIndex;
+    std::vector<double> mInfluence;  ///< per branch: how far across its axis it reaches, mm
 };
 
 /// The branches a config's [knots] places (whorls, scattered, listed), as Knots indexes them.
