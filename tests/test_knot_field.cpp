@@ -261,6 +261,33 @@ TEST(KnotField, DeadKnotsHaveTheirBarkRing) {
     EXPECT_LT(length(f.sample(q).gradAge - numeric), 1e-6);
 }
 
+// A field made for a region (a shard's, a part's: its vessel tables cover only that region's
+// growth times) gives the voxels of the whole log's field there, knots and all: with vessels and
+// rays on (the default config) and a knot's smooth minimum lowering the growth time round it.
+TEST(KnotField, ARegionsFieldIsTheWholeLogsFieldRoundAKnot) {
+    LogConfig c = parseConfig(std::string(defaultConfigText()), "default.toml").config;
+    c.knots.blendYears = 4;  // the most the config allows: the deepest dip in growth time
+    c.knots.branches.push_back(KnotBranchParams{100, 30, 0.0, 0.3, 0.0, 0.5, 25.0, 5.0, std::nullopt});
+    const WoodField whole(c);
+    const Branch& b = whole.knots()->index().branches().at(0);
+    const Vec3d centre = b.axisPoint(30);
+    const BoxMm region{centre - Vec3d{12, 12, 12}, centre + Vec3d{12, 12, 12}};
+    const WoodField part(c, region, 0.5);
+    const Footprint fp = Footprint::voxel(0.5);
+    int inKnot = 0, vessels = 0;
+    for (double dx = -11.75; dx < 12; dx += 0.5)
+        for (double dy = -11.75; dy < 12; dy += 1.5)
+            for (double dz = -11.75; dz < 12; dz += 0.5) {
+                const Vec3d p = centre + Vec3d{dx, dy, dz};
+                const WoodSample a = whole.sample(p, fp), s = part.sample(p, fp);
+                ASSERT_TRUE(sameBits(a, s)) << "(" << p.x << ", " << p.y << ", " << p.z << ")";
+                inKnot += a.knot > 0;
+                vessels += a.vessel > 0;
+            }
+    EXPECT_GT(inKnot, 100);
+    EXPECT_GT(vessels, 10);  // (the tables were there to differ)
+}
+
 TEST(KnotField, ConfigReadsWritesAndRefuses) {
     const LoadedConfig a = parseConfig(kPlain, "knots.toml");
     EXPECT_TRUE(a.warnings.empty());

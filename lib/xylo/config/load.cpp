@@ -395,7 +395,9 @@ struct Schema {
         p.vary = r.number("knots.vary", p.vary, 0, 0.9);
         p.barkMm = r.number("knots.bark_mm", p.barkMm, 0, 100);
         p.flowReach = r.number("knots.flow_reach", p.flowReach, 1, 20);
-        p.blendYears = r.number("knots.blend_years", p.blendYears, 0, 10);
+        // (At most 4: the smooth minimum lowers the growth time by up to a quarter of it, and the
+        // vessel tables of a region keep a year beyond it: a shard and the whole bake then agree.)
+        p.blendYears = r.number("knots.blend_years", p.blendYears, 0, 4);
         p.densityFactor = r.number("knots.density_factor", p.densityFactor, 0, 10, true);
         if (auto v = r.numbers<3>("knots.live_rgb", 0, 2)) p.liveRgb = *v;
         if (auto v = r.numbers<3>("knots.dead_rgb", 0, 2)) p.deadRgb = *v;
