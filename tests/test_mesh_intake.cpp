@@ -566,6 +566,20 @@ TEST(MeshIntake, GltfWithNodeTransformIsRead) {
     EXPECT_NEAR(bounds(in.parts[0].mesh).hi.x, 7000, 1e-6);
 }
 
+// PLY headers CGAL's reader does not survive (fuzz_mesh found a property before any element:
+// CGAL adds it to the last element of an empty list, a crash in the release build) are refused
+// with the line, before CGAL sees them.
+TEST(MeshIntake, APlyHeaderWithAPropertyBeforeAnyElementIsRefused) {
+    TempPath p("bad.ply");
+    writeText(p.path(), "ply\nformat ascii 1.0\ne enemltvertex 8\nproperty float x\nend_header\n0\n");
+    EXPECT_THAT(intakeError(p.path()),
+                HasSubstr("bad.ply: could not be parsed as PLY: line 4: a property before any element in the PLY header"));
+    writeText(p.path(), "plyx\nformat ascii 1.0\nend_header\n");
+    EXPECT_THAT(intakeError(p.path()), HasSubstr("its first line is not \"ply\""));
+    writeText(p.path(), "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n");
+    EXPECT_THAT(intakeError(p.path()), HasSubstr("no end_header line"));
+}
+
 TEST(MeshIntake, PlyOffAndAsciiStlBoxesAreRead) {
     const std::vector<Vec3d> corners = boxCorners({0, 0, 0}, {10, 20, 30});
     const Faces tris = triangulate(boxQuads());

@@ -347,6 +347,31 @@ std::vector<std::vector<Vec2d>> objUvs(const std::string& text, const std::vecto
     return uvs;
 }
 
+/// What is wrong with a PLY header that CGAL's reader would not survive ("" if nothing found):
+/// CGAL 5.5 adds a `property` to the last `element` without looking whether there is one (UB,
+/// a crash in the release build, found by fuzz_mesh), so a header must start with "ply", have
+/// an element before any property, and end with "end_header".
+std::string diagnosePlyHeader(const std::string& bytes) {
+    std::istringstream in(bytes);
+    std::string line;
+    bool element = false;
+    for (size_t n = 1; std::getline(in, line); ++n) {
+        if (!line.empty() && line.back() == '\r') line.pop_back();
+        std::istringstream words(line);
+        std::string first;
+        words >> first;
+        if (n == 1) {
+            if (first != "ply") return "not a PLY file: its first line is not \"ply\"";
+            continue;
+        }
+        if (first == "end_header") return "";
+        if (first == "element") element = true;
+        if (first == "property" && !element)
+            return "line " + std::to_string(n) + ": a property before any element in the PLY header";
+    }
+    return "the PLY header has no end_header line";
+}
+
 }  // namespace
 
 PolygonSoup readPolygonSoup(const std::string& path) {
@@ -380,6 +405,10 @@ PolygonSoup readPolygonSoup(const std::string& path) {
             return readBinaryStl(bytes);
         }
     }
+
+    if (ext == ".ply")
+        if (const std::string why = diagnosePlyHeader(bytes); !why.empty())
+            throw InputError(path + ": could not be parsed as PLY: " + why);
 
     PolygonSoup soup;
     soup.format = format;
