@@ -59,12 +59,7 @@ const CLI::Validator kNonNegativeInteger(
 
 LoadedConfig loadCommandConfig(const std::string& path, const std::vector<std::string>& sets,
                                const std::vector<std::string>& patches, const std::string& species) {
-    ConfigSources src;
-    src.path = path;
-    src.patches = patches;
-    src.species = species;
-    for (const std::string& s : sets) src.overrides.push_back(parseSetOption(s));
-    LoadedConfig loaded = loadConfig(src);
+    LoadedConfig loaded = loadConfig(configSources(path, sets, patches, species));
     for (const std::string& w : loaded.warnings) std::cerr << "xylo: warning: " << w << "\n";
     return loaded;
 }

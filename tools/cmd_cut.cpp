@@ -34,11 +34,7 @@ double positive(const std::string& text, const std::string& option, bool allowZe
 }
 
 int runCut(const CutArgs& a) {
-    ConfigSources sources;
-    sources.path = a.config;
-    sources.patches = a.patches;
-    sources.species = a.species;
-    for (const std::string& s : a.sets) sources.overrides.push_back(parseSetOption(s));
+    ConfigSources sources = configSources(a.config, a.sets, a.patches, a.species);
     if (a.seed >= 0) sources.overrides.push_back({"seed", std::to_string(a.seed), "--seed"});
     if (!a.voxel.empty()) sources.overrides.push_back(voxelOverride(a.voxel));
     if (a.gridsGiven) sources.overrides.push_back(gridsOverride(a.grids));

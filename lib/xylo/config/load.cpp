@@ -505,6 +505,16 @@ Override parseSetOption(const std::string& text) {
     return o;
 }
 
+ConfigSources configSources(const std::string& path, const std::vector<std::string>& sets,
+                            const std::vector<std::string>& patches, const std::string& species) {
+    ConfigSources src;
+    src.path = path;
+    src.patches = patches;
+    src.species = species;
+    for (const std::string& s : sets) src.overrides.push_back(parseSetOption(s));
+    return src;
+}
+
 std::string_view defaultConfigText() { return kDefaultConfigText; }
 
 namespace {

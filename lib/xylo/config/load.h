@@ -29,6 +29,11 @@ struct ConfigSources {
     std::vector<Override> overrides;   ///< applied last, in order
 };
 
+/// The sources of a command's config: its file, `--set KEY=VALUE` texts (parsed, in order),
+/// `--patch` files and `--species`.
+ConfigSources configSources(const std::string& path, const std::vector<std::string>& sets,
+                            const std::vector<std::string>& patches, const std::string& species);
+
 struct LoadedConfig {
     LogConfig config;
     std::vector<std::string> warnings;  ///< keys that are set but have no effect

@@ -272,12 +272,7 @@ OpenedSource openSliceSource(const std::string& path, const std::vector<std::str
             files, "manifest " + path + " (shard" + (needed.size() > 1 ? "s " : " ") + list + " of " +
                        std::to_string(plan.shards.size()) + ")");
     } else if (ext == ".toml") {
-        ConfigSources src;
-        src.path = path;
-        src.patches = patches;
-        src.species = species;
-        for (const std::string& s : sets) src.overrides.push_back(parseSetOption(s));
-        LoadedConfig loaded = loadConfig(src);
+        LoadedConfig loaded = loadConfig(configSources(path, sets, patches, species));
         out.warnings = std::move(loaded.warnings);
         out.plane = makePlane(request, WoodField::logBounds(Rings(loaded.config.rings, loaded.config.seed), loaded.config));
         // The vessel tables need only the plane's box (padded by a pixel).
