@@ -20,7 +20,7 @@ build/bench/texture_speed "" 1 1 1 leg >/dev/null  # textures against slices, sm
 # under ASan + UBSan, TSan over the parallel bake and slice, longer fuzzing: scripts/sanitize.sh
 # address|thread, scripts/fuzz.sh SECONDS.
 bash scripts/sanitize.sh address --quick
-bash scripts/fuzz.sh 10 >/dev/null
+bash scripts/fuzz.sh --ci >/dev/null
 /usr/bin/python3 bench/bench_hash.py --build build --quick >/dev/null
 /usr/bin/python3 bench/bench_slurm.py --build build --quick >/dev/null  # a private Slurm cluster, 1 and 2 shards
 echo "test.sh: all tests passed"

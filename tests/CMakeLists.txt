@@ -99,6 +99,8 @@ gtest_discover_tests(xylo_image_profile_tests DISCOVERY_TIMEOUT 60)
 add_executable(xylo_mesh_tests test_mesh_intake.cpp $<TARGET_OBJECTS:xylo_mesh_intake>)
 target_link_libraries(xylo_mesh_tests PRIVATE xylo_bake CGAL::CGAL TinyGLTF::TinyGLTF tinyobjloader::tinyobjloader
                                               GTest::gtest_main)
+target_include_directories(xylo_mesh_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/fuzz)
+target_compile_definitions(xylo_mesh_tests PRIVATE XYLO_MESH_CORPUS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/mesh")
 gtest_discover_tests(xylo_mesh_tests DISCOVERY_TIMEOUT 60)
 add_executable(xylo_cut_tests test_cut.cpp)
 target_link_libraries(xylo_cut_tests PRIVATE xylo_cut GTest::gmock GTest::gtest_main)

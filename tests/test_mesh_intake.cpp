@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <map>
@@ -16,6 +17,8 @@
 #include "test_util.h"
 #include "xylo/core/error.h"
 #include "xylo/cut/mesh_intake.h"
+
+#include "mesh_case.h"
 
 namespace xylo {
 namespace {
@@ -353,6 +356,52 @@ TEST(MeshIntake, SelfIntersectionIsRefusedThenResolvedWithRepair) {
     EXPECT_NO_THROW(intakeMesh(part.mesh, "again", {}));
 }
 
+// fuzz_mesh (a timeout in CI): a broken cube (duplicated, a mangled coordinate and index) whose
+// level-set rebuild leaks (an open surface, 77 000 triangles crossing all over) is refused as not
+// closed; the rebuild's remeshing, meant for slivers, is not run on it (it took 8 s, 80 s under ASan).
+TEST(MeshIntake, ARebuildThatLeaksIsRefusedNotRemeshed) {
+    TempPath p("leak.obj");
+    writeText(p.path(), R"(v 0 0 0
+v 10 0 0
+v 10 10 0
+v 0 10 0
+v 0 0 10
+v 10 0 1T0
+v 10 10 10
+v 0 10 10
+f 1 3 2
+f 1 4 3
+f 5 6 7
+f 5  0 0
+v 10 0 0
+v 10 10 0
+v 0 10 0
+v 0 0 10
+v 10 0 10
+v 10 10 10
+v 0 10 10
+f 1 3 2
+f 1 4 3
+f 5 6 7
+f 5 7 8
+f 1 2 6
+f meshesf 2 3 7
+f 2 7 6
+f 3 4 8
+f 3 8 7
+f 4 7 8
+f 1 2 6
+f meshesf 2 3 7
+f 2 7 6
+f 3 4 8
+f 3 8 7
+f 4 1 5
+)");
+    const std::string err = intakeError(p.path(), withRepair());
+    EXPECT_THAT(err, HasSubstr("leak is still not closed: "));
+    EXPECT_THAT(err, HasSubstr("--repair could not fix it"));
+}
+
 TEST(MeshIntake, NonManifoldVertexIsRefusedThenSplitWithRepair) {
     // Two cubes sharing the corner (10, 10, 10) and nothing else.
     std::vector<Vec3d> points = boxCorners({0, 0, 0}, {10, 10, 10});
@@ -417,6 +466,15 @@ TEST(MeshIntake, FlatPartIsRefusedEvenWithRepair) {
     // A box of no height: its sides collapse and its top is the bottom's reversed twin.
     const std::string err = intakeMeshError(box({0, 0, 0}, {10, 10, 0}), "lid", withRepair());
     EXPECT_THAT(err, HasSubstr("is flat"));
+    // Beside an open box, the sheet refuses the file: the box's fill is not attempted, only named.
+    TriangleMesh both = box({20, 0, 0}, {30, 10, 10});
+    both.triangles.pop_back();
+    const uint32_t offset = uint32_t(both.points.size());
+    both.points.insert(both.points.end(), square.points.begin(), square.points.end());
+    for (auto t : square.triangles) both.triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
+    const std::string two = intakeMeshError(both, "pair", withRepair());
+    EXPECT_THAT(two, HasSubstr("is flat"));
+    EXPECT_THAT(two, HasSubstr("pair: 1 other part needs --repair's fixes, not attempted: the file is refused for the above"));
 }
 
 TEST(MeshIntake, EmptyFileIsRefused) {
@@ -530,8 +588,8 @@ std::string base64(const std::string& bytes) {
     return out;
 }
 
-TEST(MeshIntake, GltfWithNodeTransformIsRead) {
-    // A unit cube (metres, as glTF is) under a node scaled by 2 and moved by (5, 0, 0).
+// A unit cube (metres, as glTF is) as a glTF file whose scene and nodes are `scenesAndNodes`.
+std::string cubeGltf(const std::string& scenesAndNodes) {
     const TriangleMesh cube = box({0, 0, 0}, {1, 1, 1});
     std::string buffer;
     for (const Vec3d& p : cube.points) {
@@ -544,19 +602,23 @@ TEST(MeshIntake, GltfWithNodeTransformIsRead) {
             const uint16_t i = uint16_t(v);
             buffer.append(reinterpret_cast<const char*>(&i), 2);
         }
-    const std::string json = R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],
- "nodes":[{"mesh":0,"scale":[2,2,2],"translation":[5,0,0]}],
+    return R"({"asset":{"version":"2.0"},)" + scenesAndNodes + R"(,
  "meshes":[{"primitives":[{"attributes":{"POSITION":0},"indices":1,"mode":4}]}],
  "accessors":[{"bufferView":0,"componentType":5126,"count":8,"type":"VEC3","min":[0,0,0],"max":[1,1,1]},
               {"bufferView":1,"componentType":5123,"count":36,"type":"SCALAR"}],
  "bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":)" +
-                             std::to_string(positionBytes) + R"(},
+           std::to_string(positionBytes) + R"(},
                 {"buffer":0,"byteOffset":)" + std::to_string(positionBytes) +
-                             R"(,"byteLength":72}],
+           R"(,"byteLength":72}],
  "buffers":[{"byteLength":)" + std::to_string(buffer.size()) +
-                             R"(,"uri":"data:application/octet-stream;base64,)" + base64(buffer) + R"("}]})";
+           R"(,"uri":"data:application/octet-stream;base64,)" + base64(buffer) + R"("}]})";
+}
+
+TEST(MeshIntake, GltfWithNodeTransformIsRead) {
+    // The cube under a node scaled by 2 and moved by (5, 0, 0).
     TempPath gltf("cube.gltf");
-    writeText(gltf.path(), json);
+    writeText(gltf.path(), cubeGltf(R"("scene":0,"scenes":[{"nodes":[0]}],
+ "nodes":[{"mesh":0,"scale":[2,2,2],"translation":[5,0,0]}])"));
     MeshIntakeOptions o;
     o.mmPerUnit = mmPerMeshUnit("m");
     const MeshIntake in = readMeshParts(gltf.path(), o);
@@ -564,6 +626,26 @@ TEST(MeshIntake, GltfWithNodeTransformIsRead) {
     EXPECT_NEAR(in.parts[0].volumeMm3, 8e9, 1);  // (2 m)³
     EXPECT_NEAR(bounds(in.parts[0].mesh).lo.x, 5000, 1e-6);
     EXPECT_NEAR(bounds(in.parts[0].mesh).hi.x, 7000, 1e-6);
+}
+
+// References to nodes or meshes a glTF file does not have, and node graphs that are not trees
+// (fuzz_mesh found a scene listing node 8 of 1: an uncaught std::out_of_range), are refused by name.
+TEST(MeshIntake, GltfNodeReferencesOutsideTheFileAreRefused) {
+    TempPath gltf("cube.gltf");
+    const auto refusal = [&](const std::string& scenesAndNodes) {
+        writeText(gltf.path(), cubeGltf(scenesAndNodes));
+        return intakeError(gltf.path());
+    };
+    EXPECT_THAT(refusal(R"("scene":0,"scenes":[{"nodes":[8]}],"nodes":[{"mesh":0}])"),
+                HasSubstr("cube.gltf: scene 0 lists node 8, but the file has 1 node"));
+    EXPECT_THAT(refusal(R"("scene":0,"scenes":[{"nodes":[0]}],"nodes":[{"mesh":0,"children":[2]},{"mesh":0}])"),
+                HasSubstr("cube.gltf: node 0 lists node 2, but the file has 2 nodes"));
+    EXPECT_THAT(refusal(R"("scene":0,"scenes":[{"nodes":[0]}],"nodes":[{"mesh":3}])"),
+                HasSubstr("cube.gltf: node 0 refers to mesh 3, but the file has 1 mesh"));
+    EXPECT_THAT(refusal(R"("scene":0,"scenes":[{"nodes":[0]}],"nodes":[{"mesh":0,"children":[1]},{"children":[0]}])"),
+                HasSubstr("cube.gltf: node 0 is reached twice (from node 1); glTF nodes form trees"));
+    EXPECT_THAT(refusal(R"("scene":2,"scenes":[{"nodes":[0]}],"nodes":[{"mesh":0}])"),
+                HasSubstr("cube.gltf: the default scene is 2, but the file has 1 scene"));
 }
 
 // PLY headers CGAL's reader does not survive (fuzz_mesh found a property before any element:
@@ -648,6 +730,23 @@ TEST(MeshIntake, SizesOutOfProportionAreWarnedOf) {
     EXPECT_THAT(table.warnings[0], HasSubstr("is 1200000 mm long"));
     EXPECT_THAT(table.warnings[0], HasSubstr("with --mesh-units mm it would be 1200 mm"));
     EXPECT_TRUE(intakeMesh(box({0, 0, 0}, {40, 1300, 40}), "fine", {}).warnings.empty());
+}
+
+// Every input fuzz_mesh found that broke the intake (tests/fuzz/corpus/mesh/regression-*: a
+// CGAL assertion, an uncaught std::out_of_range, a floating-point exception in GMP, remeshing for
+// minutes) holds the fuzz target's property here, in the normal build: parts that can be cut, or
+// a refusal.
+TEST(MeshIntake, FuzzRegressionInputsGivePartsOrARefusal) {
+    size_t cases = 0;
+    for (const auto& entry : std::filesystem::directory_iterator(XYLO_MESH_CORPUS_DIR)) {
+        if (entry.path().filename().string().rfind("regression-", 0) != 0) continue;
+        std::ifstream in(entry.path(), std::ios::binary);
+        const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        SCOPED_TRACE(entry.path().filename().string());
+        EXPECT_EQ(fuzz::runMeshCase(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size()), "");
+        ++cases;
+    }
+    EXPECT_GE(cases, 6u);  // the corpus's regression inputs as of this test
 }
 
 }  // namespace

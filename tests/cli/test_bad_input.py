@@ -113,6 +113,7 @@ FILES = {
     "bad-index.obj": "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 99\n",
     "open.obj": obj(faces=CUBE_FACES[:-1]),
     "cube.xyz": obj(),
+    "bad-node.gltf": '{"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [8]}], "nodes": [{}]}',
     "mesh-folder.obj/": None,
     # .vdb files (the good one, out.vdb, is baked below)
     "empty.vdb": b"",

@@ -8,14 +8,19 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <set>
 #include <unordered_map>
 #include <unordered_set>
 
+#include <CGAL/Cartesian_converter.h>
+#include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/boost/graph/Face_filtered_graph.h>
 #include <CGAL/Polygon_mesh_processing/border.h>
 #include <CGAL/Polygon_mesh_processing/connected_components.h>
 #include <CGAL/Polygon_mesh_processing/distance.h>
 #include <CGAL/exceptions.h>
+#include <CGAL/Polygon_mesh_processing/measure.h>
 #include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
 #include <CGAL/Polygon_mesh_processing/orientation.h>
 #include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
@@ -49,8 +54,16 @@ constexpr double kFlatRelative = 1e-6;        // thickness / diagonal below whic
 constexpr double kFlatVolumeRelative = 1e-9;  // |volume| / diagonal³ below which a closed part is flat
 constexpr double kLongMm = 5000, kThinMm = 1;
 constexpr double kFurnitureMinMm = 100, kFurnitureMaxMm = 3000;
-constexpr double kVoxelsAcrossThinnest = 64;
-constexpr double kMaxRebuildSurfaceVoxels = 4e6;  // keeps a rebuild of a long thin part within memory
+// A rebuilt surface is remeshed where it crosses itself only if at most one face pair in this
+// many faces does: slivers at sharp edges, not a level set whose sign leaked.
+constexpr size_t kMaxSliverCrossingsPerFace = 100;
+// A part to be rebuilt must enclose at least this fraction of its box (its holes closed flat):
+// a chair's curved 5-mm back fills some 5 % of its box.
+constexpr double kMinVolumeOfBox = 1e-3;
+// The displacement's samples over a repair's changed faces, at most (their grid's spacing grows
+// past 1/200 of the diagonal beyond): a rebuilt surface, all changed, is measured in a fraction
+// of a second, not in seconds (80 000 samples on a 10-mm cube took 12 s under ASan).
+constexpr double kMaxFaceSamples = 20000;
 
 Vec3d toVec(const Point& p) { return {p.x(), p.y(), p.z()}; }
 
@@ -293,20 +306,28 @@ Findings inspect(const Mesh& mesh) {
 }
 
 // A point where two faces cross, for the message: one of their intersection's points, else midway.
+// Constructed exactly: with the inexact kernel's constructions, fuzz_mesh found faces of tiny
+// coordinates that made NaN (a floating-point exception in GMP) or broke a CGAL assertion.
 Vec3d crossingPoint(const Mesh& m, Mesh::Face_index a, Mesh::Face_index b) {
+    using Exact = CGAL::Exact_predicates_exact_constructions_kernel;
+    const CGAL::Cartesian_converter<Kernel, Exact> toExact;
+    const auto toDouble = [](const Exact::Point_3& p) {
+        return Vec3d{CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z())};
+    };
     auto triangle = [&](Mesh::Face_index f) {
         const Mesh::Halfedge_index h = m.halfedge(f);
-        return Kernel::Triangle_3(m.point(m.source(h)), m.point(m.target(h)), m.point(m.target(m.next(h))));
+        return Exact::Triangle_3(toExact(m.point(m.source(h))), toExact(m.point(m.target(h))),
+                                 toExact(m.point(m.target(m.next(h)))));
     };
-    const Kernel::Triangle_3 ta = triangle(a), tb = triangle(b);
+    const Exact::Triangle_3 ta = triangle(a), tb = triangle(b);
     if (const auto result = CGAL::intersection(ta, tb)) {
-        if (const Point* p = boost::get<Point>(&*result)) return toVec(*p);
-        if (const auto* s = boost::get<Kernel::Segment_3>(&*result)) return toVec(CGAL::midpoint(s->source(), s->target()));
-        if (const auto* t = boost::get<Kernel::Triangle_3>(&*result)) return toVec(CGAL::centroid(*t));
-        if (const auto* ps = boost::get<std::vector<Point>>(&*result))
-            if (!ps->empty()) return toVec(ps->front());
+        if (const auto* p = boost::get<Exact::Point_3>(&*result)) return toDouble(*p);
+        if (const auto* s = boost::get<Exact::Segment_3>(&*result)) return toDouble(CGAL::midpoint(s->source(), s->target()));
+        if (const auto* t = boost::get<Exact::Triangle_3>(&*result)) return toDouble(CGAL::centroid(*t));
+        if (const auto* ps = boost::get<std::vector<Exact::Point_3>>(&*result))
+            if (!ps->empty()) return toDouble(ps->front());
     }
-    return (toVec(CGAL::centroid(ta)) + toVec(CGAL::centroid(tb))) * 0.5;
+    return (toDouble(CGAL::centroid(ta)) + toDouble(CGAL::centroid(tb))) * 0.5;
 }
 
 std::string faceName(const Mesh& m, Mesh::Face_index f, const SourceIndex& source) {
@@ -367,11 +388,44 @@ void orientOutward(Mesh& mesh, Cleaning& c) {
 
 // The repaired surface's largest distance from the one as read, both ways (a rebuilt surface may
 // leave an original spike behind, or add a bulge), sampled on a grid of 1/200 of the part's diagonal
-// over faces and edges, and at the vertices. With holes, "as read" has them closed flat: a fill that
-// bulges counts by its bulge, not by the hole's radius.
+// (coarser where that would be over kMaxFaceSamples) over faces and edges, and at the vertices. With holes, "as read" has them closed flat: a fill that
+// bulges counts by its bulge, not by the hole's radius. A face both surfaces have is 0 from the
+// other and is not sampled: a fill or a local remeshing costs what it changed, not the whole part.
 double displacementMm(const Mesh& repaired, const Mesh& original, double diagMm) {
-    const auto np = CGAL::parameters::use_grid_sampling(true).grid_spacing(diagMm / 200);
-    return PMP::approximate_symmetric_Hausdorff_distance<CGAL::Sequential_tag>(repaired, original, np, np);
+    using Corners = std::array<double, 9>;
+    const auto corners = [](const Mesh& m, Mesh::Face_index f) {
+        std::array<std::array<double, 3>, 3> c;
+        int k = 0;
+        for (Mesh::Vertex_index v : CGAL::vertices_around_face(m.halfedge(f), m))
+            if (k < 3) c[size_t(k++)] = {m.point(v).x(), m.point(v).y(), m.point(v).z()};
+        std::sort(c.begin(), c.end());
+        return Corners{c[0][0], c[0][1], c[0][2], c[1][0], c[1][1], c[1][2], c[2][0], c[2][1], c[2][2]};
+    };
+    const auto faceSet = [&](const Mesh& m) {
+        std::set<Corners> set;
+        for (Mesh::Face_index f : m.faces()) set.insert(corners(m, f));
+        return set;
+    };
+    const auto changedFaces = [&](const Mesh& from, const std::set<Corners>& toFaces) {
+        std::vector<Mesh::Face_index> changed;
+        for (Mesh::Face_index f : from.faces())
+            if (!toFaces.count(corners(from, f))) changed.push_back(f);
+        return changed;
+    };
+    const std::vector<Mesh::Face_index> added = changedFaces(repaired, faceSet(original));
+    const std::vector<Mesh::Face_index> removed = changedFaces(original, faceSet(repaired));
+    double changedArea = 0;
+    for (Mesh::Face_index f : added) changedArea += PMP::face_area(f, repaired);
+    for (Mesh::Face_index f : removed) changedArea += PMP::face_area(f, original);
+    const double spacing = std::max(diagMm / 200, std::sqrt(changedArea / kMaxFaceSamples));
+    const auto np = CGAL::parameters::use_grid_sampling(true).grid_spacing(spacing);
+    const auto oneSided = [&](const Mesh& from, const std::vector<Mesh::Face_index>& changed, const Mesh& to) {
+        if (changed.empty()) return 0.0;
+        std::vector<Point> samples;
+        PMP::sample_triangle_mesh(CGAL::Face_filtered_graph<Mesh>(from, changed), std::back_inserter(samples), np);
+        return samples.empty() ? 0.0 : PMP::max_distance_to_triangle_mesh<CGAL::Sequential_tag>(samples, to);
+    };
+    return std::max(oneSided(repaired, added, original), oneSided(original, removed, repaired));
 }
 
 Mesh meshFromTriangles(const TriangleMesh& t, Cleaning& c, const std::string& where) {
@@ -390,13 +444,13 @@ struct PartWork {
     std::vector<std::array<Vec3d, 2>> nonManifoldEdges;
 };
 
-// Step 5 for one part: fills, resolves and, as a last resort, rebuilds; fills `part`'s record.
-void repair(PartWork& work, const Findings& found, const MeshIntakeOptions& options, const std::string& where,
+// Step 5 for one part: fills, resolves and, as a last resort, rebuilds; fills `part`'s record but
+// for the displacement, and gives what that is measured from: the part as read, its holes closed flat.
+Mesh repair(PartWork& work, const Findings& found, const MeshIntakeOptions& options, const std::string& where,
             Cleaning& cleaning, MeshPart& part) {
     const Mesh original = work.mesh;
-    Mesh reference = original;  // what the displacement is measured from: the holes closed flat, if any
+    Mesh reference = original;
     Mesh& mesh = work.mesh;
-    const double diag = diagonalMm(bounds(toTriangleMesh(original)));
 
     if (!found.holes.empty()) {
         // The volume as read: the holes closed flat, the least a reader would assume.
@@ -439,6 +493,8 @@ void repair(PartWork& work, const Findings& found, const MeshIntakeOptions& opti
         const size_t pairs = found.intersections.empty() ? now.size() : found.intersections.size();
         PMP::experimental::remove_self_intersections(mesh);
         mesh.collect_garbage();
+        Cleaning ignored;  // the remeshing can leave it inside out (fuzz_mesh: a damaged cube, -1000 mm³)
+        orientOutward(mesh, ignored);
         if (CGAL::is_closed(mesh) && !PMP::does_self_intersect(mesh))
             part.repairs.push_back("resolved " + std::to_string(pairs) + " crossing face pairs by local remeshing");
     }
@@ -447,8 +503,23 @@ void repair(PartWork& work, const Findings& found, const MeshIntakeOptions& opti
     if (!closed || PMP::does_self_intersect(mesh) || !PMP::does_bound_a_volume(mesh)) {
         const TriangleMesh plain = toTriangleMesh(mesh);  // with what the fills closed
         const BoxMm box = bounds(plain);
-        double voxelMm = options.rebuildVoxelMm > 0 ? options.rebuildVoxelMm : thicknessMm(plain) / kVoxelsAcrossThinnest;
-        voxelMm = std::max(voxelMm, std::sqrt(surfaceArea(plain) / kMaxRebuildSurfaceVoxels));
+        // A surface that encloses next to nothing even with its holes closed flat is a sheet or a
+        // crumpled shell: its rebuild would be a skin round it, no solid (fuzz_mesh: a 0-mm³ part
+        // rebuilt into 1.9 million triangles in half a minute).
+        const Vec3d size = box.hi - box.lo;
+        const double boxMm3 = size.x * size.y * size.z;
+        if (!(std::abs(part.volumeBeforeRepairMm3) >= kMinVolumeOfBox * boxMm3))
+            throw InputError(where + " encloses next to no volume (" + num(part.volumeBeforeRepairMm3) +
+                             " mm³ with its holes closed flat, in a box of " + num(boxMm3) +
+                             " mm³): a sheet or a crumpled surface, from which --repair cannot rebuild a solid; "
+                             "mend it in the modeller");
+        double voxelMm = options.rebuildVoxelMm;
+        if (!(voxelMm > 0)) {
+            voxelMm = thicknessMm(plain) / options.rebuildVoxelsAcrossThinnest;
+            // (An open part's rebuild is a shell round it: twice its surface.)
+            const double rebuiltArea = (closed ? 1 : 2) * surfaceArea(plain);
+            voxelMm = std::max(voxelMm, std::sqrt(rebuiltArea / options.rebuildMaxSurfaceVoxels));
+        }
         voxelMm = std::max(voxelMm, 1e-9 * diagonalMm(box));
         const TriangleMesh rebuilt = meshsoup::rebuildThroughLevelSet(plain, voxelMm, closed);
         if (rebuilt.triangles.empty())
@@ -456,7 +527,14 @@ void repair(PartWork& work, const Findings& found, const MeshIntakeOptions& opti
                              " mm voxels left no surface; give a smaller rebuild voxel");
         Cleaning ignored;  // the rebuild's own seams are no news to the user
         mesh = meshFromTriangles(rebuilt, ignored, where);
-        if (PMP::does_self_intersect(mesh)) {  // slivers where the level set has a sharp edge
+        // Slivers where the level set has a sharp edge are resolved. A rebuilt surface that is open
+        // or crosses itself all over (the level set's sign leaked: what the faces enclose is no
+        // volume) is left to the check to refuse: remeshing it locally takes minutes and mends nothing
+        // (fuzz_mesh: a 320-byte broken cube gave 77 000 triangles and 48 000 crossing pairs).
+        std::vector<std::pair<Mesh::Face_index, Mesh::Face_index>> crossings;
+        PMP::self_intersections(mesh, std::back_inserter(crossings));
+        if (!crossings.empty() && CGAL::is_closed(mesh) &&
+            crossings.size() <= mesh.number_of_faces() / kMaxSliverCrossingsPerFace) {
             PMP::experimental::remove_self_intersections(mesh);
             mesh.collect_garbage();
         }
@@ -464,7 +542,7 @@ void repair(PartWork& work, const Findings& found, const MeshIntakeOptions& opti
         part.repairs.push_back("rebuilt the surface through a level set at " + num(voxelMm) + " mm voxels (" +
                                std::to_string(mesh.number_of_faces()) + " triangles)");
     }
-    part.maxDisplacementMm = displacementMm(mesh, reference, diag);
+    return reference;
 }
 
 std::string stemOf(const std::string& path) {
@@ -493,7 +571,7 @@ std::string sizeWarning(const MeshPart& part, const std::string& where, double m
 
 constexpr double kFarMm = 1e7;  // 10 km
 
-MeshIntake intakeSoup(PolygonSoup soup, const std::string& where, const MeshIntakeOptions& options) {
+MeshIntake intakeCheckedSoup(PolygonSoup soup, const std::string& where, const MeshIntakeOptions& options) {
     MeshIntake intake;
     intake.pointsRead = soup.points.size();
     intake.facesRead = soup.polygons.size();
@@ -587,6 +665,11 @@ MeshIntake intakeSoup(PolygonSoup soup, const std::string& where, const MeshInta
         }
     }
 
+    // A flat or nested part is refused even with --repair, and the file with it: the other parts'
+    // repairs (seconds each, for a rebuild) are not attempted then, only named.
+    const bool refusedAnyway =
+        std::any_of(findings.begin(), findings.end(), [](const Findings& f) { return f.flat || f.nested; });
+    size_t repairsSkipped = 0;
     for (size_t i = 0; i < work.size(); ++i) {
         PartWork& w = work[i];
         const Findings& f = findings[i];
@@ -616,9 +699,14 @@ MeshIntake intakeSoup(PolygonSoup soup, const std::string& where, const MeshInta
                                            ", the first from " + mm(w.nonManifoldEdges.front()[0]));
         }
         const bool repaired = !f.ok();
+        if (repaired && refusedAnyway) {
+            ++repairsSkipped;
+            continue;
+        }
         if (repaired) {
+            Mesh reference;
             try {
-                repair(w, f, options, head, cleaning, part);
+                reference = repair(w, f, options, head, cleaning, part);
             } catch (const CGAL::Failure_exception& e) {
                 // fuzz_mesh: a CGAL assertion inside the repair of a badly broken part took xylo
                 // down (terminate); the part is refused instead.
@@ -631,9 +719,15 @@ MeshIntake intakeSoup(PolygonSoup soup, const std::string& where, const MeshInta
                 for (std::string& line : describe(after, w.mesh, head, source, true)) refusals.push_back(std::move(line));
                 continue;
             }
+            part.maxDisplacementMm = displacementMm(w.mesh, reference, diagonalMm(bounds(toTriangleMesh(reference))));
         }
         part.mesh = toTriangleMesh(w.mesh);
         part.volumeMm3 = signedVolume(part.mesh);
+        if (!(part.volumeMm3 > 0)) {  // what the checks cannot tell from a solid: the cut would be empty
+            refusals.push_back(head + " encloses no volume (" + num(part.volumeMm3) + " mm³" +
+                               (repaired ? " after --repair" : "") + "): mend it in the modeller");
+            continue;
+        }
         if (!repaired) part.volumeBeforeRepairMm3 = part.volumeMm3;  // splitting moves nothing
         if (!part.repairs.empty()) {
             part.repairs.push_back("volume " + num(part.volumeBeforeRepairMm3) + " -> " + num(part.volumeMm3) +
@@ -642,6 +736,10 @@ MeshIntake intakeSoup(PolygonSoup soup, const std::string& where, const MeshInta
         intake.parts.push_back(std::move(part));
     }
     if (!refusals.empty()) {
+        if (repairsSkipped)
+            refusals.push_back(where + ": " + std::to_string(repairsSkipped) + " other part" +
+                               (repairsSkipped == 1 ? " needs" : "s need") +
+                               " --repair's fixes, not attempted: the file is refused for the above");
         std::string text;
         for (const std::string& line : refusals) text += (text.empty() ? "" : "\n") + line;
         throw InputError(text);
@@ -716,6 +814,18 @@ MeshIntake intakeSoup(PolygonSoup soup, const std::string& where, const MeshInta
         if (!w.empty()) intake.warnings.push_back(std::move(w));
     }
     return intake;
+}
+
+// The intake, with a CGAL failure outside a part's repair (an assertion, where they are on: the
+// sanitizer and fuzz builds) refused as the file's: fuzz_mesh found polygons whose triangulation,
+// components or orientation broke one.
+MeshIntake intakeSoup(PolygonSoup soup, const std::string& where, const MeshIntakeOptions& options) {
+    try {
+        return intakeCheckedSoup(std::move(soup), where, options);
+    } catch (const CGAL::Failure_exception& e) {
+        throw InputError(where + ": cannot be read as a surface: CGAL stopped on its faces (" + e.message() +
+                         (e.expression().empty() ? "" : ": " + e.expression()) + "); mend it in the modeller");
+    }
 }
 
 }  // namespace

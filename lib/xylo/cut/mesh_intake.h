@@ -36,7 +36,14 @@ double mmPerMeshUnit(const std::string& units);
 struct MeshIntakeOptions {
     double mmPerUnit = 1.0;      ///< the file's unit (--mesh-units, or --scale)
     bool repair = false;         ///< fix what the checks find instead of refusing
-    double rebuildVoxelMm = 0;   ///< the level-set rebuild's voxel; 0: the part's smallest extent / 64
+    double rebuildVoxelMm = 0;   ///< the level-set rebuild's voxel; 0: from the next
+    /// Voxels across the part's smallest extent in the level-set rebuild, when rebuildVoxelMm is 0.
+    double rebuildVoxelsAcrossThinnest = 64;
+    /// Without rebuildVoxelMm, the rebuild's voxels are no smaller than this many of them cover
+    /// its surface: a long thin part (or a sliver of a broken file) is rebuilt in seconds, with
+    /// some 500 000 triangles at most, not in minutes and gigabytes (fuzz_mesh: a 3-face sliver
+    /// gave 17.7 million, a cap of a million voxels still 1.9 million triangles in 30 s).
+    double rebuildMaxSurfaceVoxels = 2.5e5;
 };
 
 struct MeshIntake {

@@ -257,19 +257,40 @@ PolygonSoup readGltf(const std::string& path, bool binary) {
         }
     };
     // The default scene's node trees; a file without scenes still has its meshes, placed as they are.
+    // A reference to a node or a mesh the file does not have, or a node reached twice (glTF's nodes
+    // form disjoint trees: at most one parent each, no cycles), is refused: such a file is not glTF 2.0.
+    const auto count = [](size_t n, const std::string& one) {
+        return std::to_string(n) + " " + one + (n == 1 ? "" : one.back() == 'h' ? "es" : "s");
+    };
     const int sceneIndex = model.defaultScene >= 0 ? model.defaultScene : (model.scenes.empty() ? -1 : 0);
-    if (sceneIndex >= 0 && size_t(sceneIndex) < model.scenes.size()) {
+    if (model.defaultScene >= 0 && size_t(model.defaultScene) >= model.scenes.size())
+        throw InputError(path + ": the default scene is " + std::to_string(model.defaultScene) + ", but the file has " +
+                         count(model.scenes.size(), "scene"));
+    if (sceneIndex >= 0) {
+        std::vector<char> reached(model.nodes.size(), 0);
         std::vector<std::pair<int, std::array<double, 16>>> stack;
-        for (int n : model.scenes[sceneIndex].nodes) stack.push_back({n, nodeMatrix(model.nodes.at(size_t(n)))});
-        for (size_t guard = 0; !stack.empty() && guard < 1000000; ++guard) {
+        const auto visit = [&](int n, const std::string& by, const std::array<double, 16>* parent) {
+            if (n < 0 || size_t(n) >= model.nodes.size())
+                throw InputError(path + ": " + by + " lists node " + std::to_string(n) + ", but the file has " +
+                                 count(model.nodes.size(), "node"));
+            if (reached[size_t(n)])
+                throw InputError(path + ": node " + std::to_string(n) + " is reached twice (from " + by +
+                                 "); glTF nodes form trees, each node with at most one parent");
+            reached[size_t(n)] = 1;
+            const tinygltf::Node& node = model.nodes[size_t(n)];
+            if (node.mesh >= 0 && size_t(node.mesh) >= model.meshes.size())
+                throw InputError(path + ": node " + std::to_string(n) + " refers to mesh " + std::to_string(node.mesh) +
+                                 ", but the file has " + count(model.meshes.size(), "mesh"));
+            stack.push_back({n, parent ? multiply(*parent, nodeMatrix(node)) : nodeMatrix(node)});
+        };
+        for (int n : model.scenes[size_t(sceneIndex)].nodes)
+            visit(n, "scene " + std::to_string(sceneIndex), nullptr);
+        while (!stack.empty()) {
             const auto [n, worldFromNode] = stack.back();
             stack.pop_back();
-            if (n < 0 || size_t(n) >= model.nodes.size()) continue;
-            const tinygltf::Node& node = model.nodes[n];
+            const tinygltf::Node& node = model.nodes[size_t(n)];
             addMesh(node.mesh, worldFromNode);
-            for (int c : node.children)
-                if (c >= 0 && size_t(c) < model.nodes.size())
-                    stack.push_back({c, multiply(worldFromNode, nodeMatrix(model.nodes[c]))});
+            for (int c : node.children) visit(c, "node " + std::to_string(n), &worldFromNode);
         }
     } else {
         for (size_t m = 0; m < model.meshes.size(); ++m) addMesh(int(m), nodeMatrix(tinygltf::Node{}));
