@@ -129,7 +129,7 @@ Runner addCut(CLI::App& app) {
     cmd->add_option("--mesh-units", a->meshUnits, "the meshes' units: mm (default), cm, m, in");
     cmd->add_option("--scale", a->scale, "mm per mesh unit (instead of --mesh-units)");
     cmd->add_flag("--repair", a->repair, "fix holes, self-intersections and worse, and say how much the shape changed");
-    cmd->add_option("--rebuild-voxel", a->rebuildVoxel, "the level-set rebuild's voxel in mm (default: the part's smallest extent / 64; never so fine that over a million voxels cover the surface)");
+    cmd->add_option("--rebuild-voxel", a->rebuildVoxel, "the level-set rebuild's voxel in mm (default: the part's smallest extent / 64, never so fine that over 250 000 voxels cover the surface)");
     cmd->add_option("--part", a->parts, "cut only this part (repeatable)")->expected(1)->take_all();
     cmd->add_option("--sawing", a->sawing, "flat (default), quarter or rift");
     cmd->add_option("--pith-distance", a->pithDistance, "the part's box centre's distance from the pith, mm");

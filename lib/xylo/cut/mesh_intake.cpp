@@ -388,8 +388,9 @@ void orientOutward(Mesh& mesh, Cleaning& c) {
 
 // The repaired surface's largest distance from the one as read, both ways (a rebuilt surface may
 // leave an original spike behind, or add a bulge), sampled on a grid of 1/200 of the part's diagonal
-// (coarser where that would be over kMaxFaceSamples) over faces and edges, and at the vertices. With holes, "as read" has them closed flat: a fill that
-// bulges counts by its bulge, not by the hole's radius. A face both surfaces have is 0 from the
+// (coarser where that would be over kMaxFaceSamples) over faces and edges, and at the vertices.
+// With holes, "as read" has them closed flat: a fill that bulges counts by its bulge, not by the
+// hole's radius. A face both surfaces have is 0 from the
 // other and is not sampled: a fill or a local remeshing costs what it changed, not the whole part.
 double displacementMm(const Mesh& repaired, const Mesh& original, double diagMm) {
     using Corners = std::array<double, 9>;
