@@ -1,4 +1,6 @@
-// Growth layers: R and its inverse T against analytic answers (MODEL.md "Growth layers").
+// Growth layers: R and its inverse T against analytic answers (docs/model.md "Growth layers").
+#include <algorithm>
+
 #include <gtest/gtest.h>
 
 #include "test_util.h"
@@ -88,7 +90,7 @@ eccentricity = 0.45
 }
 
 TEST(Rings, FluctuationHasZeroMeanAroundTheCircle) {
-    // ε is a sum of harmonics k >= 1 (and the eccentric cosine): the θ-mean of R is R̄ (MODEL.md).
+    // ε is a sum of harmonics k >= 1 (and the eccentric cosine): the θ-mean of R is R̄ (docs/model.md eq. 9).
     // 256 equally spaced directions average any harmonic below 256 to zero exactly (rounding: 1e-9).
     const LogConfig c = test::config(R"(xylo = 1
 [rings]
@@ -137,6 +139,111 @@ TEST(Rings, TaperLiftsThePithsGrowthTime) {
     EXPECT_NEAR(field.barkRadius(1.0, 500), 80 - 10, 1e-9);
     EXPECT_FALSE(field.sample({71, 500, 0}).inside);
     EXPECT_TRUE(field.sample({69, 500, 0}).inside);
+}
+
+/// Measured ring widths of the kinds real series have (mm, from the pith out): a ring 50× and one
+/// 1000× narrower than its neighbours, missing rings (grown one file unit wide, three in a row)
+/// and threefold swings from year to year.
+std::vector<std::vector<double>> hardSeries() {
+    std::vector<double> narrow50, narrow1000, missing, swings;
+    for (int j = 0; j < 48; ++j) {
+        narrow50.push_back(j % 7 == 3 ? 0.05 : 2.5);
+        narrow1000.push_back(j % 9 == 4 ? 0.001 : 1.0);
+        missing.push_back(j >= 20 && j < 23 ? 0.01 : (j == 30 || j == 31 ? 0.001 : 0.8 + 0.1 * (j % 3)));
+        swings.push_back(j % 2 ? 3.0 : 1.0);
+    }
+    return {narrow50, narrow1000, missing, swings};
+}
+
+/// Along radii in 16 directions of each hard series' log, with the fluctuation and the
+/// eccentricity off and on: T never decreases outward and every sample lies in its own ring,
+/// floor(T(ρ)) = j where R(j, θ) < ρ < R(j + 1, θ). The samples: 2000 along the radius plus 81
+/// within ±60 µm of every ring boundary (where a plain Newton polish strays: next to a narrow
+/// ring the slope it divides by changes 50- to 1000-fold within a year). Samples within
+/// 1e-9·ρ of a boundary are skipped: T is exact to |R(T) − ρ| <= 1e-10·ρ, so there the ring is
+/// rounding's choice.
+TEST(Rings, GrowthTimeIsMonotoneAndInItsOwnRingNextToNarrowAndMissingRings) {
+    int series = 0;
+    for (const std::vector<double>& widths : hardSeries()) {
+        ++series;
+        for (const double fluctuation : {0.0, 0.2})
+            for (const double eccentricity : {0.0, 0.3}) {
+                RingsParams p;
+                p.widthsMm = widths;
+                p.years = static_cast<int>(widths.size());
+                double sum = 0;
+                for (double w : widths) sum += w;
+                p.widthMm = sum / widths.size();
+                p.fluctuation = fluctuation;
+                p.fluctuationYears = fluctuation > 0 ? 3 : 0;
+                p.eccentricity = eccentricity;
+                p.eccentricityAzimuthDeg = 40;
+                const Rings rings(p, 7);
+                int backwards = 0, strays = 0;
+                std::string first;
+                for (int k = 0; k < 16; ++k) {
+                    const Rings::Angle a = rings.angle(kTwoPi * (k + 0.37) / 16);
+                    std::vector<double> boundary(p.years + 1);
+                    for (int j = 0; j <= p.years; ++j) boundary[j] = rings.radius(j, a);
+                    std::vector<double> rho;
+                    for (int i = 1; i <= 2000; ++i) rho.push_back(boundary[p.years] * i / 2000.0);
+                    for (int j = 1; j <= p.years; ++j)
+                        for (int i = -40; i <= 40; ++i) rho.push_back(boundary[j] + 0.0015 * i);
+                    std::sort(rho.begin(), rho.end());
+                    double previous = 0;
+                    for (const double r : rho) {
+                        if (r <= 0 || r >= boundary[p.years]) continue;
+                        const double t = rings.growthTime(r, a);
+                        const int ring = static_cast<int>(std::upper_bound(boundary.begin(), boundary.end(), r) -
+                                                          boundary.begin()) - 1;
+                        const double gap = std::min(r - boundary[ring], boundary[ring + 1] - r);
+                        const bool back = t < previous;
+                        const bool stray = gap > 1e-9 * r && static_cast<int>(std::floor(t)) != ring;
+                        previous = t;
+                        backwards += back;
+                        strays += stray;
+                        if ((back || stray) && first.empty())
+                            first = "θ #" + std::to_string(k) + ": ρ " + std::to_string(r) + " mm (ring " +
+                                    std::to_string(ring) + ", " + std::to_string(boundary[ring]) + " to " +
+                                    std::to_string(boundary[ring + 1]) + " mm) has growth time " + std::to_string(t);
+                    }
+                }
+                EXPECT_EQ(backwards + strays, 0)
+                    << "series " << series << ", fluctuation " << fluctuation << ", eccentricity " << eccentricity
+                    << ": " << backwards << " samples where T decreases, " << strays
+                    << " outside their own ring; the first: " << first;
+            }
+    }
+}
+
+/// The same through the field, with taper (the bake's path: its `age` at points of the log), for
+/// the series with 1000×-narrow rings: along radii at three heights, every 2 µm, age never
+/// decreases and lies in the ring whose boundaries R(j, θ) − τy enclose the point (to the
+/// search's 1e-9 relative).
+TEST(Rings, AgeThroughTheFieldStaysInItsRingWithTaper) {
+    const std::vector<double> narrow1000 = hardSeries()[1];
+    std::string widths;
+    for (double w : narrow1000) widths += (widths.empty() ? "" : ", ") + std::to_string(w);
+    const LogConfig c = test::config("xylo = 1\n[log]\nlength_mm = 1000\n[rings]\nwidths_mm = [" + widths +
+                                     "]\ntaper_mm_per_m = 10\n");
+    const WoodField field(c);
+    const Rings rings(c.rings, c.seed);
+    for (const double y : {0.0, 300.0, 900.0})
+        for (const double theta : {0.3, 2.0, 4.4}) {
+            const Rings::Angle a = rings.angle(theta);
+            const double drop = rings.taper() * y;
+            double previous = -1;
+            for (int i = 0; i < 20000; ++i) {
+                const double rr = (rings.radius(rings.years(), a) - drop) * (i + 0.5) / 20000.0;
+                const WoodSample s = field.sample({rr * std::cos(theta), y, rr * std::sin(theta)});
+                ASSERT_TRUE(s.inside);
+                ASSERT_GE(s.ageYears, previous) << "y " << y << " θ " << theta << " r " << rr;
+                previous = s.ageYears;
+                const int j = static_cast<int>(std::floor(s.ageYears));
+                EXPECT_LE(rings.radius(j, a) - drop, rr + 1e-9 * (rr + drop)) << "y " << y << " r " << rr;
+                EXPECT_GE(rings.radius(j + 1, a) - drop, rr - 1e-9 * (rr + drop)) << "y " << y << " r " << rr;
+            }
+        }
 }
 
 }  // namespace

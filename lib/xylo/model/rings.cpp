@@ -18,6 +18,34 @@ constexpr double kMarginYears = 2.0;
 // Gauss–Legendre, 4 points on [−1, 1].
 constexpr double kGaussX[4] = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563, 0.8611363115940526};
 constexpr double kGaussW[4] = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461, 0.3478548451374538};
+
+/// The root of an increasing f in [lo, hi] (hi may be +inf) from `t`: Newton's step where it stays
+/// inside the bracket and at least halves the step before last, else bisection (hi = inf: t → 2t + 1),
+/// the bracket shrinking with every evaluation (rtsafe's safeguard). Plain Newton — and Newton that
+/// only stays inside the bracket — oscillates where the slope changes 50-fold within a year (next
+/// to a narrow or missing ring) and stops in another ring. Stops at |f| <= tol, or without the
+/// evaluation when a Newton step's residual is known to be within tol/4: |f(next)| <= ½·f''max·step²
+/// (Taylor; f''max +inf: never). `eval(t)` gives {f(t), f'(t)}, f' > 0.
+template <class Eval>
+double solveIncreasing(Eval&& eval, double t, double lo, double hi, double tol, double curvatureBound) {
+    double stepBeforeLast = std::numeric_limits<double>::infinity(), lastStep = stepBeforeLast;
+    for (int iter = 0; iter < 200; ++iter) {
+        const auto [f, slope] = eval(t);
+        if (std::fabs(f) <= tol) break;
+        if (f < 0) lo = t; else hi = t;
+        if (hi - lo < 1e-15 * std::max(1.0, t)) break;
+        const double newtonStep = f / slope;
+        double next = t - newtonStep;
+        const bool newton = next > lo && next < hi && 2 * std::fabs(newtonStep) <= std::fabs(stepBeforeLast);
+        if (!newton) next = std::isfinite(hi) ? 0.5 * (lo + hi) : 2 * t + 1;
+        const double step = std::fabs(next - t);
+        stepBeforeLast = lastStep;
+        lastStep = step;
+        t = next;
+        if (newton && (0.5 * curvatureBound * step * step <= 0.25 * tol || step < 1e-13 * std::max(1.0, t))) break;
+    }
+    return t;
+}
 }  // namespace
 
 Rings::Rings(const RingsParams& p, uint64_t seed)
@@ -441,12 +469,19 @@ double Rings::meanGrowthTime(double rho) const {
     const double x = rho * mInvDrho;
     const int i = std::min(static_cast<int>(x), static_cast<int>(mInverseMean.size()) - 2);
     const double f = x - i;
-    double t = mInverseMean[i] + (mInverseMean[i + 1] - mInverseMean[i]) * f;
-    for (int iter = 0; iter < 8; ++iter) {  // Newton polish; R̄' = w > 0
-        const double err = meanRadius(t) - rho;
-        if (std::fabs(err) < 1e-11 * std::max(1.0, rho)) break;
-        t -= err / meanWidth(t);
-    }
+    const double start = mInverseMean[i] + (mInverseMean[i + 1] - mInverseMean[i]) * f;
+    // The bracket: the grid's start t_i lies in the table interval [n, n + 1]·dt whose samples
+    // enclose ρ_i (R̄ is exact at the samples and strictly increasing), so ρ in [ρ_i, ρ_(i+1)] has its
+    // root in [floor(t_i/dt), floor(t_(i+1)/dt) + 1]·dt; beyond the grid it is unbounded above.
+    const double lo = std::floor(mInverseMean[i] * kSamplesPerYear) * mDt;
+    const double hi = f <= 1 ? (std::floor(mInverseMean[i + 1] * kSamplesPerYear) + 1) * mDt
+                             : std::numeric_limits<double>::infinity();
+    const double t = solveIncreasing(
+        [this, rho](double t) {
+            const Mean m = meanRadiusAndWidth(t);
+            return std::pair{m.radiusMm - rho, m.widthMm};
+        },
+        start, lo, hi, 1e-11 * std::max(1.0, rho), std::numeric_limits<double>::infinity());
     return std::max(t, 0.0);
 }
 
@@ -474,26 +509,12 @@ double Rings::growthTime(double rho, const Angle& a, Cache& cache) const {
         const double t1 = r1[j] + (r1[j + 1] - r1[j]) * fr;
         t = t0 + (t1 - t0) * ft;
     }
-    // Safeguarded Newton: R is strictly increasing in t, so [lo, hi] brackets the root.
-    double lo = 0, hi = std::numeric_limits<double>::infinity();
-    const double tol = 1e-10 * std::max(1.0, rho);
-    for (int iter = 0; iter < 60; ++iter) {
-        const Layer L = radial(t, a, cache);
-        const double f = L.radiusMm - rho;
-        if (std::fabs(f) <= tol) break;
-        if (f < 0) lo = t; else hi = t;
-        double next = t - f / L.dRdt;
-        const bool newton = next > lo && next < hi;
-        if (!newton) next = std::isfinite(hi) ? 0.5 * (lo + hi) : 2 * t + 1;
-        if (hi - lo < 1e-15 * std::max(1.0, t)) break;
-        const double step = std::fabs(next - t);
-        t = next;
-        // A Newton step leaves the residual |R(next) − ρ| <= ½·max|R''|·step² (Taylor; R is C¹
-        // with bounded R''), up to rounding far below tol. When that is within a quarter of tol the
-        // next evaluation would stop here anyway: return next without it (the same number).
-        if (newton && (0.5 * mRadiusDt2Bound * step * step <= 0.25 * tol || step < 1e-13 * std::max(1.0, t))) break;
-    }
-    return t;
+    return solveIncreasing(
+        [&](double t) {
+            const Layer L = radial(t, a, cache);
+            return std::pair{L.radiusMm - rho, L.dRdt};
+        },
+        t, 0.0, std::numeric_limits<double>::infinity(), 1e-10 * std::max(1.0, rho), mRadiusDt2Bound);
 }
 
 }  // namespace xylo
