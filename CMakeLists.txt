@@ -72,8 +72,8 @@ if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
 endif()
 
-# Order matters (NOTES.md): TBB's own config first, so that OpenVDB's FindTBB does not
-# define TBB::tbb before anything else looks for it.
+# Order matters: TBB's own config first, so that OpenVDB's FindTBB does not define TBB::tbb
+# before anything else looks for it (Ceres' SuiteSparse look-up then fails on the clash).
 find_package(Threads REQUIRED)
 find_package(TBB CONFIG REQUIRED)
 find_package(Ceres REQUIRED)  # before OpenVDB: its FindTBB would otherwise clash with Ceres' look-ups
@@ -82,7 +82,8 @@ find_package(OpenVDB REQUIRED)
 find_package(tomlplusplus CONFIG REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)
-# Image files (xylo_image). OpenEXR's config does not pass Imath's include path on (NOTES.md).
+# Image files (xylo_image). OpenEXR 3.1's config does not pass Imath's include path on by itself:
+# Imath is found (and linked) too.
 find_package(Imath CONFIG REQUIRED)
 find_package(OpenEXR CONFIG REQUIRED)
 find_package(PNG REQUIRED)

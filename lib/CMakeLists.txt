@@ -13,7 +13,8 @@
 #   xylo_cut     cut/     part meshes in, placed in the log, baked to part grids    bake, image, CGAL, tinygltf
 #
 # xylo_cut is linked by the command line and its tests only: CGAL's headers take ~40 s and
-# 1.4 GB per translation unit (NOTES.md), so only its mesh_intake.cpp includes them.
+# 1.4 GB per translation unit (CGAL 5.5's Polygon_mesh_processing), so only its mesh_intake.cpp,
+# mesh_read.cpp and obb.cpp include them.
 add_subdirectory(xylo/core)
 add_subdirectory(xylo/config)
 add_subdirectory(xylo/model)

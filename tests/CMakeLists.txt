@@ -68,6 +68,10 @@ set_tests_properties(cli PROPERTIES ENVIRONMENT "${XYLO_TEST_ENV}" TIMEOUT ${XYL
 add_test(NAME reliability COMMAND ${XYLO_SYSTEM_PYTHON} -m unittest -v test_reliability
          WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 set_tests_properties(reliability PROPERTIES ENVIRONMENT "${XYLO_TEST_ENV}" TIMEOUT ${XYLO_RELIABILITY_TIMEOUT})
+# The docs stand on their own: no reference outside the repository, every link and cited path,
+# section and equation of docs/model.md there (git ls-files; no build needed).
+add_test(NAME docs COMMAND ${XYLO_SYSTEM_PYTHON} -m unittest -v test_docs
+         WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 # The Slurm scripts end to end on a private cluster (a shard killed once, retried, merged; skipped
 # when Slurm is not installed). Its cluster takes free ports of its own: no RUN_SERIAL.
 add_test(NAME slurm COMMAND ${XYLO_SYSTEM_PYTHON} -m unittest -v test_slurm

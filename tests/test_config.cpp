@@ -220,7 +220,7 @@ LogConfig preset(const std::string& name) {
 }
 
 TEST(Config, Kawai2000PresetsCarryThePapersParameters) {
-    // MODEL.md "The paper's figure parameters": λ read as the period L (L = 2πλ in *-literal).
+    // docs/model.md "The paper's figure parameters": λ read as the period L (L = 2πλ in *-literal).
     for (const char* fig : {"fig5", "fig6"}) {
         const std::string f = fig;
         const VesselKind kind = f == "fig5" ? VesselKind::Diffuse : VesselKind::Ring;

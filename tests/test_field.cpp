@@ -1,5 +1,5 @@
-// The field: end-face attributes are carried unchanged along the fibre (MODEL.md "Fibre
-// direction"), and the lattice evaluation agrees with the point evaluation.
+// The field: end-face attributes are carried unchanged along the fibre (docs/model.md eq. 20),
+// and the lattice evaluation agrees with the point evaluation.
 #include <gtest/gtest.h>
 
 #include "test_util.h"

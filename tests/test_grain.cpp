@@ -1,4 +1,4 @@
-// Grain: fibre directions and slopes against analytic answers (MODEL.md "Grain", "Fibre direction").
+// Grain: fibre directions and slopes against analytic answers (docs/model.md "Grain", "Fibre direction").
 #include <gtest/gtest.h>
 
 #include "test_util.h"
@@ -8,7 +8,7 @@
 namespace xylo {
 namespace {
 
-// Circular rings, no taper: the frame in which MODEL.md's closed forms hold.
+// Circular rings, no taper: the frame in which docs/model.md's closed forms (eq. 23) hold.
 const char* kRound = "xylo = 1\n[log]\nlength_mm = 400\n[rings]\nyears = 40\nwidth_mm = 2.5\n";
 
 TEST(Grain, PureSpiralFibreIsYPlusG1ThetaHat) {

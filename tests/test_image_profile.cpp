@@ -211,7 +211,7 @@ TEST(ImageProfile, TangentialFaceOfSpiralGrainHasModelSign) {
     check(turnedFile.path(), {}, "EXR turned by 180°");
 
     // Its PNG preview, seen from the bark side with the tree axis up: the PNG convention
-    // (positive = leaning left as it rises) gives MODEL.md's sign too.
+    // (positive = leaning left as it rises) gives docs/model.md's sign too.
     test::TempPath png("tangential.png");
     const float* refl = image.find("reflectance.V");
     ASSERT_NE(refl, nullptr);

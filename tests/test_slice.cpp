@@ -167,8 +167,8 @@ TEST(Slice, AConfigAndItsBakeAgreeWhereTheGridsResolveTheField) {
     // r) far below 1e-3 years; for the fibre (slope changing over 20 mm) below 1e-3 rad; for the
     // reflectance (a smoothstep 0.3 years = 0.75 mm wide, f'' up to 6·0.3/0.75² ≈ 3.2 /mm²)
     // up to 3·0.04/8·3.2 ≈ 0.05 at the steepest, so its RMS difference is held to 0.01 — away
-    // from the ring boundaries, where the latewood ends abruptly (MODEL.md): a step no grid
-    // resolves, so pixels within 0.1 year of one are left out of that comparison.
+    // from the ring boundaries, where the latewood ends abruptly (docs/model.md eq. 24): a step
+    // no grid resolves, so pixels within 0.1 year of one are left out of that comparison.
     LogConfig c = test::config(std::string(test::kWavyLog) + "[bake]\nvoxel_mm = 0.2\n");
     c.rings.transition = 0.6;
     c.rings.latewoodFraction = 0.4;

@@ -62,7 +62,7 @@ struct PointSampler {
     }
 };
 
-/// θ̂ and r̂ at a point of the log frame (MODEL.md: θ from +x toward +z).
+/// θ̂ and r̂ at a point of the log frame (docs/model.md "Frame, units and signs": θ from +x toward +z).
 inline Vec3d thetaHat(const Vec3d& p) {
     const double th = std::atan2(p.z, p.x);
     return {-std::sin(th), 0, std::cos(th)};

@@ -51,7 +51,7 @@ BakeOptions bakeOptionsFrom(const LogConfig& c) {
 
 openvdb::math::Transform::Ptr bakeTransform(double voxelMm, WorldUnits units, WorldUp up) {
     const double size = voxelMm / mmPerUnit(units);
-    // OpenVDB's ScaleMap refuses a scale whose determinant is under 3e-15 (NOTES.md).
+    // OpenVDB's ScaleMap refuses a scale whose determinant is under 3e-15 (OpenVDB 10, tried).
     const std::string hint = std::string("bake.voxel_mm: ") + formatNumber(voxelMm) + " mm is " +
                              formatNumber(size) + " " + unitsName(units) +
                              ", below what OpenVDB's transform can represent (about 14.4 µm in metres)";

@@ -168,7 +168,7 @@ struct DensityParams {
 /// (L × R). Poisson ratios in the Wood Handbook's convention ν_ij = −ε_j/ε_i under stress along i
 /// (CalculiX's ν12, ν13, ν23 with 1 = L, 2 = R, 3 = T). Defaults: yellow birch (Betula
 /// alleghaniensis), USDA FPL Wood Handbook FPL-GTR-282 (2021) Tables 5-1 and 5-2 with
-/// E_L = 1.1 × the bending MOE of Table 5-3a (species-data.md §1a, source [S1]).
+/// E_L = 1.1 × the bending MOE of Table 5-3a (docs/species-sources.md, source [S1]).
 struct ElasticParams {
     double eLMpa = 15290.0;
     double eRMpa = 1193.0;

@@ -30,7 +30,8 @@ add_library(xylo_cut STATIC
   obj_out.cpp)
 target_link_libraries(xylo_cut PUBLIC xylo_bake xylo_image PRIVATE CGAL::CGAL Eigen3::Eigen TinyGLTF::TinyGLTF tinyobjloader::tinyobjloader PkgConfig::CAIRO
                                                 tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
-# Fairing (hole filling) and the oriented bounding box need Eigen (NOTES.md).
+# Fairing (hole filling) and the oriented bounding box need Eigen: without CGAL_EIGEN3_ENABLED a
+# static assertion in CGAL's fair.h stops the build.
 target_compile_definitions(xylo_cut PRIVATE CGAL_EIGEN3_ENABLED)
 # No link-time optimisation here: nothing of the field's inner loop lives in this library (it
 # calls bakeLeaves and the field, which keep theirs), and CGAL's code as LTO bytecode makes every

@@ -90,7 +90,7 @@ void draw(cairo_t* cr, const WoodField& field, const std::vector<LayoutPart>& pa
     const int years = static_cast<int>(std::floor(rings.years()));
 
     // Left: the end face at mid-height, +x to the right, +z down (θ grows clockwise from above,
-    // MODEL.md: seen from above, looking down −y).
+    // docs/model.md: seen from above, looking down −y).
     const double margin = 50, top = 70;
     const double faceSize = kHeightPx - top - margin;
     const double s = faceSize / (2.05 * rMax);

@@ -2,8 +2,8 @@
 // height, the side of the log) or an explicit placement, and the packing of several parts into
 // one log without overlap.
 //
-// Frames: a part's own frame is its mesh's (mm, as modelled); the log frame is MODEL.md's (mm, y
-// the tree axis, the pith at x = z = 0). A placement maps the first to the second:
+// Frames: a part's own frame is its mesh's (mm, as modelled); the log frame is docs/model.md's
+// (mm, y the tree axis, the pith at x = z = 0). A placement maps the first to the second:
 // pLog = R · pPart + t, R a proper rotation.
 #pragma once
 

@@ -128,7 +128,7 @@ struct TextureOptions {
 ///  - vessel.V: vessel occupancy (0 where the config has no vessels), a roughness hint;
 ///  - ray.V: ray occupancy (0 where the config has no rays);
 ///  - dive.V: the fibre's dive angle out of the surface, degrees (0: in the surface, 90: along
-///    the normal; MODEL.md's chatoyancy depends on it), from the renormalised mean fibre;
+///    the normal; docs/model.md's chatoyancy depends on it), from the renormalised mean fibre;
 ///  - inside.V: the fraction of the texel's samples inside the log.
 /// Texels not covered by a triangle hold the value of the nearest covered texel of their chart,
 /// out to paddingPx rings (dilation); beyond, zero.

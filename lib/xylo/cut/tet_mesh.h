@@ -1,9 +1,10 @@
 // Tetrahedral meshes of closed part surfaces, made by the TetGen program run as a child process.
 //
-// TetGen (1.5, AGPL-3-or-later) crashes the process on bad input (NOTES.md "TetGen 1.5"), so xylo
-// never links libtet: it writes the surface as a .smesh into a fresh temporary folder, runs the
-// `tetgen` program on it (output captured to a log file, with a timeout), reads back the .node and
-// .ele files and removes the folder. Every failure becomes an exception that says what happened.
+// TetGen (1.5, AGPL-3-or-later) crashes the process on bad input (SIGSEGV on a self-intersecting
+// surface, SIGABRT on a flat one: nothing a caller can catch), so xylo never links libtet: it
+// writes the surface as a .smesh into a fresh temporary folder, runs the `tetgen` program on it
+// (output captured to a log file, with a timeout), reads back the .node and .ele files and
+// removes the folder. Every failure becomes an exception that says what happened.
 #pragma once
 
 #include <array>

@@ -12,7 +12,7 @@
 namespace xylo {
 
 namespace {
-/// Below this radius (mm) the direction θ is undefined: the pith (MODEL.md).
+/// Below this radius (mm) the direction θ is undefined: the pith (docs/model.md "The pith").
 constexpr double kPithMm = 1e-6;
 constexpr int kBlockDim = 8;
 constexpr int kBlockPoints = kBlockDim * kBlockDim * kBlockDim;
@@ -257,7 +257,7 @@ void WoodField::locateStem(Column& c, double y, const Grain::Axial& axial, bool 
     p.inside = y >= 0 && y <= mConfig.log.lengthMm && c.r <= bark - tau * y;
     if (!p.inside) return;
 
-    // Growth time: R(t, θ) − τy = r (MODEL.md), by the monotone search.
+    // Growth time: R(t, θ) − τy = r (docs/model.md eq. 11), by the monotone search.
     const double t = mRings.growthTime(c.r + tau * y, c.angle, c.cache);
     p.t = t;
     const Rings::Mean mean = mRings.meanRadiusAndWidth(t);

@@ -2,8 +2,9 @@
 // points (a block of voxels, a plane of pixels) or a list of points (a mesh surface).
 //
 // Every attribute is looked up on the end face at (t, θ0) — the growth time T(r, θ, y) and
-// the fibre's start angle θ0 = θ − Φ(t, y)/R̄(t, y) (MODEL.md, eq. 3) — so any sub-region can
-// be evaluated alone and every value is a pure function of the point and its footprint.
+// the fibre's start angle θ0 = θ − Φ(t, y)/R̄(t, y) (docs/model.md eq. 18, the paper's eq. 3 with
+// the mean radius) — so any sub-region can be evaluated alone and every value is a pure
+// function of the point and its footprint.
 #pragma once
 
 #include <algorithm>

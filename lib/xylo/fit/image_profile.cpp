@@ -241,7 +241,7 @@ std::vector<uint8_t> erode(const std::vector<uint8_t>& inside, int w, int h, int
 
 // --- The two methods ---------------------------------------------------------------------------
 
-/// θ̂ (MODEL.md) at a log-frame point; zero on the pith line.
+/// θ̂ (docs/model.md "Frame, units and signs") at a log-frame point; zero on the pith line.
 Vec3d thetaHatAt(const Vec3d& p) {
     const double r = std::hypot(p.x, p.z);
     return r > 0 ? Vec3d{-p.z / r, 0, p.x / r} : Vec3d{};
@@ -414,8 +414,8 @@ std::vector<ProfilePoint> structureTensorProfile(const FaceGeometry& g, std::vec
     return points;
 }
 
-/// G from the dive angle at one pixel: solves −d·n = sin α for d = cos β ŷ + sin β θ̂ (MODEL.md),
-/// G = tan β; nullopt where the answer is ill-conditioned or ambiguous.
+/// G from the dive angle at one pixel: solves −d·n = sin α (docs/model.md eq. 40) for
+/// d = cos β ŷ + sin β θ̂, G = tan β; nullopt where the answer is ill-conditioned or ambiguous.
 std::optional<double> slopeFromDive(double alphaRad, const Vec3d& thetaHat, const Vec3d& normal) {
     const double b = normal.y, c = dot(thetaHat, normal);
     // −s = b cos β + c sin β = ρ cos(β − ψ)

@@ -77,13 +77,13 @@ struct FaceProfile {
 /// dominant gradient, and the pixel's slope solves E ∥ Y + G·Θ, Y and Θ being ŷ and θ̂ seen in
 /// the image:
 ///  - EXR from xylo: Y = the tree axis projected into the face, Θ = the pixel's own
-///    θ̂ = (−sin θ, 0, cos θ), θ = atan2(z, x), projected into the face — MODEL.md's sign:
+///    θ̂ = (−sin θ, 0, cos θ), θ = atan2(z, x), projected into the face — docs/model.md's sign:
 ///    G > 0 where the fibre leans toward +θ as it rises. (The pixel's θ̂ rather than the face
 ///    centre's keeps fibres away from the centre line, foreshortened by cos θ, exact.)
 ///  - PNG (no θ̂ to be had): Θ = the axis turned 90° counter-clockwise, so G > 0 where the
 ///    streaks lean toward image LEFT as they rise along the axis (for --axis up). This is
-///    MODEL.md's sign for a face seen from outside the log (the bark side) with the tree axis
-///    up: there +θ̂ points to image left (xylo's tangential slices are drawn so; their PNG
+///    docs/model.md's sign for a face seen from outside the log (the bark side) with the tree
+///    axis up: there +θ̂ points to image left (xylo's tangential slices are drawn so; their PNG
 ///    previews give the EXR's sign). A face seen from the pith side gives −G.
 ///  A band's slope is Tukey's biweight location of its pixels' slopes, each weighted by its
 ///  coherence ((λ1 − λ2) / (λ1 + λ2))², started from their weighted median: texture of another
@@ -93,8 +93,8 @@ struct FaceProfile {
 ///  slope; bands without a pixel with a slope give no point.
 ///
 /// Radial faces (method "dive.V": an EXR whose header says "radial" or whose plane contains the
-/// pith line): the grain tilt shows only as the dive angle α (MODEL.md). Each pixel inside the
-/// log (A > 0 when present) at least 3 pixels from the pith solves −d·n = sin α for
+/// pith line): the grain tilt shows only as the dive angle α (docs/model.md eq. 40). Each pixel
+/// inside the log (A > 0 when present) at least 3 pixels from the pith solves −d·n = sin α for
 /// d = cos β ŷ + sin β θ̂, G = tan β, with the pixel's own θ̂ (through the pith, θ̂·n = ±1 and
 /// ŷ·n = 0, so G = −tan α / (θ̂·n)); pixels where that is ill-conditioned or ambiguous are
 /// skipped. G is averaged over the band; weight = the number of pixels used.

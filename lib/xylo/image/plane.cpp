@@ -192,7 +192,7 @@ SlicePlane makePlane(const PlaneRequest& q, const BoxMm& log) {
     normal = normalize(normal);
     if (!up) {
         // The tree axis projected into the face; for an end face −z (normal +y) or +z (−y),
-        // so that +x is to the right either way (MODEL.md).
+        // so that +x is to the right either way (docs/model.md "Dive angle and chatoyancy").
         const Vec3d axis{0, 1, 0};
         const Vec3d projected = axis - normal * dot(axis, normal);
         if (length(projected) > 1e-9) up = projected;

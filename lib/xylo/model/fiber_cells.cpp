@@ -26,7 +26,8 @@ int64_t FiberCells::cellsInRow(int64_t row) {
 }
 
 int64_t FiberCells::indexOf(double theta0Rad, int64_t cells) {
-    // Quantise the angle, not the arc length, so that the rows do not depend on θ0 (MODEL.md).
+    // Quantise the angle, not the arc length, so that the rows do not depend on θ0
+    // (docs/model.md eq. 27).
     const double theta = (theta0Rad >= 0 && theta0Rad < kTwoPi) ? theta0Rad : wrapTwoPi(theta0Rad);
     const int64_t index = floorToInt(theta * kInvTwoPi * static_cast<double>(cells));
     return index >= cells ? cells - 1 : index;

@@ -1,4 +1,4 @@
-// The brightness shift of the fibre cells (MODEL.md "End-face attributes", paper §6.1–6.3):
+// The brightness shift of the fibre cells (docs/model.md eqs. 27–28, paper §6.1–6.3):
 // radial files of roughly square cells on the end face, each with a hashed shift in
 // [−shift, +shift], optionally ending every length_mm along y at a hashed offset.
 #pragma once

@@ -1,5 +1,6 @@
-// The fibre gradient G (MODEL.md "Grain", paper §4.1–4.2, eq. 1) and the phase table
-// Φ(t, y) = ∫₀ʸ G(t, y') dy' (§4.3) with its exact partial derivatives.
+// The fibre gradient G (docs/model.md "Grain", eqs. 12–16; paper §4.1–4.2, eq. 1) and the phase
+// table Φ(t, y) = ∫₀ʸ G(t, y') dy' (docs/model.md eq. 17; paper §4.3) with its exact partial
+// derivatives.
 //
 // G(t, y) = g1 + g1'·t  +  A sin(2πy/L + φw)  +  B sin(2πt/P + φi)  +  Δg(t, y)
 // The spiral, wavy and interlocked terms integrate analytically; Δg is bounded fractal value

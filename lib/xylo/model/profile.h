@@ -1,4 +1,4 @@
-// The ring profile and the material of one end-face point (MODEL.md "End-face attributes"):
+// The ring profile and the material of one end-face point (docs/model.md "End-face attributes"):
 // earlywood→latewood smooth step, heartwood/sapwood, colour and density mixing.
 #pragma once
 

@@ -1,4 +1,4 @@
-// Rays (MODEL.md "Rays", beyond the paper): radial ribbons at constant θ0 spanning
+// Rays (docs/model.md "Rays", beyond the paper): radial ribbons at constant θ0 spanning
 // length_years of growth time, lens-shaped in the tangential section (width × height),
 // placed by a Poisson process on tiles of (growth time, angle, height). Generated on the fly
 // from the tiles' hashes: nothing is stored, and any region sees the same rays.

@@ -1,4 +1,5 @@
-// Growth layers (MODEL.md "Growth layers"): R(t, θ, y), the layer radius, and its inverse T.
+// Growth layers (docs/model.md "Growth layers", eqs. 5–11): R(t, θ, y), the layer radius, and its
+// inverse T.
 //
 // R(t, θ) = ∫₀ᵗ w(τ)(1 + ε(τ, θ)) dτ with the mean width w (trend and year-to-year variation)
 // and the direction-dependent growth ε (1/k-spectrum harmonics, zero mean around the circle,

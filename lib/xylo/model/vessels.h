@@ -1,4 +1,4 @@
-// Vessels (MODEL.md "Vessels", paper §5): circles on the y = 0 end face, carried through the
+// Vessels (docs/model.md "Vessels", paper §5): circles on the y = 0 end face, carried through the
 // log by the grain. Diffuse-porous vessels are a Poisson process per tile of the end face;
 // ring-porous ones are rows along each ring boundary; semi-ring-porous is both, with the
 // diffuse density and radius falling across the year. The generation tiles are global

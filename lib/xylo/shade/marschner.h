@@ -16,7 +16,7 @@
 //   Refraction. l and v refract into the finish by Snell's law (the tangential component
 //   shrinks by 1/η): l', v', still pointing away from the surface, inside the finish.
 //   The fibre axis is NOT refracted [xylo]: refraction bends rays, not the wood. u is the
-//   fibres' direction in the wood below the finish, which is what the model of MODEL.md
+//   fibres' direction in the wood below the finish, which is what the model of docs/model.md
 //   gives and what the paper fits (its axis is a property of the sample, found from the
 //   refracted directions).
 //

@@ -1,5 +1,5 @@
 // The chatoyancy ("moku") shading of Kawai 2000 §7: the fibre's dive angle, eq. 4 in the paper's
-// set-up, and its 3D form for any light and view (MODEL.md "Dive angle and chatoyancy").
+// set-up, and its 3D form for any light and view (docs/model.md eqs. 40–42).
 #pragma once
 
 #include "xylo/core/vec.h"
