@@ -50,8 +50,6 @@ gtest_discover_tests(xylo_shade_tests DISCOVERY_TIMEOUT 60)
 
 # The command line, through the built binary (Debian's python3 sees python3-openvdb).
 find_program(XYLO_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
-add_test(NAME cli COMMAND ${XYLO_SYSTEM_PYTHON} -m unittest -v test_cli test_slice_cli test_fit_cli test_cut_cli test_figures test_blender test_bad_input test_shard_cli test_knots_cli
-         WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 # In a sanitizer build (scripts/sanitize.sh) the tests know it (no address-space limits on xylo)
 # and have three times as long (ASan's xylo takes two to three times the normal one's).
 set(XYLO_TEST_ENV "XYLO_BIN=$<TARGET_FILE:xylo>;PYTHONDONTWRITEBYTECODE=1")
@@ -62,12 +60,23 @@ if(NOT XYLO_SANITIZE STREQUAL "")
 endif()
 math(EXPR XYLO_CLI_TIMEOUT "600 * ${XYLO_TIME_SCALE}")
 math(EXPR XYLO_RELIABILITY_TIMEOUT "900 * ${XYLO_TIME_SCALE}")
-set_tests_properties(cli PROPERTIES ENVIRONMENT "${XYLO_TEST_ENV}" TIMEOUT ${XYLO_CLI_TIMEOUT})
+# One CTest test per module, so that CTest spreads them over the cores with the rest; COST (their
+# seconds on 2 cores) starts the long ones first on a fresh clone, which has no timings of its own.
+foreach(module_cost test_cli:40 test_slice_cli:8 test_fit_cli:12 test_cut_cli:25 test_figures:6 test_blender:25
+                    test_bad_input:15 test_shard_cli:20 test_knots_cli:6)
+  string(REPLACE ":" ";" mc "${module_cost}")
+  list(GET mc 0 module)
+  list(GET mc 1 cost)
+  string(REPLACE "test_" "" short "${module}")
+  add_test(NAME cli.${short} COMMAND ${XYLO_SYSTEM_PYTHON} -m unittest -v ${module}
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/cli)
+  set_tests_properties(cli.${short} PROPERTIES ENVIRONMENT "${XYLO_TEST_ENV}" TIMEOUT ${XYLO_CLI_TIMEOUT} COST ${cost})
+endforeach()
 # Damaged files never accepted, killed bakes leave no debris (issue 17): beside the CLI suite, so
 # that CTest runs the two at once.
 add_test(NAME reliability COMMAND ${XYLO_SYSTEM_PYTHON} -m unittest -v test_reliability
          WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/cli)
-set_tests_properties(reliability PROPERTIES ENVIRONMENT "${XYLO_TEST_ENV}" TIMEOUT ${XYLO_RELIABILITY_TIMEOUT})
+set_tests_properties(reliability PROPERTIES ENVIRONMENT "${XYLO_TEST_ENV}" TIMEOUT ${XYLO_RELIABILITY_TIMEOUT} COST 100)
 # The docs stand on their own: no reference outside the repository, every link and cited path,
 # section and equation of docs/model.md there (git ls-files; no build needed).
 add_test(NAME docs COMMAND ${XYLO_SYSTEM_PYTHON} -m unittest -v test_docs
@@ -77,7 +86,7 @@ add_test(NAME docs COMMAND ${XYLO_SYSTEM_PYTHON} -m unittest -v test_docs
 add_test(NAME slurm COMMAND ${XYLO_SYSTEM_PYTHON} -m unittest -v test_slurm
          WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 math(EXPR XYLO_SLURM_TIMEOUT "300 * ${XYLO_TIME_SCALE}")
-set_tests_properties(slurm PROPERTIES ENVIRONMENT "${XYLO_TEST_ENV}" TIMEOUT ${XYLO_SLURM_TIMEOUT})
+set_tests_properties(slurm PROPERTIES ENVIRONMENT "${XYLO_TEST_ENV}" TIMEOUT ${XYLO_SLURM_TIMEOUT} COST 30)
 
 add_executable(xylo_slice_tests test_slice.cpp)
 target_link_libraries(xylo_slice_tests PRIVATE xylo_slice xylo_image GTest::gtest_main)

@@ -64,6 +64,22 @@ LoadedConfig loadCommandConfig(const std::string& path, const std::vector<std::s
     return loaded;
 }
 
+void addConfigOptions(CLI::App* cmd, ConfigArgs& a, const std::string& name, const std::string& help) {
+    cmd->add_option(name, a.config, help + "; default: the embedded configs/default.toml");
+    cmd->add_option("--set", a.sets, "override a config key, KEY=VALUE: --set grain.wavy.amplitude=0.1 (repeatable; later wins)")
+        ->type_name("KEY=VALUE")
+        ->expected(1)
+        ->take_all();
+    cmd->add_option("--patch", a.patches, "merge a TOML fragment over the config (repeatable), e.g. what xylo fit writes")
+        ->type_name("FILE")
+        ->expected(1)
+        ->take_all();
+    cmd->add_option("--species", a.species,
+                    "start from a species preset (xylo species lists them): beneath the config, or without one "
+                    "beneath the default's log")
+        ->type_name("NAME");
+}
+
 Override voxelOverride(const std::string& text) {
     char* end = nullptr;
     const double v = std::strtod(text.c_str(), &end);

@@ -25,6 +25,16 @@ void requireExtension(const std::string& path, const std::string& extension, con
 /// The numbers as a TOML array ("[1, 2, 3]"), for overrides.
 std::string tomlArray(const std::vector<double>& values);
 
+/// Where a command's config comes from: a file (CONFIG, or a SOURCE that is a .toml; empty: the
+/// embedded configs/default.toml), --set, --patch and --species. Every command that takes a
+/// config takes these four, registered by addConfigOptions.
+struct ConfigArgs {
+    std::string config, species;
+    std::vector<std::string> sets, patches;
+};
+/// Registers the positional `name` (never required) with `help`, and --set, --patch, --species.
+void addConfigOptions(CLI::App* cmd, ConfigArgs& args, const std::string& name, const std::string& help);
+
 /// --voxel MM as the override of bake.voxel_mm; InputError unless a finite number > 0.
 Override voxelOverride(const std::string& text);
 /// A command's config: the file (empty: the default), its --patch files, --set options and

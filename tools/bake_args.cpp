@@ -13,20 +13,11 @@ bool BakeConfigArgs::anyGiven() const {
 }
 
 void addBakeConfigOptions(CLI::App* cmd, const std::shared_ptr<BakeConfigArgs>& a) {
-    cmd->add_option("CONFIG", a->config, "log config (.toml); default: the embedded configs/default.toml");
+    addConfigOptions(cmd, *a, "CONFIG", "log config (.toml)");
     cmd->add_option("--voxel", a->voxel, "voxel size in mm (bake.voxel_mm)");
     cmd->add_option("--region", a->region, "x0,y0,z0,x1,y1,z1 in mm, log frame (bake.region_mm)");
     cmd->add_option("--grids", a->grids, "comma-separated grid names (bake.grids)")
         ->each([a](const std::string&) { a->gridsGiven = true; });
-    cmd->add_option("--set", a->sets, "override a config key: --set grain.wavy.amplitude=0.1 (repeatable)")
-        ->expected(1)
-        ->take_all();
-    cmd->add_option("--species", a->species,
-                    "start from a species preset (xylo species lists them): beneath the config, or without one "
-                    "beneath the default's log");
-    cmd->add_option("--patch", a->patches, "merge a TOML fragment over the config (repeatable)")
-        ->expected(1)
-        ->take_all();
     cmd->add_option("--seed", a->seed, "override the config's seed")->check(kNonNegativeInteger);
     cmd->add_option("--units", a->units, "world units of the grids: m (default, renderers' convention) or mm");
     cmd->add_option("--up", a->up,
@@ -53,6 +44,7 @@ ResolvedBake resolveBake(const BakeConfigArgs& a) {
     r.options.up = up;
     bakeTransform(r.options.voxelMm, units);  // refuse unrepresentable voxels before anything else
     requireVoxels(r.loaded.config, r.options);
+    r.omitted = omitEmptyGrids(r.loaded.config, r.options);
     return r;
 }
 

@@ -10,12 +10,12 @@
 
 #include "xylo/bake/bake.h"
 #include "xylo/config/load.h"
+#include "args.h"
 
 namespace xylo::cli {
 
-struct BakeConfigArgs {
-    std::string config, voxel, region, grids, units = "m", up = "y", species;
-    std::vector<std::string> sets, patches;
+struct BakeConfigArgs : ConfigArgs {
+    std::string voxel, region, grids, units = "m", up = "y";
     int64_t seed = -1;
     bool gridsGiven = false;
     /// True when any option that changes the config or the options was given (a manifest
@@ -29,9 +29,10 @@ void addBakeConfigOptions(CLI::App* cmd, const std::shared_ptr<BakeConfigArgs>& 
 struct ResolvedBake {
     LoadedConfig loaded;
     BakeOptions options;  ///< the config's [bake] section, with --units and --up
+    std::vector<OmittedGrid> omitted;  ///< default grids left out: they would hold nothing
 };
 /// Loads the config (warnings printed on stderr) and its bake options; refuses unrepresentable
-/// voxels and a region that holds none.
+/// voxels and a region that holds none; leaves out the default grids that would hold nothing.
 ResolvedBake resolveBake(const BakeConfigArgs& args);
 
 }  // namespace xylo::cli

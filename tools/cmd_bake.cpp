@@ -57,6 +57,7 @@ int runBake(const BakeArgs& a) {
     LogConfig config;
     BakeOptions options;
     std::string sourceName, output = a.output;
+    std::vector<OmittedGrid> omitted;
     if (!a.manifest.empty()) {
         if (a.cfg->anyGiven())
             throw InputError("--manifest: the manifest fixes the config and its options (CONFIG, --set, --voxel, …); "
@@ -91,6 +92,7 @@ int runBake(const BakeArgs& a) {
         ResolvedBake r = resolveBake(*a.cfg);
         config = r.loaded.config;
         options = r.options;
+        omitted = r.omitted;
         sourceName = r.loaded.sourceName;
         if (!a.shard.empty()) {
             const auto [k, n] = parseShard(a.shard, false);
@@ -114,6 +116,10 @@ int runBake(const BakeArgs& a) {
     const double available = availableMemoryBytes();
     std::string gridList;
     for (const Attribute* g : options.grids) gridList += (gridList.empty() ? "" : ",") + std::string(g->name);
+    // What the summary says besides the counts: the measured rings grown, the grids left out.
+    std::vector<std::string> notes;
+    if (!config.rings.seriesSource.empty()) notes.push_back("rings: " + config.rings.seriesSource);
+    for (const OmittedGrid& g : omitted) notes.push_back("left out the " + g.name + " grid: " + g.reason);
 
     if (a.dryRun) {
         std::cout << "# resolved config (" << sourceName << ")\n" << toToml(config) << "\n\n";
@@ -122,6 +128,7 @@ int runBake(const BakeArgs& a) {
                   << " leaves, grids " << gridList << "\n";
         std::cout << "# memory: about " << formatBytes(est.totalBytes) << " (grids " << formatBytes(est.gridBytes)
                   << ", tables " << formatBytes(est.tableBytes) << "); available " << formatBytes(available) << "\n";
+        for (const std::string& n : notes) std::cout << "# " << n << "\n";
         return 0;
     }
     if (output.empty()) throw InputError("bake: expected -o OUT.vdb (or --dry-run)");
@@ -144,6 +151,7 @@ int runBake(const BakeArgs& a) {
                       gridList.c_str(), formatBytes(static_cast<double>(baked.fileBytes)).c_str(), baked.totalSeconds,
                       baked.stats.setupSeconds + baked.stats.computeSeconds, baked.writeSeconds);
         std::cout << line << manifestNote << "\n";
+        for (const std::string& n : notes) std::cout << "  " << n << "\n";
         if (!nanoPath.empty()) std::cout << nanoVdbSummary(nanoPath, baked.nano) << "\n";
     }
     return 0;

@@ -17,11 +17,10 @@ namespace xylo::cli {
 
 namespace {
 
-struct CutArgs {
-    std::string config, output, voxel, grids, units = "m", up = "y", meshUnits, scale, sawing, pithDistance, height, azimuth,
+struct CutArgs : ConfigArgs {
+    std::string output, voxel, grids, units = "m", up = "y", meshUnits, scale, sawing, pithDistance, height, azimuth,
         place, cutlist, layout, rebuildVoxel, kerf, report, outputs = "vdb,glb,obj,exr,tet", tetSize, tetQuality, texels;
-    std::vector<std::string> meshes, parts, sets, patches;
-    std::string species;
+    std::vector<std::string> meshes, parts;
     int64_t seed = -1;
     int threads = 0;
     bool repair = false, quiet = false, gridsGiven = false, tetLinear = false;
@@ -91,7 +90,9 @@ int runCut(const CutArgs& a) {
 
     const LoadedConfig loaded = loadConfig(sources);
     for (const std::string& w : loaded.warnings) std::cerr << "xylo: warning: " << w << "\n";
-    const BakeOptions bo = bakeOptionsFrom(loaded.config);
+    BakeOptions bo = bakeOptionsFrom(loaded.config);
+    for (const OmittedGrid& g : omitEmptyGrids(loaded.config, bo))
+        if (!a.quiet) std::cout << "left out the " << g.name << " grid: " << g.reason << "\n";
     o.bake.voxelMm = bo.voxelMm;
     o.bake.grids = bo.grids;
     o.bake.half = bo.half;
@@ -121,7 +122,7 @@ int runCut(const CutArgs& a) {
 Runner addCut(CLI::App& app) {
     auto* cmd = app.add_subcommand("cut", "Cut part meshes from the log into part grids, with a cutting list");
     auto a = std::make_shared<CutArgs>();
-    cmd->add_option("CONFIG", a->config, "log config (.toml); default: the embedded configs/default.toml");
+    addConfigOptions(cmd, *a, "CONFIG", "log config (.toml)");
     cmd->add_option("--mesh", a->meshes, "a part mesh: OBJ, PLY, OFF, STL, glTF/.glb (repeatable; each component is a part)")
         ->expected(1)
         ->take_all();
@@ -160,9 +161,6 @@ Runner addCut(CLI::App& app) {
     cmd->add_option("--up", a->up,
                     "the parts' grids: y (default: the mesh's own frame) or z (the frame turned as Blender imports a "
                     "Y-up glTF or OBJ, so the .vdb lies on the part's .glb there; the fibre turned with it)");
-    cmd->add_option("--set", a->sets, "override a config key (repeatable)")->expected(1)->take_all();
-    cmd->add_option("--patch", a->patches, "merge a TOML fragment over the config (repeatable)")->expected(1)->take_all();
-    cmd->add_option("--species", a->species, "start from a species preset (xylo species lists them)");
     cmd->add_option("--seed", a->seed, "override the config's seed")->check(kNonNegativeInteger);
     cmd->add_option("--threads", a->threads, "worker threads (default: all cores)")->check(kNonNegativeInteger);
     cmd->add_flag("-q,--quiet", a->quiet, "no progress bar and no summary");

@@ -81,7 +81,6 @@ int runFit(const FitArgs& a) {
         profile = face.profile;
         method = face.face + " face, " + face.method;
         for (const std::string& w : face.warnings) std::cerr << "xylo: warning: " << w << "\n";
-        if (!a.saveProfile.empty()) writeProfileCsv(a.saveProfile, profile, "measured by xylo fit in " + a.image + " (" + method + ")");
     }
     FitOptions o;
     o.model = *model;
@@ -89,6 +88,9 @@ int runFit(const FitArgs& a) {
     o.outlierSigma = a.outlierSigma;
     const FitReport r = fitProfile(profile, o);
 
+    // Written once the fit stands: a fit refused (too few points, a flat profile) writes nothing.
+    if (!a.saveProfile.empty())
+        writeProfileCsv(a.saveProfile, profile, "measured by xylo fit in " + a.image + " (" + method + ")");
     if (!a.output.empty()) writeFitToml(a.output, r, profile, a.image.empty() ? "" : method);
     if (!a.plot.empty()) writeFitPlot(a.plot, fitPlot(r, profile, method));
     if (!a.quiet) {

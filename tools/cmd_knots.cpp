@@ -5,7 +5,6 @@
 #include <cmath>
 #include <iomanip>
 #include <iostream>
-#include <limits>
 #include <sstream>
 #include <memory>
 
@@ -15,53 +14,30 @@
 #include "commands.h"
 #include "xylo/config/load.h"
 #include "xylo/core/error.h"
+#include "xylo/field/knots_in_log.h"
 #include "xylo/field/wood_field.h"
+#include "xylo/model/knots.h"
 
 namespace xylo::cli {
 
 namespace {
 
-struct KnotsArgs {
-    std::string config, species;
-    std::vector<std::string> sets, patches;
+struct KnotsArgs : ConfigArgs {
     bool json = false;
 };
 
 int runKnots(const KnotsArgs& a) {
     const LoadedConfig loaded = loadCommandConfig(a.config, a.sets, a.patches, a.species);
     if (!loaded.config.knotsOn())
-        throw InputError(a.config + ": knots: none (knots.placement is \"none\" and no [[knots.branch]] is listed)");
+        throw InputError(loaded.sourceName + ": knots: none (knots.placement is \"none\" and no [[knots.branch]] is listed)");
     const WoodField field(loaded.config);
-    LogConfig stemConfig = loaded.config;
-    stemConfig.knots = KnotParams{};
-    const WoodField stem(stemConfig);  // the stem's own growth time along a branch's axis
-    const double length = loaded.config.log.lengthMm;
-    // Where along the axis (distance from the pith, mm) the stem's growth time first exceeds t:
-    // the axis' growth time grows outward (a bisection on [0, its end]); +inf if it never does.
-    auto reach = [&](const Branch& b, double t) {
-        const double end = std::min(b.params().rEnd, field.maxRadius());
-        auto age = [&](double r) {
-            const WoodSample s = stem.sample(b.axisPoint(r));
-            return s.inside ? s.ageYears : 1e300;
-        };
-        if (age(end) <= t) return std::numeric_limits<double>::infinity();
-        double lo = 0, hi = end;
-        for (int i = 0; i < 50; ++i) (age(0.5 * (lo + hi)) <= t ? lo : hi) = 0.5 * (lo + hi);
-        return 0.5 * (lo + hi);
-    };
     nlohmann::json list = nlohmann::json::array();
     const auto& branches = field.knots()->index().branches();
-    for (size_t i = 0; i < branches.size(); ++i) {
-        const Branch& b = branches[i];
-        // In the log: some of its knot (to its overgrowth, within the log's radius) between its ends.
-        const double rOver = std::min(reach(b, b.params().tOver), std::min(b.params().rEnd, field.maxRadius()));
-        const double yA = b.axisY(0), yB = b.axisY(rOver);
-        const double rho = b.maxRadius();
-        if (std::max(yA, yB) + 2 * rho < 0 || std::min(yA, yB) - 2 * rho > length) continue;
-        const BranchParams& p = b.params();
-        const double rDeath = reach(b, p.tDeath);
+    const auto toMm = [](double r) { return std::isfinite(r) ? nlohmann::json(r) : nlohmann::json("the bark"); };
+    for (const KnotInLog& k : knotsInLog(field)) {
+        const BranchParams& p = branches[static_cast<size_t>(k.index)].params();
         nlohmann::json j;
-        j["index"] = i;
+        j["index"] = k.index;
         j["y_mm"] = p.y0;
         j["azimuth_deg"] = p.theta0 * 180 / kPi;
         j["rise"] = p.d;
@@ -71,18 +47,17 @@ int runKnots(const KnotsArgs& a) {
         j["born_years"] = p.t0;
         j["dies_years"] = p.tDeath;
         j["overgrown_years"] = p.tOver;
-        j["radius_at_death_mm"] = rho;
-        j["live_to_mm"] = std::isfinite(rDeath) ? nlohmann::json(rDeath) : nlohmann::json("the bark");
-        j["dead_to_mm"] = std::isfinite(reach(b, p.tOver)) ? nlohmann::json(reach(b, p.tOver)) : nlohmann::json("the bark");
-        const Vec3d at = b.axisPoint(std::isfinite(rDeath) ? rDeath : rOver);
-        j["death_point_mm"] = {at.x, at.y, at.z};
+        j["radius_at_death_mm"] = branches[static_cast<size_t>(k.index)].maxRadius();
+        j["live_to_mm"] = toMm(k.liveToMm);
+        j["dead_to_mm"] = toMm(k.deadToMm);
+        j["death_point_mm"] = {k.deathPointMm.x, k.deathPointMm.y, k.deathPointMm.z};
         list.push_back(j);
     }
     if (a.json) {
-        std::cout << nlohmann::json{{"config", a.config}, {"branches", list}}.dump(2) << "\n";
+        std::cout << nlohmann::json{{"config", loaded.sourceName}, {"branches", list}}.dump(2) << "\n";
         return 0;
     }
-    std::cout << a.config << ": " << list.size() << " branches reach the log (" << branches.size()
+    std::cout << loaded.sourceName << ": " << list.size() << " branches reach the log (" << branches.size()
               << " placed in all)\n";
     std::cout << "  #     y mm  azimuth°  born  dies  overgrown  radius mm  live to mm  dead to mm\n";
     for (const auto& j : list) {
@@ -108,11 +83,8 @@ Runner addKnots(CLI::App& app) {
                                             "the pith, when it dies and is overgrown, and how far out its live and dead "
                                             "knots go");
     auto a = std::make_shared<KnotsArgs>();
-    cmd->add_option("CONFIG", a->config, "a log config (.toml)")->required();
+    addConfigOptions(cmd, *a, "CONFIG", "log config (.toml)");
     cmd->add_flag("--json", a->json, "print JSON (a list of branches) instead of a table");
-    cmd->add_option("--set", a->sets, "override a config key");
-    cmd->add_option("--patch", a->patches, "merge a TOML fragment over the config");
-    cmd->add_option("--species", a->species, "start from a species preset beneath the config");
     return [a] { return runKnots(*a); };
 }
 

@@ -62,6 +62,7 @@ int runPlan(const PlanArgs& a) {
     request.calibrate = !a.noCalibrate;
     if (a.retries < 0 || a.retries > 100) throw InputError("--retries: expected 0 … 100, got " + std::to_string(a.retries));
     if (!a.slurm.empty() && a.output.empty()) throw InputError("--slurm: expected -o MANIFEST.json too (the jobs read it)");
+    if (!a.slurm.empty()) checkFolderWritable(a.slurm);  // before the manifest is written
     if (!a.output.empty()) {
         requireExtension(a.output, ".json", "-o", "a manifest (JSON)");
         checkWritable(a.output);
@@ -81,6 +82,8 @@ int runPlan(const PlanArgs& a) {
                   << "; planned " << plan.shards.size() << " shards (--bricks AxB splits across too)\n";
     if (a.json) std::cout << manifestJson(plan).dump(2) << "\n";
     else std::cout << formatPlan(plan);
+    if (!a.json)
+        for (const OmittedGrid& g : r.omitted) std::cout << "left out the " << g.name << " grid: " << g.reason << "\n";
     if (!a.output.empty()) {
         writeManifest(a.output, plan);
         if (!a.json) std::cout << "wrote " << a.output << "\n";

@@ -16,10 +16,9 @@ namespace xylo::cli {
 
 namespace {
 
-struct SampleArgs {
-    std::string source, voxel;
-    std::vector<std::string> at, sets, patches;
-    std::string species;
+struct SampleArgs : ConfigArgs {
+    std::string voxel;
+    std::vector<std::string> at;
 };
 
 int runSample(const SampleArgs& a) {
@@ -36,19 +35,19 @@ int runSample(const SampleArgs& a) {
         voxelMm = parseNumbers(a.voxel, 1, "--voxel", "a size in mm")[0];
         if (!(voxelMm > 0)) throw InputError("--voxel: expected a size in mm > 0, got " + a.voxel);
     }
-    const std::string ext = a.source.size() > 4 ? a.source.substr(a.source.size() - 4) : "";
+    const std::string ext = a.config.size() > 4 ? a.config.substr(a.config.size() - 4) : "";
     std::unique_ptr<SliceSource> source;
     if (ext == ".vdb") {
         if (!a.sets.empty() || !a.patches.empty() || !a.species.empty())
             throw InputError("--set/--patch/--species: only a .toml source can be changed; a .vdb is already baked");
-        source = vdbSource(a.source);
+        source = vdbSource(a.config);
     } else {
-        const LoadedConfig loaded = loadCommandConfig(a.source, a.sets, a.patches, a.species);
+        const LoadedConfig loaded = loadCommandConfig(a.config, a.sets, a.patches, a.species);
         BoxMm domain{points[0], points[0]};
         for (const Vec3d& p : points)
             for (int k = 0; k < 3; ++k) domain.lo[k] = std::min(domain.lo[k], p[k]), domain.hi[k] = std::max(domain.hi[k], p[k]);
         const double pad = std::max(1.0, 2 * voxelMm);
-        source = configSource(loaded.config, a.source, {domain.lo - Vec3d{pad, pad, pad}, domain.hi + Vec3d{pad, pad, pad}},
+        source = configSource(loaded.config, loaded.sourceName, {domain.lo - Vec3d{pad, pad, pad}, domain.hi + Vec3d{pad, pad, pad}},
                               voxelMm > 0 ? voxelMm : 0.1);
     }
     // Every attribute the source has, at each point: a point sample, or a voxel's footprint (as
@@ -91,13 +90,10 @@ Runner addSample(CLI::App& app) {
     auto* cmd = app.add_subcommand(
         "sample", "Print the field's values at points (mm, log frame) of a config or a baked .vdb, as JSON");
     auto a = std::make_shared<SampleArgs>();
-    cmd->add_option("SOURCE", a->source, "a log config (.toml) or a baked .vdb")->required();
+    addConfigOptions(cmd, *a, "SOURCE", "a log config (.toml) or a baked .vdb");
     cmd->add_option("--at", a->at, "x,y,z: a point in mm, log frame (repeatable)")->expected(1)->take_all();
     cmd->add_option("--voxel", a->voxel,
                     "a config's footprint: a voxel of this size in mm, as xylo bake evaluates a voxel (default: a point)");
-    cmd->add_option("--set", a->sets, "override a config key (a .toml source)")->expected(1)->take_all();
-    cmd->add_option("--patch", a->patches, "merge a TOML fragment over the config (a .toml source)")->expected(1)->take_all();
-    cmd->add_option("--species", a->species, "start from a species preset (a .toml source)");
     return [a] { return runSample(*a); };
 }
 

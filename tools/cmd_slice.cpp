@@ -1,5 +1,6 @@
 // `xylo slice SOURCE -o OUT.exr`: a plane of a config or a .vdb into EXR data, a PNG preview,
 // a light sweep (PNG sequence and GIF) and a line-integral-convolution picture of the flow.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -20,11 +21,9 @@ namespace xylo::cli {
 
 namespace {
 
-struct SliceArgs {
-    std::string source, output, png, lic, preset, channels, report;
+struct SliceArgs : ConfigArgs {
+    std::string output, png, lic, preset, channels, report;
     std::string origin, normal, up, size, light, view, sweep;
-    std::vector<std::string> sets, patches;
-    std::string species;
     std::optional<double> height, azimuth, distance, angle;
     int px = 1024, spp = 4, threads = 0, delay = 8, licLength = 20;
     std::optional<double> kd, ks, shininess, eta, fiberWeight, fiberWidthDeg;
@@ -63,7 +62,7 @@ int runSlice(const SliceArgs& a) {
     request.distanceMm = a.distance;
     request.angleDeg = a.angle;
 
-    const OpenedSource opened = openSliceSource(a.source, a.patches, a.sets, request, a.species);
+    const OpenedSource opened = openSliceSource(a.config, a.patches, a.sets, request, a.species);
     for (const std::string& w : opened.warnings) std::cerr << "xylo: warning: " << w << "\n";
     const SliceSource& source = *opened.source;
     const SlicePlane& plane = opened.plane;
@@ -137,6 +136,20 @@ int runSlice(const SliceArgs& a) {
     if (a.licLength < 0 || a.licLength > 4096)
         throw InputError("--lic-length: expected a half length in pixels in [0, 4096], got " + std::to_string(a.licLength));
 
+    // What each picture needs, before anything is written: a refusal writes nothing.
+    const std::vector<SliceChannel> groups = sliceChannelGroups(source, o);
+    const auto has = [&](const SliceChannel& c) { return std::find(groups.begin(), groups.end(), c) != groups.end(); };
+    const auto missing = [&](const char* option, const SliceChannel& c, const char* grids) {
+        if (has(c)) return;
+        throw InputError(std::string(option) + ": needs the " + c.name() + " channel" +
+                         (a.channels.empty() ? std::string(" (made from ") + grids + ", which the source lacks)"
+                                             : " (--channels " + a.channels + " leaves it out)"));
+    };
+    const char* shadedGrids = a.grey ? "the fiber and reflectance grids" : "the fiber and color grids";
+    if (!a.png.empty()) missing("--png", SliceChannel::shaded(), shadedGrids);
+    if (sweepSteps > 0) missing("--sweep", SliceChannel::shaded(), shadedGrids);
+    if (!a.lic.empty()) missing("--lic", SliceChannel::flow(), "the fiber grid");
+
     o.interrupt = installInterruptHandler();
     const SliceResult r = slice(source, o);
     if (!a.output.empty()) writeExr(a.output, r.image, sliceAttributes(source, o));
@@ -160,7 +173,9 @@ int runSlice(const SliceArgs& a) {
 Runner addSlice(CLI::App& app) {
     auto* cmd = app.add_subcommand("slice", "Cut a plane of a config or a .vdb into EXR data and PNG pictures");
     auto a = std::make_shared<SliceArgs>();
-    cmd->add_option("SOURCE", a->source, "a log config (.toml, exact at any resolution), a baked .vdb, or a plan's manifest (.json: only the shards the plane touches are read)")->required();
+    addConfigOptions(cmd, *a, "SOURCE",
+                     "a log config (.toml, exact at any resolution), a baked .vdb, or a plan's manifest (.json: only "
+                     "the shards the plane touches are read)");
     cmd->add_option("-o,--output", a->output, "the EXR to write (FLOAT data channels, ZIP)");
     cmd->add_option("--png", a->png, "an 8-bit sRGB preview of the shaded colour");
     cmd->add_option("--lic", a->lic, "a line-integral-convolution picture of the fibre flow");
@@ -189,11 +204,6 @@ Runner addSlice(CLI::App& app) {
     cmd->add_option("--sweep", a->sweep, "FROM,TO,STEPS: a light sweep in degrees (PNG sequence and GIF)");
     cmd->add_option("--delay", a->delay, "sweep GIF frame delay in 1/100 s");
     cmd->add_option("--lic-length", a->licLength, "LIC streamline half length in pixels");
-    cmd->add_option("--set", a->sets, "override a config key (a .toml source)")->expected(1)->take_all();
-    cmd->add_option("--species", a->species, "start from a species preset beneath the config (a .toml source)");
-    cmd->add_option("--patch", a->patches, "merge a TOML fragment over the config (a .toml source)")
-        ->expected(1)
-        ->take_all();
     cmd->add_option("--threads", a->threads, "worker threads (default: all cores)");
     cmd->add_option("--report", a->report, "also write the slice's statistics as JSON to this file");
     cmd->add_flag("-q,--quiet", a->quiet, "no progress bar and no summary line");

@@ -7,12 +7,13 @@
 #include <CLI/CLI.hpp>
 
 #include "commands.h"
+#include "help.h"
 #include "xylo/core/error.h"
 
 int main(int argc, char** argv) {
     CLI::App app{"xylo " XYLO_VERSION " — volumetric baking of procedural solid wood (Kawai 2000 and beyond)", "xylo"};
     app.set_version_flag("--version", "xylo " XYLO_VERSION);
-    app.require_subcommand(1);
+    app.require_subcommand(0, 1);
     namespace cli = xylo::cli;
     std::vector<std::pair<CLI::App*, cli::Runner>> commands;
     using Add = cli::Runner (*)(CLI::App&);
@@ -24,6 +25,7 @@ int main(int argc, char** argv) {
         cli::Runner run = add(app);  // registers the subcommand `name`
         commands.emplace_back(app.get_subcommand(name), std::move(run));
     }
+    cli::tidyHelp(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -39,7 +41,8 @@ int main(int argc, char** argv) {
     try {
         for (auto& [sub, run] : commands)
             if (sub->parsed()) return run();
-        return 2;
+        std::cout << app.help();  // a bare `xylo`: the overview
+        return 0;
     } catch (const xylo::InputError& e) {
         std::cerr << "xylo: error: " << e.what() << "\n";
         return 2;

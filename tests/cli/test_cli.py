@@ -1110,5 +1110,57 @@ class Renderers(XyloTestCase):
         self.assertEqual(grey.getpixel((0, 0)), 0)  # the background stays black
 
 
+
+class Help(XyloTestCase):
+    """What `xylo` and `xylo CMD --help` say: the overview for a bare `xylo`, option values named
+    for what they are (no CLI11 C++ types), the exit codes in every help."""
+
+    COMMANDS = ["bake", "info", "slice", "fit", "cut", "convert", "sample", "species", "knots", "verify", "plan", "merge"]
+
+    def test_a_bare_xylo_prints_the_overview(self):
+        run = self.xylo()
+        self.assertExit(run, 0)
+        self.assertIn("Subcommands:", run.out)
+        for c in self.COMMANDS:
+            self.assertRegex(run.out, rf"\n  {c} ")
+        self.assertIn("Exit codes: 0 done; 1 a runtime failure", run.out)
+        self.assertEqual(run.err, "")
+
+    def test_every_option_names_its_value_and_the_exit_codes_are_there(self):
+        for c in self.COMMANDS:
+            run = self.xylo(c, "--help")
+            self.assertExit(run, 0, [c, "--help"])
+            self.assertIn("Exit codes: 0 done; 1 a runtime failure", run.out, c)
+            self.assertIn("130 interrupted", run.out, c)
+            for line in run.out.splitlines():
+                if not line.startswith("  ") or not line.strip():
+                    continue
+                spec = re.split(r"\s{2,}", line.strip())[0]  # the option and its value, before the help
+                self.assertNotRegex(spec, r"\b(TEXT|INT|UINT|FLOAT|NUMBER|BOOLEAN)\b|:[A-Z{]", f"xylo {c} --help: {line}")
+        bake = self.xylo("bake", "--help").out
+        for expected in ("--voxel MM", "--region X0,Y0,Z0,X1,Y1,Z1", "--seed N", "--threads N", "--units m|mm"):
+            self.assertIn(expected, bake)
+
+
+class ConfigSourcesEverywhere(XyloTestCase):
+    """Every command that takes a config takes the same sources: a preset alone (--species), as
+    `xylo bake` does, over the default's log — and --set on top of it."""
+
+    def test_a_preset_alone_in_every_command_that_takes_a_config(self):
+        cases = [
+            ["bake", "--species", "scots-pine", "--dry-run"],
+            ["plan", "--species", "scots-pine", "--no-calibrate", "--voxel", "2"],
+            ["knots", "--species", "scots-pine"],
+            ["sample", "--species", "scots-pine", "--at", "10,100,0"],
+            ["slice", "--species", "scots-pine", "--preset", "end", "--px", "16", "-o", "out/s.exr"],
+        ]
+        for args in cases:
+            run = self.xylo(*args, "--set", "seed=9")
+            self.assertExit(run, 0, args)
+        self.assertIn("scots-pine on the default log", self.xylo("knots", "--species", "scots-pine").out)
+        sample = json.loads(self.xylo("sample", "--species", "scots-pine", "--at", "10,100,0").out)[0]
+        self.assertNotIn("vessel", sample)  # a softwood: the preset is what was sampled
+        self.assertTrue(sample["inside"])
+
 if __name__ == "__main__":
     unittest.main()

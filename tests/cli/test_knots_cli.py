@@ -108,6 +108,26 @@ class Knots(unittest.TestCase):
         self.assertIn("knot", grids)
         self.assertGreater(grids["knot"]["active_voxels"], 100)
 
+    def test_a_knot_grid_with_nothing_in_it_is_left_out_and_the_summary_says_why(self):
+        # white-oak over the default 200 mm log: branches are placed, none reaches the log.
+        out = self.dir / "oak.vdb"
+        p = run("bake", "--species", "white-oak", "--voxel", "2", "-o", out)
+        self.assertIn("left out the knot grid: no branch's knot comes into the log", p.stdout)
+        self.assertIn("0 branches reach the log", run("knots", "--species", "white-oak").stdout)
+        grids = {g["name"] for g in json.loads(run("info", out, "--json").stdout)["grids"]}
+        self.assertNotIn("knot", grids)
+        self.assertIn("vessel", grids)
+        # Asked for by name it is written, empty, as asked.
+        asked = self.dir / "asked.vdb"
+        run("bake", "--species", "white-oak", "--voxel", "2", "--grids", "density,knot", "-o", asked)
+        grids = {g["name"]: g for g in json.loads(run("info", asked, "--json").stdout)["grids"]}
+        self.assertEqual(grids["knot"]["active_voxels"], 0)
+        # A pine whose whorls reach the log keeps it.
+        pine = self.dir / "pine.vdb"
+        p = run("bake", self.config("pine-keeps", "scots-pine", 600), "--voxel", "3", "-o", pine)
+        self.assertNotIn("left out", p.stdout)
+        self.assertIn("knot", {g["name"] for g in json.loads(run("info", pine, "--json").stdout)["grids"]})
+
     def test_the_reference_sheet_script_runs(self):
         out = self.dir / "sheet.png"
         env = dict(os.environ)

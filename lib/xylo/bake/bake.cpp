@@ -5,6 +5,7 @@
 #include "xylo/bake/leaf_bake.h"
 #include "xylo/bake/vdb_io.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 
@@ -17,7 +18,9 @@
 #include "xylo/config/load.h"
 #include "xylo/core/error.h"
 #include "xylo/core/format.h"
+#include "xylo/field/knots_in_log.h"
 #include "xylo/field/wood_field.h"
+#include "xylo/model/knots.h"
 
 namespace xylo {
 
@@ -47,6 +50,22 @@ BakeOptions bakeOptionsFrom(const LogConfig& c) {
     o.grids = c.bake.grids.empty() ? defaultAttributes(c) : c.bake.grids;
     o.half = c.bake.half;
     return o;
+}
+
+std::vector<OmittedGrid> omitEmptyGrids(const LogConfig& config, BakeOptions& options) {
+    std::vector<OmittedGrid> out;
+    if (!config.bake.grids.empty() || !config.knotsOn()) return out;
+    const Attribute& knot = attribute("knot");
+    const auto it = std::find(options.grids.begin(), options.grids.end(), &knot);
+    if (it == options.grids.end()) return out;
+    const WoodField field(config, options.regionMm);
+    if (!knotsInLog(field, options.regionMm).empty()) return out;
+    options.grids.erase(it);
+    const size_t placed = field.knots()->index().branches().size();
+    out.push_back({"knot", "no branch's knot comes into the " + std::string(options.regionMm ? "region" : "log") + " (" +
+                               std::to_string(placed) + " branch" + (placed == 1 ? "" : "es") +
+                               " placed near it; xylo knots lists them)"});
+    return out;
 }
 
 openvdb::math::Transform::Ptr bakeTransform(double voxelMm, WorldUnits units, WorldUp up) {

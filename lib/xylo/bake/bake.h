@@ -55,6 +55,16 @@ struct BakeOptions {
 /// The options a config asks for (the [bake] section), before command-line changes.
 BakeOptions bakeOptionsFrom(const LogConfig& config);
 
+/// A grid the bake leaves out of its default set, and why.
+struct OmittedGrid {
+    std::string name, reason;
+};
+/// With the default grids (the config's bake.grids names none), leaves out of options.grids
+/// those whose effect reaches no voxel of the bake — as vessel and ray are left out when their
+/// effect is off: `knot` when no branch's knot comes into the log (or options.regionMm).
+/// Grids named in bake.grids (or --grids) stay, empty or not. Returns what it left out.
+std::vector<OmittedGrid> omitEmptyGrids(const LogConfig& config, BakeOptions& options);
+
 /// The index-space box of the voxels a bake makes: log bounds ∩ region, voxel centres inside.
 /// Empty (min > max) when the region misses the log.
 openvdb::CoordBBox bakeIndexBox(const LogConfig& config, const BakeOptions& options);

@@ -600,7 +600,9 @@ LoadedConfig parseConfig(std::string_view text, const std::string& sourceName, c
 }
 
 LoadedConfig loadConfig(const ConfigSources& sources) {
-    const std::string name = sources.path.empty() ? std::string("<default config>") : sources.path;
+    const std::string name = !sources.path.empty()    ? sources.path
+                             : sources.species.empty() ? std::string("<default config>")
+                                                       : "<" + sources.species + " on the default log>";
     toml::table root = sources.path.empty() ? parseText(sources.species.empty() ? std::string_view(kDefaultConfigText)
                                                                                : std::string_view(kSpeciesBaseText),
                                                         sources.species.empty() ? name : "<species base log>")

@@ -98,6 +98,17 @@ void checkWritable(const std::string& path) {
     ::unlink(probe.c_str());
 }
 
+void checkFolderWritable(const std::string& folder) {
+    if (folder.empty()) throw InputError("output: expected a folder path");
+    std::error_code ec;
+    fs::path p = fs::absolute(folder, ec).lexically_normal();
+    if (fs::exists(p, ec) && !fs::is_directory(p, ec)) throw InputError(folder + ": is a file; expected a folder");
+    while (!p.empty() && !fs::exists(p, ec) && p.has_parent_path() && p.parent_path() != p) p = p.parent_path();
+    if (!fs::is_directory(p, ec)) throw InputError(folder + ": cannot make the folder: " + p.string() + " is not a folder");
+    if (::access(p.c_str(), W_OK | X_OK) != 0)
+        throw InputError(folder + ": cannot write in " + p.string() + ": " + std::strerror(errno));
+}
+
 std::string temporaryTag() { return hostName() + "-" + std::to_string(::getpid()); }
 
 int removeStaleTemporaries(const std::string& folder) {

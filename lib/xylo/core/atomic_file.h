@@ -15,6 +15,11 @@ void checkReadable(const std::string& path);
 /// file, and the path is not a folder. Throws InputError naming the path.
 void checkWritable(const std::string& path);
 
+/// Checks, before any work, that `folder` can hold new files: it is a folder that accepts them,
+/// or it does not exist yet and its nearest existing parent is a folder that accepts new folders.
+/// Throws InputError naming the path (a file in the way, a parent that refuses).
+void checkFolderWritable(const std::string& folder);
+
 /// "HOST-PID": what every temporary xylo makes carries in its name (".NAME.xylo-tmp-HOST-PID-N"
 /// files, ".xylo-cut-HOST-PID-XXXXXX" staging folders), so that one left by a killed process
 /// can be told from a live writer's.

@@ -134,16 +134,10 @@ void writeSliceReport(const std::string& path, const SliceResult& r, const Slice
     writeFileAtomic(path, text);
 }
 
-SliceResult slice(const SliceSource& source, const SliceOptions& o) {
-    const auto start = std::chrono::steady_clock::now();
-    const SlicePlane& plane = o.plane;
-    const int k = static_cast<int>(std::lround(std::sqrt(static_cast<double>(o.spp))));
-    if (o.spp < 1 || k * k != o.spp || k > 16)
-        throw InputError("--spp: expected a square number of samples per pixel (1, 4, 9, 16, … 256), got " +
-                         std::to_string(o.spp));
+std::vector<SliceChannel> sliceChannelGroups(const SliceSource& source, const SliceOptions& o) {
     const bool grey = o.shading.greyAlbedo;
-    // The channel groups: the asked ones (each must be available), or all available; in the
-    // order of sliceChannels() (then of the asked list, for attributes outside the table).
+    // The asked ones (each must be available), or all available; in the order of sliceChannels()
+    // (then of the asked list, for attributes outside the table).
     std::vector<SliceChannel> groups;
     auto wanted = [&](const SliceChannel& c) { return std::find(groups.begin(), groups.end(), c) != groups.end(); };
     if (o.channels.empty()) {
@@ -152,18 +146,31 @@ SliceResult slice(const SliceSource& source, const SliceOptions& o) {
             for (const Attribute* a : needs(c, grey)) ok = ok && source.has(*a);
             if (ok) groups.push_back(c);
         }
-    } else {
-        for (const SliceChannel& c : o.channels) {
-            for (const Attribute* a : needs(c, grey))
-                if (!source.has(*a))
-                    throw InputError(source.description() + ": channel \"" + c.name() + "\" needs the \"" + a->name +
-                                     "\" grid, which the source does not have");
-        }
-        for (const SliceChannel& c : sliceChannels())
-            if (std::find(o.channels.begin(), o.channels.end(), c) != o.channels.end()) groups.push_back(c);
-        for (const SliceChannel& c : o.channels)
-            if (!wanted(c)) groups.push_back(c);
+        return groups;
     }
+    for (const SliceChannel& c : o.channels) {
+        for (const Attribute* a : needs(c, grey))
+            if (!source.has(*a))
+                throw InputError(source.description() + ": channel \"" + c.name() + "\" needs the \"" + a->name +
+                                 "\" grid, which the source does not have");
+    }
+    for (const SliceChannel& c : sliceChannels())
+        if (std::find(o.channels.begin(), o.channels.end(), c) != o.channels.end()) groups.push_back(c);
+    for (const SliceChannel& c : o.channels)
+        if (!wanted(c)) groups.push_back(c);
+    return groups;
+}
+
+SliceResult slice(const SliceSource& source, const SliceOptions& o) {
+    const auto start = std::chrono::steady_clock::now();
+    const SlicePlane& plane = o.plane;
+    const int k = static_cast<int>(std::lround(std::sqrt(static_cast<double>(o.spp))));
+    if (o.spp < 1 || k * k != o.spp || k > 16)
+        throw InputError("--spp: expected a square number of samples per pixel (1, 4, 9, 16, … 256), got " +
+                         std::to_string(o.spp));
+    const bool grey = o.shading.greyAlbedo;
+    const std::vector<SliceChannel> groups = sliceChannelGroups(source, o);
+    auto wanted = [&](const SliceChannel& c) { return std::find(groups.begin(), groups.end(), c) != groups.end(); };
     const bool shade = wanted(SliceChannel::shaded());
     if (shade && o.lights.empty()) throw InputError("slice: shading needs a light");
     const Attribute& fiberAttr = attribute("fiber");

@@ -73,6 +73,11 @@ struct SliceResult {
     double seconds = 0;
 };
 
+/// The channel groups a slice of `source` with `options` makes, in order: the asked ones, or every
+/// one of sliceChannels() the source can give. InputError for an asked one the source cannot give.
+/// (What slice() makes: a command checks its outputs against it before it writes anything.)
+std::vector<SliceChannel> sliceChannelGroups(const SliceSource& source, const SliceOptions& options);
+
 /// Samples the plane. Data channels average the samples inside the log (a pixel wholly outside
 /// holds 0); the fibre is the normalised mean direction; dive and flow are means of the
 /// samples' values. Throws InputError for a bad spp, a channel the source cannot give, or a

@@ -271,14 +271,14 @@ OpenedSource openSliceSource(const std::string& path, const std::vector<std::str
         out.source = std::make_unique<VdbSource>(
             files, "manifest " + path + " (shard" + (needed.size() > 1 ? "s " : " ") + list + " of " +
                        std::to_string(plan.shards.size()) + ")");
-    } else if (ext == ".toml") {
+    } else if (ext == ".toml" || path.empty()) {  // empty: the embedded default config
         LoadedConfig loaded = loadConfig(configSources(path, sets, patches, species));
         out.warnings = std::move(loaded.warnings);
         out.plane = makePlane(request, WoodField::logBounds(Rings(loaded.config.rings, loaded.config.seed), loaded.config));
         // The vessel tables need only the plane's box (padded by a pixel).
         const BoxMm box = planeBounds(out.plane);
         const Vec3d pad{out.plane.pixelMm, out.plane.pixelMm, out.plane.pixelMm};
-        out.source = configSource(loaded.config, path, {box.lo - pad, box.hi + pad}, out.plane.pixelMm / 2);
+        out.source = configSource(loaded.config, loaded.sourceName, {box.lo - pad, box.hi + pad}, out.plane.pixelMm / 2);
     } else {
         throw InputError(path + ": expected a .toml config or a baked .vdb (or a plan's manifest, .json)");
     }
