@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <numeric>
 
@@ -53,7 +55,7 @@ TEST(RingSeries, TucsonInHundredthsWithAHeaderAMissingRingAndAGap) {
     EXPECT_DOUBLE_EQ(a.widthsMm[9], 0.01);  // grown one unit wide
     EXPECT_THAT(a.warnings.at(0), HasSubstr("missing ring (width 0) in 1962"));
     EXPECT_THAT(a.description, HasSubstr("core XYZ01A"));
-    EXPECT_THAT(a.description, HasSubstr("1953–1971 (19 rings, 0.01 mm units)"));
+    EXPECT_THAT(a.description, HasSubstr("1953–1971 (19 rings, 0.01 mm units, radius "));
 
     const RingSeries b = selectRingSeries(f, "XYZ01B");
     ASSERT_EQ(b.widthsMm.size(), 22u);  // 1951–1972
@@ -72,6 +74,88 @@ TEST(RingSeries, TucsonInHundredthsWithAHeaderAMissingRingAndAGap) {
     EXPECT_DOUBLE_EQ(m.widthsMm[21], 2.20);              // 1972: XYZ01B alone
 
     EXPECT_THAT(messageOf([&] { selectRingSeries(f, "XYZ02"); }), HasSubstr("no core XYZ02; it has XYZ01A, XYZ01B"));
+}
+
+/// Tucson text of one core: ten widths (0.01 mm) a decade line, then the 999 stop marker.
+std::string tucsonCore(const std::string& id, int first, const std::vector<int>& widths) {
+    std::string out;
+    for (size_t i = 0; i < widths.size();) {
+        const int year = first + static_cast<int>(i);
+        char head[16];
+        std::snprintf(head, sizeof head, "%-8s%4d", id.c_str(), year);
+        out += head;
+        do {
+            char v[8];
+            std::snprintf(v, sizeof v, "%6d", widths[i]);
+            out += v;
+            ++i;
+        } while (i < widths.size() && (first + static_cast<int>(i)) % 10 != 0);
+        if (i == widths.size()) out += "   999";
+        out += "\n";
+    }
+    return out;
+}
+
+TEST(RingSeries, TheMeanIsTheChronologyOverTheYearsMostCoresCover) {
+    // Four cores over 1900–1950, one alone in 1800–1850, one 1940–2000: a mean over every year
+    // some core has would be 201 rings, its ends each one tree's. Half the most cores any year
+    // has (5, in 1940–1950) is 3: the mean keeps 1900–1950, each year of 4 or 5 cores.
+    const test::TempPath f("site.rwl");
+    auto ramp = [](int n, int base, int step) {
+        std::vector<int> w(static_cast<size_t>(n));
+        for (int i = 0; i < n; ++i) w[static_cast<size_t>(i)] = base + step * (i % 7);
+        return w;
+    };
+    std::ofstream(f.path()) << tucsonCore("A", 1900, ramp(51, 100, 3)) << tucsonCore("B", 1900, ramp(51, 150, 2))
+                            << tucsonCore("C", 1900, ramp(51, 80, 5)) << tucsonCore("D", 1900, ramp(51, 120, 1))
+                            << tucsonCore("E", 1800, ramp(51, 400, 0)) << tucsonCore("F", 1940, ramp(61, 60, 4));
+    const RingWidthFile file = readRingWidths(f.path());
+    ASSERT_EQ(file.cores.size(), 6u);
+    const RingSeries m = selectRingSeries(file, "mean");
+    EXPECT_EQ(m.firstYear, 1900);
+    ASSERT_EQ(m.widthsMm.size(), 51u);
+    auto width = [&](const std::string& id, int year) {
+        for (const RingCore& c : file.cores)
+            if (c.id == id) return c.widthsMm[static_cast<size_t>(year - c.firstYear)];
+        return std::nan("");
+    };
+    for (int y = 1900; y <= 1950; ++y) {
+        std::vector<double> in = {width("A", y), width("B", y), width("C", y), width("D", y)};
+        if (y >= 1940) in.push_back(width("F", y));
+        const double mean = std::accumulate(in.begin(), in.end(), 0.0) / static_cast<double>(in.size());
+        EXPECT_NEAR(m.widthsMm[static_cast<size_t>(y - 1900)], mean, 1e-12) << y;
+    }
+    EXPECT_EQ(m.coresPerYearLo, 4);
+    EXPECT_EQ(m.coresPerYearHi, 5);
+    EXPECT_NEAR(m.radiusMm, std::accumulate(m.widthsMm.begin(), m.widthsMm.end(), 0.0), 1e-9);
+    EXPECT_THAT(m.description, HasSubstr("the mean of 5 cores"));
+    EXPECT_THAT(m.description, HasSubstr("1900–1950 (51 rings"));
+    EXPECT_THAT(m.description, HasSubstr("4–5 cores a year, over the 51 years at least 3 cores cover (half the most any year has, 5)"));
+    EXPECT_THAT(m.description, HasSubstr("the site's cores span 1800–2000, the years outside left out"));
+    EXPECT_THAT(m.description, HasSubstr("radius " + formatDecimals(m.radiusMm, 1) + " mm"));
+
+    // series_min_cores = 1: the longest run any core covers, 1900–2000 (F alone after 1950).
+    const RingSeries one = selectRingSeries(file, "mean", nullptr, nullptr, 1);
+    EXPECT_EQ(one.firstYear, 1900);
+    EXPECT_EQ(one.widthsMm.size(), 101u);
+    EXPECT_NEAR(one.widthsMm.back(), width("F", 2000), 1e-12);
+    // More cores than any year has is refused, with the most there are.
+    EXPECT_THAT(messageOf([&] { selectRingSeries(file, "mean", nullptr, nullptr, 6); }),
+                HasSubstr("rings.series_min_cores = 6: no year has that many cores measured (at most 5 of the 6)"));
+
+    // Through a config: the key, and its refusal without "mean".
+    const test::TempPath dir("mean_cfg");
+    std::filesystem::create_directories(dir.path());
+    std::filesystem::copy_file(f.path(), dir.path() + "/site.rwl");
+    const std::string cfg = dir.path() + "/log.toml";
+    std::ofstream(cfg) << "xylo = 1\n[rings]\nseries = \"site.rwl\"\nseries_id = \"mean\"\nseries_min_cores = 4\n";
+    const LoadedConfig loaded = loadConfig(ConfigSources{cfg, {}, {}, {}});
+    EXPECT_EQ(loaded.config.rings.firstYear, 1900);
+    EXPECT_EQ(loaded.config.rings.widthsMm.size(), 51u);
+    EXPECT_THAT(loaded.config.rings.seriesSource, HasSubstr("at least 4 cores cover (rings.series_min_cores)"));
+    std::ofstream(cfg) << "xylo = 1\n[rings]\nseries = \"site.rwl\"\nseries_id = \"A\"\nseries_min_cores = 4\n";
+    EXPECT_THAT(messageOf([&] { loadConfig(ConfigSources{cfg, {}, {}, {}}); }),
+                HasSubstr("rings.series_min_cores: is for series_id = \"mean\""));
 }
 
 // dplR writes a 7-character site code, so the header's line number sits right after it.
@@ -171,7 +255,7 @@ TEST(RingSeries, AConfigGrowsItsRingsFromASeriesAndWritesThemInline) {
     std::filesystem::copy_file(kData + "oak-site.rwl", dir.path() + "/site.rwl");
     const std::string cfg = dir.path() + "/log.toml";
     std::ofstream(cfg) << "xylo = 1\n[rings]\nseries = \"site.rwl\"\nseries_id = \"XYZ01B\"\nwidth_mm = 3\n";
-    const LoadedConfig c = loadConfig(ConfigSources{cfg, {}, {}});
+    const LoadedConfig c = loadConfig(ConfigSources{cfg, {}, {}, {}});
     EXPECT_EQ(c.config.rings.years, 22);
     EXPECT_EQ(c.config.rings.firstYear, 1951);
     EXPECT_NEAR(c.config.rings.widthMm,
@@ -189,19 +273,19 @@ TEST(RingSeries, AConfigGrowsItsRingsFromASeriesAndWritesThemInline) {
     std::ofstream(dir.path() + "/lw.rwl") << "XYZ01B  1951    50    50    50    50    50   999\n";
     std::ofstream(cfg) << "xylo = 1\n[rings]\nseries = \"site.rwl\"\nseries_id = \"XYZ01B\"\n"
                        << "series_earlywood = \"ew.rwl\"\nseries_latewood = \"lw.rwl\"\n";
-    const LoadedConfig pair = loadConfig(ConfigSources{cfg, {}, {}});
+    const LoadedConfig pair = loadConfig(ConfigSources{cfg, {}, {}, {}});
     said = false;
     for (const std::string& w : pair.warnings) said = said || w.find("ew.rwl: core XYZ01B (line 1) has no stop marker") != std::string::npos;
     EXPECT_TRUE(said);
     EXPECT_EQ(pair.config.rings.latewoodFractions.size(), 22u);
 
     std::ofstream(cfg) << "xylo = 1\n[rings]\nseries = \"site.rwl\"\nyears = 30\n";
-    EXPECT_THAT(messageOf([&] { loadConfig(ConfigSources{cfg, {}, {}}); }),
+    EXPECT_THAT(messageOf([&] { loadConfig(ConfigSources{cfg, {}, {}, {}}); }),
                 HasSubstr("rings.years: the measured widths have 19 rings"));
     std::ofstream(cfg) << "xylo = 1\n[rings]\nseries = \"missing.rwl\"\n";
-    EXPECT_THAT(messageOf([&] { loadConfig(ConfigSources{cfg, {}, {}}); }), HasSubstr("rings.series: "));
+    EXPECT_THAT(messageOf([&] { loadConfig(ConfigSources{cfg, {}, {}, {}}); }), HasSubstr("rings.series: "));
     std::ofstream(cfg) << "xylo = 1\n[rings]\nseries_id = \"A\"\n";
-    EXPECT_THAT(messageOf([&] { loadConfig(ConfigSources{cfg, {}, {}}); }), HasSubstr("needs rings.series"));
+    EXPECT_THAT(messageOf([&] { loadConfig(ConfigSources{cfg, {}, {}, {}}); }), HasSubstr("needs rings.series"));
 }
 
 /// Where along direction θ of the end face at height y the field's `value` crosses `level`,

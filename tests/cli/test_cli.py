@@ -950,7 +950,9 @@ class MeasuredRings(XyloTestCase):
         path, run = self.bake(log, "--grids", "age")
         self.assertIn("missing ring (width 0) in 1992", run.err)
         _, meta = vdb.readAll(str(path))
-        self.assertEqual(meta["xylo:rings"], "site.rwl, core CORE1, 1990–1994 (5 rings, 0.01 mm units)")
+        # the radius the widths grow: their sum, 4.4499… mm in floating point, to 0.1 mm
+        self.assertEqual(meta["xylo:rings"], "site.rwl, core CORE1, 1990–1994 (5 rings, 0.01 mm units, radius 4.4 mm)")
+        self.assertIn("rings: site.rwl, core CORE1, 1990–1994", run.out)  # and the summary says so
         self.assertIn("widths_mm = [1.2, 0.85, 0.01, 1.4, 0.99]", meta["xylo:config"])
         ages = active_values(vdb.read(str(path), "age"))
         self.assertLessEqual(ages.max(), 5.0)

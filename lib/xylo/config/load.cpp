@@ -3,6 +3,7 @@
 #include "xylo/config/load.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -159,6 +160,12 @@ struct Schema {
     void readMeasuredRings(RingsParams& p) {
         const auto series = r.string("rings.series");
         const auto id = r.string("rings.series_id");
+        std::string idLower = id.value_or("");
+        for (char& ch : idLower) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+        const bool mean = idLower == "mean";
+        const int minCores = static_cast<int>(r.integer("rings.series_min_cores", 0, 1, 1000000));
+        if (r.has("rings.series_min_cores") && !mean)
+            r.error("rings.series_min_cores", "is for series_id = \"mean\" (the years at least that many cores cover)");
         const auto ewFile = r.string("rings.series_earlywood");
         const auto lwFile = r.string("rings.series_latewood");
         const auto widths = r.numberList("rings.widths_mm", 0, 1000, true);
@@ -177,7 +184,8 @@ struct Schema {
                 const RingWidthFile total = readRingWidths(pathOf(*series));
                 std::optional<RingWidthFile> ew, lw;
                 if (ewFile && lwFile) ew = readRingWidths(pathOf(*ewFile)), lw = readRingWidths(pathOf(*lwFile));
-                const RingSeries s = selectRingSeries(total, id.value_or(""), ew ? &*ew : nullptr, lw ? &*lw : nullptr);
+                const RingSeries s =
+                    selectRingSeries(total, id.value_or(""), ew ? &*ew : nullptr, lw ? &*lw : nullptr, minCores);
                 p.widthsMm = s.widthsMm;
                 p.latewoodFractions = s.latewoodFractions;
                 p.firstYear = s.firstYear;

@@ -296,25 +296,80 @@ struct Years {
 
 Years yearsOf(const RingCore& c) { return Years{c.firstYear, c.widthsMm}; }
 
-/// The mean of the cores year by year (over those measured that year).
-Years meanOf(const std::vector<const RingCore*>& cores) {
-    Years m;
+/// The site's chronology: the mean of the cores' widths year by year (over those measured that
+/// year), over the longest run of years that at least `minCores` cores cover (a core covers
+/// the years from its first to its last measured ring); 0: half the most any year has, rounded
+/// up. The years before and after are left out: there the mean is of a few cores, or of one.
+struct Chronology {
+    Years years;
+    int minCores = 0;           ///< the threshold used
+    int mostCores = 0;          ///< the most cores any year has
+    int coresLo = 0, coresHi = 0;  ///< the fewest and most measured in a year of the run
+    int used = 0;               ///< cores with a ring in the run
+    int siteFirst = 0, siteLast = 0;  ///< the years any core covers
+};
+
+Chronology chronologyOf(const std::vector<const RingCore*>& cores, int minCores) {
+    Chronology m;
     if (cores.empty()) return m;
-    int lo = cores[0]->firstYear, hi = lo;
-    for (const RingCore* c : cores)
-        lo = std::min(lo, c->firstYear), hi = std::max(hi, c->firstYear + static_cast<int>(c->widthsMm.size()) - 1);
-    m.first = lo;
-    for (int y = lo; y <= hi; ++y) {
+    struct Span {
+        const RingCore* core;
+        int first, last;  ///< measured years
+    };
+    std::vector<Span> spans;
+    for (const RingCore* c : cores) {
+        size_t a = 0, b = c->widthsMm.size();
+        while (a < b && !std::isfinite(c->widthsMm[a])) ++a;
+        while (b > a && !std::isfinite(c->widthsMm[b - 1])) --b;
+        if (a < b) spans.push_back({c, c->firstYear + static_cast<int>(a), c->firstYear + static_cast<int>(b) - 1});
+    }
+    if (spans.empty()) return m;
+    int lo = spans[0].first, hi = spans[0].last;
+    for (const Span& sp : spans) lo = std::min(lo, sp.first), hi = std::max(hi, sp.last);
+    m.siteFirst = lo;
+    m.siteLast = hi;
+    // Cores covering each year (a difference array over the site's span).
+    std::vector<int> depth(static_cast<size_t>(hi - lo) + 2, 0);
+    for (const Span& sp : spans) ++depth[static_cast<size_t>(sp.first - lo)], --depth[static_cast<size_t>(sp.last - lo) + 1];
+    for (size_t i = 1; i < depth.size(); ++i) depth[i] += depth[i - 1];
+    depth.pop_back();
+    m.mostCores = *std::max_element(depth.begin(), depth.end());
+    m.minCores = minCores > 0 ? minCores : (m.mostCores + 1) / 2;
+    if (m.minCores > m.mostCores) return m;  // no year has that many
+    // The longest run at or above the threshold (the latest of equal runs: the better measured end).
+    size_t bestA = 0, bestB = 0;
+    for (size_t i = 0; i < depth.size();) {
+        if (depth[i] < m.minCores) {
+            ++i;
+            continue;
+        }
+        size_t j = i;
+        while (j < depth.size() && depth[j] >= m.minCores) ++j;
+        if (j - i >= bestB - bestA) bestA = i, bestB = j;
+        i = j;
+    }
+    m.years.first = lo + static_cast<int>(bestA);
+    m.coresLo = std::numeric_limits<int>::max();
+    std::vector<bool> contributes(spans.size(), false);
+    for (size_t i = bestA; i < bestB; ++i) {
+        const int y = lo + static_cast<int>(i);
         double sum = 0;
         int n = 0;
-        for (const RingCore* c : cores) {  // read in place (a Years of the core would copy it)
-            const double w = widthIn(c->firstYear, c->widthsMm, y);
-            if (std::isfinite(w)) sum += w, ++n;
+        for (size_t k = 0; k < spans.size(); ++k) {  // read in place (a Years of the core would copy it)
+            const double w = widthIn(spans[k].core->firstYear, spans[k].core->widthsMm, y);
+            if (std::isfinite(w)) sum += w, ++n, contributes[k] = true;
         }
-        m.v.push_back(n ? sum / n : kNaN);
+        m.years.v.push_back(n ? sum / n : kNaN);
+        m.coresLo = std::min(m.coresLo, n);
+        m.coresHi = std::max(m.coresHi, n);
     }
+    m.used = static_cast<int>(std::count(contributes.begin(), contributes.end(), true));
     return m;
 }
+
+/// The mean of the cores year by year over every year any of them covers (earlywood and
+/// latewood parts, looked up by year within the chronology's run).
+Years meanOf(const std::vector<const RingCore*>& cores) { return chronologyOf(cores, 1).years; }
 
 std::string yearRanges(const std::vector<int>& years) {
     std::string s;
@@ -340,7 +395,7 @@ RingWidthFile readRingWidths(const std::string& path) {
 }
 
 RingSeries selectRingSeries(const RingWidthFile& total, const std::string& id, const RingWidthFile* earlywood,
-                            const RingWidthFile* latewood) {
+                            const RingWidthFile* latewood, int minCores) {
     RingSeries s;
     const bool mean = lower(id) == "mean";
     std::string name = id;
@@ -375,11 +430,19 @@ RingSeries selectRingSeries(const RingWidthFile& total, const std::string& id, c
     const std::optional<Years> ew = part(earlywood, "ew"), lw = part(latewood, "lw");
 
     Years widths;
+    Chronology chronology;
     if (mean) {
         std::vector<const RingCore*> cores;
         for (const RingCore& c : total.cores)
             if (!isPart(c.id)) cores.push_back(&c);
-        if (!cores.empty()) widths = meanOf(cores);
+        if (!cores.empty()) {
+            chronology = chronologyOf(cores, minCores);
+            if (chronology.minCores > chronology.mostCores && chronology.mostCores > 0)
+                throw InputError(total.path + ": rings.series_min_cores = " + std::to_string(minCores) +
+                                 ": no year has that many cores measured (at most " +
+                                 std::to_string(chronology.mostCores) + " of the " + std::to_string(cores.size()) + ")");
+            widths = chronology.years;
+        }
     } else if (const RingCore* c = findCore(total, name)) {
         widths = yearsOf(*c);
     }
@@ -396,7 +459,10 @@ RingSeries selectRingSeries(const RingWidthFile& total, const std::string& id, c
     size_t a = 0, b = widths.v.size();
     while (a < b && !std::isfinite(widths.v[a])) ++a;
     while (b > a && !std::isfinite(widths.v[b - 1])) --b;
-    const std::string coreName = mean ? "the mean of " + std::to_string(total.cores.size()) + " cores" : "core " + name;
+    const std::string coreName =
+        mean ? "the mean of " + std::to_string(chronology.used > 0 ? chronology.used : static_cast<int>(total.cores.size())) +
+                   " cores"
+             : "core " + name;
     if (a == b) throw InputError(total.path + ": " + coreName + " has no measured ring");
     s.firstYear = widths.first + static_cast<int>(a);
     s.widthsMm.assign(widths.v.begin() + static_cast<long>(a), widths.v.begin() + static_cast<long>(b));
@@ -458,10 +524,30 @@ RingSeries selectRingSeries(const RingWidthFile& total, const std::string& id, c
     const int last = s.firstYear + static_cast<int>(s.widthsMm.size()) - 1;
     std::string file = total.path;
     if (const size_t slash = file.find_last_of('/'); slash != std::string::npos) file = file.substr(slash + 1);
+    double radius = 0;
+    for (double w : s.widthsMm) radius += w;
+    s.radiusMm = radius;
     s.description = file + ", " + coreName + (total.site.empty() ? "" : " (" + total.site + ")") + ", " +
                     std::to_string(s.firstYear) + "–" + std::to_string(last) + " (" + std::to_string(s.widthsMm.size()) +
                     " rings" + (total.format == "tucson" ? ", " + formatNumber(total.unitMm) + " mm units" : "") +
-                    (s.latewoodFractions.empty() ? "" : ", earlywood and latewood") + ")";
+                    (s.latewoodFractions.empty() ? "" : ", earlywood and latewood") + ", radius " +
+                    formatDecimals(radius, 1) + " mm)";
+    if (mean) {
+        // What the mean is of: the years kept, the cores in each, and what was left out.
+        const Chronology& c = chronology;
+        const int years = static_cast<int>(s.widthsMm.size());
+        s.coresPerYearLo = c.coresLo;
+        s.coresPerYearHi = c.coresHi;
+        s.description += ": the site's chronology, the mean width of the cores measured each year, " +
+                         std::to_string(c.coresLo) + (c.coresHi > c.coresLo ? "–" + std::to_string(c.coresHi) : "") +
+                         " cores a year, over the " + std::to_string(years) + " years at least " +
+                         std::to_string(c.minCores) + " cores cover (" +
+                         (minCores > 0 ? "rings.series_min_cores" : "half the most any year has, " + std::to_string(c.mostCores)) +
+                         ")";
+        if (c.siteFirst < s.firstYear || c.siteLast > last)
+            s.description += "; the site's cores span " + std::to_string(c.siteFirst) + "–" + std::to_string(c.siteLast) +
+                             ", the years outside left out";
+    }
     return s;
 }
 

@@ -42,18 +42,24 @@ struct RingSeries {
     int firstYear = 0;
     std::vector<double> widthsMm;           ///< every ring > 0 (missing rings and gaps filled)
     std::vector<double> latewoodFractions;  ///< per ring, from earlywood and latewood widths; empty if none
-    std::string description;                ///< "site.rwl, core ABC01A, 1650–1990 (341 rings, 0.01 mm)"
+    std::string description;                ///< "site.rwl, core ABC01A, 1650–1990 (341 rings, 0.01 mm units, radius 312.5 mm)"
+    double radiusMm = 0;                    ///< the widths' sum: the log's radius they grow
+    int coresPerYearLo = 1, coresPerYearHi = 1;  ///< the mean: the fewest and most cores in a year
     std::vector<std::string> warnings;      ///< what was filled and how, by year
 };
 
-/// Which widths: `id` a core of `total` ("" = the first; "mean" = the mean of all cores, year by
-/// year over those measured). Earlywood and latewood come from `earlywood`/`latewood` files
+/// Which widths: `id` a core of `total` ("" = the first), or "mean": the site's chronology, the
+/// mean width of the cores measured each year, over the longest run of years that at least
+/// `minCores` cores cover (a core covers its first to its last measured year; 0: half the most
+/// cores any year has, rounded up) — not over every year some core has, where the mean would be
+/// of one core at the ends and the log a tree no core measured. The description says which years,
+/// how many cores a year and the radius; InputError when no year has minCores cores. Earlywood and latewood come from `earlywood`/`latewood` files
 /// (the same core ID) or, when those are null, from cores ID+"EW" and ID+"LW" of `total`; a file
 /// with only those two gives the total as their sum. A missing ring (0) is grown as one of the
 /// file's unit (the narrowest it can measure) and gaps are interpolated linearly between the
 /// measured years on either side; both are said in warnings. InputError names the file and the
 /// core for an unknown ID (listing those there are) or a series with no measured year.
 RingSeries selectRingSeries(const RingWidthFile& total, const std::string& id, const RingWidthFile* earlywood = nullptr,
-                            const RingWidthFile* latewood = nullptr);
+                            const RingWidthFile* latewood = nullptr, int minCores = 0);
 
 }  // namespace xylo
