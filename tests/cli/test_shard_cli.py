@@ -126,6 +126,23 @@ class Shards(unittest.TestCase):
         (self.dir / "broken.json").write_text("{\"format\": \"xylo-shard-manifest\", \"version\": 1}")
         self.refused("merge", "broken.json", "-o", "m.vdb", says="manifest key config: missing")
 
+    def test_the_disk_each_shard_takes_is_what_the_plan_said(self):
+        # The plan encodes its calibration bake (64³ voxels) and takes each grid's bytes per voxel
+        # from the file it wrote: each shard's .vdb within 6 % of the plan's figure (measured:
+        # within 2-3 %; the block is one place of the log, a shard its whole height). The figure
+        # the memory gave before (half the grids' memory) was 9-12 % low here, 15-22 % at 0.5 mm.
+        self.run_xylo("plan", "--voxel", "1", "--shards", "3", "-o", "plan.json")
+        m = json.loads((self.dir / "plan.json").read_text())
+        per_voxel = m["calibration"]["bytes_per_voxel"]
+        self.assertEqual(set(per_voxel), set(m["grids"]))
+        for k in range(len(m["shards"])):
+            self.run_xylo("bake", "--manifest", "plan.json", "--shard", str(k), "-q")
+        for s in m["shards"]:
+            size = (self.dir / s["file"]).stat().st_size
+            self.assertLess(abs(size - s["disk_bytes"]) / size, 0.06, f"shard {s['index']}: {size} bytes, planned {s['disk_bytes']:.0f}")
+        plan = self.run_xylo("info", "plan.json").stdout
+        self.assertIn("bytes per voxel (density ", plan)
+
     def test_the_plan_of_a_log_of_ten_to_the_eleven_voxels(self):
         # 300 mm across (60 rings of 2.4 mm), 2 m long, at 0.1 mm: what the README states.
         r = self.run_xylo("plan", "--set", "log.length_mm=2000", "--set", "rings.years=60", "--voxel", "0.1",

@@ -149,6 +149,13 @@ Calibration calibrate(const LogConfig& config, const BakeOptions& options, const
         const BakeFile f = bakeToFile(config, o, path);
         c.seconds = seconds(start);
         c.voxels = f.stats.activeVoxels;
+        // What the grids take in the file, as the shards will be written (Blosc).
+        double grids = 0;
+        for (const auto& [name, bytes] : gridFileBytes(path)) {
+            c.bytesPerVoxel.emplace_back(name, c.voxels ? static_cast<double>(bytes) / static_cast<double>(c.voxels) : 0.0);
+            grids += static_cast<double>(bytes);
+        }
+        c.fileOverheadBytes = std::max(0.0, static_cast<double>(f.fileBytes) - grids);
     } catch (...) {
         std::error_code ec;
         fs::remove(path, ec);
@@ -171,6 +178,12 @@ std::string shardFileName(int k, int n) {
 }
 
 }  // namespace
+
+double Calibration::fileBytes(double voxelCount) const {
+    double perVoxel = 0;
+    for (const auto& g : bytesPerVoxel) perVoxel += g.second;
+    return fileOverheadBytes + perVoxel * voxelCount;
+}
 
 ShardPlan planShards(const LogConfig& config, const BakeOptions& options, const PlanRequest& r) {
     requireVoxels(config, options);
@@ -251,7 +264,10 @@ ShardPlan planShards(const LogConfig& config, const BakeOptions& options, const 
         Shard& s = plan.shards[static_cast<size_t>(k)];
         s.index = k;
         s.file = folder + shardFileName(k, n);
-        s.diskBytes = vdbFileEstimate(s.estimate.gridBytes);
+        // Disk: the calibration's encoded bytes per voxel where it was measured (the memory-based
+        // figure was a fifth low for the default config's Blosc-compressed grids).
+        s.diskBytes = plan.calibration.measured ? plan.calibration.fileBytes(static_cast<double>(s.estimate.activeVoxels))
+                                                : vdbFileEstimate(s.estimate.gridBytes);
         s.seconds = 0.5 + static_cast<double>(s.estimate.activeVoxels) * perVoxel / plan.threadsPerShard;
     }
     plan.id = planId(identityOf(plan));
@@ -265,6 +281,14 @@ BakeOptions shardOptions(const ShardPlan& plan, int k) {
                        {kShardKey, std::to_string(k) + "/" + std::to_string(plan.shards.size())}};
     return o;
 }
+
+namespace {
+nlohmann::json bytesPerVoxelJson(const Calibration& c) {
+    nlohmann::json j = nlohmann::json::object();
+    for (const auto& [name, bytes] : c.bytesPerVoxel) j[name] = bytes;
+    return j;
+}
+}  // namespace
 
 nlohmann::json manifestJson(const ShardPlan& p) {
     nlohmann::json shards = nlohmann::json::array();
@@ -313,7 +337,9 @@ nlohmann::json manifestJson(const ShardPlan& p) {
                p.calibration.measured ? p.calibration.coreSecondsPerVoxel : kDefaultCoreSecondsPerVoxel},
               {"voxels", p.calibration.voxels},
               {"seconds", p.calibration.seconds},
-              {"threads", p.calibration.threads}}},
+              {"threads", p.calibration.threads},
+              {"bytes_per_voxel", bytesPerVoxelJson(p.calibration)},
+              {"file_overhead_bytes", p.calibration.fileOverheadBytes}}},
             {"shards", shards},
             {"config", p.configToml}};
 }
@@ -388,6 +414,11 @@ ShardPlan readManifest(const std::string& path) {
         p.calibration.voxels = need(cal, "voxels", "calibration.").get<uint64_t>();
         p.calibration.seconds = need(cal, "seconds", "calibration.").get<double>();
         p.calibration.threads = need(cal, "threads", "calibration.").get<int>();
+        if (const auto it = cal.find("bytes_per_voxel"); it != cal.end() && it->is_object())  // (newer manifests)
+            for (const auto& [name, v] : it->items())
+                if (v.is_number()) p.calibration.bytesPerVoxel.emplace_back(name, v.get<double>());
+        if (const auto it = cal.find("file_overhead_bytes"); it != cal.end() && it->is_number())
+            p.calibration.fileOverheadBytes = it->get<double>();
         const nlohmann::json& total = need(j, "total", "");
         p.total.activeVoxels = need(total, "active_voxels", "total.").get<uint64_t>();
         p.total.exact = need(total, "exact", "total.").get<bool>();
@@ -752,6 +783,19 @@ std::string formatPlan(const ShardPlan& p, const std::vector<std::string>& statu
       << p.threadsPerShard << (p.threadsPerShard == 1 ? " core" : " cores") << "\n";
     o << "  in all:      disk " << formatBytes(disk) << ", " << formatSignificant(coreSeconds / 3600, 3)
       << " core-hours\n";
+    if (p.calibration.measured && !p.calibration.bytesPerVoxel.empty()) {
+        double perVoxel = 0;
+        std::string each;
+        for (const Attribute* g : p.options.grids)  // in the file's order (a manifest's JSON sorts them)
+            for (const auto& [name, bytes] : p.calibration.bytesPerVoxel)
+                if (name == g->name) {
+                    perVoxel += bytes;
+                    each += (each.empty() ? "" : ", ") + name + " " + formatDecimals(bytes, 2);
+                }
+        o << "  disk:        measured here: " << formatDecimals(perVoxel, 1) << " bytes per voxel (" << each << ")\n";
+    } else {
+        o << "  disk:        an estimate (half the grids' memory), not measured\n";
+    }
     if (p.calibration.measured)
         o << "  time:        measured here: " << formatSignificant(p.calibration.coreSecondsPerVoxel * 1e6, 3)
           << " µs per voxel and core (a bake of " << p.calibration.voxels << " voxels in "

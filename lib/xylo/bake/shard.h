@@ -34,14 +34,20 @@ struct Shard {
     double seconds = 0;          ///< expected wall time with the plan's threads per shard
 };
 
-/// How long a bake takes here, per voxel: measured on a small bake of the log (calibration) or
-/// xylo's own figure (stated as an estimate).
+/// How long a bake takes here, per voxel, and how many bytes each grid's voxels take in the file:
+/// measured on a small bake of the log (calibration), or xylo's own figures (stated as estimates).
 struct Calibration {
     bool measured = false;
     double coreSecondsPerVoxel = 0;  ///< compute and write, per voxel, on one core
     uint64_t voxels = 0;             ///< of the calibration bake
     double seconds = 0;              ///< its wall time
     int threads = 0;                 ///< its threads
+    /// Each grid's bytes in the calibration's file per voxel of the bake (Blosc-compressed, as a
+    /// shard is written; a sparse grid's per voxel of the whole bake, not of its own).
+    std::vector<std::pair<std::string, double>> bytesPerVoxel;
+    double fileOverheadBytes = 0;  ///< the file's bytes besides its grids (header, metadata, the config)
+    /// The .vdb of `voxels` voxels: the overhead and Σ bytesPerVoxel · voxels (measured only).
+    double fileBytes(double voxels) const;
 };
 
 struct ShardPlan {

@@ -98,6 +98,52 @@ private:
 
 }  // namespace
 
+namespace {
+
+/// OpenVDB's archive reader as far as the grid descriptors: their offsets give each grid's size.
+class DescriptorReader final : public openvdb::io::Archive {
+public:
+    std::vector<std::pair<std::string, uint64_t>> sizes(std::istream& is) {
+        readHeader(is);
+        // Tagged as io::File::open tags its stream: the version, compression and metadata the
+        // descriptors and the file's metadata are read with.
+        auto streamMetadata = std::make_shared<openvdb::io::StreamMetadata>();
+        streamMetadata->setSeekable(true);
+        openvdb::io::setStreamMetadataPtr(is, streamMetadata, /*transfer=*/false);
+        setFormatVersion(is);
+        setLibraryVersion(is);
+        setDataCompression(is);
+        openvdb::MetaMap meta;
+        meta.readMeta(is);
+        const int32_t count = readGridCount(is);
+        std::vector<std::pair<std::string, uint64_t>> out;
+        for (int32_t i = 0; i < count && is; ++i) {
+            openvdb::io::GridDescriptor gd;
+            gd.read(is);
+            out.emplace_back(openvdb::io::GridDescriptor::stripSuffix(gd.uniqueName()),
+                             static_cast<uint64_t>(std::max<int64_t>(0, gd.getEndPos() - gd.getGridPos())));
+            gd.seekToEnd(is);
+        }
+        return out;
+    }
+};
+
+}  // namespace
+
+std::vector<std::pair<std::string, uint64_t>> gridFileBytes(const std::string& path) {
+    initVdb();
+    std::ifstream is(path, std::ios::binary);
+    if (!is) throw RuntimeError(path + ": cannot read");
+    try {
+        DescriptorReader reader;
+        auto out = reader.sizes(is);
+        if (!is) throw RuntimeError(path + ": cannot read its grid descriptors");
+        return out;
+    } catch (const openvdb::Exception& e) {
+        throw RuntimeError(path + ": cannot read its grid descriptors: " + e.what());
+    }
+}
+
 struct VdbStreamWriter::Impl {
     explicit Impl(const std::string& path) : file(path) {}
     AtomicFile file;

@@ -55,6 +55,11 @@ private:
 /// is handled as any failed write, catches the rest).
 inline double vdbFileEstimate(double gridBytes) { return 0.5 * gridBytes; }
 
+/// The bytes each grid takes in a .vdb xylo wrote itself (a calibration bake): from the grid
+/// descriptors' offsets, in file order, by name. Not for files from elsewhere (verifyVdb and
+/// readVdb read those). Throws RuntimeError naming the path when it cannot be read.
+std::vector<std::pair<std::string, uint64_t>> gridFileBytes(const std::string& path);
+
 /// What a check of a .vdb found.
 struct VdbCheck {
     enum Verdict { Verified, Unverifiable, Damaged, Unreadable } verdict = Unreadable;
