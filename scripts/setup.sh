@@ -7,4 +7,4 @@ bash scripts/deps.sh
 bash scripts/build.sh
 mkdir -p out
 ./build/tools/xylo bake configs/default.toml -o out/default.vdb
-./build/tools/xylo info out/default.vdb | head -n 40
+./build/tools/xylo info --brief out/default.vdb

@@ -13,10 +13,12 @@ Runner addInfo(CLI::App& app) {
     auto* cmd = app.add_subcommand("info", "Describe a .vdb: grids, types, active voxels, bounds (mm), ranges, metadata");
     auto path = std::make_shared<std::string>();
     auto json = std::make_shared<bool>(false);
+    auto brief = std::make_shared<bool>(false);
     cmd->add_option("FILE", *path, "a .vdb file, or a plan's manifest (.json: the plan and which shards are there)")
         ->required();
     cmd->add_flag("--json", *json, "print JSON instead of text");
-    return [path, json] {
+    cmd->add_flag("--brief", *brief, "a line per grid and the metadata, without the resolved config");
+    return [path, json, brief] {
         if (isManifestPath(*path)) {
             // A manifest: the plan, and each shard's file as it stands (present and its size, or
             // missing; `xylo verify MANIFEST` checks them).
@@ -40,7 +42,7 @@ Runner addInfo(CLI::App& app) {
         }
         const FileSummary s = summarizeVdb(*path);
         if (*json) std::cout << summaryToJson(s).dump(2) << "\n";
-        else std::cout << formatSummary(s);
+        else std::cout << formatSummary(s, *brief);
         return 0;
     };
 }

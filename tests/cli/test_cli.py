@@ -1144,6 +1144,21 @@ class Help(XyloTestCase):
             self.assertIn(expected, bake)
 
 
+class InfoBrief(XyloTestCase):
+    def test_a_line_per_grid_and_it_ends_on_the_config_it_names(self):
+        # What scripts/setup.sh shows a newcomer: no config text, no heading left hanging.
+        path, _ = self.bake(TINY)
+        run = self.xylo("info", "--brief", path)
+        self.assertExit(run, 0)
+        lines = run.out.rstrip("\n").split("\n")
+        names = sorted(grid_names(path))
+        grid_lines = [l for l in lines if re.match(r"  [a-z]+ +(float|vec3s), \d+ voxels of ", l)]
+        self.assertEqual(sorted(l.split()[0] for l in grid_lines), names)
+        self.assertRegex(lines[-1], r"^  xylo:config: the resolved config it was baked from \(\d+ lines; xylo info ")
+        self.assertNotIn("[rings]", run.out)
+        self.assertIn("integrity: verified", lines[1])
+
+
 class ConfigSourcesEverywhere(XyloTestCase):
     """Every command that takes a config takes the same sources: a preset alone (--species), as
     `xylo bake` does, over the default's log — and --set on top of it."""

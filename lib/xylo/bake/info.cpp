@@ -82,11 +82,35 @@ FileSummary summarizeVdb(const std::string& path) {
     return f;
 }
 
-std::string formatSummary(const FileSummary& f) {
+std::string formatSummary(const FileSummary& f, bool brief) {
     std::ostringstream os;
     os.setf(std::ios::fixed);
     os << f.path << ": " << f.grids.size() << " grids, " << f.fileBytes << " bytes, world units " << f.units << "\n";
     os << "  integrity: " << f.integrity << " (" << f.integrityNote << ")\n";
+    if (brief) {
+        size_t width = 0;
+        for (const GridSummary& g : f.grids) width = std::max(width, g.name.size());
+        for (const GridSummary& g : f.grids) {
+            os.precision(3);
+            os << "  " << g.name << std::string(width + 2 - g.name.size(), ' ') << g.type << ", " << g.activeVoxels
+               << " voxels of " << g.voxelSizeMm << " mm, range";
+            for (size_t c = 0; c < g.minValue.size(); ++c) os << " [" << g.minValue[c] << ", " << g.maxValue[c] << "]";
+            os << "\n";
+        }
+        size_t configLines = 0;
+        for (const auto& [k, v] : f.metadata) {
+            if (k == "xylo:config") {
+                configLines = static_cast<size_t>(std::count(v.begin(), v.end(), '\n')) + 1;
+                continue;
+            }
+            if (k == "xylo:content_hash" || k == "xylo:file_digest") continue;  // the integrity line says it
+            os << "  " << k << " = " << v << "\n";
+        }
+        if (configLines)
+            os << "  xylo:config: the resolved config it was baked from (" << configLines << " lines; xylo info "
+               << f.path << " prints it)\n";
+        return os.str();
+    }
     for (const GridSummary& g : f.grids) {
         os.precision(4);
         os << "  " << g.name << "  " << g.type << (g.half ? " (saved as half)" : "") << ", class " << g.gridClass;

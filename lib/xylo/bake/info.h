@@ -30,7 +30,9 @@ struct FileSummary {
 
 /// Reads a .vdb and summarises it; throws InputError for a bad file.
 FileSummary summarizeVdb(const std::string& path);
-std::string formatSummary(const FileSummary& summary);
+/// The summary as text. `brief`: a line per grid and the metadata without the config (which it
+/// names, with how to see it): what a newcomer's first look needs, ending where it should.
+std::string formatSummary(const FileSummary& summary, bool brief = false);
 nlohmann::json summaryToJson(const FileSummary& summary);
 
 }  // namespace xylo
