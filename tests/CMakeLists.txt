@@ -86,7 +86,8 @@ add_test(NAME docs COMMAND ${XYLO_SYSTEM_PYTHON} -m unittest -v test_docs
 add_test(NAME slurm COMMAND ${XYLO_SYSTEM_PYTHON} -m unittest -v test_slurm
          WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 math(EXPR XYLO_SLURM_TIMEOUT "300 * ${XYLO_TIME_SCALE}")
-set_tests_properties(slurm PROPERTIES ENVIRONMENT "${XYLO_TEST_ENV}" TIMEOUT ${XYLO_SLURM_TIMEOUT} COST 30)
+set_tests_properties(slurm PROPERTIES ENVIRONMENT "${XYLO_TEST_ENV}" TIMEOUT ${XYLO_SLURM_TIMEOUT} COST 30
+                     RESOURCE_LOCK slurm)
 
 add_executable(xylo_slice_tests test_slice.cpp)
 target_link_libraries(xylo_slice_tests PRIVATE xylo_slice xylo_image GTest::gtest_main)
