@@ -34,7 +34,8 @@ target_link_libraries(xylo_bake_tests PRIVATE xylo_bake GTest::gtest_main)
 # The shard tests' damaged file goes through xylo's child reader: the xylo of the same build (not
 # a dependency, so that the quick sanitizer run builds the tests without the whole program; it
 # leaves that test out).
-target_compile_definitions(xylo_bake_tests PRIVATE XYLO_BIN="$<TARGET_FILE:xylo>")
+target_compile_definitions(xylo_bake_tests PRIVATE XYLO_BIN="$<TARGET_FILE:xylo>"
+                                                   XYLO_MANIFEST_CORPUS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/manifest")
 gtest_discover_tests(xylo_bake_tests DISCOVERY_TIMEOUT 60)
 
 # Image files and LIC; giflib (to read GIFs back), OpenEXR (to write a HALF file) and TBB

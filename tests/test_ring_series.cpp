@@ -224,6 +224,12 @@ TEST(RingSeries, EarlywoodAndLatewoodAsAPairOrAsSuffixedCores) {
     EXPECT_THAT(suffixed.description, HasSubstr("earlywood and latewood"));
     // The first core when none is named: the series, not one of its parts.
     EXPECT_EQ(selectRingSeries(readRingWidths(kData + "suffixes.rwl"), "").widthsMm.size(), 5u);
+    // The mean of a file of parts alone: the chronology of each ID's EW + LW (one here).
+    const RingSeries mean = selectRingSeries(readRingWidths(kData + "suffixes.rwl"), "mean");
+    ASSERT_EQ(mean.widthsMm.size(), 5u);
+    EXPECT_DOUBLE_EQ(mean.widthsMm[4], 1.30 + 1.70);
+    EXPECT_THAT(mean.description, HasSubstr("the mean of 1 core, 2000–2004 (5 rings"));
+    EXPECT_THAT(mean.description, HasSubstr("1 core a year, over the 5 years at least 1 core covers"));
 }
 
 TEST(RingSeries, CsvAsTreeRingToolsExportIt) {

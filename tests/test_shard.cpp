@@ -195,6 +195,39 @@ TEST(Shards, PlansKeepTheMemoryLimit) {
 
 // A manifest whose boxes were edited is refused (its plan id no longer matches); a missing
 // shard, a damaged one and another plan's are named by the merge, which writes nothing.
+// fuzz_manifest's seeds and findings, replayed by the normal suite: each reads into a plan or is
+// refused with an InputError (a manifest whose "format" was false threw json's type_error, which
+// nothing caught: terminate).
+TEST(Shards, EveryManifestSeedGivesAPlanOrARefusal) {
+    int refused = 0, read = 0;
+    for (const auto& entry : std::filesystem::directory_iterator(XYLO_MANIFEST_CORPUS_DIR)) {
+        try {
+            const ShardPlan p = readManifest(entry.path().string());
+            EXPECT_FALSE(p.shards.empty()) << entry.path();
+            ++read;
+        } catch (const InputError&) {
+            ++refused;
+        }
+    }
+    EXPECT_GE(read, 2);  // the two seeds
+    EXPECT_GE(refused, 1);
+    const TempDir dir("manifest-types");
+    for (const char* text : {R"({"format": false, "version": 1})", R"({"format": "xylo-shard-manifest", "version": "1"})",
+                             R"({"format": "xylo-shard-manifest", "version": 1.5})", R"([1, 2])"}) {
+        const std::string path = dir / "m.json";
+        std::ofstream(path) << text;
+        try {
+            (void)readManifest(path);
+            ADD_FAILURE() << text << ": read";
+        } catch (const InputError& e) {
+            const std::string m = e.what();
+            EXPECT_TRUE(m.find("not a manifest of xylo plan") != std::string::npos ||
+                        m.find("manifest key version: expected 1") != std::string::npos)
+                << text << ": " << m;
+        }
+    }
+}
+
 TEST(Shards, ManifestAndShardsAreChecked) {
     setVdbCheckExecutable(XYLO_BIN);  // damaged files are read by xylo's child reader
     const LogConfig config = defaultLog();

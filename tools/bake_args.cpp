@@ -37,7 +37,7 @@ ResolvedBake resolveBake(const BakeConfigArgs& a) {
     const WorldUnits units = parseWorldUnits(a.units);
     const WorldUp up = parseWorldUp(a.up);
 
-    ResolvedBake r{loadConfig(sources), {}};
+    ResolvedBake r{loadConfig(sources), {}, {}};
     for (const std::string& w : r.loaded.warnings) std::cerr << "xylo: warning: " << w << "\n";
     r.options = bakeOptionsFrom(r.loaded.config);
     r.options.units = units;

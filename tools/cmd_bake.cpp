@@ -58,6 +58,8 @@ int runBake(const BakeArgs& a) {
     BakeOptions options;
     std::string sourceName, output = a.output;
     std::vector<OmittedGrid> omitted;
+    bool makeShardFolder = false;  // a manifest's shard into its own file: the plan's shard folder
+    double plannedDiskBytes = -1;  // a manifest's shard: the disk its plan measured
     if (!a.manifest.empty()) {
         if (a.cfg->anyGiven())
             throw InputError("--manifest: the manifest fixes the config and its options (CONFIG, --set, --voxel, …); "
@@ -81,9 +83,9 @@ int runBake(const BakeArgs& a) {
             }
             if (c.status != ShardCheck::Missing)
                 std::cerr << "xylo: " << output << ": " << c.message << "; baking it again\n";
-            std::error_code ec;
-            std::filesystem::create_directories(std::filesystem::path(output).parent_path(), ec);
+            makeShardFolder = true;  // once the refusals below are past
         }
+        plannedDiskBytes = plan.shards[static_cast<size_t>(shard)].diskBytes;
         config = plan.config;
         options = shardOptions(plan, shard);
         sourceName = a.manifest;
@@ -119,7 +121,7 @@ int runBake(const BakeArgs& a) {
     // What the summary says besides the counts: the measured rings grown, the grids left out.
     std::vector<std::string> notes;
     if (!config.rings.seriesSource.empty()) notes.push_back("rings: " + config.rings.seriesSource);
-    for (const OmittedGrid& g : omitted) notes.push_back("left out the " + g.name + " grid: " + g.reason);
+    for (const OmittedGrid& g : omitted) notes.push_back(omittedGridNote(g));
 
     if (a.dryRun) {
         std::cout << "# resolved config (" << sourceName << ")\n" << toToml(config) << "\n\n";
@@ -134,8 +136,13 @@ int runBake(const BakeArgs& a) {
     if (output.empty()) throw InputError("bake: expected -o OUT.vdb (or --dry-run)");
     requireExtension(output, ".vdb", "-o", "an OpenVDB file (--nanovdb adds the .nvdb)");
     requireMemory(est, options, available);
+    if (makeShardFolder) {
+        std::error_code ec;
+        std::filesystem::create_directories(std::filesystem::path(output).parent_path(), ec);
+    }
     checkWritable(output);
-    if (vdbFileEstimate(est.gridBytes) > 64e6) requireDiskSpace(output, vdbFileEstimate(est.gridBytes));
+    const double disk = plannedDiskBytes >= 0 ? plannedDiskBytes : vdbFileEstimate(est.gridBytes);
+    if (disk > 64e6) requireDiskSpace(output, disk);
     if (!a.report.empty()) checkWritable(a.report);
     // --nanovdb: OUT.nvdb beside OUT.vdb.
     const std::string nanoPath = a.nanovdb ? nanoVdbPathFor(output) : "";

@@ -91,8 +91,9 @@ int runCut(const CutArgs& a) {
     const LoadedConfig loaded = loadConfig(sources);
     for (const std::string& w : loaded.warnings) std::cerr << "xylo: warning: " << w << "\n";
     BakeOptions bo = bakeOptionsFrom(loaded.config);
+    bo.regionMm.reset();  // parts come from anywhere in the log, whatever bake.region_mm says
     for (const OmittedGrid& g : omitEmptyGrids(loaded.config, bo))
-        if (!a.quiet) std::cout << "left out the " << g.name << " grid: " << g.reason << "\n";
+        if (!a.quiet) std::cout << omittedGridNote(g) << "\n";
     o.bake.voxelMm = bo.voxelMm;
     o.bake.grids = bo.grids;
     o.bake.half = bo.half;

@@ -88,10 +88,12 @@ int runFit(const FitArgs& a) {
     o.outlierSigma = a.outlierSigma;
     const FitReport r = fitProfile(profile, o);
 
-    // Written once the fit stands: a fit refused (too few points, a flat profile) writes nothing.
+    // Written once the fit stands and its fragment is one a config accepts (fitToToml refuses a
+    // value out of a key's range): a refusal writes nothing.
+    const std::string fragment = fitToToml(r, profile, a.image.empty() ? "" : method);
     if (!a.saveProfile.empty())
         writeProfileCsv(a.saveProfile, profile, "measured by xylo fit in " + a.image + " (" + method + ")");
-    if (!a.output.empty()) writeFitToml(a.output, r, profile, a.image.empty() ? "" : method);
+    if (!a.output.empty()) writeFileAtomic(a.output, fragment);
     if (!a.plot.empty()) writeFitPlot(a.plot, fitPlot(r, profile, method));
     if (!a.quiet) {
         if (!a.image.empty())

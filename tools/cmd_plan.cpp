@@ -83,7 +83,7 @@ int runPlan(const PlanArgs& a) {
     if (a.json) std::cout << manifestJson(plan).dump(2) << "\n";
     else std::cout << formatPlan(plan);
     if (!a.json)
-        for (const OmittedGrid& g : r.omitted) std::cout << "left out the " << g.name << " grid: " << g.reason << "\n";
+        for (const OmittedGrid& g : r.omitted) std::cout << omittedGridNote(g) << "\n";
     if (!a.output.empty()) {
         writeManifest(a.output, plan);
         if (!a.json) std::cout << "wrote " << a.output << "\n";

@@ -148,6 +148,9 @@ int runSlice(const SliceArgs& a) {
     const char* shadedGrids = a.grey ? "the fiber and reflectance grids" : "the fiber and color grids";
     if (!a.png.empty()) missing("--png", SliceChannel::shaded(), shadedGrids);
     if (sweepSteps > 0) missing("--sweep", SliceChannel::shaded(), shadedGrids);
+    if (sweepSteps > 0 && (plane.widthPx > 65535 || plane.heightPx > 65535))
+        throw InputError("--sweep: a GIF is at most 65535 pixels a side; the plane is " + std::to_string(plane.widthPx) +
+                         " × " + std::to_string(plane.heightPx) + " px (a smaller --px or --size)");
     if (!a.lic.empty()) missing("--lic", SliceChannel::flow(), "the fiber grid");
 
     o.interrupt = installInterruptHandler();

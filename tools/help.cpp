@@ -13,7 +13,8 @@ namespace {
 /// in that command. An option not listed keeps a name made from its own (--foo-bar FOO_BAR).
 const std::map<std::string, std::string>& metavars() {
     static const std::map<std::string, std::string> m = {
-        {"output", "FILE"}, {"cut/output", "DIR"}, {"voxel", "MM"}, {"region", "X0,Y0,Z0,X1,Y1,Z1"},
+        {"output", "FILE"}, {"bake/output", "FILE.vdb"}, {"slice/output", "FILE.exr"}, {"fit/output", "FILE.toml"},
+        {"plan/output", "FILE.json"}, {"merge/output", "FILE.vdb"}, {"convert/output", "FILE.nvdb"}, {"cut/output", "DIR"}, {"voxel", "MM"}, {"region", "X0,Y0,Z0,X1,Y1,Z1"},
         {"grids", "LIST"}, {"set", "KEY=VALUE"}, {"patch", "FILE.toml"}, {"species", "NAME"}, {"seed", "N"},
         {"threads", "N"}, {"units", "m|mm"}, {"up", "y|z"}, {"slice/up", "UX,UY,UZ"}, {"report", "FILE.json"},
         {"shard", "K/N|K"}, {"manifest", "FILE.json"},
@@ -21,14 +22,14 @@ const std::map<std::string, std::string>& metavars() {
         {"png", "FILE.png"}, {"lic", "FILE.png"}, {"preset", "end|radial|tangential|rift"}, {"slice/height", "MM"},
         {"slice/azimuth", "DEG"}, {"distance", "MM"}, {"angle", "DEG"}, {"origin", "X,Y,Z"}, {"normal", "NX,NY,NZ"},
         {"size", "W,H"}, {"px", "N"}, {"spp", "N"}, {"channels", "LIST"}, {"light", "DEG|X,Y,Z"}, {"view", "X,Y,Z"},
-        {"kd", "WEIGHT"}, {"ks", "WEIGHT"}, {"shininess", "N"}, {"slice/model", "phong|marschner"}, {"eta", "N"},
+        {"kd", "WEIGHT"}, {"ks", "WEIGHT"}, {"shininess", "EXPONENT"}, {"slice/model", "phong|marschner"}, {"eta", "INDEX"},
         {"fiber-weight", "WEIGHT"}, {"fiber-width", "DEG"}, {"sweep", "FROM,TO,STEPS"}, {"delay", "N"},
         {"lic-length", "PX"},
         // cut
         {"mesh", "FILE"}, {"mesh-units", "mm|cm|m|in"}, {"scale", "MM"}, {"rebuild-voxel", "MM"}, {"part", "NAME"},
         {"sawing", "flat|quarter|rift"}, {"pith-distance", "MM"}, {"cut/height", "MM"}, {"cut/azimuth", "DEG"},
         {"place", "X,Y,Z,RX,RY,RZ"}, {"cutlist", "FILE.toml"}, {"kerf", "MM"}, {"layout", "FILE.png|FILE.svg"},
-        {"outputs", "LIST"}, {"texels-per-mm", "N"}, {"tet-size", "MM"}, {"tet-quality", "RATIO"},
+        {"outputs", "LIST"}, {"texels-per-mm", "PER_MM"}, {"tet-size", "MM"}, {"tet-quality", "RATIO"},
         // fit
         {"image", "FILE"}, {"fit/model", "spiral|wavy|wavy+spiral|interlocked|auto"}, {"plot", "FILE.png|FILE.svg"},
         {"loss", "huber|cauchy|none"}, {"outlier-sigma", "SIGMA"}, {"ring-width", "MM"}, {"pixel-mm", "MM"},
@@ -46,9 +47,9 @@ const std::map<std::string, std::string>& metavars() {
 void tidy(CLI::App& cmd, const std::string& command) {
     for (CLI::Option* opt : cmd.get_options()) {
         if (opt->get_expected_max() == 0) continue;  // a flag
-        if (opt->get_positional() && opt->get_lnames().empty()) {
-            opt->type_name("");  // its name says it (CONFIG, SOURCE, FILE)
-            continue;
+        if (opt->get_lnames().empty()) {
+            if (opt->get_positional()) opt->type_name("");  // its name says it (CONFIG, SOURCE, FILE)
+            continue;  // (a short name alone keeps CLI11's)
         }
         const std::string& name = opt->get_lnames()[0];
         std::string value;
@@ -70,9 +71,13 @@ void tidyHelp(CLI::App& app) {
         "usage (the message names the file, line, key or option and what was expected); 130 interrupted "
         "(Ctrl-C, SIGTERM: nothing half-written is left).";
     app.footer(exits + "\nRun xylo COMMAND --help for a command's options; README.md and docs/ for the rest.");
+    // verify's own: its exit code is its verdict.
+    const std::string verifyExits =
+        "Exit codes: 0 every file verified; 1 some unverifiable (no content hash: another tool wrote them) or a "
+        "runtime failure; 2 any damaged or unreadable, a manifest's shard missing or another plan's, or bad usage.";
     for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
         tidy(*sub, sub->get_name());
-        sub->footer(exits);
+        sub->footer(sub->get_name() == "verify" ? verifyExits : exits);
     }
 }
 

@@ -1132,16 +1132,21 @@ class Help(XyloTestCase):
         for c in self.COMMANDS:
             run = self.xylo(c, "--help")
             self.assertExit(run, 0, [c, "--help"])
-            self.assertIn("Exit codes: 0 done; 1 a runtime failure", run.out, c)
-            self.assertIn("130 interrupted", run.out, c)
+            if c == "verify":  # its exit code is its verdict
+                self.assertIn("Exit codes: 0 every file verified; 1 some unverifiable", run.out)
+            else:
+                self.assertIn("Exit codes: 0 done; 1 a runtime failure", run.out, c)
+                self.assertIn("130 interrupted", run.out, c)
             for line in run.out.splitlines():
                 if not line.startswith("  ") or not line.strip():
                     continue
                 spec = re.split(r"\s{2,}", line.strip())[0]  # the option and its value, before the help
                 self.assertNotRegex(spec, r"\b(TEXT|INT|UINT|FLOAT|NUMBER|BOOLEAN)\b|:[A-Z{]", f"xylo {c} --help: {line}")
         bake = self.xylo("bake", "--help").out
-        for expected in ("--voxel MM", "--region X0,Y0,Z0,X1,Y1,Z1", "--seed N", "--threads N", "--units m|mm"):
+        for expected in ("--voxel MM", "--region X0,Y0,Z0,X1,Y1,Z1", "--seed N", "--threads N", "--units m|mm",
+                         "-o,--output FILE.vdb"):
             self.assertIn(expected, bake)
+        self.assertIn("--up UX,UY,UZ", self.xylo("slice", "--help").out)  # a name meaning another thing there
 
 
 class InfoBrief(XyloTestCase):

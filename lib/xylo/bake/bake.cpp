@@ -58,15 +58,22 @@ std::vector<OmittedGrid> omitEmptyGrids(const LogConfig& config, BakeOptions& op
     const Attribute& knot = attribute("knot");
     const auto it = std::find(options.grids.begin(), options.grids.end(), &knot);
     if (it == options.grids.end()) return out;
-    const WoodField field(config, options.regionMm);
+    // The rings, the knots and the bark are what decide it: a field without the vessel and ray
+    // tables (built before any memory check, so kept small).
+    LogConfig bare = config;
+    bare.vessels = VesselParams{};
+    bare.rays = RayParams{};
+    const WoodField field(bare, options.regionMm);
     if (!knotsInLog(field, options.regionMm).empty()) return out;
     options.grids.erase(it);
     const size_t placed = field.knots()->index().branches().size();
     out.push_back({"knot", "no branch's knot comes into the " + std::string(options.regionMm ? "region" : "log") + " (" +
                                std::to_string(placed) + " branch" + (placed == 1 ? "" : "es") +
-                               " placed near it; xylo knots lists them)"});
+                               " placed near it, none reaching it)"});
     return out;
 }
+
+std::string omittedGridNote(const OmittedGrid& g) { return "left out the " + g.name + " grid: " + g.reason; }
 
 openvdb::math::Transform::Ptr bakeTransform(double voxelMm, WorldUnits units, WorldUp up) {
     const double size = voxelMm / mmPerUnit(units);

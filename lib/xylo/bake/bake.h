@@ -64,6 +64,8 @@ struct OmittedGrid {
 /// effect is off: `knot` when no branch's knot comes into the log (or options.regionMm).
 /// Grids named in bake.grids (or --grids) stay, empty or not. Returns what it left out.
 std::vector<OmittedGrid> omitEmptyGrids(const LogConfig& config, BakeOptions& options);
+/// "left out the knot grid: REASON", as the commands' summaries say it.
+std::string omittedGridNote(const OmittedGrid& grid);
 
 /// The index-space box of the voxels a bake makes: log bounds ∩ region, voxel centres inside.
 /// Empty (min > max) when the region misses the log.

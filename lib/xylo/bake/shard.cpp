@@ -383,9 +383,12 @@ ShardPlan readManifest(const std::string& path) {
         }
         return openvdb::CoordBBox(openvdb::Coord(c[0], c[1], c[2]), openvdb::Coord(c[3], c[4], c[5]));
     };
-    if (!j.is_object() || j.value("format", "") != kManifestFormat)
+    // (json's value() and get() throw on another type: the format is checked as what it is.)
+    const auto format = j.is_object() ? j.find("format") : j.end();
+    if (!j.is_object() || format == j.end() || !format->is_string() || format->get<std::string>() != kManifestFormat)
         throw InputError(path + ": not a manifest of xylo plan (expected \"format\": \"" + kManifestFormat + "\")");
-    if (need(j, "version", "").get<int>() != kManifestVersion)
+    const nlohmann::json& version = need(j, "version", "");
+    if (!version.is_number_integer() || version.get<int64_t>() != kManifestVersion)
         throw fail("version", "expected " + std::to_string(kManifestVersion));
     ShardPlan p;
     try {
@@ -630,7 +633,9 @@ SlurmFiles writeSlurmScripts(const std::string& dirIn, const std::string& manife
                              const std::string& partition) {
     std::error_code ec;
     fs::create_directories(dirIn, ec);
-    if (ec) throw InputError(dirIn + ": cannot make the folder: " + ec.message());
+    // A runtime failure: the command checked the folder (checkFolderWritable) before it wrote the
+    // manifest, so what fails here is the moment's (a full disk, a quota, a race).
+    if (ec) throw RuntimeError(dirIn + ": cannot make the folder: " + ec.message());
     const std::string dir = fs::absolute(dirIn).lexically_normal().string();
     const std::string manifest = fs::absolute(manifestPathIn).lexically_normal().string();
     const std::string mergeOutput = mergeOutputIn.empty() ? "" : fs::absolute(mergeOutputIn).lexically_normal().string();
@@ -794,7 +799,7 @@ std::string formatPlan(const ShardPlan& p, const std::vector<std::string>& statu
                 }
         o << "  disk:        measured here: " << formatDecimals(perVoxel, 1) << " bytes per voxel (" << each << ")\n";
     } else {
-        o << "  disk:        an estimate (half the grids' memory), not measured\n";
+        o << "  disk:        an estimate (0.6 of the grids' memory), not measured\n";
     }
     if (p.calibration.measured)
         o << "  time:        measured here: " << formatSignificant(p.calibration.coreSecondsPerVoxel * 1e6, 3)

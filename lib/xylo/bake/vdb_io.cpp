@@ -103,11 +103,12 @@ namespace {
 /// OpenVDB's archive reader as far as the grid descriptors: their offsets give each grid's size.
 class DescriptorReader final : public openvdb::io::Archive {
 public:
-    std::vector<std::pair<std::string, uint64_t>> sizes(std::istream& is) {
+    /// `streamMetadata` must outlive `is` (the stream keeps a pointer to it).
+    std::vector<std::pair<std::string, uint64_t>> sizes(std::istream& is, openvdb::io::StreamMetadata::Ptr streamMetadata) {
         readHeader(is);
+        if (!inputHasGridOffsets()) throw RuntimeError("the file has no grid offsets (an old format)");
         // Tagged as io::File::open tags its stream: the version, compression and metadata the
         // descriptors and the file's metadata are read with.
-        auto streamMetadata = std::make_shared<openvdb::io::StreamMetadata>();
         streamMetadata->setSeekable(true);
         openvdb::io::setStreamMetadataPtr(is, streamMetadata, /*transfer=*/false);
         setFormatVersion(is);
@@ -132,16 +133,20 @@ public:
 
 std::vector<std::pair<std::string, uint64_t>> gridFileBytes(const std::string& path) {
     initVdb();
+    const auto streamMetadata = std::make_shared<openvdb::io::StreamMetadata>();
     std::ifstream is(path, std::ios::binary);
     if (!is) throw RuntimeError(path + ": cannot read");
+    std::vector<std::pair<std::string, uint64_t>> out;
     try {
         DescriptorReader reader;
-        auto out = reader.sizes(is);
-        if (!is) throw RuntimeError(path + ": cannot read its grid descriptors");
-        return out;
+        out = reader.sizes(is, streamMetadata);
     } catch (const openvdb::Exception& e) {
         throw RuntimeError(path + ": cannot read its grid descriptors: " + e.what());
+    } catch (const RuntimeError& e) {
+        throw RuntimeError(path + ": cannot read its grid descriptors: " + e.what());
     }
+    if (!is) throw RuntimeError(path + ": cannot read its grid descriptors (the file ends early)");
+    return out;
 }
 
 struct VdbStreamWriter::Impl {

@@ -50,10 +50,11 @@ private:
     std::string mContentHash;
 };
 
-/// The expected size of a .vdb holding `gridBytes` of grids in memory: half of it (xylo's
-/// Blosc-compressed bakes come to 0.6 of their grids' memory; the file system's refusal, which
-/// is handled as any failed write, catches the rest).
-inline double vdbFileEstimate(double gridBytes) { return 0.5 * gridBytes; }
+/// The expected size of a .vdb holding `gridBytes` of grids in memory, when nothing better is
+/// known: 0.6 of it (the default config's Blosc-compressed bakes come to 0.57–0.61 of their grids'
+/// memory, finer bakes less; xylo plan measures it instead on a calibration bake). The file
+/// system's refusal, handled as any failed write, catches what it misses.
+inline double vdbFileEstimate(double gridBytes) { return 0.6 * gridBytes; }
 
 /// The bytes each grid takes in a .vdb xylo wrote itself (a calibration bake): from the grid
 /// descriptors' offsets, in file order, by name. Not for files from elsewhere (verifyVdb and

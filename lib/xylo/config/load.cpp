@@ -3,7 +3,6 @@
 #include "xylo/config/load.h"
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -160,9 +159,7 @@ struct Schema {
     void readMeasuredRings(RingsParams& p) {
         const auto series = r.string("rings.series");
         const auto id = r.string("rings.series_id");
-        std::string idLower = id.value_or("");
-        for (char& ch : idLower) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-        const bool mean = idLower == "mean";
+        const bool mean = id && isMeanSeriesId(*id);
         const int minCores = static_cast<int>(r.integer("rings.series_min_cores", 0, 1, 1000000));
         if (r.has("rings.series_min_cores") && !mean)
             r.error("rings.series_min_cores", "is for series_id = \"mean\" (the years at least that many cores cover)");

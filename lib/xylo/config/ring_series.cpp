@@ -367,9 +367,12 @@ Chronology chronologyOf(const std::vector<const RingCore*>& cores, int minCores)
     return m;
 }
 
-/// The mean of the cores year by year over every year any of them covers (earlywood and
-/// latewood parts, looked up by year within the chronology's run).
+/// The mean of the cores year by year over the longest run of years some core covers (the
+/// earlywood and latewood parts, looked up by year within the total's run).
 Years meanOf(const std::vector<const RingCore*>& cores) { return chronologyOf(cores, 1).years; }
+
+/// "1 core", "3 cores".
+std::string plural(int n, const char* noun) { return std::to_string(n) + " " + noun + (n == 1 ? "" : "s"); }
 
 std::string yearRanges(const std::vector<int>& years) {
     std::string s;
@@ -394,10 +397,12 @@ RingWidthFile readRingWidths(const std::string& path) {
     return ext == ".csv" ? readCsv(path, lines) : readTucson(path, lines);
 }
 
+bool isMeanSeriesId(const std::string& id) { return lower(id) == "mean"; }
+
 RingSeries selectRingSeries(const RingWidthFile& total, const std::string& id, const RingWidthFile* earlywood,
                             const RingWidthFile* latewood, int minCores) {
     RingSeries s;
-    const bool mean = lower(id) == "mean";
+    const bool mean = isMeanSeriesId(id);
     std::string name = id;
     if (name.empty())
         for (const RingCore& c : total.cores)
@@ -431,12 +436,34 @@ RingSeries selectRingSeries(const RingWidthFile& total, const std::string& id, c
 
     Years widths;
     Chronology chronology;
+    std::vector<RingCore> sums;  // a file of earlywood and latewood cores alone: each ID's total
     if (mean) {
         std::vector<const RingCore*> cores;
         for (const RingCore& c : total.cores)
             if (!isPart(c.id)) cores.push_back(&c);
+        if (cores.empty()) {
+            for (const RingCore& e : total.cores) {
+                if (!isPart(e.id) || lower(e.id).substr(e.id.size() - 2) != "ew") continue;
+                const std::string base = e.id.substr(0, e.id.size() - 2);
+                const RingCore* l = nullptr;
+                for (const RingCore& c : total.cores)
+                    if (isPart(c.id) && lower(c.id) == lower(base) + "lw") l = &c;
+                if (!l) continue;
+                RingCore t;
+                t.id = base;
+                t.firstYear = std::min(e.firstYear, l->firstYear);
+                const int last = std::max(e.firstYear + static_cast<int>(e.widthsMm.size()),
+                                          l->firstYear + static_cast<int>(l->widthsMm.size())) - 1;
+                for (int y = t.firstYear; y <= last; ++y)
+                    t.widthsMm.push_back(widthIn(e.firstYear, e.widthsMm, y) + widthIn(l->firstYear, l->widthsMm, y));
+                sums.push_back(std::move(t));
+            }
+            for (const RingCore& t : sums) cores.push_back(&t);
+        }
         if (!cores.empty()) {
             chronology = chronologyOf(cores, minCores);
+            if (chronology.mostCores == 0)
+                throw InputError(total.path + ": the mean of " + std::to_string(cores.size()) + " cores has no measured ring");
             if (chronology.minCores > chronology.mostCores && chronology.mostCores > 0)
                 throw InputError(total.path + ": rings.series_min_cores = " + std::to_string(minCores) +
                                  ": no year has that many cores measured (at most " +
@@ -459,10 +486,7 @@ RingSeries selectRingSeries(const RingWidthFile& total, const std::string& id, c
     size_t a = 0, b = widths.v.size();
     while (a < b && !std::isfinite(widths.v[a])) ++a;
     while (b > a && !std::isfinite(widths.v[b - 1])) --b;
-    const std::string coreName =
-        mean ? "the mean of " + std::to_string(chronology.used > 0 ? chronology.used : static_cast<int>(total.cores.size())) +
-                   " cores"
-             : "core " + name;
+    const std::string coreName = mean ? "the mean of " + plural(chronology.used, "core") : "core " + name;
     if (a == b) throw InputError(total.path + ": " + coreName + " has no measured ring");
     s.firstYear = widths.first + static_cast<int>(a);
     s.widthsMm.assign(widths.v.begin() + static_cast<long>(a), widths.v.begin() + static_cast<long>(b));
@@ -539,9 +563,10 @@ RingSeries selectRingSeries(const RingWidthFile& total, const std::string& id, c
         s.coresPerYearLo = c.coresLo;
         s.coresPerYearHi = c.coresHi;
         s.description += ": the site's chronology, the mean width of the cores measured each year, " +
-                         std::to_string(c.coresLo) + (c.coresHi > c.coresLo ? "–" + std::to_string(c.coresHi) : "") +
-                         " cores a year, over the " + std::to_string(years) + " years at least " +
-                         std::to_string(c.minCores) + " cores cover (" +
+                         (c.coresHi > c.coresLo ? std::to_string(c.coresLo) + "–" + plural(c.coresHi, "core")
+                                                : plural(c.coresHi, "core")) +
+                         " a year, over the " + plural(years, "year") + " at least " + plural(c.minCores, "core") +
+                         " cover" + (c.minCores == 1 ? "s" : "") + " (" +
                          (minCores > 0 ? "rings.series_min_cores" : "half the most any year has, " + std::to_string(c.mostCores)) +
                          ")";
         if (c.siteFirst < s.firstYear || c.siteLast > last)

@@ -48,6 +48,9 @@ struct RingSeries {
     std::vector<std::string> warnings;      ///< what was filled and how, by year
 };
 
+/// Whether a series ID asks for the site's mean ("mean", in any case).
+bool isMeanSeriesId(const std::string& id);
+
 /// Which widths: `id` a core of `total` ("" = the first), or "mean": the site's chronology, the
 /// mean width of the cores measured each year, over the longest run of years that at least
 /// `minCores` cores cover (a core covers its first to its last measured year; 0: half the most

@@ -20,8 +20,7 @@ std::vector<KnotInLog> knotsInLog(const WoodField& field, const std::optional<Bo
     // The stem's growth time at a point of the axis (+inf outside the log: no knot there).
     auto stemAge = [&](const Vec3d& p) {
         const double r = std::hypot(p.x, p.z);
-        double theta = std::atan2(p.z, p.x);
-        if (theta < 0) theta += kTwoPi;
+        const double theta = wrapTwoPi(std::atan2(p.z, p.x));
         if (p.y < 0 || p.y > length || r > field.barkRadius(theta, p.y)) return std::numeric_limits<double>::infinity();
         return rings.growthTime(r + rings.taper() * p.y, rings.angle(theta));
     };

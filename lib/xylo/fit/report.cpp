@@ -80,10 +80,6 @@ std::vector<std::string> fitSummary(const FitReport& r) {
     return lines;
 }
 
-void writeFitToml(const std::string& path, const FitReport& report, const Profile& profile, const std::string& method) {
-    writeFileAtomic(path, fitToToml(report, profile, method));
-}
-
 FitPlot fitPlot(const FitReport& r, const Profile& profile, const std::string& method) {
     FitPlot p;
     const bool byTime = r.model == FitModel::Interlocked;

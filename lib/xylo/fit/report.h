@@ -15,10 +15,6 @@ namespace xylo {
 /// when a fitted value is one a config refuses (e.g. |spiral| > 5: the units or sign are wrong).
 std::string fitToToml(const FitReport& report, const Profile& profile, const std::string& method = "");
 
-/// fitToToml written to `path` whole or not at all.
-void writeFitToml(const std::string& path, const FitReport& report, const Profile& profile,
-                  const std::string& method = "");
-
 /// A few lines describing the fit (model, parameters ± errors, RMS, points, auto's choice).
 std::vector<std::string> fitSummary(const FitReport& report);
 
