@@ -20,7 +20,8 @@ gtest_discover_tests(xylo_model_tests DISCOVERY_TIMEOUT 60)
 # .vdb integrity: hashes, verification, the child reader (xylo itself), stale temporaries.
 add_executable(xylo_integrity_tests test_integrity.cpp)
 target_link_libraries(xylo_integrity_tests PRIVATE xylo_bake GTest::gtest_main)
-target_compile_definitions(xylo_integrity_tests PRIVATE XYLO_BIN="$<TARGET_FILE:xylo>")
+target_compile_definitions(xylo_integrity_tests PRIVATE XYLO_BIN="$<TARGET_FILE:xylo>"
+                                                        XYLO_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 add_dependencies(xylo_integrity_tests xylo)
 gtest_discover_tests(xylo_integrity_tests DISCOVERY_TIMEOUT 60)
 

@@ -177,6 +177,19 @@ TEST(VerifyVdb, DamageAnywhereIsRefusedAndNamed) {
     }
 }
 
+// Found by fuzz_vdb_read (in CI): an 11.5-kB bake damaged so that OpenVDB keeps reading past the
+// file's end for 26 s before it fails (the release build; longer under ASan, where the fuzzer's
+// own SIGALRM handler kept the reader's alarm from ending it). The reader now ends by its CPU time
+// too, with SIGALRM and SIGXCPU at their default actions: at a 2-s limit it is stopped (not left
+// to fail on its own after 26 s), and the verdict says why.
+TEST(VerifyVdb, AReaderThatSpinsIsStoppedByItsTimeLimit) {
+    setVdbCheckBaseSeconds(2);
+    const VdbCheck c = verifyVdb(XYLO_TEST_DATA_DIR "/vdb/reads-past-its-end.vdb");
+    setVdbCheckBaseSeconds(10);
+    EXPECT_EQ(c.verdict, VdbCheck::Damaged) << c.message;
+    EXPECT_NE(c.message.find("the reader did not finish in 2 s"), std::string::npos) << c.message;
+}
+
 TEST(VerifyVdb, AnotherToolsFileIsUnverifiableAndReadsSafely) {
     initVdb();
     auto g = openvdb::FloatGrid::create(0.0f);

@@ -25,6 +25,9 @@ extern "C" const char* __asan_default_options() { return "max_allocation_size_mb
 extern "C" int LLVMFuzzerInitialize(int* argc, char*** argv) {
     if (*argc >= 2 && std::string((*argv)[1]) == "__check-vdb") std::exit(xylo::runVdbCheckHelper());
     xylo::setVdbCheckExecutable(std::filesystem::read_symlink("/proc/self/exe").string());
+    // Two reads per input (verifyVdb, readVdb), each of a file of at most 16 kB that a good reader
+    // takes milliseconds over: 5 s each leaves the fuzzer's 70-s timeout for real hangs.
+    xylo::setVdbCheckBaseSeconds(5);
     return 0;
 }
 

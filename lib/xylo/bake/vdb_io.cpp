@@ -227,6 +227,11 @@ const char* verdictName(VdbCheck::Verdict v) {
 
 namespace {
 
+int& vdbCheckBaseSeconds() {
+    static int seconds = 10;
+    return seconds;
+}
+
 std::string& checkExecutable() {
     static std::string path;
     return path;
@@ -364,13 +369,17 @@ public:
                     r.crash = got < 0 ? "did not answer in " + std::to_string(seconds + 30) + " s" : "ended without a report";
                     return r;
                 }
-                const auto j = nlohmann::json::parse(line, nullptr, false);
+                // (From the first brace: anything the reader's libraries wrote before it is not ours.)
+                const size_t brace = line.find('{');
+                if (brace == std::string::npos) continue;
+                const auto j = nlohmann::json::parse(line.substr(brace), nullptr, false);
                 if (j.is_discarded() || !j.is_object()) continue;
                 if (j.contains("reading") && j["reading"].is_string()) r.lastGrid = j["reading"];
                 if (j.contains("result")) r.result = j["result"], r.finished = true;
                 if (j.contains("ended")) {
                     const int sig = j.value("signal", 0), code = j.value("exit", 0);
-                    if (sig == SIGALRM || sig == SIGXCPU) r.crash = "did not finish in " + std::to_string(seconds) + " s";
+                    if (sig == SIGALRM || sig == SIGXCPU || sig == SIGKILL)  // SIGKILL: past the hard CPU limit
+                        r.crash = "did not finish in " + std::to_string(seconds) + " s";
                     else if (sig != 0) r.crash = "crashed (" + signalName(sig) + ")";
                     else if (!r.finished) r.crash = "ended without a report (exit " + std::to_string(code) + ")";
                     if (!r.crash.empty()) r.finished = false;
@@ -485,9 +494,10 @@ ChildReport runChild(const std::string& path) {
     std::error_code ec;
     const uint64_t bytes = fs::file_size(path, ec);
     // Memory: 64 bytes per byte of file (Blosc rarely does better than 20:1 on grids) plus 2 GiB,
-    // between 4 GiB and 80 % of the machine. Time: 30 s plus 30 s per GB.
+    // between 4 GiB and 80 % of the machine. Time: 10 s plus 30 s per GB (a good file reads at
+    // the disk's speed; a damaged 11-kB one was seen to keep OpenVDB reading past its end for 26 s).
     const uint64_t limit = std::clamp<uint64_t>(64 * bytes + (2ull << 30), 4ull << 30, physicalMemory() / 10 * 8);
-    const int seconds = 30 + static_cast<int>(30.0 * static_cast<double>(bytes) / 1e9);
+    const int seconds = vdbCheckBaseSeconds() + static_cast<int>(30.0 * static_cast<double>(bytes) / 1e9);
     return helper.check(path, limit, seconds);
 }
 
@@ -583,17 +593,29 @@ VdbCheck check(const std::string& path, Parsed* keep) {
 }  // namespace
 
 void setVdbCheckExecutable(const std::string& path) { checkExecutable() = path; }
+void setVdbCheckBaseSeconds(int seconds) { vdbCheckBaseSeconds() = std::max(1, seconds); }
 
 namespace {
 
 /// One file, in a process of its own (forked by the helper).
-void reportOn(const std::string& path) {
+/// One report line on `fd`, whole (a line at a time, so that nothing can come between its parts).
+void say(int fd, const nlohmann::json& j) {
+    const std::string line = j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+    for (size_t done = 0; done < line.size();) {
+        const ssize_t n = ::write(fd, line.data() + done, line.size() - done);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) return;
+        done += static_cast<size_t>(n);
+    }
+}
+
+/// The reader's report goes to `fd`: its standard output is /dev/null by then, as OpenVDB writes
+/// warnings there ("multi-buffer trees are no longer supported", in colour, without a newline at
+/// the end), which once joined the next report line and hid it from the helper's reader.
+void reportOn(const std::string& path, int fd) {
     nlohmann::json result;
     try {
-        const Parsed p = parse(path, [](const std::string& name) {
-            std::cout << nlohmann::json{{"reading", name}}.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace)
-                      << std::endl;
-        });
+        const Parsed p = parse(path, [fd](const std::string& name) { say(fd, {{"reading", name}}); });
         const Findings f = examine(p);
         result = {{"grids", gridNames(p)},
                   {"file_hash", f.fileHash},
@@ -603,8 +625,7 @@ void reportOn(const std::string& path) {
     } catch (const std::exception& e) {
         result = {{"error", std::string(e.what())}};
     }
-    std::cout << nlohmann::json{{"result", result}}.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace)
-              << std::endl;
+    say(fd, {{"result", result}});
 }
 
 }  // namespace
@@ -634,9 +655,18 @@ int runVdbCheckHelper() {
 #endif
             const rlimit core{0, 0};
             ::setrlimit(RLIMIT_CORE, &core);
-            ::alarm(seconds);  // SIGALRM ends a reader that hangs
-            reportOn(path);
-            std::cout.flush();
+            // A reader that spins ends by its CPU time (SIGXCPU, then SIGKILL a second later: no
+            // handler can keep it), one that waits by SIGALRM. Both to their default action, whatever
+            // the host process installed (libFuzzer catches SIGALRM for its own timeouts).
+            ::signal(SIGALRM, SIG_DFL);
+            ::signal(SIGXCPU, SIG_DFL);
+            const rlimit cpu{seconds, seconds + 1};
+            ::setrlimit(RLIMIT_CPU, &cpu);
+            ::alarm(seconds);
+            const int report = ::dup(1);
+            const int null = ::open("/dev/null", O_WRONLY);
+            if (report >= 0 && null >= 0) ::dup2(null, 1);
+            reportOn(path, report >= 0 ? report : 1);
             ::_exit(0);
         }
         int status = 0;

@@ -93,6 +93,9 @@ VdbContents readVdb(const std::string& path);
 /// The executable run as the reader helper (`EXE __check-vdb`): xylo itself. Set by the tests;
 /// empty → /proc/self/exe when that is named xylo.
 void setVdbCheckExecutable(const std::string& path);
+/// The reader's time limit for a small file, in seconds (default 10; 30 s per GB more): a fuzzer,
+/// whose inputs are kilobytes, sets it lower than its own per-input timeout.
+void setVdbCheckBaseSeconds(int seconds);
 
 /// The helper's side (`xylo __check-vdb`): reads requests from standard input, one JSON object
 /// per line ({"path", "limit" bytes, "seconds"}), and for each forks a process that reads the
