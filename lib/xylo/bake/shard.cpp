@@ -179,11 +179,13 @@ std::string shardFileName(int k, int n) {
 
 }  // namespace
 
-double Calibration::fileBytes(double voxelCount) const {
+double Calibration::bytesPerVoxelTotal() const {
     double perVoxel = 0;
     for (const auto& g : bytesPerVoxel) perVoxel += g.second;
-    return fileOverheadBytes + perVoxel * voxelCount;
+    return perVoxel;
 }
+
+double Calibration::fileBytes(double voxelCount) const { return fileOverheadBytes + bytesPerVoxelTotal() * voxelCount; }
 
 ShardPlan planShards(const LogConfig& config, const BakeOptions& options, const PlanRequest& r) {
     requireVoxels(config, options);
@@ -789,15 +791,11 @@ std::string formatPlan(const ShardPlan& p, const std::vector<std::string>& statu
     o << "  in all:      disk " << formatBytes(disk) << ", " << formatSignificant(coreSeconds / 3600, 3)
       << " core-hours\n";
     if (p.calibration.measured && !p.calibration.bytesPerVoxel.empty()) {
-        double perVoxel = 0;
         std::string each;
         for (const Attribute* g : p.options.grids)  // in the file's order (a manifest's JSON sorts them)
             for (const auto& [name, bytes] : p.calibration.bytesPerVoxel)
-                if (name == g->name) {
-                    perVoxel += bytes;
-                    each += (each.empty() ? "" : ", ") + name + " " + formatDecimals(bytes, 2);
-                }
-        o << "  disk:        measured here: " << formatDecimals(perVoxel, 1) << " bytes per voxel (" << each << ")\n";
+                if (name == g->name) each += (each.empty() ? "" : ", ") + name + " " + formatDecimals(bytes, 2);
+        o << "  disk:        measured here: " << formatDecimals(p.calibration.bytesPerVoxelTotal(), 1) << " bytes per voxel (" << each << ")\n";
     } else {
         o << "  disk:        an estimate (0.6 of the grids' memory), not measured\n";
     }

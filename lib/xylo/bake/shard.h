@@ -46,7 +46,9 @@ struct Calibration {
     /// shard is written; a sparse grid's per voxel of the whole bake, not of its own).
     std::vector<std::pair<std::string, double>> bytesPerVoxel;
     double fileOverheadBytes = 0;  ///< the file's bytes besides its grids (header, metadata, the config)
-    /// The .vdb of `voxels` voxels: the overhead and Σ bytesPerVoxel · voxels (measured only).
+    /// Σ bytesPerVoxel: a voxel of every grid, in the file.
+    double bytesPerVoxelTotal() const;
+    /// The .vdb of `voxels` voxels: the overhead and bytesPerVoxelTotal() · voxels (measured only).
     double fileBytes(double voxels) const;
 };
 

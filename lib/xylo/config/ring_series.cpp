@@ -296,6 +296,14 @@ struct Years {
 
 Years yearsOf(const RingCore& c) { return Years{c.firstYear, c.widthsMm}; }
 
+/// [a, b): the indices from the first to the last measured (finite) width; a == b when none is.
+std::pair<size_t, size_t> measuredSpan(const std::vector<double>& widths) {
+    size_t a = 0, b = widths.size();
+    while (a < b && !std::isfinite(widths[a])) ++a;
+    while (b > a && !std::isfinite(widths[b - 1])) --b;
+    return {a, b};
+}
+
 /// The site's chronology: the mean of the cores' widths year by year (over those measured that
 /// year), over the longest run of years that at least `minCores` cores cover (a core covers
 /// the years from its first to its last measured ring); 0: half the most any year has, rounded
@@ -318,9 +326,7 @@ Chronology chronologyOf(const std::vector<const RingCore*>& cores, int minCores)
     };
     std::vector<Span> spans;
     for (const RingCore* c : cores) {
-        size_t a = 0, b = c->widthsMm.size();
-        while (a < b && !std::isfinite(c->widthsMm[a])) ++a;
-        while (b > a && !std::isfinite(c->widthsMm[b - 1])) --b;
+        const auto [a, b] = measuredSpan(c->widthsMm);
         if (a < b) spans.push_back({c, c->firstYear + static_cast<int>(a), c->firstYear + static_cast<int>(b) - 1});
     }
     if (spans.empty()) return m;
@@ -483,9 +489,7 @@ RingSeries selectRingSeries(const RingWidthFile& total, const std::string& id, c
         }
     }
     // The measured span: from the first to the last measured year.
-    size_t a = 0, b = widths.v.size();
-    while (a < b && !std::isfinite(widths.v[a])) ++a;
-    while (b > a && !std::isfinite(widths.v[b - 1])) --b;
+    const auto [a, b] = measuredSpan(widths.v);
     const std::string coreName = mean ? "the mean of " + plural(chronology.used, "core") : "core " + name;
     if (a == b) throw InputError(total.path + ": " + coreName + " has no measured ring");
     s.firstYear = widths.first + static_cast<int>(a);
