@@ -7,7 +7,7 @@ add_executable(fit_speed fit_speed.cpp)
 target_link_libraries(fit_speed PRIVATE xylo_fit)
 # Two outputs compared by content (grids leaf by leaf, EXR channels), bit for bit.
 add_executable(same_outputs same_outputs.cpp)
-target_link_libraries(same_outputs PRIVATE xylo_bake xylo_image)
+target_link_libraries(same_outputs PRIVATE xylo_vdb xylo_image)
 # Surface textures against slices at the same footprint, in one run.
 add_executable(texture_speed texture_speed.cpp)
 target_link_libraries(texture_speed PRIVATE xylo_cut xylo_slice ${XYLO_JEMALLOC})  # as xylo

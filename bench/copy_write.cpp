@@ -15,7 +15,7 @@
 
 #include <tbb/global_control.h>
 
-#include "xylo/bake/vdb_io.h"
+#include "xylo/vdb/vdb_io.h"
 
 int main(int argc, char** argv) {
     if (argc != 3 && argc != 4) {

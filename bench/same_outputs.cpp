@@ -13,7 +13,8 @@
 
 #include <openvdb/openvdb.h>
 
-#include "xylo/bake/vdb_io.h"
+#include "xylo/vdb/vdb_hash.h"
+#include "xylo/vdb/vdb_io.h"
 #include "xylo/core/error.h"
 #include "xylo/image/exr.h"
 
@@ -42,7 +43,11 @@ std::map<std::string, std::string> metaOf(const openvdb::MetaMap& m) {
 }
 
 void compareMeta(const std::string& where, const openvdb::MetaMap& a, const openvdb::MetaMap& b) {
-    const auto ma = metaOf(a), mb = metaOf(b);
+    auto ma = metaOf(a), mb = metaOf(b);
+    // The file digest is of the file's bytes, OpenVDB's random UUIDs included: two identical
+    // bakes' digests differ. The content hash (compared) is what says what a file holds.
+    ma.erase(kFileDigestKey);
+    mb.erase(kFileDigestKey);
     for (const auto& [k, v] : ma) {
         const auto it = mb.find(k);
         if (it == mb.end()) differ(where + ": metadata " + k + " only in A");

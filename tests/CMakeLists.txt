@@ -19,7 +19,7 @@ gtest_discover_tests(xylo_model_tests DISCOVERY_TIMEOUT 60)
 
 # .vdb integrity: hashes, verification, the child reader (xylo itself), stale temporaries.
 add_executable(xylo_integrity_tests test_integrity.cpp)
-target_link_libraries(xylo_integrity_tests PRIVATE xylo_bake GTest::gtest_main)
+target_link_libraries(xylo_integrity_tests PRIVATE xylo_bake xylo_vdb GTest::gtest_main)
 target_compile_definitions(xylo_integrity_tests PRIVATE XYLO_BIN="$<TARGET_FILE:xylo>"
                                                         XYLO_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 add_dependencies(xylo_integrity_tests xylo)
@@ -31,7 +31,7 @@ add_executable(bake_hash bake_hash.cpp)
 target_link_libraries(bake_hash PRIVATE xylo_bake)
 
 add_executable(xylo_bake_tests test_bake.cpp test_leaf_bake.cpp test_shard.cpp)
-target_link_libraries(xylo_bake_tests PRIVATE xylo_bake GTest::gtest_main)
+target_link_libraries(xylo_bake_tests PRIVATE xylo_bake xylo_shard GTest::gtest_main)
 # The shard tests' damaged file goes through xylo's child reader: the xylo of the same build (not
 # a dependency, so that the quick sanitizer run builds the tests without the whole program; it
 # leaves that test out).
@@ -83,6 +83,9 @@ set_tests_properties(reliability PROPERTIES ENVIRONMENT "${XYLO_TEST_ENV}" TIMEO
 # section and equation of docs/model.md there (git ls-files; no build needed).
 add_test(NAME docs COMMAND ${XYLO_SYSTEM_PYTHON} -m unittest -v test_docs
          WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/cli)
+# The tree is what docs/architecture.md says: each folder includes and links only what its row names.
+add_test(NAME architecture COMMAND ${XYLO_SYSTEM_PYTHON} -m unittest -v test_architecture
+         WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 # The Slurm scripts end to end on a private cluster (a shard killed once, retried, merged; skipped
 # when Slurm is not installed). Its cluster takes free ports of its own: no RUN_SERIAL.
 add_test(NAME slurm COMMAND ${XYLO_SYSTEM_PYTHON} -m unittest -v test_slurm
@@ -97,7 +100,7 @@ gtest_discover_tests(xylo_slice_tests DISCOVERY_TIMEOUT 60)
 
 # Fit plots; cairo directly, to read the PNGs back.
 add_executable(xylo_plot_tests test_plot.cpp)
-target_link_libraries(xylo_plot_tests PRIVATE xylo_fit PkgConfig::CAIRO GTest::gtest_main)
+target_link_libraries(xylo_plot_tests PRIVATE xylo_plot PkgConfig::CAIRO GTest::gtest_main)
 gtest_discover_tests(xylo_plot_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(xylo_fit_tests test_fit.cpp)
@@ -109,12 +112,10 @@ add_executable(xylo_image_profile_tests test_image_profile.cpp)
 target_link_libraries(xylo_image_profile_tests PRIVATE xylo_fit xylo_slice xylo_image GTest::gtest_main)
 gtest_discover_tests(xylo_image_profile_tests DISCOVERY_TIMEOUT 60)
 
-# Part meshes: intake (read, clean, check, repair; CGAL inside xylo_cut) and cutting.
-# The intake alone (its object library, without the rest of xylo_cut: the quick sanitizer run
-# in CI builds it so).
-add_executable(xylo_mesh_tests test_mesh_intake.cpp $<TARGET_OBJECTS:xylo_mesh_intake>)
-target_link_libraries(xylo_mesh_tests PRIVATE xylo_bake CGAL::CGAL TinyGLTF::TinyGLTF tinyobjloader::tinyobjloader
-                                              GTest::gtest_main)
+# Part meshes: intake (read, clean, check, repair: mesh/, CGAL inside) and cutting (cut/).
+# The intake alone, without cutting: the quick sanitizer run in CI builds it so.
+add_executable(xylo_mesh_tests test_mesh_intake.cpp)
+target_link_libraries(xylo_mesh_tests PRIVATE xylo_mesh GTest::gmock GTest::gtest_main)
 target_include_directories(xylo_mesh_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/fuzz)
 target_compile_definitions(xylo_mesh_tests PRIVATE XYLO_MESH_CORPUS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/mesh")
 gtest_discover_tests(xylo_mesh_tests DISCOVERY_TIMEOUT 60)

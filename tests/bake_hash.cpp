@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "xylo/bake/bake.h"
-#include "xylo/bake/vdb_hash.h"
+#include "xylo/vdb/vdb_hash.h"
 #include "xylo/config/load.h"
 
 int main(int argc, char** argv) {

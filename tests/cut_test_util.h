@@ -6,7 +6,7 @@
 #include <string>
 #include <utility>
 
-#include "xylo/cut/mesh.h"
+#include "xylo/mesh/mesh.h"
 
 namespace xylo::test {
 

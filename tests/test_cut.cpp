@@ -9,11 +9,11 @@
 
 #include "cut_test_util.h"
 #include "test_util.h"
-#include "xylo/bake/vdb_io.h"
+#include "xylo/vdb/vdb_io.h"
 #include "xylo/core/error.h"
 #include "xylo/cut/part_bake.h"
 #include "xylo/cut/placement.h"
-#include "xylo/cut/shapes.h"
+#include "xylo/mesh/shapes.h"
 #include "xylo/field/wood_field.h"
 
 namespace xylo {

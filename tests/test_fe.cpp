@@ -19,9 +19,9 @@
 #include "xylo/config/load.h"
 #include "xylo/core/error.h"
 #include "xylo/core/format.h"
-#include "xylo/cut/fe_mesh.h"
+#include "xylo/fe/fe_mesh.h"
 #include "xylo/cut/placement.h"
-#include "xylo/cut/shapes.h"
+#include "xylo/mesh/shapes.h"
 #include "xylo/field/wood_field.h"
 
 namespace xylo {
@@ -338,7 +338,7 @@ TEST(FeFrames, VtuReadsBackWithMeshioAndInpHasItsSections) {
     FeOptions o;
     o.tet.tetSizeMm = 5;
     const FeFiles files =
-        writeFeMesh(field, part, placed, config, o, dir.file("rail.vtu"), dir.file("rail.inp"));
+        writeFeMesh(field, part, placed.placement, config, o, dir.file("rail.vtu"), dir.file("rail.inp"));
     ASSERT_GT(files.elements, 100u);
     EXPECT_NEAR(files.volumeMm3, 20.0 * 80 * 15, 1e-9 * 20 * 80 * 15);
     EXPECT_GT(files.nodes, files.corners);  // C3D10's midpoints
@@ -380,7 +380,7 @@ TEST(FeFrames, ScaleWithDensityMakesMaterialsByDensity) {
     FeOptions o;
     o.tet.tetSizeMm = 3;
     o.quadratic = false;
-    const FeFiles files = writeFeMesh(field, part, placed, config, o, "", dir.file("b.inp"));
+    const FeFiles files = writeFeMesh(field, part, placed.placement, config, o, "", dir.file("b.inp"));
     EXPECT_GT(files.layout.materials, 3u);  // earlywood to latewood: 0.42–0.82 g/cm³ about a mean 0.54
     const std::string inp = readText(dir.file("b.inp"));
     EXPECT_THAT(inp, HasSubstr("*ELEMENT, TYPE=C3D4, ELSET=EALL\n"));

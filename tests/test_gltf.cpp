@@ -7,8 +7,8 @@
 
 #include "cut_test_util.h"
 #include "test_util.h"
-#include "xylo/cut/gltf_out.h"
-#include "xylo/cut/shapes.h"
+#include "xylo/texture/gltf_out.h"
+#include "xylo/mesh/shapes.h"
 #include "xylo/field/wood_field.h"
 
 namespace xylo {

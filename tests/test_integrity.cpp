@@ -12,8 +12,8 @@
 
 #include "test_util.h"
 #include "xylo/bake/bake.h"
-#include "xylo/bake/vdb_hash.h"
-#include "xylo/bake/vdb_io.h"
+#include "xylo/vdb/vdb_hash.h"
+#include "xylo/vdb/vdb_io.h"
 #include "xylo/core/atomic_file.h"
 #include "xylo/core/error.h"
 

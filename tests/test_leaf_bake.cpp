@@ -10,7 +10,7 @@
 #include "test_util.h"
 #include "xylo/bake/bake.h"
 #include "xylo/bake/leaf_bake.h"
-#include "xylo/bake/vdb_io.h"
+#include "xylo/vdb/vdb_io.h"
 #include "xylo/field/wood_field.h"
 
 namespace xylo {

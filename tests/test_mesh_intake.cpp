@@ -16,7 +16,7 @@
 
 #include "test_util.h"
 #include "xylo/core/error.h"
-#include "xylo/cut/mesh_intake.h"
+#include "xylo/mesh/mesh_intake.h"
 
 #include "mesh_case.h"
 

@@ -15,11 +15,11 @@
 #include "cut_test_util.h"
 #include "test_util.h"
 #include "xylo/core/error.h"
-#include "xylo/cut/gltf_out.h"
-#include "xylo/cut/mesh_intake.h"
+#include "xylo/texture/gltf_out.h"
+#include "xylo/mesh/mesh_intake.h"
 #include "xylo/cut/placement.h"
-#include "xylo/cut/shapes.h"
-#include "xylo/cut/surface_texture.h"
+#include "xylo/mesh/shapes.h"
+#include "xylo/texture/surface_texture.h"
 #include "xylo/field/wood_field.h"
 
 namespace xylo {

@@ -13,7 +13,7 @@
 #include <string>
 
 #include "xylo/core/error.h"
-#include "xylo/fit/plot.h"
+#include "xylo/plot/chart.h"
 
 namespace xylo {
 namespace {

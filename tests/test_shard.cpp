@@ -11,8 +11,8 @@
 #include "test_util.h"
 #include "xylo/bake/bake.h"
 #include "xylo/bake/estimate.h"
-#include "xylo/bake/shard.h"
-#include "xylo/bake/vdb_io.h"
+#include "xylo/shard/shard.h"
+#include "xylo/vdb/vdb_io.h"
 #include "xylo/config/load.h"
 #include "xylo/core/error.h"
 

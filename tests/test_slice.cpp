@@ -7,7 +7,7 @@
 
 #include "test_util.h"
 #include "xylo/bake/bake.h"
-#include "xylo/bake/vdb_io.h"
+#include "xylo/vdb/vdb_io.h"
 #include "xylo/core/error.h"
 #include "xylo/image/exr.h"
 #include "xylo/shade/shading.h"

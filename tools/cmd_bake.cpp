@@ -9,14 +9,14 @@
 #include "args.h"
 #include "bake_args.h"
 #include "interrupt.h"
+#include "progress_bar.h"
 #include "xylo/bake/bake.h"
 #include "xylo/bake/estimate.h"
-#include "xylo/bake/shard.h"
-#include "xylo/bake/vdb_io.h"  // checkWritable
+#include "xylo/shard/shard.h"
+#include "xylo/vdb/vdb_io.h"  // checkWritable
 #include "xylo/config/load.h"
 #include "xylo/core/error.h"
 #include "xylo/core/format.h"
-#include "xylo/core/progress.h"
 
 namespace xylo::cli {
 
@@ -111,8 +111,8 @@ int runBake(const BakeArgs& a) {
         }
     }
     options.threads = a.threads;
-    options.progress = !a.quiet && Progress::stderrIsTerminal();
-    options.interrupt = nullptr;  // set once the handler is installed, just before the work
+    ProgressBar bar(!a.quiet && ProgressBar::stderrIsTerminal());
+    options.reporter = &bar;  // Ctrl-C watched once the handler is installed, just before the work
 
     const BakeEstimate est = estimateBake(config, options);
     const double available = availableMemoryBytes();
@@ -148,7 +148,7 @@ int runBake(const BakeArgs& a) {
     const std::string nanoPath = a.nanovdb ? nanoVdbPathFor(output) : "";
     if (!nanoPath.empty()) checkWritable(nanoPath);
 
-    options.interrupt = installInterruptHandler();
+    bar.watch(installInterruptHandler());
     const BakeFile baked = bakeToFile(config, options, output, nanoPath);
     if (!a.report.empty()) writeBakeReport(a.report, output, baked, est.totalBytes);
     if (!a.quiet) {

@@ -6,8 +6,9 @@
 #include "args.h"
 #include "commands.h"
 #include "interrupt.h"
-#include "xylo/bake/nanovdb_io.h"
-#include "xylo/bake/vdb_io.h"
+#include "progress_bar.h"
+#include "xylo/vdb/nanovdb_io.h"
+#include "xylo/vdb/vdb_io.h"
 #include "xylo/core/error.h"
 #include "xylo/core/format.h"
 
@@ -43,7 +44,9 @@ int runConvert(const ConvertArgs& a) {
             grids.push_back(*it);
         }
     }
-    const NanoVdbFile out = writeNanoVdb(a.output, grids, installInterruptHandler(), a.stats == "all");
+    ProgressBar bar(false);  // one step: no bar, only Ctrl-C
+    bar.watch(installInterruptHandler());
+    const NanoVdbFile out = writeNanoVdb(a.output, grids, &bar, a.stats == "all");
     for (const std::string& s : out.skipped)
         std::cerr << "xylo: warning: " << a.input << ": grid " << s << " left out: NanoVDB's converter takes float, double, "
                   << "int32, bool and vec3s grids (no vec3d in this version)\n";

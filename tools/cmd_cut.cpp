@@ -6,11 +6,11 @@
 #include "args.h"
 #include "commands.h"
 #include "interrupt.h"
+#include "progress_bar.h"
 #include "xylo/bake/bake.h"
 #include "xylo/config/load.h"
 #include "xylo/core/error.h"
 #include "xylo/core/format.h"
-#include "xylo/core/progress.h"
 #include "xylo/cut/cut.h"
 
 namespace xylo::cli {
@@ -98,9 +98,10 @@ int runCut(const CutArgs& a) {
     o.bake.grids = bo.grids;
     o.bake.half = bo.half;
     o.bake.threads = a.threads;
-    o.bake.progress = !a.quiet && Progress::stderrIsTerminal();
+    ProgressBar bar(!a.quiet && ProgressBar::stderrIsTerminal());
+    o.bake.reporter = &bar;
     bakeTransform(o.bake.voxelMm, o.bake.units);  // refuse unrepresentable voxels before anything else
-    o.bake.interrupt = installInterruptHandler();
+    bar.watch(installInterruptHandler());
 
     const CutResult r = cutParts(loaded.config, o, [&](const std::string& line) {
         if (!a.quiet) std::cout << line << "\n" << std::flush;

@@ -8,10 +8,10 @@
 #include "commands.h"
 #include "xylo/core/atomic_file.h"  // checkWritable
 #include "xylo/core/error.h"
-#include "xylo/core/progress.h"
+#include "progress_bar.h"
 #include "xylo/fit/fit.h"
 #include "xylo/fit/image_profile.h"
-#include "xylo/fit/plot.h"
+#include "xylo/plot/chart.h"
 #include "xylo/fit/report.h"
 
 namespace xylo::cli {
@@ -74,7 +74,8 @@ int runFit(const FitArgs& a) {
         if (!a.axis.empty()) fo.axis = a.axis;
         if (!a.channel.empty()) fo.channel = a.channel;
         if (!a.face.empty()) fo.face = a.face;
-        fo.progress = !a.quiet && Progress::stderrIsTerminal();
+        ProgressBar bar(!a.quiet && ProgressBar::stderrIsTerminal());
+        fo.reporter = &bar;
         if (a.smoothingPx) fo.smoothingPx = *a.smoothingPx;
         if (a.bandPx) fo.rowBandPx = *a.bandPx;
         const FaceProfile face = profileFromImage(a.image, fo);

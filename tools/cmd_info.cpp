@@ -3,8 +3,8 @@
 #include <iostream>
 
 #include "commands.h"
-#include "xylo/bake/info.h"
-#include "xylo/bake/shard.h"
+#include "xylo/vdb/info.h"
+#include "xylo/shard/shard.h"
 #include "xylo/core/format.h"
 
 namespace xylo::cli {

@@ -6,11 +6,11 @@
 #include "args.h"
 #include "commands.h"
 #include "interrupt.h"
-#include "xylo/bake/shard.h"
+#include "progress_bar.h"
+#include "xylo/shard/shard.h"
 #include "xylo/core/atomic_file.h"
 #include "xylo/core/error.h"
 #include "xylo/core/format.h"
-#include "xylo/core/progress.h"
 
 namespace xylo::cli {
 
@@ -30,8 +30,9 @@ Runner addMerge(CLI::App& app) {
         requireExtension(a->output, ".vdb", "-o", "an OpenVDB file");
         const ShardPlan plan = readManifest(a->manifest);
         checkWritable(a->output);
-        const MergeStats m = mergeShards(a->manifest, plan, a->output, !a->quiet && Progress::stderrIsTerminal(),
-                                         installInterruptHandler());
+        ProgressBar bar(!a->quiet && ProgressBar::stderrIsTerminal());
+        bar.watch(installInterruptHandler());
+        const MergeStats m = mergeShards(a->manifest, plan, a->output, &bar);
         if (!a->quiet) {
             char line[512];
             std::snprintf(line, sizeof line, "wrote %s: %llu voxels, %zu grids from %zu shards, %s, %.2f s (largest grid %s in memory); content hash %s",

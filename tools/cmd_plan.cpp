@@ -10,7 +10,7 @@
 #include "bake_args.h"
 #include "commands.h"
 #include "xylo/bake/estimate.h"
-#include "xylo/bake/shard.h"
+#include "xylo/shard/shard.h"
 #include "xylo/core/atomic_file.h"
 #include "xylo/core/error.h"
 #include "xylo/core/format.h"

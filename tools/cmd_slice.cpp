@@ -10,10 +10,10 @@
 #include "args.h"
 #include "commands.h"
 #include "interrupt.h"
+#include "progress_bar.h"
 #include "xylo/core/atomic_file.h"  // checkWritable
 #include "xylo/core/error.h"
 #include "xylo/core/format.h"
-#include "xylo/core/progress.h"
 #include "xylo/image/exr.h"
 #include "xylo/slice/slice.h"
 
@@ -71,7 +71,8 @@ int runSlice(const SliceArgs& a) {
     o.plane = plane;
     o.spp = a.spp;
     o.threads = a.threads;
-    o.progress = !a.quiet && Progress::stderrIsTerminal();
+    ProgressBar bar(!a.quiet && ProgressBar::stderrIsTerminal());
+    o.reporter = &bar;
     if (!a.channels.empty()) {
         std::stringstream ss(a.channels);
         for (std::string name; std::getline(ss, name, ',');) {
@@ -153,7 +154,7 @@ int runSlice(const SliceArgs& a) {
                          " × " + std::to_string(plane.heightPx) + " px (a smaller --px or --size)");
     if (!a.lic.empty()) missing("--lic", SliceChannel::flow(), "the fiber grid");
 
-    o.interrupt = installInterruptHandler();
+    bar.watch(installInterruptHandler());
     const SliceResult r = slice(source, o);
     if (!a.output.empty()) writeExr(a.output, r.image, sliceAttributes(source, o));
     if (!a.png.empty()) writeSlicePng(a.png, r);

@@ -6,8 +6,8 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
-#include "xylo/bake/shard.h"
-#include "xylo/bake/vdb_io.h"
+#include "xylo/shard/shard.h"
+#include "xylo/vdb/vdb_io.h"
 
 namespace xylo::cli {
 

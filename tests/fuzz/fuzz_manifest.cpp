@@ -9,7 +9,7 @@
 
 #include <unistd.h>
 
-#include "xylo/bake/shard.h"
+#include "xylo/shard/shard.h"
 #include "xylo/core/error.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

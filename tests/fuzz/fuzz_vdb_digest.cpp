@@ -10,7 +10,7 @@
 
 #include <unistd.h>
 
-#include "xylo/bake/vdb_hash.h"
+#include "xylo/vdb/vdb_hash.h"
 #include "xylo/core/error.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

@@ -13,7 +13,7 @@
 
 #include <unistd.h>
 
-#include "xylo/bake/vdb_io.h"
+#include "xylo/vdb/vdb_io.h"
 #include "xylo/core/error.h"
 
 // The helper's children run under ASan without an address-space limit (vdb_io.cpp): ASan's own

@@ -13,7 +13,7 @@
 #include <unistd.h>
 
 #include "xylo/core/error.h"
-#include "xylo/cut/mesh_intake.h"
+#include "xylo/mesh/mesh_intake.h"
 
 namespace xylo::fuzz {
 

@@ -3,7 +3,7 @@
 #include "xylo/bake/bake.h"
 
 #include "xylo/bake/leaf_bake.h"
-#include "xylo/bake/vdb_io.h"
+#include "xylo/vdb/vdb_io.h"
 
 #include <algorithm>
 #include <chrono>
@@ -129,15 +129,15 @@ BakeFile bakeToFile(const LogConfig& config, const BakeOptions& o, const std::st
     const auto start = std::chrono::steady_clock::now();
     BakeResult result = bake(config, o);
     const auto writeStart = std::chrono::steady_clock::now();
-    if (o.progress) std::fprintf(stderr, "writing %s ...", path.c_str()), std::fflush(stderr);
     BakeFile out;
-    out.fileBytes = writeVdbAtomic(path, result.grids, result.metadata, o.interrupt, &out.hashSeconds, &out.contentHash);
-    if (o.progress) std::fprintf(stderr, "\r\033[K");
+    {
+        Stage writing(o.reporter, "writing " + path, 0);
+        out.fileBytes = writeVdbAtomic(path, result.grids, result.metadata, o.reporter, &out.hashSeconds, &out.contentHash);
+    }
     out.writeSeconds = seconds(writeStart);
     if (!nanoPath.empty()) {
-        if (o.progress) std::fprintf(stderr, "writing %s ...", nanoPath.c_str()), std::fflush(stderr);
-        out.nano = writeNanoVdb(nanoPath, result.grids, o.interrupt);
-        if (o.progress) std::fprintf(stderr, "\r\033[K");
+        Stage writing(o.reporter, "writing " + nanoPath, 0);
+        out.nano = writeNanoVdb(nanoPath, result.grids, o.reporter);
     }
     out.stats = result.stats;
     out.grids = o.grids;
@@ -253,8 +253,7 @@ BakeResult bake(const LogConfig& config, const BakeOptions& o) {
     LeafBakeOptions lo;
     lo.half = o.half;
     lo.threads = o.threads;
-    lo.progress = o.progress;
-    lo.interrupt = o.interrupt;
+    lo.reporter = o.reporter;
     LeafBakeResult baked = bakeLeaves(field, plan, o.grids, lo);
     finish(baked.grids);
     result.stats.computeSeconds = seconds(computeStart);

@@ -14,9 +14,10 @@
 
 #include <openvdb/openvdb.h>
 
-#include "xylo/bake/nanovdb_io.h"
+#include "xylo/vdb/nanovdb_io.h"
 #include "xylo/config/attributes.h"
 #include "xylo/config/config.h"
+#include "xylo/core/progress.h"
 #include "xylo/core/vec.h"
 
 namespace xylo {
@@ -46,8 +47,7 @@ struct BakeOptions {
     WorldUnits units = WorldUnits::Metres;
     WorldUp up = WorldUp::Y;         ///< --up: the world axis the tree's axis is (metadata xylo:up)
     int threads = 0;                 ///< 0: all cores
-    bool progress = false;           ///< draw a progress bar on stderr
-    const std::atomic<bool>* interrupt = nullptr;  ///< set (e.g. by SIGINT) to stop early
+    Reporter* reporter = nullptr;    ///< told how far the bake is, asked whether to stop (may be null)
     /// String metadata added to the file's (a shard's plan and index: shard.h); not in xylo:config.
     std::vector<std::pair<std::string, std::string>> extraMetadata;
 };

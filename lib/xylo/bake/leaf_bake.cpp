@@ -129,7 +129,7 @@ LeafBakeResult bakeLeaves(const WoodField& field, const LeafPlan& plan, const st
     }
     const Footprint footprint = plan.frame.footprint();
     std::atomic<uint64_t> activeTotal{0};
-    Progress progress(o.label, n, o.progress);
+    Stage progress(o.reporter, o.label, n);
 
     // Dense attributes get their leaves up front and the field writes straight into their
     // buffers (OpenVDB's leaf offset is (x << 6) + (y << 3) + z); the sparse ones (vessel, ray)
@@ -188,7 +188,7 @@ LeafBakeResult bakeLeaves(const WoodField& field, const LeafPlan& plan, const st
             }
         };
         for (size_t li = range.begin(); li != range.end(); ++li) {
-            if (o.interrupt && o.interrupt->load(std::memory_order_relaxed)) break;
+            if (interrupted(o.reporter)) break;
             const openvdb::Coord origin = plan.leaves[li];
             openvdb::CoordBBox sub;
             VoxelMask wanted;
@@ -309,7 +309,7 @@ LeafBakeResult bakeLeaves(const WoodField& field, const LeafPlan& plan, const st
     tbb::task_arena arena(o.threads > 0 ? o.threads : tbb::task_arena::automatic);
     arena.execute([&] { tbb::parallel_for(tbb::blocked_range<size_t>(0, n, kLeavesPerTask), body); });
     progress.finish();
-    if (o.interrupt && o.interrupt->load()) throw Interrupted();
+    throwIfInterrupted(o.reporter);
 
     // Assemble the trees in leaf order (addLeaf is not thread-safe, and cheap).
     for (size_t j = 0; j < na; ++j) {

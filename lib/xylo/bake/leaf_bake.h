@@ -12,6 +12,7 @@
 #include <openvdb/openvdb.h>
 
 #include "xylo/config/attributes.h"
+#include "xylo/core/progress.h"
 #include "xylo/field/wood_field.h"
 
 namespace xylo {
@@ -56,9 +57,8 @@ struct LeafPlan {
 struct LeafBakeOptions {
     bool half = false;  ///< save float grids as half where the attribute allows it
     int threads = 0;    ///< 0: all cores
-    bool progress = false;
-    std::string label = "bake";  ///< the progress bar's
-    const std::atomic<bool>* interrupt = nullptr;  ///< set to stop early (Interrupted is thrown)
+    Reporter* reporter = nullptr;  ///< told of each leaf done, asked whether to stop (Interrupted is thrown)
+    std::string label = "bake";    ///< the stage's name for the reporter
 };
 
 struct LeafBakeResult {
@@ -74,7 +74,7 @@ openvdb::GridBase::Ptr makeAttributeGrid(const Attribute& attribute, bool half);
 /// wherever some voxel of it is inside the log, active where inside; sparse ones (occupancies)
 /// only where some value is above zero, active there. Inactive voxels hold the background, 0.
 /// Each voxel is a pure function of its centre and footprint, so the grids do not depend on
-/// threads or on the order of the leaves. Throws Interrupted if options.interrupt is set;
+/// threads or on the order of the leaves. Throws Interrupted if options.reporter asks to stop;
 /// std::invalid_argument for a plan whose leaves are not multiples of 8 or repeat one.
 LeafBakeResult bakeLeaves(const WoodField& field, const LeafPlan& plan, const std::vector<const Attribute*>& attributes,
                           const LeafBakeOptions& options);

@@ -1,5 +1,7 @@
 // The config schema: every key, its type, range and default, companion-key rules; merging
 // patches and overrides; the resolved config as TOML.
+// Over 800 lines because the schema is still written twice, as the reader and as toToml; one
+// table of fields serving both (and docs/config.md) will take it well under.
 #include "xylo/config/load.h"
 
 #include <algorithm>

@@ -170,9 +170,9 @@ void writeFileAtomic(const std::string& path, const std::string& contents) {
     file.commit();
 }
 
-void AtomicFile::commit(const std::atomic<bool>* interrupt) {
+void AtomicFile::commit(const Reporter* reporter) {
     fsyncPath(mTemp, false);
-    if (interrupt && interrupt->load()) throw Interrupted();
+    throwIfInterrupted(reporter);
     if (std::rename(mTemp.c_str(), mPath.c_str()) != 0)
         throw RuntimeError(mPath + ": cannot rename the finished file into place: " + std::strerror(errno));
     mCommitted = true;

@@ -5,6 +5,8 @@
 #include <atomic>
 #include <string>
 
+#include "xylo/core/progress.h"
+
 namespace xylo {
 
 /// Checks that an input file can be read: it exists, is a regular file (not a folder, a device
@@ -46,8 +48,8 @@ public:
 
     const std::string& path() const { return mPath; }
     const std::string& tempPath() const { return mTemp; }
-    /// Throws Interrupted (and removes the temporary) if `interrupt` is set by then.
-    void commit(const std::atomic<bool>* interrupt = nullptr);
+    /// Throws Interrupted (and removes the temporary) if `reporter` asks to stop by then.
+    void commit(const Reporter* reporter = nullptr);
 
 private:
     std::string mPath, mTemp;

@@ -1,37 +1,57 @@
-// A thread-safe progress bar on stderr for long work (only on a terminal; silent otherwise).
+// How long work tells how far it is and learns whether to stop. The library reports and never
+// draws: a Reporter is passed down (OpenVDB's util::NullInterrupter and pbrt's ProgressReporter
+// are the models), and what it does with a report is the caller's — the command line draws a bar
+// on a terminal (tools/progress_bar.h), a binding can forward it, a test or a quiet run passes none.
 #pragma once
 
-#include <atomic>
-#include <chrono>
 #include <cstdint>
-#include <mutex>
 #include <string>
+
+#include "xylo/core/error.h"
 
 namespace xylo {
 
-class Progress {
+class Reporter {
 public:
-    /// @param enabled draw at all (the CLI passes: stderr is a terminal and not --quiet)
-    Progress(std::string label, uint64_t total, bool enabled);
-    ~Progress();
-    /// Adds n units of work done; may be called from any thread.
-    void add(uint64_t n = 1);
-    /// Clears the bar.
-    void finish();
-    /// True when stderr is a terminal.
-    static bool stderrIsTerminal();
+    virtual ~Reporter() = default;
+    /// A stage of work begins: `total` units (0: one step of unknown length, such as writing a file).
+    virtual void begin(const std::string& label, uint64_t total) { (void)label, (void)total; }
+    /// `n` more units of the current stage are done. Called from any thread, often: keep it cheap.
+    virtual void advance(uint64_t n) { (void)n; }
+    /// The current stage is over.
+    virtual void end() {}
+    /// Whether the work should stop (Ctrl-C). Polled from any thread; the work then throws
+    /// Interrupted, leaving nothing half-written.
+    virtual bool interrupted() const { return false; }
+};
+
+/// Whether `r` (which may be null: nobody listens) asks the work to stop.
+inline bool interrupted(const Reporter* r) { return r && r->interrupted(); }
+/// Throws Interrupted when `r` asks the work to stop.
+inline void throwIfInterrupted(const Reporter* r) {
+    if (interrupted(r)) throw Interrupted();
+}
+
+/// One stage on a reporter that may be null: begun on construction, ended by finish() or on
+/// destruction (an exception's unwinding included), whichever is first.
+class Stage {
+public:
+    Stage(Reporter* reporter, const std::string& label, uint64_t total) : mReporter(reporter) {
+        if (mReporter) mReporter->begin(label, total);
+    }
+    ~Stage() { finish(); }
+    Stage(const Stage&) = delete;
+    Stage& operator=(const Stage&) = delete;
+    void add(uint64_t n = 1) {
+        if (mReporter) mReporter->advance(n);
+    }
+    void finish() {
+        if (mReporter) mReporter->end();
+        mReporter = nullptr;
+    }
 
 private:
-    void draw(bool final);
-
-    std::string mLabel;
-    uint64_t mTotal;
-    bool mEnabled;
-    std::atomic<uint64_t> mDone{0};
-    std::atomic<int64_t> mLastDrawMs{-1000};
-    std::mutex mMutex;
-    std::chrono::steady_clock::time_point mStart;
-    bool mFinished = false;
+    Reporter* mReporter;
 };
 
 }  // namespace xylo

@@ -17,7 +17,7 @@
 #include <nlohmann/json.hpp>
 #include <toml++/toml.h>
 
-#include "xylo/bake/vdb_io.h"
+#include "xylo/vdb/vdb_io.h"
 #include "xylo/config/toml_reader.h"
 #include "xylo/core/atomic_file.h"
 #include "xylo/core/error.h"
@@ -363,9 +363,10 @@ CutResult cutParts(const LogConfig& config, const CutOptions& o, const std::func
             cp.maskSeconds = baked.maskSeconds;
             cp.computeSeconds = baked.computeSeconds;
             const auto writeStart = std::chrono::steady_clock::now();
-            if (o.bake.progress) std::fprintf(stderr, "writing %s ...", cp.file.c_str()), std::fflush(stderr);
-            writeVdbAtomic(staging.path(cp.file), baked.grids, baked.metadata, o.bake.interrupt);
-            if (o.bake.progress) std::fprintf(stderr, "\r\033[K");
+            {
+                Stage writing(o.bake.reporter, "writing " + cp.file, 0);
+                writeVdbAtomic(staging.path(cp.file), baked.grids, baked.metadata, o.bake.reporter);
+            }
             cp.writeSeconds = seconds(writeStart);
             staged.push_back(cp.file);
             say("wrote " + cp.file + ": " + std::to_string(cp.activeVoxels) + " voxels, " +
@@ -384,10 +385,10 @@ CutResult cutParts(const LogConfig& config, const CutOptions& o, const std::func
             }
             TextureOptions to;
             to.threads = o.bake.threads;
-            if (o.bake.progress) std::fprintf(stderr, "texturing %s ...", parts[i].name.c_str()), std::fflush(stderr);
+            Stage texturing(o.bake.reporter, "texturing " + parts[i].name, 0);
             const SurfaceTextures tex = bakeTextures(field, parts[i].mesh, placed[i].placement, atlas, to);
-            if (o.bake.progress) std::fprintf(stderr, "\r\033[K");
-            if (o.bake.interrupt && o.bake.interrupt->load()) throw Interrupted();
+            texturing.finish();
+            throwIfInterrupted(o.bake.reporter);
             cp.textureSeconds = tex.seconds;
             const std::string texels = std::to_string(atlas.widthPx) + " × " + std::to_string(atlas.heightPx) + " texels" +
                                        (cp.ownUvs ? " on the mesh's own UVs" : " of " + formatNumber(1 / o.texelsPerMm) + " mm");
@@ -418,10 +419,10 @@ CutResult cutParts(const LogConfig& config, const CutOptions& o, const std::func
             if (!(fe.tet.tetSizeMm > 0)) fe.tet.tetSizeMm = 2 * placed[i].box.halfMm[2] / 4;
             cp.vtu = stemOf(parts[i].name) + ".vtu";
             cp.inp = stemOf(parts[i].name) + ".inp";
-            if (o.bake.progress) std::fprintf(stderr, "tetrahedralising %s ...", parts[i].name.c_str()), std::fflush(stderr);
-            cp.fe = writeFeMesh(field, parts[i], placed[i], config, fe, staging.path(cp.vtu), staging.path(cp.inp));
-            if (o.bake.progress) std::fprintf(stderr, "\r\033[K");
-            if (o.bake.interrupt && o.bake.interrupt->load()) throw Interrupted();
+            Stage meshing(o.bake.reporter, "tetrahedralising " + parts[i].name, 0);
+            cp.fe = writeFeMesh(field, parts[i], placed[i].placement, config, fe, staging.path(cp.vtu), staging.path(cp.inp));
+            meshing.finish();
+            throwIfInterrupted(o.bake.reporter);
             staged.push_back(cp.vtu);
             staged.push_back(cp.inp);
             say("wrote " + cp.vtu + " and " + cp.inp + ": " + std::to_string(cp.fe.elements) + " " +

@@ -7,10 +7,10 @@
 #include <vector>
 
 #include "xylo/config/config.h"
-#include "xylo/cut/fe_mesh.h"
-#include "xylo/cut/gltf_out.h"
-#include "xylo/cut/mesh_intake.h"
-#include "xylo/cut/obj_out.h"
+#include "xylo/fe/fe_mesh.h"
+#include "xylo/texture/gltf_out.h"
+#include "xylo/mesh/mesh_intake.h"
+#include "xylo/texture/obj_out.h"
 #include "xylo/cut/part_bake.h"
 #include "xylo/cut/placement.h"
 

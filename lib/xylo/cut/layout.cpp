@@ -5,13 +5,12 @@
 #include <cmath>
 #include <memory>
 
-#include <cairo-svg.h>
 #include <cairo.h>
 
-#include "xylo/core/atomic_file.h"
 #include "xylo/core/error.h"
 #include "xylo/core/format.h"
 #include "xylo/field/wood_field.h"
+#include "xylo/plot/canvas.h"
 
 namespace xylo {
 
@@ -229,56 +228,14 @@ void draw(cairo_t* cr, const WoodField& field, const std::vector<LayoutPart>& pa
     cairo_show_text(cr, "100 mm");
 }
 
-bool isSvg(const std::string& path) {
-    std::string ext = path.size() >= 4 ? path.substr(path.size() - 4) : "";
-    for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-    return ext == ".svg";
-}
-
-cairo_status_t appendTo(void* closure, const unsigned char* data, unsigned int length) {
-    static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
-    return CAIRO_STATUS_SUCCESS;
-}
-
 }  // namespace
 
-void checkLayoutPath(const std::string& path) {
-    std::string ext = path.size() >= 4 ? path.substr(path.size() - 4) : "";
-    for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-    if (ext != ".png" && ext != ".svg") throw InputError("--layout " + path + ": expected a .png or .svg file");
-}
+void checkLayoutPath(const std::string& path) { canvasFormat(path, "--layout "); }
 
 void writeLayout(const std::string& path, const WoodField& field, const std::vector<LayoutPart>& parts,
                  const std::string& formatOf) {
-    using SurfacePtr = std::unique_ptr<cairo_surface_t, decltype(&cairo_surface_destroy)>;
-    using ContextPtr = std::unique_ptr<cairo_t, decltype(&cairo_destroy)>;
-    if (isSvg(formatOf.empty() ? path : formatOf)) {
-        std::string svg;
-        {
-            SurfacePtr surface(cairo_svg_surface_create_for_stream(appendTo, &svg, kWidthPx, kHeightPx),
-                               &cairo_surface_destroy);
-            cairo_svg_surface_set_document_unit(surface.get(), CAIRO_SVG_UNIT_PX);
-            ContextPtr cr(cairo_create(surface.get()), &cairo_destroy);
-            draw(cr.get(), field, parts);
-            if (cairo_status(cr.get()) != CAIRO_STATUS_SUCCESS)
-                throw RuntimeError(path + ": cairo: " + cairo_status_to_string(cairo_status(cr.get())));
-            cairo_surface_finish(surface.get());
-        }
-        writeFileAtomic(path, svg);
-        return;
-    }
-    SurfacePtr surface(cairo_image_surface_create(CAIRO_FORMAT_RGB24, kWidthPx, kHeightPx), &cairo_surface_destroy);
-    {
-        ContextPtr cr(cairo_create(surface.get()), &cairo_destroy);
-        draw(cr.get(), field, parts);
-        if (cairo_status(cr.get()) != CAIRO_STATUS_SUCCESS)
-            throw RuntimeError(path + ": cairo: " + cairo_status_to_string(cairo_status(cr.get())));
-    }
-    cairo_surface_flush(surface.get());
-    AtomicFile file(path);
-    if (cairo_surface_write_to_png(surface.get(), file.tempPath().c_str()) != CAIRO_STATUS_SUCCESS)
-        throw RuntimeError(path + ": cannot write the PNG");
-    file.commit();
+    writeCanvas(path, canvasFormat(formatOf.empty() ? path : formatOf, "--layout "), kWidthPx, kHeightPx,
+                [&](cairo_t* cr) { draw(cr, field, parts); });
 }
 
 }  // namespace xylo

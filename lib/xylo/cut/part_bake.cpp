@@ -11,7 +11,7 @@
 #include <openvdb/tools/ValueTransformer.h>
 
 #include "xylo/bake/leaf_bake.h"
-#include "xylo/bake/vdb_io.h"
+#include "xylo/vdb/vdb_io.h"
 #include "xylo/core/error.h"
 #include "xylo/core/format.h"
 #include "xylo/field/wood_field.h"
@@ -95,9 +95,8 @@ PartBakeResult bakePart(const WoodField& field, const MeshPart& part, const Plac
     LeafBakeOptions lo;
     lo.half = o.half;
     lo.threads = o.threads;
-    lo.progress = o.progress;
+    lo.reporter = o.reporter;
     lo.label = part.name;
-    lo.interrupt = o.interrupt;
     LeafBakeResult baked = bakeLeaves(field, plan, attrs, lo);
     result.computeSeconds = seconds(computeStart);
     result.activeVoxels = baked.activeVoxels;

@@ -29,8 +29,7 @@ struct PartBakeOptions {
     /// importers turn a Y-up file — world (x, −z, y) — fibre vectors included (metadata xylo:up).
     WorldUp up = WorldUp::Y;
     int threads = 0;
-    bool progress = false;
-    const std::atomic<bool>* interrupt = nullptr;
+    Reporter* reporter = nullptr;  ///< told how far the bake is, asked whether to stop (may be null)
     float surfaceHalfWidthVoxels = 3.0f;  ///< the level set's band, each side of the surface
 };
 

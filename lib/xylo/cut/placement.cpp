@@ -170,11 +170,6 @@ Sawing sawingFromName(const std::string& name, const std::string& what) {
     throw InputError(what + ": expected flat, quarter or rift, got \"" + name + "\"");
 }
 
-std::array<double, 16> Placement::matrix() const {
-    return {r[0][0], r[0][1], r[0][2], tMm.x, r[1][0], r[1][1], r[1][2], tMm.y,
-            r[2][0], r[2][1], r[2][2], tMm.z, 0, 0, 0, 1};
-}
-
 bool boxesOverlap(const PlacedPart& a, const PlacedPart& b, double gapMm) {
     Vec3d A[3], B[3];
     double ha[3], hb[3];

@@ -12,7 +12,9 @@
 #include <string>
 #include <vector>
 
-#include "xylo/cut/mesh.h"
+#include "xylo/core/part_placement.h"
+#include "xylo/mesh/mesh.h"
+#include "xylo/mesh/obb.h"
 
 namespace xylo {
 
@@ -26,37 +28,6 @@ enum class Sawing { Flat, Quarter, Rift };
 const char* sawingName(Sawing sawing);
 /// "flat", "quarter" (or "quarter-sawn", ...), "rift"; InputError naming `what` otherwise.
 Sawing sawingFromName(const std::string& name, const std::string& what);
-
-/// A part's bounding box in its own frame: centre, unit axes from longest to shortest
-/// (right-handed: axis[2] = axis[0] × axis[1]) and half-extents. The mesh's own axes when its
-/// axis-aligned box is within 2 % of the volume of the oriented one (a part modelled along its
-/// axes, as designers do; the placement's rotation then maps them exactly), else the oriented
-/// box (CGAL's optimal bounding box, seeded: the same every run).
-struct PartBox {
-    Vec3d centre;
-    Vec3d axis[3];
-    double halfMm[3] = {0, 0, 0};
-};
-PartBox partBox(const TriangleMesh& mesh);
-
-/// pLog = R · pPart + t.
-struct Placement {
-    double r[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
-    Vec3d tMm;
-
-    Vec3d toLog(const Vec3d& pPart) const { return dirToLog(pPart) + tMm; }
-    Vec3d dirToLog(const Vec3d& d) const {
-        return {r[0][0] * d.x + r[0][1] * d.y + r[0][2] * d.z, r[1][0] * d.x + r[1][1] * d.y + r[1][2] * d.z,
-                r[2][0] * d.x + r[2][1] * d.y + r[2][2] * d.z};
-    }
-    Vec3d dirToPart(const Vec3d& d) const {
-        return {r[0][0] * d.x + r[1][0] * d.y + r[2][0] * d.z, r[0][1] * d.x + r[1][1] * d.y + r[2][1] * d.z,
-                r[0][2] * d.x + r[1][2] * d.y + r[2][2] * d.z};
-    }
-    Vec3d toPart(const Vec3d& pLog) const { return dirToPart(pLog - tMm); }
-    /// The 4×4 matrix, row-major, of the map from the part's frame to the log's (mm).
-    std::array<double, 16> matrix() const;
-};
 
 /// What the user asked of one part's placement; unset fields are the packer's to choose.
 struct PlacementRequest {

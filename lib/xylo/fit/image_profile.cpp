@@ -309,7 +309,7 @@ double robustBandSlope(const std::vector<double>& slope, const std::vector<doubl
 
 std::vector<ProfilePoint> structureTensorProfile(const FaceGeometry& g, std::vector<float> grey,
                                                  const std::vector<uint8_t>& inside, int w, int h,
-                                                 const FaceImageOptions& o, Progress& progress, double& steepFraction) {
+                                                 const FaceImageOptions& o, Stage& progress, double& steepFraction) {
     const size_t n = static_cast<size_t>(w) * h;
     const int rd = static_cast<int>(std::ceil(kKernelSigmas * kGradientSigmaPx));
     const int rs = static_cast<int>(std::ceil(kKernelSigmas * o.smoothingPx));
@@ -527,7 +527,7 @@ FaceProfile profileFromImage(const std::string& path, const FaceImageOptions& o)
         throw InputError(path + ": the row band: expected at least 1 pixel, got " + std::to_string(o.rowBandPx));
 
     // Stages: read, gradients, smoothing, bands.
-    Progress progress("measuring " + path, 4, o.progress);
+    Stage progress(o.reporter, "measuring " + path, 4);
     int w = 0, h = 0;
     std::vector<float> grey;
     std::vector<uint8_t> inside, covered;  // covered: any of the pixel in the log (dive); inside: all of it

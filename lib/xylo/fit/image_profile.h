@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "xylo/core/progress.h"
 #include "xylo/fit/profile.h"
 
 namespace xylo {
@@ -34,8 +35,8 @@ struct FaceImageOptions {
     double smoothingPx = 3;
     /// Pixels along the tree axis averaged into one profile point (>= 1).
     int rowBandPx = 1;
-    /// Draw a progress bar on stderr (the CLI: on a terminal and not --quiet).
-    bool progress = false;
+    /// Told how far the measurement is (may be null).
+    Reporter* reporter = nullptr;
 };
 
 struct FaceProfile {

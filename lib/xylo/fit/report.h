@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "xylo/fit/fit.h"
-#include "xylo/fit/plot.h"
+#include "xylo/plot/chart.h"
 
 namespace xylo {
 

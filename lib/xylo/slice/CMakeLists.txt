@@ -2,4 +2,4 @@
 add_library(xylo_slice STATIC
   source.cpp
   slice.cpp)
-target_link_libraries(xylo_slice PUBLIC xylo_bake xylo_image xylo_shade TBB::tbb)
+target_link_libraries(xylo_slice PUBLIC xylo_shard xylo_image xylo_shade TBB::tbb)

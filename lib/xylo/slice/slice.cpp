@@ -232,7 +232,7 @@ SliceResult slice(const SliceSource& source, const SliceOptions& o) {
                          std::to_string(log.hi.x) + "] mm and y in [" + std::to_string(log.lo.y) + ", " +
                          std::to_string(log.hi.y) + "] mm)");
     const int tasks = (plane.heightPx + kRowsPerTask - 1) / kRowsPerTask;
-    Progress progress("slice", static_cast<uint64_t>(tasks), o.progress);
+    Stage progress(o.reporter, "slice", static_cast<uint64_t>(tasks));
     std::atomic<uint64_t> inside{0};
     auto body = [&](const tbb::blocked_range<int>& range) {
         const int cols = plane.widthPx * k;
@@ -240,7 +240,7 @@ SliceResult slice(const SliceSource& source, const SliceOptions& o) {
         std::vector<uint8_t> in;
         std::vector<double> sum(sums), extra(3 * extraLights);
         for (int task = range.begin(); task != range.end(); ++task) {
-            if (o.interrupt && o.interrupt->load(std::memory_order_relaxed)) break;
+            if (interrupted(o.reporter)) break;
             const int r0 = task * kRowsPerTask, r1 = std::min(plane.heightPx, r0 + kRowsPerTask);
             const int rows = (r1 - r0) * k;
             const size_t n = static_cast<size_t>(cols) * rows;
@@ -351,7 +351,7 @@ SliceResult slice(const SliceSource& source, const SliceOptions& o) {
     tbb::task_arena arena(o.threads > 0 ? o.threads : tbb::task_arena::automatic);
     arena.execute([&] { tbb::parallel_for(tbb::blocked_range<int>(0, tasks), body); });
     progress.finish();
-    if (o.interrupt && o.interrupt->load()) throw Interrupted();
+    throwIfInterrupted(o.reporter);
     result.insidePixels = inside.load();
     if (result.insidePixels == 0)
         throw InputError("slice: the plane misses the log: no pixel of the " + std::to_string(plane.widthPx) + " × " +

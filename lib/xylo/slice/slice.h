@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "xylo/core/progress.h"
 #include "xylo/image/image.h"
 #include "xylo/shade/marschner.h"
 #include "xylo/image/plane.h"
@@ -62,8 +63,7 @@ struct SliceOptions {
     std::vector<Vec3d> lights;      ///< toward the light, log frame; [0] shades R, G, B
     ShadingOptions shading;
     int threads = 0;
-    bool progress = false;
-    const std::atomic<bool>* interrupt = nullptr;
+    Reporter* reporter = nullptr;  ///< told how far the slice is, asked whether to stop (may be null)
 };
 
 struct SliceResult {

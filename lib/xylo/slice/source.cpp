@@ -9,8 +9,8 @@
 #include <openvdb/tools/Interpolation.h>
 
 #include "xylo/bake/bake.h"
-#include "xylo/bake/shard.h"
-#include "xylo/bake/vdb_io.h"
+#include "xylo/shard/shard.h"
+#include "xylo/vdb/vdb_io.h"
 #include "xylo/config/load.h"
 #include "xylo/core/error.h"
 

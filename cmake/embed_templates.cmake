@@ -1,0 +1,16 @@
+# Writes every file of DIR into OUT as an array of {name, text} raw strings, sorted by name: text
+# templates that are part of the program (lib/xylo/shard/slurm/), as the default config is.
+file(GLOB files "${DIR}/*")
+list(SORT files)
+set(body "// Generated from ${DIR}/*; do not edit.\nstruct EmbeddedTemplate {\n    const char* name;\n    const char* text;\n};\nconstexpr EmbeddedTemplate kEmbeddedTemplates[] = {\n")
+foreach(f IN LISTS files)
+  get_filename_component(name "${f}" NAME)
+  file(READ "${f}" content)
+  string(FIND "${content}" ")xylo\"" clash)
+  if(NOT clash EQUAL -1)
+    message(FATAL_ERROR "${f} contains the raw-string delimiter )xylo\"")
+  endif()
+  string(APPEND body "    {\"${name}\", R\"xylo(${content})xylo\"},\n")
+endforeach()
+string(APPEND body "};\n")
+file(WRITE "${OUT}" "${body}")

@@ -1,0 +1,314 @@
+// Material frames per tetrahedron from the wood field, and the .vtu and CalculiX .inp writers.
+#include "xylo/fe/fe_mesh.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <sstream>
+#include <unordered_map>
+
+#include "xylo/core/atomic_file.h"
+#include "xylo/core/error.h"
+#include "xylo/core/format.h"
+#include "xylo/field/wood_field.h"
+
+namespace xylo {
+
+namespace {
+
+double seconds(std::chrono::steady_clock::time_point since) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+}
+
+std::string num(double v, int digits = 12) {
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+    return buf;
+}
+
+std::string point(const Vec3d& p) { return "(" + formatNumber(p.x) + ", " + formatNumber(p.y) + ", " + formatNumber(p.z) + ")"; }
+
+/// Any unit vector orthogonal to `l`, from `candidate` first (then the log's x, then z axis).
+Vec3d orthogonalTo(const Vec3d& l, const Vec3d& candidate) {
+    for (const Vec3d& c : {candidate, Vec3d{1, 0, 0}, Vec3d{0, 0, 1}}) {
+        const Vec3d v = c - l * dot(c, l);
+        if (length(v) > 1e-6 * std::max(length(c), 1e-300)) return normalize(v);
+    }
+    return normalize(cross(l, Vec3d{0, 1, 0}));  // unreachable for a unit l
+}
+
+}  // namespace
+
+ElementFrames elementFrames(const WoodField& field, const TetMesh& mesh, const Placement& placement) {
+    ElementFrames f;
+    const size_t n = mesh.tets.size();
+    f.l.resize(n);
+    f.r.resize(n);
+    f.t.resize(n);
+    f.ageYears.resize(n);
+    f.densityGcm3.resize(n);
+    f.radialFallback.assign(n, 0);
+    size_t outside = 0;
+    Vec3d firstOutside;
+    for (size_t e = 0; e < n; ++e) {
+        const auto& tet = mesh.tets[e];
+        const Vec3d& a = mesh.points[tet[0]];
+        const Vec3d& b = mesh.points[tet[1]];
+        const Vec3d& c = mesh.points[tet[2]];
+        const Vec3d& d = mesh.points[tet[3]];
+        const Vec3d centroidPart = (a + b + c + d) * 0.25;
+        const Vec3d pLog = placement.toLog(centroidPart);
+        const double h = 0.5 * std::cbrt(std::max(tetVolume(a, b, c, d), 0.0));
+        const Footprint footprint{{placement.dirToLog({h, 0, 0}), placement.dirToLog({0, h, 0}), placement.dirToLog({0, 0, h})}};
+        const WoodSample s = field.sample(pLog, footprint);
+        if (!s.inside) {
+            if (outside++ == 0) firstOutside = centroidPart;
+            continue;
+        }
+        const Vec3d l = normalize(s.fiber);
+        const Vec3d g = s.gradAge;
+        const Vec3d gPerp = g - l * dot(g, l);
+        Vec3d r;
+        if (length(gPerp) >= 1e-3 * length(g) && length(gPerp) >= 1e-12) {
+            r = normalize(gPerp);
+        } else {
+            r = orthogonalTo(l, Vec3d{pLog.x, 0, pLog.z});
+            f.radialFallback[e] = 1;
+            ++f.fallbackCount;
+        }
+        const Vec3d t = cross(l, r);
+        f.l[e] = placement.dirToPart(l);
+        f.r[e] = placement.dirToPart(r);
+        f.t[e] = placement.dirToPart(t);
+        f.ageYears[e] = s.ageYears;
+        f.densityGcm3[e] = s.densityGcm3;
+    }
+    if (outside > 0)
+        throw InputError("fe mesh: " + std::to_string(outside) + " of " + std::to_string(n) +
+                         " elements have their centroid outside the log (the first at " + point(firstOutside) +
+                         " in the part's frame); place the part inside the log");
+    return f;
+}
+
+FeMesh feMesh(const TetMesh& mesh, bool quadratic) {
+    FeMesh fe;
+    fe.points = mesh.points;
+    fe.nodesPerElement = quadratic ? 10 : 4;
+    fe.nodes.reserve(mesh.tets.size() * size_t(fe.nodesPerElement));
+    std::unordered_map<uint64_t, uint32_t> midpoint;
+    if (quadratic) midpoint.reserve(mesh.tets.size() * 2);
+    static constexpr int kEdges[6][2] = {{0, 1}, {1, 2}, {2, 0}, {0, 3}, {1, 3}, {2, 3}};
+    for (const auto& t : mesh.tets) {
+        fe.nodes.insert(fe.nodes.end(), t.begin(), t.end());
+        if (!quadratic) continue;
+        for (const auto& edge : kEdges) {
+            const uint32_t a = t[edge[0]], b = t[edge[1]];
+            const uint64_t key = (uint64_t(std::min(a, b)) << 32) | std::max(a, b);
+            auto [it, inserted] = midpoint.try_emplace(key, uint32_t(fe.points.size()));
+            if (inserted) fe.points.push_back((mesh.points[a] + mesh.points[b]) * 0.5);
+            fe.nodes.push_back(it->second);
+        }
+    }
+    return fe;
+}
+
+double meanDensityGcm3(const LogConfig& c) {
+    const double f = c.rings.latewoodFraction;
+    return (1 - f) * c.density.earlywoodGcm3 + f * c.density.latewoodGcm3;
+}
+
+InpLayout writeInp(const std::string& path, const FeMesh& fe, const TetMesh& tets, const ElementFrames& frames,
+                   const LogConfig& config, const FeOptions& options, const std::string& partName) {
+    const size_t n = fe.elementCount();
+    if (frames.l.size() != n || tets.tets.size() != n)
+        throw std::logic_error("writeInp: the frames, tetrahedra and elements differ in number");
+    InpLayout layout;
+
+    // Orientation sets: an element joins the first set whose written frame is within the
+    // tolerance (rotation angle θ of A·Bᵀ, trace = 1 + 2 cos θ); the last set hit is tried first.
+    const double minTrace = 1 + 2 * std::cos(options.orientationToleranceDeg * kPi / 180);
+    std::vector<size_t> orientationSeed;  // element whose frame a set writes
+    std::vector<uint32_t> orientationOf(n);
+    size_t last = 0;
+    for (size_t e = 0; e < n; ++e) {
+        auto within = [&](size_t set) {
+            const size_t s = orientationSeed[set];
+            return dot(frames.l[e], frames.l[s]) + dot(frames.r[e], frames.r[s]) + dot(frames.t[e], frames.t[s]) >= minTrace;
+        };
+        size_t found = orientationSeed.size();
+        if (options.orientationToleranceDeg > 0 && !orientationSeed.empty()) {
+            if (within(last)) {
+                found = last;
+            } else {
+                for (size_t k = 0; k < orientationSeed.size(); ++k)
+                    if (within(k)) {
+                        found = k;
+                        break;
+                    }
+            }
+        }
+        if (found == orientationSeed.size()) orientationSeed.push_back(e);
+        orientationOf[e] = uint32_t(found);
+        last = found;
+    }
+    layout.orientations = orientationSeed.size();
+
+    // Materials: the density factor's step, or one.
+    const ElasticParams& el = config.elastic;
+    const double rhoMean = meanDensityGcm3(config);
+    std::vector<int64_t> materialOf(n, 0);
+    if (el.scaleWithDensity)
+        for (size_t e = 0; e < n; ++e)
+            materialOf[e] = std::llround(std::max(frames.densityGcm3[e] / rhoMean, 0.01) / options.densityStep);
+    std::map<int64_t, uint32_t> materialIndex;
+    for (size_t e = 0; e < n; ++e) materialIndex.emplace(materialOf[e], 0);
+    {
+        uint32_t k = 0;
+        for (auto& [key, index] : materialIndex) index = k++;
+    }
+    layout.materials = materialIndex.size();
+    std::vector<double> massSum(layout.materials, 0), volumeSum(layout.materials, 0);
+    for (size_t e = 0; e < n; ++e) {
+        const auto& t = tets.tets[e];
+        const double v = tetVolume(tets.points[t[0]], tets.points[t[1]], tets.points[t[2]], tets.points[t[3]]);
+        const uint32_t m = materialIndex[materialOf[e]];
+        massSum[m] += frames.densityGcm3[e] * v;
+        volumeSum[m] += v;
+    }
+
+    // Sections: one per (material, orientation) pair, numbered in order of first element.
+    std::map<std::pair<uint32_t, uint32_t>, uint32_t> sectionIndex;
+    std::vector<std::pair<uint32_t, uint32_t>> sections;
+    layout.sectionOfElement.resize(n);
+    std::vector<std::vector<uint32_t>> members;
+    for (size_t e = 0; e < n; ++e) {
+        const std::pair<uint32_t, uint32_t> key{materialIndex[materialOf[e]], orientationOf[e]};
+        auto [it, inserted] = sectionIndex.try_emplace(key, uint32_t(sections.size()));
+        if (inserted) {
+            sections.push_back(key);
+            members.emplace_back();
+        }
+        layout.sectionOfElement[e] = it->second;
+        members[it->second].push_back(uint32_t(e));
+    }
+    layout.sections = sections.size();
+
+    std::ostringstream os;
+    os << "** xylo finite-element mesh of part " << partName << "\n"
+       << "** Units: N, mm, MPa (N/mm^2), tonne/mm^3, s. Part frame (the mesh's coordinates, mm).\n"
+       << "** Material axes per section: 1 = L (fibre), 2 = R (normal to the growth layer), 3 = T = L x R;\n"
+       << "** each element's own axes lie within " << formatNumber(options.orientationToleranceDeg)
+       << " deg of its section's *ORIENTATION.\n"
+       << "** Model data only: add boundary conditions, loads and a *STEP (e.g. *INCLUDE, INPUT=this file).\n"
+       << "*HEADING\nxylo part " << partName << "\n";
+    os << "*NODE, NSET=NALL\n";
+    for (size_t i = 0; i < fe.points.size(); ++i) {
+        const Vec3d& p = fe.points[i];
+        os << i + 1 << ", " << num(p.x, 15) << ", " << num(p.y, 15) << ", " << num(p.z, 15) << "\n";
+    }
+    os << "*ELEMENT, TYPE=" << (fe.nodesPerElement == 10 ? "C3D10" : "C3D4") << ", ELSET=EALL\n";
+    for (size_t e = 0; e < n; ++e) {
+        os << e + 1;
+        for (int k = 0; k < fe.nodesPerElement; ++k) os << ", " << fe.nodes[e * size_t(fe.nodesPerElement) + size_t(k)] + 1;
+        os << "\n";
+    }
+    for (const auto& [key, m] : materialIndex) {
+        const double scale = el.scaleWithDensity ? double(key) * options.densityStep : 1.0;
+        const double rho = volumeSum[m] > 0 ? massSum[m] / volumeSum[m] : rhoMean;
+        os << "*MATERIAL, NAME=M" << m + 1 << "\n";
+        if (el.scaleWithDensity) os << "** moduli x " << num(scale, 6) << " (density / " << num(rhoMean, 6) << " g/cm^3)\n";
+        os << "*ELASTIC, TYPE=ENGINEERING CONSTANTS\n"
+           << num(el.eLMpa * scale) << ", " << num(el.eRMpa * scale) << ", " << num(el.eTMpa * scale) << ", "
+           << num(el.nuLR) << ", " << num(el.nuLT) << ", " << num(el.nuRT) << ", " << num(el.gLRMpa * scale) << ", "
+           << num(el.gLTMpa * scale) << "\n"
+           << num(el.gRTMpa * scale) << "\n";
+        os << "*DENSITY\n" << num(rho * 1e-9) << "\n";
+    }
+    for (size_t j = 0; j < orientationSeed.size(); ++j) {
+        const size_t s = orientationSeed[j];
+        const Vec3d& l = frames.l[s];
+        const Vec3d& r = frames.r[s];
+        os << "*ORIENTATION, NAME=O" << j + 1 << ", SYSTEM=RECTANGULAR\n"
+           << num(l.x, 15) << ", " << num(l.y, 15) << ", " << num(l.z, 15) << ", " << num(r.x, 15) << ", "
+           << num(r.y, 15) << ", " << num(r.z, 15) << "\n";
+    }
+    for (size_t k = 0; k < sections.size(); ++k) {
+        os << "*ELSET, ELSET=S" << k + 1 << "\n";
+        const auto& list = members[k];
+        for (size_t i = 0; i < list.size(); ++i) os << list[i] + 1 << ((i + 1) % 10 == 0 || i + 1 == list.size() ? "\n" : ", ");
+        os << "*SOLID SECTION, ELSET=S" << k + 1 << ", MATERIAL=M" << sections[k].first + 1 << ", ORIENTATION=O"
+           << sections[k].second + 1 << "\n";
+    }
+    writeFileAtomic(path, os.str());
+    return layout;
+}
+
+void writeVtu(const std::string& path, const FeMesh& fe, const ElementFrames& frames,
+              const std::vector<uint32_t>& sectionOfElement) {
+    const size_t n = fe.elementCount();
+    std::ostringstream os;
+    os << "<?xml version=\"1.0\"?>\n"
+       << "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
+       << "<!-- xylo finite-element mesh: mm, part frame; L, R, T unit material axes; age in years; density in g/cm^3 -->\n"
+       << "<UnstructuredGrid>\n<Piece NumberOfPoints=\"" << fe.points.size() << "\" NumberOfCells=\"" << n << "\">\n"
+       << "<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+    for (const Vec3d& p : fe.points) os << num(p.x, 15) << ' ' << num(p.y, 15) << ' ' << num(p.z, 15) << '\n';
+    os << "</DataArray>\n</Points>\n<Cells>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
+    for (size_t e = 0; e < n; ++e) {
+        for (int k = 0; k < fe.nodesPerElement; ++k) os << (k ? " " : "") << fe.nodes[e * size_t(fe.nodesPerElement) + size_t(k)];
+        os << '\n';
+    }
+    os << "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
+    for (size_t e = 0; e < n; ++e) os << (e + 1) * size_t(fe.nodesPerElement) << ((e + 1) % 16 == 0 || e + 1 == n ? "\n" : " ");
+    os << "</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
+    const int type = fe.nodesPerElement == 10 ? 24 : 10;  // VTK_QUADRATIC_TETRA, VTK_TETRA
+    for (size_t e = 0; e < n; ++e) os << type << ((e + 1) % 32 == 0 || e + 1 == n ? "\n" : " ");
+    os << "</DataArray>\n</Cells>\n<CellData Vectors=\"L\" Scalars=\"age\">\n";
+    auto vectors = [&](const char* name, const std::vector<Vec3d>& v) {
+        os << "<DataArray type=\"Float64\" Name=\"" << name << "\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+        for (const Vec3d& d : v) os << num(d.x) << ' ' << num(d.y) << ' ' << num(d.z) << '\n';
+        os << "</DataArray>\n";
+    };
+    auto scalars = [&](const char* name, const std::vector<double>& v) {
+        os << "<DataArray type=\"Float64\" Name=\"" << name << "\" format=\"ascii\">\n";
+        for (size_t e = 0; e < v.size(); ++e) os << num(v[e]) << ((e + 1) % 8 == 0 || e + 1 == v.size() ? "\n" : " ");
+        os << "</DataArray>\n";
+    };
+    vectors("L", frames.l);
+    vectors("R", frames.r);
+    vectors("T", frames.t);
+    scalars("age", frames.ageYears);
+    scalars("density", frames.densityGcm3);
+    os << "<DataArray type=\"Int32\" Name=\"section\" format=\"ascii\">\n";
+    for (size_t e = 0; e < n; ++e)
+        os << (e < sectionOfElement.size() ? sectionOfElement[e] + 1 : 0) << ((e + 1) % 16 == 0 || e + 1 == n ? "\n" : " ");
+    os << "</DataArray>\n</CellData>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n";
+    writeFileAtomic(path, os.str());
+}
+
+FeFiles writeFeMesh(const WoodField& field, const MeshPart& part, const Placement& placement, const LogConfig& config,
+                    const FeOptions& options, const std::string& vtuPath, const std::string& inpPath) {
+    if (!vtuPath.empty()) checkWritable(vtuPath);
+    if (!inpPath.empty()) checkWritable(inpPath);
+    FeFiles out;
+    const TetMesh tets = tetrahedralize(part.mesh, options.tet);
+    out.tetgenSeconds = tets.tetgenSeconds;
+    out.corners = tets.points.size();
+    out.elements = tets.tets.size();
+    out.volumeMm3 = totalVolume(tets);
+    auto start = std::chrono::steady_clock::now();
+    const ElementFrames frames = elementFrames(field, tets, placement);
+    out.radialFallbacks = frames.fallbackCount;
+    out.framesSeconds = seconds(start);
+    start = std::chrono::steady_clock::now();
+    const FeMesh fe = feMesh(tets, options.quadratic);
+    out.nodes = fe.points.size();
+    if (!inpPath.empty()) out.layout = writeInp(inpPath, fe, tets, frames, config, options, part.name);
+    if (!vtuPath.empty()) writeVtu(vtuPath, fe, frames, out.layout.sectionOfElement);
+    out.writeSeconds = seconds(start);
+    return out;
+}
+
+}  // namespace xylo
