@@ -107,6 +107,13 @@ else()
 endif()
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+# xylo's own code compiles without a warning under Debian 12's g++ 12: there a warning is an error
+# (CI builds so). Another compiler's new warnings need not stop a user's build: -DXYLO_WERROR=OFF.
+# The dependencies' headers come through imported targets, as system headers: never warned about.
+option(XYLO_WERROR "treat warnings in xylo's own code as errors (g++)" ON)
+if(XYLO_WERROR AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  add_compile_options(-Werror)
+endif()
 # Same voxels on every machine: no fused multiply-add contraction (baseline x86-64 has none, and
 # contracting would make results depend on the CPU). No errno from libm lets sqrt/floor inline.
 add_compile_options(-ffp-contract=off -fno-math-errno)

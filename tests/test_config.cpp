@@ -3,8 +3,12 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
+#include <sstream>
 #include <stdexcept>
+
+#include <toml++/toml.h>
 
 #include "test_util.h"
 #include "xylo/config/attributes.h"
@@ -186,6 +190,59 @@ TEST(Config, ResolvedTomlRoundTrips) {
     EXPECT_EQ(b.config.seed, a.config.seed);
     EXPECT_DOUBLE_EQ(b.config.vessels.radiusSdMm, a.config.vessels.radiusSdMm);
     EXPECT_EQ(text.find("0.029999"), std::string::npos) << "numbers are written in their shortest form";
+}
+
+/// Every leaf of a TOML table by its dotted path ("rings.width_mm", "knots.branch[1].y_mm"), as text.
+void leavesOf(const toml::node& node, const std::string& path, std::map<std::string, std::string>& out) {
+    if (const toml::table* t = node.as_table()) {
+        for (const auto& [k, v] : *t) leavesOf(v, path.empty() ? std::string(k.str()) : path + "." + std::string(k.str()), out);
+    } else if (const toml::array* a = node.as_array()) {
+        if (a->is_array_of_tables()) {
+            for (size_t i = 0; i < a->size(); ++i) leavesOf(*a->get(i), path + "[" + std::to_string(i) + "]", out);
+        } else {
+            for (size_t i = 0; i < a->size(); ++i) leavesOf(*a->get(i), path + "[" + std::to_string(i) + "]", out);
+            out[path + ".size"] = std::to_string(a->size());
+        }
+    } else if (const auto* d = node.as_floating_point()) {
+        out[path] = std::to_string(d->get());  // 1.0 and 1 alike
+    } else if (const auto* n = node.as_integer()) {
+        out[path] = std::to_string(static_cast<double>(n->get()));
+    } else if (const auto* str = node.as_string()) {
+        out[path] = "\"" + str->get() + "\"";
+    } else if (const auto* b = node.as_boolean()) {
+        out[path] = b->get() ? "true" : "false";
+    } else {
+        out[path] = "(another kind of value)";
+    }
+}
+
+TEST(Config, EveryKeyOfTheReferenceIsWrittenBackWithItsValue) {
+    // configs/reference.toml sets every key of the schema; the resolved TOML (what every output's
+    // xylo:config holds) must write each back with the value read: a key the reader knows and the
+    // writer forgets would drop out of every output unnoticed. And every key written is one the
+    // reference documents.
+    const std::string path = std::string(XYLO_CONFIGS_DIR) + "/reference.toml";
+    std::map<std::string, std::string> given, resolved;
+    leavesOf(toml::parse_file(path), "", given);
+    ConfigSources src;
+    src.path = path;
+    const LoadedConfig loaded = loadConfig(src);
+    const std::string text = toToml(loaded.config);
+    leavesOf(toml::parse(text), "", resolved);
+    ASSERT_GT(given.size(), 90u) << "the reference config sets every key (97 in schema 1)";
+    for (const auto& [key, value] : given) {
+        const auto it = resolved.find(key);
+        // [elastic] is written only when it is not the default (so that outputs made before it
+        // existed stay the same); the reference's values are the defaults.
+        if (it == resolved.end() && key.rfind("elastic.", 0) == 0 && loaded.config.elastic == ElasticParams{}) continue;
+        if (it == resolved.end()) {
+            ADD_FAILURE() << key << " (= " << value << " in reference.toml) is not in the resolved TOML";
+            continue;
+        }
+        EXPECT_EQ(it->second, value) << key;
+    }
+    for (const auto& [key, value] : resolved)
+        EXPECT_TRUE(given.count(key)) << key << " (= " << value << ") is written but not in reference.toml";
 }
 
 TEST(Config, GridsValidated) {

@@ -201,6 +201,19 @@ TEST(Exr, RejectsMissingTextAndTruncatedFiles) {
         EXPECT_NE(std::string(e.what()).find("damaged OpenEXR file: its header does not read"), std::string::npos)
             << e.what();
     }
+    // Found by fuzz_image (in CI): 5.4 kB whose string attribute, behind a name longer than
+    // OpenEXR's 31 bytes, declares 1.9 GB. The core reader let the header through and Imf resized
+    // a string to the claim; every attribute's size is now held to what is left of the file.
+    const std::string attr = std::string(XYLO_TEST_DATA_DIR) + "/images/regression-huge-attribute.exr";
+    try {
+        readExr(attr);
+        ADD_FAILURE() << "read " << attr;
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("damaged OpenEXR file: its header attribute 'xylo:source' (string) "
+                                             "declares 1916744998 bytes"),
+                  std::string::npos)
+            << e.what();
+    }
 }
 
 TEST(Exr, WriteRejectsBadArguments) {

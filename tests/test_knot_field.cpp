@@ -338,7 +338,9 @@ TEST(KnotField, WhorlsAreWhorls) {
             const double gap = wrapTwoPi(branches[w + i].theta0 - branches[w + i - 1].theta0);
             EXPECT_NEAR(gap, kTwoPi / 5, 2 * 10 * kPi / 180 + 1e-12);
         }
-        if (w > 0) EXPECT_NEAR(branches[w].y0 - branches[w - 5].y0, 150, 1e-9);
+        if (w > 0) {
+            EXPECT_NEAR(branches[w].y0 - branches[w - 5].y0, 150, 1e-9);
+        }
         EXPECT_EQ(branches[w].t0, 0);
     }
     EXPECT_GE(branches.size(), 5u * 1000 / 150);

@@ -327,8 +327,10 @@ TEST(Texture, ResultsDoNotDependOnThreads) {
     EXPECT_EQ(a.samples, b.samples);
 }
 
-TEST(Texture, BakingRate) {
-    // A 40 × 300 × 40 mm leg at 4 texels per mm, spp 4, one thread; printed, not asserted.
+TEST(Texture, EveryTexelOfABoxFaceIsCovered) {
+    // A 40 × 300 × 40 mm leg at 4 texels per mm: its six faces are 160 × 160 and 160 × 1200 texels,
+    // every one covered (no chart loses a row to its padding). Its speed against xylo slice's is
+    // bench/texture_speed's.
     const LogConfig config = test::config(kLog);
     const WoodField field(config);
     const TriangleMesh mesh = shapes::box({-20, -150, -20}, {20, 150, 20});
@@ -340,28 +342,6 @@ TEST(Texture, BakingRate) {
     TextureOptions o;
     o.threads = 1;
     const SurfaceTextures t = bakeTextures(field, mesh, placed.placement, atlas, o);
-    std::printf("[ rate     ] %llu texels (spp %d, atlas %d x %d) in %.3f s on one thread: %.3g texels/s, %.3g samples/s\n",
-                static_cast<unsigned long long>(t.coveredTexels), o.spp, atlas.widthPx, atlas.heightPx, t.seconds,
-                t.coveredTexels / t.seconds, t.samples / t.seconds);
-    // xylo slice at the same footprint (0.25 mm pixels, spp 4, the same channels), one thread, of
-    // one of the leg's side faces: the cost per texel against the cost per pixel.
-    SliceOptions so;
-    so.plane.origin = {60, 300, 20};
-    so.plane.normal = {0, 0, 1};
-    so.plane.up = {0, 1, 0};
-    so.plane.right = {1, 0, 0};
-    so.plane.widthPx = 160;
-    so.plane.heightPx = 1200;  // one side face of the leg, inside the log
-    so.plane.pixelMm = 0.25;
-    so.spp = o.spp;
-    so.threads = 1;
-    so.channels = {SliceChannel::of(attribute("color")), SliceChannel::of(attribute("fiber")),
-                   SliceChannel::of(attribute("vessel"))};
-    const auto source = configSource(config, "test", planeBounds(so.plane), so.plane.pixelMm);
-    const SliceResult s = slice(*source, so);
-    std::printf("[ rate     ] slice of %d x %d pixels in %.3f s: %.3g pixels/s; texture cost per texel / slice's per pixel: %.2f\n",
-                so.plane.widthPx, so.plane.heightPx, s.seconds, so.plane.widthPx * so.plane.heightPx / s.seconds,
-                (t.seconds / t.coveredTexels) / (s.seconds / (so.plane.widthPx * so.plane.heightPx)));
     const test::TempPath png("texture.png");
     writeTexturePng(png.path(), t);
     EXPECT_EQ(t.coveredTexels, static_cast<uint64_t>(2 * 160 * 160 + 4 * 160 * 1200));

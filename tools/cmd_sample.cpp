@@ -35,21 +35,17 @@ int runSample(const SampleArgs& a) {
         voxelMm = parseNumbers(a.voxel, 1, "--voxel", "a size in mm")[0];
         if (!(voxelMm > 0)) throw InputError("--voxel: expected a size in mm > 0, got " + a.voxel);
     }
-    const std::string ext = a.config.size() > 4 ? a.config.substr(a.config.size() - 4) : "";
-    std::unique_ptr<SliceSource> source;
-    if (ext == ".vdb") {
-        if (!a.sets.empty() || !a.patches.empty() || !a.species.empty())
-            throw InputError("--set/--patch/--species: only a .toml source can be changed; a .vdb is already baked");
-        source = vdbSource(a.config);
-    } else {
-        const LoadedConfig loaded = loadCommandConfig(a.config, a.sets, a.patches, a.species);
-        BoxMm domain{points[0], points[0]};
-        for (const Vec3d& p : points)
-            for (int k = 0; k < 3; ++k) domain.lo[k] = std::min(domain.lo[k], p[k]), domain.hi[k] = std::max(domain.hi[k], p[k]);
-        const double pad = std::max(1.0, 2 * voxelMm);
-        source = configSource(loaded.config, loaded.sourceName, {domain.lo - Vec3d{pad, pad, pad}, domain.hi + Vec3d{pad, pad, pad}},
-                              voxelMm > 0 ? voxelMm : 0.1);
-    }
+    // The source as xylo slice opens it (a config, a .vdb or a plan's shards), bounded by the
+    // points' box padded by a millimetre or two voxels.
+    BoxMm domain{points[0], points[0]};
+    for (const Vec3d& p : points)
+        for (int k = 0; k < 3; ++k) domain.lo[k] = std::min(domain.lo[k], p[k]), domain.hi[k] = std::max(domain.hi[k], p[k]);
+    const double pad = std::max(1.0, 2 * voxelMm);
+    OpenedSource opened = openPointSource(a.config, a.patches, a.sets, a.species,
+                                          {domain.lo - Vec3d{pad, pad, pad}, domain.hi + Vec3d{pad, pad, pad}},
+                                          voxelMm > 0 ? voxelMm : 0.1);
+    for (const std::string& w : opened.warnings) std::cerr << "xylo: warning: " << w << "\n";
+    const std::unique_ptr<SliceSource>& source = opened.source;
     // Every attribute the source has, at each point: a point sample, or a voxel's footprint (as
     // `xylo bake` evaluates a voxel centre) with --voxel.
     const Footprint footprint = voxelMm > 0 ? Footprint::voxel(voxelMm) : Footprint{};
@@ -88,9 +84,9 @@ int runSample(const SampleArgs& a) {
 
 Runner addSample(CLI::App& app) {
     auto* cmd = app.add_subcommand(
-        "sample", "Print the field's values at points (mm, log frame) of a config or a baked .vdb, as JSON");
+        "sample", "Print the field's values at points (mm, log frame) of a config, a baked .vdb or a plan's shards, as JSON");
     auto a = std::make_shared<SampleArgs>();
-    addConfigOptions(cmd, *a, "SOURCE", "a log config (.toml) or a baked .vdb");
+    addConfigOptions(cmd, *a, "SOURCE", "a log config (.toml), a baked .vdb or a plan's manifest (.json: its shards)");
     cmd->add_option("--at", a->at, "x,y,z: a point in mm, log frame (repeatable)")->expected(1)->take_all();
     cmd->add_option("--voxel", a->voxel,
                     "a config's footprint: a voxel of this size in mm, as xylo bake evaluates a voxel (default: a point)");

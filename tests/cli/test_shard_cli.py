@@ -100,6 +100,15 @@ class Shards(unittest.TestCase):
         self.assertEqual(png_pixels(self.dir / "a.png"), png_pixels(self.dir / "b.png"))
         # A face along the log needs all three, and says which is missing.
         self.refused("slice", "plan.json", "--preset", "radial", "--png", "c.png", says="shard 1 (")
+        # xylo sample reads a manifest as slice does: the shards near its points alone, the values
+        # those of the merged file (the same grids, trilinear at the same points: equal exactly).
+        at = ["--at", "20,10,5", "--at", "-30,14,40"]
+        merged = json.loads(self.run_xylo("sample", "merged.vdb", *at).stdout)
+        sharded = json.loads(self.run_xylo("sample", "plan.json", *at).stdout)
+        self.assertEqual(sharded, merged)
+        self.assertTrue(all(p["inside"] for p in merged))
+        self.refused("sample", "plan.json", "--at", "0,150,0", says="the points need shards that are not complete:\n  shard 2 (")
+        self.refused("sample", "plan.json", "--set", "seed=2", "--at", "0,10,0", says="a manifest's shards are baked")
 
     def test_a_shard_of_a_config_and_the_refusals(self):
         r = self.run_xylo("bake", "--voxel", "3", "--shard", "1/3", "-o", "one.vdb")

@@ -202,13 +202,21 @@ Cutlist readCutlist(const std::string& path) {
     return list;
 }
 
-CutResult cutParts(const LogConfig& config, const CutOptions& o, const std::function<void(const std::string&)>& say) {
-    const auto start = std::chrono::steady_clock::now();
-    CutResult result;
-    if (o.outDir.empty()) throw InputError("cut: expected -o DIR (the folder for the part grids and cutlist.json)");
-    // The folder is made only once the parts are placed, and removed if the run fails before
-    // anything is in it: a refusal leaves nothing behind.
-    OutputFolder folder(o.outDir);
+namespace {
+
+using Say = std::function<void(const std::string&)>;
+
+/// "there is no part NAME (did you mean …?); the parts read are …".
+InputError unknownPart(const std::string& name, const std::string& where, const std::vector<std::string>& allNames) {
+    const std::string near = nearest(name, allNames);
+    std::string list;
+    for (const std::string& n : allNames) list += (list.empty() ? "" : ", ") + n;
+    return InputError(where + ": there is no part " + name + (near.empty() ? "" : " (did you mean " + near + "?)") +
+                      "; the parts read are " + list);
+}
+
+/// Refuses, before anything is made, what could not be written: a layout or report path.
+void checkOutputPaths(const CutOptions& o) {
     if (!o.layout.empty()) {
         checkLayoutPath(o.layout);
         // (Inside the output folder, which this run may make: checked when written.)
@@ -217,10 +225,12 @@ CutResult cutParts(const LogConfig& config, const CutOptions& o, const std::func
         if (fs::absolute(fs::path(o.layout)).lexically_normal().parent_path() != out) checkWritable(o.layout);
     }
     if (!o.report.empty()) checkWritable(o.report);
+}
 
-    // The meshes: the command line's, then the cutting list's.
-    Cutlist list;
-    if (!o.cutlist.empty()) list = readCutlist(o.cutlist);
+/// Every mesh's parts (the command line's meshes, then the cutting list's), named uniquely, with
+/// what cleaning and repair did said; `allNames` gets every part read, before --part selects.
+std::vector<MeshPart> readParts(const CutOptions& o, const Cutlist& list, std::vector<std::string>& allNames,
+                                CutResult& result, const Say& say) {
     std::vector<std::string> meshes = o.meshes;
     meshes.insert(meshes.end(), list.meshes.begin(), list.meshes.end());
     if (meshes.empty()) throw InputError("cut: no meshes: give --mesh FILE (repeatable) or a cutting list's meshes = [...]");
@@ -247,46 +257,45 @@ CutResult cutParts(const LogConfig& config, const CutOptions& o, const std::func
             parts.push_back(std::move(p));
         }
     }
-    std::vector<std::string> allNames;
     for (const MeshPart& p : parts) allNames.push_back(p.name);
-    auto unknown = [&](const std::string& name, const std::string& where) {
-        const std::string near = nearest(name, allNames);
-        std::string list;
-        for (const std::string& n : allNames) list += (list.empty() ? "" : ", ") + n;
-        return InputError(where + ": there is no part " + name + (near.empty() ? "" : " (did you mean " + near + "?)") +
-                          "; the parts read are " + list);
-    };
     if (!o.only.empty()) {
         std::vector<MeshPart> kept;
         for (const std::string& n : o.only) {
             auto it = std::find_if(parts.begin(), parts.end(), [&](const MeshPart& p) { return p.name == n; });
-            if (it == parts.end()) throw unknown(n, "--part");
+            if (it == parts.end()) throw unknownPart(n, "--part", allNames);
             if (std::none_of(kept.begin(), kept.end(), [&](const MeshPart& p) { return p.name == n; })) kept.push_back(*it);
         }
         parts = std::move(kept);
     }
-    // Each part's files, distinct even where the file system folds case (leg's leg-roughness.png
-    // is the colour texture of a part named leg-roughness).
-    {
-        std::map<std::string, std::string> files;
-        for (const MeshPart& p : parts) {
-            const std::string stem = stemOf(p.name);
-            std::vector<std::string> mine;
-            if (o.vdb) mine.push_back(fileNameOf(p.name));
-            if (o.glb) mine.push_back(stem + ".glb");
-            if (o.obj) mine.insert(mine.end(), {stem + ".obj", stem + ".mtl", stem + ".png", stem + "-roughness.png"});
-            if (o.exr) mine.push_back(stem + "-maps.exr");
-            if (o.tet) mine.insert(mine.end(), {stem + ".vtu", stem + ".inp"});
-            for (const std::string& file : mine) {
-                std::string key = file;
-                for (char& c : key) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-                auto [it, fresh] = files.emplace(key, p.name);
-                if (!fresh)
-                    throw InputError("parts " + it->second + " and " + p.name + " would both be written to " + file +
-                                     "; rename one mesh file");
-            }
+    return parts;
+}
+
+/// Each part's files, distinct even where the file system folds case (leg's leg-roughness.png
+/// is the colour texture of a part named leg-roughness).
+void checkFileNames(const std::vector<MeshPart>& parts, const CutOptions& o) {
+    std::map<std::string, std::string> files;
+    for (const MeshPart& p : parts) {
+        const std::string stem = stemOf(p.name);
+        std::vector<std::string> mine;
+        if (o.vdb) mine.push_back(fileNameOf(p.name));
+        if (o.glb) mine.push_back(stem + ".glb");
+        if (o.obj) mine.insert(mine.end(), {stem + ".obj", stem + ".mtl", stem + ".png", stem + "-roughness.png"});
+        if (o.exr) mine.push_back(stem + "-maps.exr");
+        if (o.tet) mine.insert(mine.end(), {stem + ".vtu", stem + ".inp"});
+        for (const std::string& file : mine) {
+            std::string key = file;
+            for (char& c : key) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+            auto [it, fresh] = files.emplace(key, p.name);
+            if (!fresh)
+                throw InputError("parts " + it->second + " and " + p.name + " would both be written to " + file +
+                                 "; rename one mesh file");
         }
     }
+}
+
+/// What each part asks of its placement: the command line's, under the cutting list's entry.
+std::vector<PlacementRequest> placementRequests(const std::vector<MeshPart>& parts, const std::vector<std::string>& allNames,
+                                                const Cutlist& list, const CutOptions& o) {
     if (o.place.place && parts.size() > 1)
         throw InputError("--place: " + std::to_string(parts.size()) +
                          " parts were read; --place places one (select it with --part, or give each part "
@@ -296,143 +305,134 @@ CutResult cutParts(const LogConfig& config, const CutOptions& o, const std::func
         auto it = std::find_if(parts.begin(), parts.end(), [&](const MeshPart& p) { return p.name == e.name; });
         if (it == parts.end()) {
             if (std::find(allNames.begin(), allNames.end(), e.name) != allNames.end()) continue;  // not selected
-            throw unknown(e.name, e.where);
+            throw unknownPart(e.name, e.where, allNames);
         }
         requests[it - parts.begin()] = merged(e.request, o.place);
     }
-    result.intakeSeconds = seconds(start);
+    return requests;
+}
 
-    // Placement: bark and ends only (a field over no domain builds no vessel tables).
-    const auto placeStart = std::chrono::steady_clock::now();
-    PackOptions pack = o.pack;
-    if (!o.kerfGiven && list.kerfMm) pack.kerfMm = *list.kerfMm;
-    const WoodField logField(config, BoxMm{Vec3d{0, 0, 0}, Vec3d{0, 0, 0}}, o.bake.voxelMm);
-    const std::vector<PlacedPart> placed = placeParts(logField, parts, requests, pack);
-    result.placeSeconds = seconds(placeStart);
-    for (size_t i = 0; i < parts.size(); ++i) {
-        const PlacedPart& p = placed[i];
-        say("part " + parts[i].name + ": " + (p.explicitPlace ? "placed as asked, " : "") + "sawn " + sawingName(p.sawing) +
-            ", " + mm(p.pithDistanceMm) + " mm from the pith at " + mm(p.azimuthDeg) + "°, centre " + mm(p.heightMm) +
-            " mm up the log");
+/// A part's texture atlas: the mesh's own UVs (`own`), else xylo's charts; refusals name the part.
+UvAtlas atlasOf(const MeshPart& part, bool own, const CutOptions& o) {
+    try {
+        return own ? makeAtlasFromUvs(part.mesh, part.cornerUv, o.texelsPerMm, o.maxTexturePx, 4)
+                   : makeAtlas(part.mesh, o.texelsPerMm, o.maxTexturePx, 4);
+    } catch (const InputError& e) {
+        throw InputError(part.source + ": part " + part.name + ": " + e.what());
     }
+}
 
-    // The textures' atlases: the mesh's own UVs where it has usable ones, else xylo's charts;
-    // made here once to refuse one over the size cap before any work (and again when baked).
+/// Whether each part's textures follow its own UVs (where it has usable ones; a warning says why
+/// not otherwise), each atlas made once here to refuse one over the size cap before any work.
+std::vector<bool> chooseUvs(const std::vector<MeshPart>& parts, const CutOptions& o, CutResult& result, const Say& say) {
     std::vector<bool> usesOwnUvs(parts.size(), false);
-    auto atlasOf = [&](const MeshPart& part, bool own) {
-        try {
-            return own ? makeAtlasFromUvs(part.mesh, part.cornerUv, o.texelsPerMm, o.maxTexturePx, 4)
-                       : makeAtlas(part.mesh, o.texelsPerMm, o.maxTexturePx, 4);
-        } catch (const InputError& e) {
-            throw InputError(part.source + ": part " + part.name + ": " + e.what());
-        }
-    };
-    if (o.glb || o.obj || o.exr)
-        for (size_t i = 0; i < parts.size(); ++i) {
-            const MeshPart& part = parts[i];
-            const std::string uvWhy = part.cornerUv.empty() ? "" : uvProblem(part.mesh, part.cornerUv);
-            if (!uvWhy.empty()) {
-                const std::string w = part.source + ": part " + part.name + ": its own UVs are not used: " + uvWhy +
-                                      "; xylo makes UVs of its own";
-                result.warnings.push_back(w);
-                say("warning: " + w);
-            }
-            usesOwnUvs[i] = !part.cornerUv.empty() && uvWhy.empty();
-            atlasOf(part, usesOwnUvs[i]);
-        }
-
-    // The part grids, each to the staging folder.
-    folder.make();
-    Staging staging(o.outDir);
-    std::vector<std::string> staged;
+    if (!(o.glb || o.obj || o.exr)) return usesOwnUvs;
     for (size_t i = 0; i < parts.size(); ++i) {
-        CutPart cp;
-        cp.part = parts[i];
-        cp.placed = placed[i];
-        const BoxMm box = logBoxOf(placed[i]);
-        const double pad = 2 * o.bake.voxelMm;
-        const auto setupStart = std::chrono::steady_clock::now();
-        const WoodField field(config, BoxMm{box.lo - Vec3d{pad, pad, pad}, box.hi + Vec3d{pad, pad, pad}}, o.bake.voxelMm);
-        cp.setupSeconds = seconds(setupStart);
-        if (o.vdb) {
-            cp.file = fileNameOf(parts[i].name);
-            PartBakeResult baked = bakePart(field, parts[i], placed[i], o.bake);
-            cp.activeVoxels = baked.activeVoxels;
-            cp.massKg = baked.massKg;
-            cp.voxelVolumeMm3 = baked.voxelVolumeMm3;
-            cp.maskSeconds = baked.maskSeconds;
-            cp.computeSeconds = baked.computeSeconds;
-            const auto writeStart = std::chrono::steady_clock::now();
-            {
-                Stage writing(o.bake.reporter, "writing " + cp.file, 0);
-                writeVdbAtomic(staging.path(cp.file), baked.grids, baked.metadata, o.bake.reporter);
-            }
-            cp.writeSeconds = seconds(writeStart);
-            staged.push_back(cp.file);
-            say("wrote " + cp.file + ": " + std::to_string(cp.activeVoxels) + " voxels, " +
-                formatNumber(std::round(cp.massKg * 1000) / 1000) + " kg");
+        const MeshPart& part = parts[i];
+        const std::string uvWhy = part.cornerUv.empty() ? "" : uvProblem(part.mesh, part.cornerUv);
+        if (!uvWhy.empty()) {
+            const std::string w = part.source + ": part " + part.name + ": its own UVs are not used: " + uvWhy +
+                                  "; xylo makes UVs of its own";
+            result.warnings.push_back(w);
+            say("warning: " + w);
         }
-        if (o.glb || o.obj || o.exr) {
-            const MeshPart& part = parts[i];
-            cp.ownUvs = usesOwnUvs[i];
-            const UvAtlas atlas = atlasOf(part, cp.ownUvs);
-            if (atlas.overlappingTexels) {
-                const std::string w = part.source + ": part " + part.name + ": its UVs overlap: " +
-                                      std::to_string(atlas.overlappingTexels) +
-                                      " texels lie in more than one triangle and hold the wood of the first only";
-                result.warnings.push_back(w);
-                say("warning: " + w);
-            }
-            TextureOptions to;
-            to.threads = o.bake.threads;
-            Stage texturing(o.bake.reporter, "texturing " + parts[i].name, 0);
-            const SurfaceTextures tex = bakeTextures(field, parts[i].mesh, placed[i].placement, atlas, to);
-            texturing.finish();
-            throwIfInterrupted(o.bake.reporter);
-            cp.textureSeconds = tex.seconds;
-            const std::string texels = std::to_string(atlas.widthPx) + " × " + std::to_string(atlas.heightPx) + " texels" +
-                                       (cp.ownUvs ? " on the mesh's own UVs" : " of " + formatNumber(1 / o.texelsPerMm) + " mm");
-            const RenderMesh surface = o.glb || o.obj ? renderMesh(parts[i].mesh, atlas) : RenderMesh{};  // both files' vertices
-            if (o.glb) {
-                cp.glbFile = stemOf(parts[i].name) + ".glb";
-                cp.glbInfo = writeGlb(staging.path(cp.glbFile), parts[i].name, surface, tex);
-                staged.push_back(cp.glbFile);
-                say("wrote " + cp.glbFile + ": " + texels + ", " + std::to_string(cp.glbInfo.vertices) + " vertices");
-            }
-            if (o.obj) {
-                cp.objInfo = writeObj(staging.path(stemOf(parts[i].name) + ".obj"), parts[i].name, surface,
-                                      parts[i].mmPerUnit, tex);
-                for (const std::string* f : {&cp.objInfo.obj, &cp.objInfo.mtl, &cp.objInfo.colourPng, &cp.objInfo.roughnessPng})
-                    staged.push_back(*f);
-                say("wrote " + cp.objInfo.obj + ", " + cp.objInfo.mtl + ", " + cp.objInfo.colourPng + " and " +
-                    cp.objInfo.roughnessPng + ": " + texels);
-            }
-            if (o.exr) {
-                cp.mapsFile = stemOf(parts[i].name) + "-maps.exr";
-                writeTextureMaps(staging.path(cp.mapsFile), parts[i].name, atlas, tex);
-                staged.push_back(cp.mapsFile);
-                say("wrote " + cp.mapsFile + " (colour, fibre, anisotropy, vessel, ray, dive angle): " + texels);
-            }
+        usesOwnUvs[i] = !part.cornerUv.empty() && uvWhy.empty();
+        atlasOf(part, usesOwnUvs[i], o);
+    }
+    return usesOwnUvs;
+}
+
+/// The files of one part as they are made: in the staging folder, listed for the commit.
+struct PartOutput {
+    const WoodField& field;
+    const LogConfig& config;
+    const CutOptions& o;
+    Staging& staging;
+    std::vector<std::string>& staged;
+    CutResult& result;
+    const Say& say;
+
+    void grids(CutPart& cp) {
+        cp.file = fileNameOf(cp.part.name);
+        PartBakeResult baked = bakePart(field, cp.part, cp.placed, o.bake);
+        cp.activeVoxels = baked.activeVoxels;
+        cp.massKg = baked.massKg;
+        cp.voxelVolumeMm3 = baked.voxelVolumeMm3;
+        cp.maskSeconds = baked.maskSeconds;
+        cp.computeSeconds = baked.computeSeconds;
+        const auto writeStart = std::chrono::steady_clock::now();
+        {
+            Stage writing(o.bake.reporter, "writing " + cp.file, 0);
+            writeVdbAtomic(staging.path(cp.file), baked.grids, baked.metadata, o.bake.reporter);
         }
-        if (o.tet) {
-            FeOptions fe = o.fe;
-            if (!(fe.tet.tetSizeMm > 0)) fe.tet.tetSizeMm = 2 * placed[i].box.halfMm[2] / 4;
-            cp.vtu = stemOf(parts[i].name) + ".vtu";
-            cp.inp = stemOf(parts[i].name) + ".inp";
-            Stage meshing(o.bake.reporter, "tetrahedralising " + parts[i].name, 0);
-            cp.fe = writeFeMesh(field, parts[i], placed[i].placement, config, fe, staging.path(cp.vtu), staging.path(cp.inp));
-            meshing.finish();
-            throwIfInterrupted(o.bake.reporter);
-            staged.push_back(cp.vtu);
-            staged.push_back(cp.inp);
-            say("wrote " + cp.vtu + " and " + cp.inp + ": " + std::to_string(cp.fe.elements) + " " +
-                (fe.quadratic ? "C3D10" : "C3D4") + " elements of " + mm(fe.tet.tetSizeMm) + " mm, " +
-                std::to_string(cp.fe.nodes) + " nodes, " + std::to_string(cp.fe.layout.orientations) + " orientations");
-        }
-        result.parts.push_back(std::move(cp));
+        cp.writeSeconds = seconds(writeStart);
+        staged.push_back(cp.file);
+        say("wrote " + cp.file + ": " + std::to_string(cp.activeVoxels) + " voxels, " +
+            formatNumber(std::round(cp.massKg * 1000) / 1000) + " kg");
     }
 
-    // cutlist.json: every part, its placement, volume, mass, repairs and file.
+    void textures(CutPart& cp, bool ownUvs) {
+        const MeshPart& part = cp.part;
+        cp.ownUvs = ownUvs;
+        const UvAtlas atlas = atlasOf(part, cp.ownUvs, o);
+        if (atlas.overlappingTexels) {
+            const std::string w = part.source + ": part " + part.name + ": its UVs overlap: " +
+                                  std::to_string(atlas.overlappingTexels) +
+                                  " texels lie in more than one triangle and hold the wood of the first only";
+            result.warnings.push_back(w);
+            say("warning: " + w);
+        }
+        TextureOptions to;
+        to.threads = o.bake.threads;
+        Stage texturing(o.bake.reporter, "texturing " + part.name, 0);
+        const SurfaceTextures tex = bakeTextures(field, part.mesh, cp.placed.placement, atlas, to);
+        texturing.finish();
+        throwIfInterrupted(o.bake.reporter);
+        cp.textureSeconds = tex.seconds;
+        const std::string texels = std::to_string(atlas.widthPx) + " × " + std::to_string(atlas.heightPx) + " texels" +
+                                   (cp.ownUvs ? " on the mesh's own UVs" : " of " + formatNumber(1 / o.texelsPerMm) + " mm");
+        const RenderMesh surface = o.glb || o.obj ? renderMesh(part.mesh, atlas) : RenderMesh{};  // both files' vertices
+        if (o.glb) {
+            cp.glbFile = stemOf(part.name) + ".glb";
+            cp.glbInfo = writeGlb(staging.path(cp.glbFile), part.name, surface, tex);
+            staged.push_back(cp.glbFile);
+            say("wrote " + cp.glbFile + ": " + texels + ", " + std::to_string(cp.glbInfo.vertices) + " vertices");
+        }
+        if (o.obj) {
+            cp.objInfo = writeObj(staging.path(stemOf(part.name) + ".obj"), part.name, surface, part.mmPerUnit, tex);
+            for (const std::string* f : {&cp.objInfo.obj, &cp.objInfo.mtl, &cp.objInfo.colourPng, &cp.objInfo.roughnessPng})
+                staged.push_back(*f);
+            say("wrote " + cp.objInfo.obj + ", " + cp.objInfo.mtl + ", " + cp.objInfo.colourPng + " and " +
+                cp.objInfo.roughnessPng + ": " + texels);
+        }
+        if (o.exr) {
+            cp.mapsFile = stemOf(part.name) + "-maps.exr";
+            writeTextureMaps(staging.path(cp.mapsFile), part.name, atlas, tex);
+            staged.push_back(cp.mapsFile);
+            say("wrote " + cp.mapsFile + " (colour, fibre, anisotropy, vessel, ray, dive angle): " + texels);
+        }
+    }
+
+    void feMesh(CutPart& cp) {
+        FeOptions fe = o.fe;
+        if (!(fe.tet.tetSizeMm > 0)) fe.tet.tetSizeMm = 2 * cp.placed.box.halfMm[2] / 4;
+        cp.vtu = stemOf(cp.part.name) + ".vtu";
+        cp.inp = stemOf(cp.part.name) + ".inp";
+        Stage meshing(o.bake.reporter, "tetrahedralising " + cp.part.name, 0);
+        cp.fe = writeFeMesh(field, cp.part, cp.placed.placement, config, fe, staging.path(cp.vtu), staging.path(cp.inp));
+        meshing.finish();
+        throwIfInterrupted(o.bake.reporter);
+        staged.push_back(cp.vtu);
+        staged.push_back(cp.inp);
+        say("wrote " + cp.vtu + " and " + cp.inp + ": " + std::to_string(cp.fe.elements) + " " +
+            (fe.quadratic ? "C3D10" : "C3D4") + " elements of " + mm(fe.tet.tetSizeMm) + " mm, " +
+            std::to_string(cp.fe.nodes) + " nodes, " + std::to_string(cp.fe.layout.orientations) + " orientations");
+    }
+};
+
+/// cutlist.json: every part, its placement, volume, mass, repairs and files.
+nlohmann::json cutlistJson(const LogConfig& config, const CutOptions& o, const WoodField& logField, double kerfMm,
+                           const CutResult& result, const std::vector<std::string>& staged) {
     nlohmann::json j;
     j["xylo"] = XYLO_VERSION;
     j["seed"] = config.seed;
@@ -440,7 +440,7 @@ CutResult cutParts(const LogConfig& config, const CutOptions& o, const std::func
     j["units"] = unitsName(o.bake.units);
     j["up"] = upName(o.bake.up);
     j["log"] = {{"length_mm", config.log.lengthMm}, {"max_radius_mm", logField.maxRadius()}};
-    j["kerf_mm"] = pack.kerfMm;
+    j["kerf_mm"] = kerfMm;
     j["cleaning"] = result.cleaning;
     j["warnings"] = result.warnings;
     nlohmann::json list_ = nlohmann::json::array();
@@ -489,7 +489,88 @@ CutResult cutParts(const LogConfig& config, const CutOptions& o, const std::func
     files.push_back("cutlist.json");
     if (!o.layout.empty()) files.push_back(o.layout);
     j["files"] = files;
-    writeFileAtomic(staging.path("cutlist.json"), j.dump(2) + "\n");
+    return j;
+}
+
+/// Where the time went (not in cutlist.json, which says only what was made).
+void writeCutReport(const std::string& path, const CutResult& result) {
+    nlohmann::json r;
+    r["intake_seconds"] = result.intakeSeconds;
+    r["place_seconds"] = result.placeSeconds;
+    r["total_seconds"] = result.totalSeconds;
+    nlohmann::json ps = nlohmann::json::array();
+    for (const CutPart& cp : result.parts)
+        ps.push_back({{"name", cp.part.name},
+                      {"triangles", cp.part.mesh.triangles.size()},
+                      {"active_voxels", cp.activeVoxels},
+                      {"setup_seconds", cp.setupSeconds},
+                      {"mask_seconds", cp.maskSeconds},
+                      {"compute_seconds", cp.computeSeconds},
+                      {"write_seconds", cp.writeSeconds},
+                      {"texture_seconds", cp.textureSeconds},
+                      {"tetgen_seconds", cp.fe.tetgenSeconds},
+                      {"fe_frames_seconds", cp.fe.framesSeconds},
+                      {"fe_write_seconds", cp.fe.writeSeconds}});
+    r["parts"] = ps;
+    writeFileAtomic(path, r.dump(2) + "\n");
+}
+
+}  // namespace
+
+CutResult cutParts(const LogConfig& config, const CutOptions& o, const Say& say) {
+    const auto start = std::chrono::steady_clock::now();
+    CutResult result;
+    if (o.outDir.empty()) throw InputError("cut: expected -o DIR (the folder for the part grids and cutlist.json)");
+    // The folder is made only once the parts are placed, and removed if the run fails before
+    // anything is in it: a refusal leaves nothing behind.
+    OutputFolder folder(o.outDir);
+    checkOutputPaths(o);
+
+    // The parts: read, selected, their files' names checked, what each asks of its placement.
+    Cutlist list;
+    if (!o.cutlist.empty()) list = readCutlist(o.cutlist);
+    std::vector<std::string> allNames;
+    const std::vector<MeshPart> parts = readParts(o, list, allNames, result, say);
+    checkFileNames(parts, o);
+    const std::vector<PlacementRequest> requests = placementRequests(parts, allNames, list, o);
+    result.intakeSeconds = seconds(start);
+
+    // Placement: bark and ends only (a field over no domain builds no vessel tables).
+    const auto placeStart = std::chrono::steady_clock::now();
+    PackOptions pack = o.pack;
+    if (!o.kerfGiven && list.kerfMm) pack.kerfMm = *list.kerfMm;
+    const WoodField logField(config, BoxMm{Vec3d{0, 0, 0}, Vec3d{0, 0, 0}}, o.bake.voxelMm);
+    const std::vector<PlacedPart> placed = placeParts(logField, parts, requests, pack);
+    result.placeSeconds = seconds(placeStart);
+    for (size_t i = 0; i < parts.size(); ++i) {
+        const PlacedPart& p = placed[i];
+        say("part " + parts[i].name + ": " + (p.explicitPlace ? "placed as asked, " : "") + "sawn " + sawingName(p.sawing) +
+            ", " + mm(p.pithDistanceMm) + " mm from the pith at " + mm(p.azimuthDeg) + "°, centre " + mm(p.heightMm) +
+            " mm up the log");
+    }
+    const std::vector<bool> usesOwnUvs = chooseUvs(parts, o, result, say);
+
+    // Each part's outputs, into the staging folder; the field over the part's place alone.
+    folder.make();
+    Staging staging(o.outDir);
+    std::vector<std::string> staged;
+    for (size_t i = 0; i < parts.size(); ++i) {
+        CutPart cp;
+        cp.part = parts[i];
+        cp.placed = placed[i];
+        const BoxMm box = logBoxOf(placed[i]);
+        const double pad = 2 * o.bake.voxelMm;
+        const auto setupStart = std::chrono::steady_clock::now();
+        const WoodField field(config, BoxMm{box.lo - Vec3d{pad, pad, pad}, box.hi + Vec3d{pad, pad, pad}}, o.bake.voxelMm);
+        cp.setupSeconds = seconds(setupStart);
+        PartOutput out{field, config, o, staging, staged, result, say};
+        if (o.vdb) out.grids(cp);
+        if (o.glb || o.obj || o.exr) out.textures(cp, usesOwnUvs[i]);
+        if (o.tet) out.feMesh(cp);
+        result.parts.push_back(std::move(cp));
+    }
+
+    writeFileAtomic(staging.path("cutlist.json"), cutlistJson(config, o, logField, pack.kerfMm, result, staged).dump(2) + "\n");
     staged.push_back("cutlist.json");
 
     // The layout goes where asked (anywhere), the rest into outDir, all at the end.
@@ -508,28 +589,7 @@ CutResult cutParts(const LogConfig& config, const CutOptions& o, const std::func
     for (const std::string& f : staged) result.files.push_back((fs::path(o.outDir) / f).string());
     if (!o.layout.empty()) result.files.push_back(o.layout);
     result.totalSeconds = seconds(start);
-    if (!o.report.empty()) {
-        // Where the time went (not in cutlist.json, which says only what was made).
-        nlohmann::json r;
-        r["intake_seconds"] = result.intakeSeconds;
-        r["place_seconds"] = result.placeSeconds;
-        r["total_seconds"] = result.totalSeconds;
-        nlohmann::json ps = nlohmann::json::array();
-        for (const CutPart& cp : result.parts)
-            ps.push_back({{"name", cp.part.name},
-                          {"triangles", cp.part.mesh.triangles.size()},
-                          {"active_voxels", cp.activeVoxels},
-                          {"setup_seconds", cp.setupSeconds},
-                          {"mask_seconds", cp.maskSeconds},
-                          {"compute_seconds", cp.computeSeconds},
-                          {"write_seconds", cp.writeSeconds},
-                          {"texture_seconds", cp.textureSeconds},
-                          {"tetgen_seconds", cp.fe.tetgenSeconds},
-                          {"fe_frames_seconds", cp.fe.framesSeconds},
-                          {"fe_write_seconds", cp.fe.writeSeconds}});
-        r["parts"] = ps;
-        writeFileAtomic(o.report, r.dump(2) + "\n");
-    }
+    if (!o.report.empty()) writeCutReport(o.report, result);
     return result;
 }
 

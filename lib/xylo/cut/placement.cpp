@@ -196,6 +196,208 @@ bool boxesOverlap(const PlacedPart& a, const PlacedPart& b, double gapMm) {
     return true;
 }
 
+namespace {
+
+/// A part placed as given (--place): refused, naming the vertex and how far, where it leaves the log.
+PlacedPart placeAsGiven(const WoodField& field, const std::vector<MeshPart>& parts, size_t i,
+                        const std::array<double, 6>& place) {
+    const double lengthMm = field.config().log.lengthMm;
+    PlacedPart p;
+    p.part = i;
+    p.box = partBox(parts[i].mesh);
+    p.placement = explicitPlacement(p.box, place);
+    p.explicitPlace = true;
+    p.sawing = classify(p.placement, p.box);
+    describe(p);
+    // Every vertex inside the log: between its ends, within the bark.
+    double worst = 0;
+    std::string what;
+    for (size_t v = 0; v < parts[i].mesh.points.size(); ++v) {
+        const Vec3d q3 = p.placement.toLog(parts[i].mesh.points[v]);
+        const double r = std::hypot(q3.x, q3.z);
+        const double bark = q3.y >= 0 && q3.y <= lengthMm ? field.barkRadius(wrapTwoPi(std::atan2(q3.z, q3.x)), q3.y) : 0;
+        const double below = -q3.y, above = q3.y - lengthMm, out = r - bark;
+        if (below > worst)
+            worst = below, what = "vertex " + std::to_string(v) + " lies " + mm(below) + " mm below the log's bottom end (at " + point(q3) + " mm, log frame)";
+        if (above > worst)
+            worst = above, what = "vertex " + std::to_string(v) + " lies " + mm(above) + " mm above the log's top end, y = " + mm(lengthMm) + " (at " + point(q3) + " mm, log frame)";
+        if (q3.y >= 0 && q3.y <= lengthMm && out > worst)
+            worst = out, what = "vertex " + std::to_string(v) + " lies " + mm(out) + " mm outside the bark (at radius " + mm(r) + " mm, the bark at " + mm(bark) + " mm; " + point(q3) + " mm, log frame)";
+    }
+    if (worst > 0) throw InputError("part " + parts[i].name + " leaves the log: " + what);
+    return p;
+}
+
+/// The heights a part's box centre may take: the asked one (refused if the part then leaves the
+/// log's ends), or mid-log, then 10 mm steps up and down alternately.
+std::vector<double> candidateHeights(const PlacementRequest& q, const std::string& name, double h0, double lengthMm,
+                                     const PackOptions& o) {
+    const double yLo = h0 + o.barkMarginMm, yHi = lengthMm - h0 - o.barkMarginMm;
+    std::vector<double> heights;
+    if (yLo > yHi)
+        throw InputError("part " + name + " does not fit in the log: it is " + mm(2 * h0) + " mm long, the log " +
+                         mm(lengthMm) + " mm (with " + mm(o.barkMarginMm) + " mm kept at each end): " +
+                         mm(yLo - yHi) + " mm short");
+    if (q.heightMm) {
+        if (*q.heightMm < yLo - 1e-9 || *q.heightMm > yHi + 1e-9)
+            throw InputError("part " + name + ": at height " + mm(*q.heightMm) + " mm its " + mm(2 * h0) +
+                             " mm length (with " + mm(o.barkMarginMm) + " mm kept at each end) leaves the log, "
+                             "which spans y in [0, " + mm(lengthMm) + "] mm: give a height in [" + mm(yLo) + ", " +
+                             mm(yHi) + "] mm");
+        heights.push_back(*q.heightMm);
+    } else {
+        const double mid = std::clamp(lengthMm / 2, yLo, yHi);
+        heights.push_back(mid);
+        for (int k = 1;; ++k) {
+            bool any = false;
+            for (double y : {mid + 10.0 * k, mid - 10.0 * k})
+                if (y >= yLo && y <= yHi) heights.push_back(y), any = true;
+            if (!any) break;
+        }
+    }
+    return heights;
+}
+
+/// The least distance of the box centre from the pith that keeps o.pithMarginMm clear of it.
+double leastPithDistance(Sawing s, double h1, double h2, const PackOptions& o) {
+    double lo = 0, hi = o.pithMarginMm + h1 + h2 + 1;
+    for (int it = 0; it < 60; ++it) {
+        const double m = (lo + hi) / 2;
+        (pithClearance(s, m, h1, h2) >= o.pithMarginMm ? hi : lo) = m;
+    }
+    return hi;
+}
+
+/// The distances from the pith a part's box centre may take: the asked one (refused if it comes
+/// too near the pith), or from the middle of the room there is; a part too wide for the log
+/// anywhere refused with what it lacks.
+std::vector<double> candidateDistances(const WoodField& field, const PlacementRequest& q, const std::string& name,
+                                       Sawing s, double h1, double h2, double dMin, double lengthMm,
+                                       const PackOptions& o) {
+    const Bark bark{field, o.barkMarginMm};
+    std::vector<double> distances;
+    const double dFar = field.maxRadius();
+    if (q.pithDistanceMm) {
+        if (pithClearance(s, *q.pithDistanceMm, h1, h2) < o.pithMarginMm - 1e-9)
+            throw InputError("part " + name + ": at " + mm(*q.pithDistanceMm) + " mm from the pith its box comes within " +
+                             mm(pithClearance(s, *q.pithDistanceMm, h1, h2)) + " mm of it (" + mm(o.pithMarginMm) +
+                             " mm kept clear; at least " + mm(dMin) + " mm for this part sawn " + sawingName(s) + ")");
+        distances.push_back(*q.pithDistanceMm);
+    } else {
+        // Halfway between the least distance that clears the pith and the greatest that keeps
+        // the box inside the bark (at its narrowest): mature wood, clear of the juvenile core
+        // and of the sapwood under the bark, where a flat-sawn board's rings curve least
+        // across its face for the room there is; then alternately farther and nearer, 1 mm
+        // at a time.
+        const double rLeast = std::min(bark.minAt(0), bark.minAt(lengthMm));
+        double lo = dMin, hi = rLeast;
+        double dMax = dMin;
+        if (cornerRadius(s, dMin, h1, h2) <= rLeast) {
+            for (int it = 0; it < 60; ++it) {
+                const double m = (lo + hi) / 2;
+                (cornerRadius(s, m, h1, h2) <= rLeast ? lo : hi) = m;
+            }
+            dMax = lo;
+        }
+        const double mid = (dMin + dMax) / 2;
+        distances.push_back(mid);
+        for (int k = 1;; ++k) {
+            bool any = false;
+            for (double d : {mid + k, mid - k})
+                if (d >= dMin && d <= dFar) distances.push_back(d), any = true;
+            if (!any) break;
+        }
+    }
+    // Too wide for the log anywhere: refused at once, with what it lacks.
+    {
+        const double rOuter = field.maxRadius() - o.barkMarginMm;
+        const double least = cornerRadius(s, q.pithDistanceMm.value_or(dMin), h1, h2);
+        if (least > rOuter)
+            throw InputError("part " + name + " does not fit in the log: sawn " + sawingName(s) + ", its " + mm(2 * h1) +
+                             " × " + mm(2 * h2) + " mm end-face box reaches " + mm(least) + " mm from the pith" +
+                             (q.pithDistanceMm ? " where asked" : " at the least") + ", the bark " +
+                             mm(field.maxRadius()) + " mm at the most: it lacks " + mm(least - rOuter) +
+                             " mm of the log's radius (" + mm(o.barkMarginMm) + " mm kept under the bark)");
+        distances.erase(std::remove_if(distances.begin(), distances.end(),
+                                       [&](double d) { return !q.pithDistanceMm && cornerRadius(s, d, h1, h2) > rOuter; }),
+                        distances.end());
+    }
+    return distances;
+}
+
+/// What the search of one part's place found: `found` (cand placed), else whether any place was
+/// inside the bark, what the log lacked where none was, and the first part in the way.
+struct PlaceSearch {
+    bool found = false, anyInside = false;
+    double leastExcess = 1e300;  // over places beyond the bark: what the log lacks
+    std::string blocker;
+};
+
+/// The first free place of `cand` (its box and sawing set) over heights, then distances, then
+/// angles: inside the bark and no nearer the parts placed so far than the kerf.
+PlaceSearch searchPlace(const WoodField& field, const std::vector<MeshPart>& parts, const std::vector<PlacedPart>& placed,
+                        const std::vector<size_t>& fixed, const std::vector<double>& heights,
+                        const std::vector<double>& distances, const std::vector<double>& angles, PlacedPart& cand,
+                        const PackOptions& o) {
+    const PartBox& box = cand.box;
+    const Sawing s = cand.sawing;
+    const double h0 = box.halfMm[0], h1 = box.halfMm[1], h2 = box.halfMm[2];
+    const Bark bark{field, o.barkMarginMm};
+    PlaceSearch r;
+    // The placed parts' bounding spheres (centre, radius with half the kerf): most pairs are
+    // told apart by them before the boxes' separating-axis test.
+    std::vector<std::pair<Vec3d, double>> spheres;
+    for (size_t j : fixed)
+        spheres.emplace_back(placed[j].placement.toLog(placed[j].box.centre),
+                             length(Vec3d{placed[j].box.halfMm[0], placed[j].box.halfMm[1], placed[j].box.halfMm[2]}) +
+                                 o.kerfMm / 2);
+    const double radius = length(Vec3d{h0, h1, h2}) + o.kerfMm / 2;
+    for (double y : heights) {
+        const double rInside = std::min(bark.minAt(y - h0), bark.minAt(y + h0));
+        for (double d : distances) {
+            for (double phiDeg : angles) {
+                Vec3d u1, u2;
+                sawingAxes(s, phiDeg * kDeg, u1, u2);
+                const Vec3d c{d * std::cos(phiDeg * kDeg), 0, d * std::sin(phiDeg * kDeg)};
+                // The farthest corner: within the least bark radius of both ends, the box is
+                // inside; else its outline is tested against the bark.
+                double corner = 0;
+                for (int a = -1; a <= 1; a += 2)
+                    for (int b = -1; b <= 1; b += 2) {
+                        const Vec3d p = c + u1 * (a * h1) + u2 * (b * h2);
+                        corner = std::max(corner, std::hypot(p.x, p.z));
+                    }
+                if (corner > rInside) {
+                    const double excess = barkExcess(field, o.barkMarginMm, c, u1, h1, u2, h2, y - h0, y + h0);
+                    if (excess > 0) {
+                        r.leastExcess = std::min(r.leastExcess, excess);
+                        continue;
+                    }
+                }
+                r.anyInside = true;
+                cand.placement = placementFor(box, s, phiDeg * kDeg, d, y);
+                const Vec3d centre = cand.placement.toLog(box.centre);
+                bool free = true;
+                for (size_t k = 0; k < fixed.size() && free; ++k) {
+                    if (length(centre - spheres[k].first) > radius + spheres[k].second) continue;
+                    if (boxesOverlap(placed[fixed[k]], cand, o.kerfMm)) {
+                        free = false;
+                        if (r.blocker.empty()) r.blocker = parts[fixed[k]].name;
+                    }
+                }
+                if (!free) continue;
+                r.found = true;
+                break;
+            }
+            if (r.found) break;
+        }
+        if (r.found) break;
+    }
+    return r;
+}
+
+}  // namespace
+
 std::vector<PlacedPart> placeParts(const WoodField& field, const std::vector<MeshPart>& parts,
                                    const std::vector<PlacementRequest>& requests, const PackOptions& o) {
     if (requests.size() != parts.size()) throw std::invalid_argument("placeParts: one request per part");
@@ -206,33 +408,10 @@ std::vector<PlacedPart> placeParts(const WoodField& field, const std::vector<Mes
 
     // Explicit placements first, as given.
     for (size_t i = 0; i < parts.size(); ++i) {
-        const PlacementRequest& q = requests[i];
-        if (!q.place) continue;
-        PlacedPart& p = placed[i];
-        p.part = i;
-        p.box = partBox(parts[i].mesh);
-        p.placement = explicitPlacement(p.box, *q.place);
-        p.explicitPlace = true;
-        p.sawing = classify(p.placement, p.box);
-        describe(p);
-        // Every vertex inside the log: between its ends, within the bark.
-        double worst = 0;
-        std::string what;
-        for (size_t v = 0; v < parts[i].mesh.points.size(); ++v) {
-            const Vec3d q3 = p.placement.toLog(parts[i].mesh.points[v]);
-            const double r = std::hypot(q3.x, q3.z);
-            const double bark = q3.y >= 0 && q3.y <= lengthMm ? field.barkRadius(wrapTwoPi(std::atan2(q3.z, q3.x)), q3.y) : 0;
-            const double below = -q3.y, above = q3.y - lengthMm, out = r - bark;
-            if (below > worst)
-                worst = below, what = "vertex " + std::to_string(v) + " lies " + mm(below) + " mm below the log's bottom end (at " + point(q3) + " mm, log frame)";
-            if (above > worst)
-                worst = above, what = "vertex " + std::to_string(v) + " lies " + mm(above) + " mm above the log's top end, y = " + mm(lengthMm) + " (at " + point(q3) + " mm, log frame)";
-            if (q3.y >= 0 && q3.y <= lengthMm && out > worst)
-                worst = out, what = "vertex " + std::to_string(v) + " lies " + mm(out) + " mm outside the bark (at radius " + mm(r) + " mm, the bark at " + mm(bark) + " mm; " + point(q3) + " mm, log frame)";
-        }
-        if (worst > 0) throw InputError("part " + parts[i].name + " leaves the log: " + what);
+        if (!requests[i].place) continue;
+        placed[i] = placeAsGiven(field, parts, i, *requests[i].place);
         for (size_t j : fixed)
-            if (boxesOverlap(placed[j], p, 0.0))
+            if (boxesOverlap(placed[j], placed[i], 0.0))
                 throw InputError("the boxes of parts " + parts[j].name + " and " + parts[i].name +
                                  " overlap where they are placed (xylo keeps parts' boxes apart: place them farther apart)");
         fixed.push_back(i);
@@ -250,94 +429,15 @@ std::vector<PlacedPart> placeParts(const WoodField& field, const std::vector<Mes
         if (parts[a].volumeMm3 != parts[b].volumeMm3) return parts[a].volumeMm3 > parts[b].volumeMm3;
         return parts[a].name < parts[b].name;
     });
-    const Bark bark{field, o.barkMarginMm};
     for (size_t i : order) {
         const PlacementRequest& q = requests[i];
         const PartBox& box = boxes[i];
         const Sawing s = q.sawing.value_or(Sawing::Flat);
         const double h0 = box.halfMm[0], h1 = box.halfMm[1], h2 = box.halfMm[2];
         const std::string& name = parts[i].name;
-        // Heights: asked, or from mid-log outward in 10 mm steps.
-        const double yLo = h0 + o.barkMarginMm, yHi = lengthMm - h0 - o.barkMarginMm;
-        std::vector<double> heights;
-        if (yLo > yHi)
-            throw InputError("part " + name + " does not fit in the log: it is " + mm(2 * h0) + " mm long, the log " +
-                             mm(lengthMm) + " mm (with " + mm(o.barkMarginMm) + " mm kept at each end): " +
-                             mm(yLo - yHi) + " mm short");
-        if (q.heightMm) {
-            if (*q.heightMm < yLo - 1e-9 || *q.heightMm > yHi + 1e-9)
-                throw InputError("part " + name + ": at height " + mm(*q.heightMm) + " mm its " + mm(2 * h0) +
-                                 " mm length (with " + mm(o.barkMarginMm) + " mm kept at each end) leaves the log, "
-                                 "which spans y in [0, " + mm(lengthMm) + "] mm: give a height in [" + mm(yLo) + ", " +
-                                 mm(yHi) + "] mm");
-            heights.push_back(*q.heightMm);
-        } else {
-            const double mid = std::clamp(lengthMm / 2, yLo, yHi);
-            heights.push_back(mid);
-            for (int k = 1;; ++k) {
-                bool any = false;
-                for (double y : {mid + 10.0 * k, mid - 10.0 * k})
-                    if (y >= yLo && y <= yHi) heights.push_back(y), any = true;
-                if (!any) break;
-            }
-        }
-        // Distances: asked, or from the middle of the room there is (below).
-        double dMin = 0;
-        {
-            double lo = 0, hi = o.pithMarginMm + h1 + h2 + 1;
-            for (int it = 0; it < 60; ++it) {
-                const double m = (lo + hi) / 2;
-                (pithClearance(s, m, h1, h2) >= o.pithMarginMm ? hi : lo) = m;
-            }
-            dMin = hi;
-        }
-        std::vector<double> distances;
-        const double dFar = field.maxRadius();
-        if (q.pithDistanceMm) {
-            if (pithClearance(s, *q.pithDistanceMm, h1, h2) < o.pithMarginMm - 1e-9)
-                throw InputError("part " + name + ": at " + mm(*q.pithDistanceMm) + " mm from the pith its box comes within " +
-                                 mm(pithClearance(s, *q.pithDistanceMm, h1, h2)) + " mm of it (" + mm(o.pithMarginMm) +
-                                 " mm kept clear; at least " + mm(dMin) + " mm for this part sawn " + sawingName(s) + ")");
-            distances.push_back(*q.pithDistanceMm);
-        } else {
-            // Halfway between the least distance that clears the pith and the greatest that keeps
-            // the box inside the bark (at its narrowest): mature wood, clear of the juvenile core
-            // and of the sapwood under the bark, where a flat-sawn board's rings curve least
-            // across its face for the room there is; then alternately farther and nearer, 1 mm
-            // at a time.
-            const double rLeast = std::min(bark.minAt(0), bark.minAt(lengthMm));
-            double lo = dMin, hi = rLeast;
-            double dMax = dMin;
-            if (cornerRadius(s, dMin, h1, h2) <= rLeast) {
-                for (int it = 0; it < 60; ++it) {
-                    const double m = (lo + hi) / 2;
-                    (cornerRadius(s, m, h1, h2) <= rLeast ? lo : hi) = m;
-                }
-                dMax = lo;
-            }
-            const double mid = (dMin + dMax) / 2;
-            distances.push_back(mid);
-            for (int k = 1;; ++k) {
-                bool any = false;
-                for (double d : {mid + k, mid - k})
-                    if (d >= dMin && d <= dFar) distances.push_back(d), any = true;
-                if (!any) break;
-            }
-        }
-        // Too wide for the log anywhere: refused at once, with what it lacks.
-        {
-            const double rOuter = field.maxRadius() - o.barkMarginMm;
-            const double least = cornerRadius(s, q.pithDistanceMm.value_or(dMin), h1, h2);
-            if (least > rOuter)
-                throw InputError("part " + name + " does not fit in the log: sawn " + sawingName(s) + ", its " + mm(2 * h1) +
-                                 " × " + mm(2 * h2) + " mm end-face box reaches " + mm(least) + " mm from the pith" +
-                                 (q.pithDistanceMm ? " where asked" : " at the least") + ", the bark " +
-                                 mm(field.maxRadius()) + " mm at the most: it lacks " + mm(least - rOuter) +
-                                 " mm of the log's radius (" + mm(o.barkMarginMm) + " mm kept under the bark)");
-            distances.erase(std::remove_if(distances.begin(), distances.end(),
-                                           [&](double d) { return !q.pithDistanceMm && cornerRadius(s, d, h1, h2) > rOuter; }),
-                            distances.end());
-        }
+        const std::vector<double> heights = candidateHeights(q, name, h0, lengthMm, o);
+        const double dMin = leastPithDistance(s, h1, h2, o);
+        const std::vector<double> distances = candidateDistances(field, q, name, s, h1, h2, dMin, lengthMm, o);
         std::vector<double> angles;
         if (q.azimuthDeg) angles.push_back(*q.azimuthDeg);
         else
@@ -347,69 +447,18 @@ std::vector<PlacedPart> placeParts(const WoodField& field, const std::vector<Mes
         cand.part = i;
         cand.box = box;
         cand.sawing = s;
-        // The placed parts' bounding spheres (centre, radius with half the kerf): most pairs are
-        // told apart by them before the boxes' separating-axis test.
-        std::vector<std::pair<Vec3d, double>> spheres;
-        for (size_t j : fixed)
-            spheres.emplace_back(placed[j].placement.toLog(placed[j].box.centre),
-                                 length(Vec3d{placed[j].box.halfMm[0], placed[j].box.halfMm[1], placed[j].box.halfMm[2]}) +
-                                     o.kerfMm / 2);
-        const double radius = length(Vec3d{h0, h1, h2}) + o.kerfMm / 2;
-        bool found = false, anyInside = false;
-        double leastExcess = 1e300;  // over places beyond the bark: what the log lacks
-        std::string blocker;
-        for (double y : heights) {
-            const double rInside = std::min(bark.minAt(y - h0), bark.minAt(y + h0));
-            for (double d : distances) {
-                for (double phiDeg : angles) {
-                    Vec3d u1, u2;
-                    sawingAxes(s, phiDeg * kDeg, u1, u2);
-                    const Vec3d c{d * std::cos(phiDeg * kDeg), 0, d * std::sin(phiDeg * kDeg)};
-                    // The farthest corner: within the least bark radius of both ends, the box is
-                    // inside; else its outline is tested against the bark.
-                    double corner = 0;
-                    for (int a = -1; a <= 1; a += 2)
-                        for (int b = -1; b <= 1; b += 2) {
-                            const Vec3d p = c + u1 * (a * h1) + u2 * (b * h2);
-                            corner = std::max(corner, std::hypot(p.x, p.z));
-                        }
-                    if (corner > rInside) {
-                        const double excess = barkExcess(field, o.barkMarginMm, c, u1, h1, u2, h2, y - h0, y + h0);
-                        if (excess > 0) {
-                            leastExcess = std::min(leastExcess, excess);
-                            continue;
-                        }
-                    }
-                    anyInside = true;
-                    cand.placement = placementFor(box, s, phiDeg * kDeg, d, y);
-                    const Vec3d centre = cand.placement.toLog(box.centre);
-                    bool free = true;
-                    for (size_t k = 0; k < fixed.size() && free; ++k) {
-                        if (length(centre - spheres[k].first) > radius + spheres[k].second) continue;
-                        if (boxesOverlap(placed[fixed[k]], cand, o.kerfMm)) {
-                            free = false;
-                            if (blocker.empty()) blocker = parts[fixed[k]].name;
-                        }
-                    }
-                    if (!free) continue;
-                    found = true;
-                    break;
-                }
-                if (found) break;
-            }
-            if (found) break;
-        }
+        const PlaceSearch found = searchPlace(field, parts, placed, fixed, heights, distances, angles, cand, o);
         const std::string asked = q.heightMm || q.pithDistanceMm || q.azimuthDeg ? " where asked" : "";
-        if (!found && !anyInside)
+        if (!found.found && !found.anyInside)
             throw InputError("part " + name + " does not fit in the log: sawn " + sawingName(s) + ", its " + mm(2 * h1) +
-                             " × " + mm(2 * h2) + " mm end-face box lacks " + mm(leastExcess < 1e299 ? leastExcess : 0) +
-                             " mm of the log's radius" + asked);
-        if (!found) {
+                             " × " + mm(2 * h2) + " mm end-face box lacks " +
+                             mm(found.leastExcess < 1e299 ? found.leastExcess : 0) + " mm of the log's radius" + asked);
+        if (!found.found) {
             std::string beside;
             for (size_t j : fixed) beside += (beside.empty() ? "" : ", ") + parts[j].name;
             throw InputError("part " + name + " does not fit in the log beside the parts placed before it (" + beside +
                              "): every place inside the bark" + asked + " comes within the kerf (" + mm(o.kerfMm) +
-                             " mm) of one of them (the first: " + blocker + "); a larger log, or fewer parts");
+                             " mm) of one of them (the first: " + found.blocker + "); a larger log, or fewer parts");
         }
         describe(cand);
         placed[i] = cand;

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <exception>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <new>
 #include <mutex>
@@ -95,6 +96,54 @@ void requirePlausibleSize(const std::string& path) {
                          formatBytes(floatBytes) + ") from a file of " + formatBytes(double(fileBytes)));
 }
 
+/// Imf::Header::readFrom believes each attribute's declared size and allocates it before reading
+/// (fuzz_image, in CI: a 5.4 kB file whose string attribute declares 1.9 GB, behind an attribute
+/// name longer than OpenEXR's 31 bytes, which the core reader let through). The header's layout is
+/// OpenEXR's file format: after the magic number and version, attributes of name\0 type\0 size
+/// (int32, little-endian) value, until an empty name; a multi-part file has one such header per
+/// part, then an empty one. Every declared size must fit in what is left of the file.
+void requireAttributesFit(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::error_code ec;
+    const uint64_t fileBytes = fs::file_size(path, ec);
+    if (!in || ec) return;  // Imf says why
+    char head[8];
+    if (!in.read(head, 8)) return;
+    const uint32_t flags = static_cast<uint8_t>(head[5]) | static_cast<uint32_t>(static_cast<uint8_t>(head[6])) << 8 |
+                           static_cast<uint32_t>(static_cast<uint8_t>(head[7])) << 16;
+    const bool multipart = flags & 0x10;  // bit 12 of the version field
+    auto readString = [&](std::string& out) {
+        out.clear();
+        for (char c; in.get(c);) {
+            if (c == '\0') return true;
+            if (out.size() >= 255) return false;
+            out += c;
+        }
+        return false;
+    };
+    for (int part = 0;; ++part) {
+        std::string name, type;
+        bool any = false;
+        for (;;) {
+            if (!readString(name)) return;  // truncated: Imf says so
+            if (name.empty()) break;
+            any = true;
+            if (!readString(type)) return;
+            unsigned char size[4];
+            if (!in.read(reinterpret_cast<char*>(size), 4)) return;
+            const int64_t bytes = int64_t(int32_t(uint32_t(size[0]) | uint32_t(size[1]) << 8 | uint32_t(size[2]) << 16 |
+                                                  uint32_t(size[3]) << 24));
+            const int64_t left = int64_t(fileBytes) - int64_t(in.tellg());
+            if (bytes < 0 || bytes > left)
+                throw InputError(path + ": damaged OpenEXR file: its header attribute '" + name.substr(0, 64) +
+                                 "' (" + type.substr(0, 32) + ") declares " + std::to_string(bytes) +
+                                 " bytes where the file has " + std::to_string(std::max<int64_t>(left, 0)) + " left");
+            in.seekg(bytes, std::ios::cur);
+        }
+        if (!multipart || !any) return;
+    }
+}
+
 }  // namespace
 
 void writeExr(const std::string& path, const ImageF& image, const ImageAttributes& attributes) {
@@ -161,6 +210,7 @@ ImageF readExr(const std::string& path, ImageAttributes* attributes, const std::
         throw InputError(path + ": not an OpenEXR file (no EXR magic number)");
     if (deep) throw InputError(path + ": a deep OpenEXR file; expected flat (scanline or tiled) images");
 
+    requireAttributesFit(path);
     requirePlausibleSize(path);
     startExrThreads();
     try {

@@ -11,11 +11,9 @@ namespace xylo {
 
 FiberCells::FiberCells(const FiberParams& p, uint64_t seed)
     : mShift(p.shift),
-      mCellMm(p.cellMm),
       mLengthMm(p.lengthMm),
       mInvCellMm(p.cellMm > 0 ? 1.0 / p.cellMm : 0.0),
       mInvLengthMm(p.lengthMm > 0 ? 1.0 / p.lengthMm : 0.0),
-      mSeed(seed),
       mStreamHash(hashStream(seed, Stream::FiberCell)) {}
 
 int64_t FiberCells::rowOf(double meanRadiusMm) const { return floorToInt(std::max(0.0, meanRadiusMm) * mInvCellMm); }

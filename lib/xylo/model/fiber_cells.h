@@ -53,8 +53,7 @@ private:
     /// The cell of angle θ0 in a row of `cells`.
     static int64_t indexOf(double theta0Rad, int64_t cells);
 
-    double mShift, mCellMm, mLengthMm, mInvCellMm, mInvLengthMm;
-    uint64_t mSeed;
+    double mShift, mLengthMm, mInvCellMm, mInvLengthMm;
     uint64_t mStreamHash;  ///< the (seed, stream) part of every cell's hash
 };
 

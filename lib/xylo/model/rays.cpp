@@ -33,8 +33,7 @@ Rays::Rays(const RayParams& p, const Rings& rings, uint64_t seed)
       mTileY(kSizeHi * p.heightMm),
       // Tiles at least a millimetre around: a footprint then spans two or three of them.
       mArcTileMm(std::max(kSizeHi * p.widthMm, 1.0)),
-      mSeed(seed),
-      mRings(rings) {
+      mSeed(seed) {
     if (!mOn) return;
     const int rows = static_cast<int>(std::ceil(rings.years() / mLengthYears)) + 1;
     mRows.resize(rows);

@@ -71,7 +71,6 @@ private:
     double mWidth, mHeight, mLengthYears, mTileY;
     double mArcTileMm;
     uint64_t mSeed;
-    const Rings& mRings;
     std::vector<Row> mRows;
 };
 

@@ -61,7 +61,6 @@ Rings::Rings(const RingsParams& p, uint64_t seed)
       mDt(1.0 / kSamplesPerYear),
       mInvDt(kSamplesPerYear),
       mFluctYears(p.fluctuationYears),
-      mSeed(seed),
       mSeries(!p.widthsMm.empty()) {
     if (mBound >= 1) throw InputError("rings: fluctuation + eccentricity must stay below 1");
 

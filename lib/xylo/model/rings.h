@@ -147,7 +147,6 @@ private:
     std::vector<HermiteCubic> mMeanCubic;  ///< R̄ on each sample's interval (column 0)
     std::vector<double> mYearWidth;  ///< w_j for j = −1 .. years + margin
     double mFluctYears;
-    uint64_t mSeed;
     bool mSeries = false;                ///< measured ring widths
     std::vector<double> mSeriesEdge;     ///< measured: w at t = j (index j + 1), the narrower ring's
     std::vector<double> mSeriesBump;     ///< measured: ring j's bump scale (index j + 1)

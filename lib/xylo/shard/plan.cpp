@@ -72,8 +72,6 @@ std::vector<Shard> planSlabs(const LogConfig& config, const BakeOptions& options
     const LayerProfile profile = estimateLayers(config, o);
     if (profile.box.empty()) return {};
     const size_t layers = profile.voxels.size();
-    double total = 0;
-    for (double v : profile.voxels) total += v;
     size_t n = static_cast<size_t>(std::max(1, minimum));
     for (;;) {
         const std::vector<size_t> starts = balancedCuts(profile.voxels, n);

@@ -234,14 +234,75 @@ std::unique_ptr<SliceSource> configSource(const LogConfig& config, const std::st
 
 std::unique_ptr<SliceSource> vdbSource(const std::string& path) { return std::make_unique<VdbSource>(path); }
 
+namespace {
+
+/// A baked source takes no --set, --patch or --species.
+void refuseChanges(const std::vector<std::string>& patches, const std::vector<std::string>& sets,
+                   const std::string& species, const char* baked) {
+    if (!patches.empty() || !sets.empty() || !species.empty())
+        throw InputError(std::string("--set/--patch/--species: only a .toml source can be changed; ") + baked);
+}
+
+/// A plan's shards within `pad` of `box` (mm) as one source: only those are read. InputError
+/// when none is, or one of them is not complete. `what` is what needs them ("the plane"; plural:
+/// "the points").
+std::unique_ptr<SliceSource> shardsSource(const std::string& path, const ShardPlan& plan, const BoxMm& box, double pad,
+                                          const std::string& what, bool plural) {
+    const std::vector<int> needed = shardsTouching(plan, box, pad);
+    if (needed.empty()) throw InputError(path + ": " + what + (plural ? " miss" : " misses") + " every shard of the plan");
+    std::vector<std::string> files;
+    std::string missing, list;
+    for (const int k : needed) {
+        const ShardCheck c = checkShard(path, plan, k);
+        if (c.status != ShardCheck::Complete)
+            missing += "\n  shard " + std::to_string(k) + " (" + shardPath(path, plan, k) + "): " + c.message;
+        files.push_back(shardPath(path, plan, k));
+        list += (list.empty() ? "" : ", ") + std::to_string(k);
+    }
+    if (!missing.empty())
+        throw InputError(path + ": " + what + (plural ? " need" : " needs") + " shards that are not complete:" + missing +
+                         "\nbake them with: xylo bake --manifest " + path + " --shard K");
+    return std::make_unique<VdbSource>(files, "manifest " + path + " (shard" + (needed.size() > 1 ? "s " : " ") + list +
+                                                  " of " + std::to_string(plan.shards.size()) + ")");
+}
+
+void refuseExtension(const std::string& path) {
+    throw InputError(path + ": expected a .toml config or a baked .vdb (or a plan's manifest, .json)");
+}
+
+}  // namespace
+
+OpenedSource openPointSource(const std::string& path, const std::vector<std::string>& patches,
+                             const std::vector<std::string>& sets, const std::string& species, const BoxMm& box,
+                             double footprintMm) {
+    const std::string ext = std::filesystem::path(path).extension().string();
+    OpenedSource out;
+    if (ext == ".vdb") {
+        refuseChanges(patches, sets, species, "a .vdb is already baked");
+        auto vdb = std::make_unique<VdbSource>(path);
+        if (!vdb->note().empty()) out.warnings.push_back(vdb->note());
+        out.source = std::move(vdb);
+    } else if (ext == ".json") {
+        refuseChanges(patches, sets, species, "a manifest's shards are baked");
+        const ShardPlan plan = readManifest(path);
+        out.source = shardsSource(path, plan, box, 2 * plan.options.voxelMm, "the points", true);
+    } else if (ext == ".toml" || path.empty()) {  // empty: the embedded default config
+        LoadedConfig loaded = loadConfig(configSources(path, sets, patches, species));
+        out.warnings = std::move(loaded.warnings);
+        out.source = configSource(loaded.config, loaded.sourceName, box, footprintMm);
+    } else {
+        refuseExtension(path);
+    }
+    return out;
+}
+
 OpenedSource openSliceSource(const std::string& path, const std::vector<std::string>& patches,
                              const std::vector<std::string>& sets, const PlaneRequest& request,
                              const std::string& species) {
     const std::string ext = std::filesystem::path(path).extension().string();
     OpenedSource out;
     if (ext == ".vdb") {
-        if (!patches.empty() || !sets.empty() || !species.empty())
-            throw InputError("--set/--patch/--species: only a .toml source can be changed; a .vdb is already baked");
+        refuseChanges(patches, sets, species, "a .vdb is already baked");
         auto vdb = std::make_unique<VdbSource>(path);
         if (!vdb->note().empty()) out.warnings.push_back(vdb->note());
         out.source = std::move(vdb);
@@ -249,28 +310,11 @@ OpenedSource openSliceSource(const std::string& path, const std::vector<std::str
     } else if (ext == ".json") {
         // A plan's manifest: only the shards the plane's box touches (a pixel and two voxels
         // beyond it, for the trilinear look-up) are read.
-        if (!patches.empty() || !sets.empty() || !species.empty())
-            throw InputError("--set/--patch/--species: only a .toml source can be changed; a manifest's shards are baked");
+        refuseChanges(patches, sets, species, "a manifest's shards are baked");
         const ShardPlan plan = readManifest(path);
         out.plane = makePlane(request, manifestBounds(path, plan));
-        const std::vector<int> needed =
-            shardsTouching(plan, planeBounds(out.plane), out.plane.pixelMm + 2 * plan.options.voxelMm);
-        if (needed.empty()) throw InputError(path + ": the plane misses every shard of the plan");
-        std::vector<std::string> files;
-        std::string missing, list;
-        for (const int k : needed) {
-            const ShardCheck c = checkShard(path, plan, k);
-            if (c.status != ShardCheck::Complete)
-                missing += "\n  shard " + std::to_string(k) + " (" + shardPath(path, plan, k) + "): " + c.message;
-            files.push_back(shardPath(path, plan, k));
-            list += (list.empty() ? "" : ", ") + std::to_string(k);
-        }
-        if (!missing.empty())
-            throw InputError(path + ": the plane needs shards that are not complete:" + missing +
-                             "\nbake them with: xylo bake --manifest " + path + " --shard K");
-        out.source = std::make_unique<VdbSource>(
-            files, "manifest " + path + " (shard" + (needed.size() > 1 ? "s " : " ") + list + " of " +
-                       std::to_string(plan.shards.size()) + ")");
+        out.source = shardsSource(path, plan, planeBounds(out.plane), out.plane.pixelMm + 2 * plan.options.voxelMm,
+                                  "the plane", false);
     } else if (ext == ".toml" || path.empty()) {  // empty: the embedded default config
         LoadedConfig loaded = loadConfig(configSources(path, sets, patches, species));
         out.warnings = std::move(loaded.warnings);
@@ -280,7 +324,7 @@ OpenedSource openSliceSource(const std::string& path, const std::vector<std::str
         const Vec3d pad{out.plane.pixelMm, out.plane.pixelMm, out.plane.pixelMm};
         out.source = configSource(loaded.config, loaded.sourceName, {box.lo - pad, box.hi + pad}, out.plane.pixelMm / 2);
     } else {
-        throw InputError(path + ": expected a .toml config or a baked .vdb (or a plan's manifest, .json)");
+        refuseExtension(path);
     }
     return out;
 }

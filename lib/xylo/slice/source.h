@@ -38,7 +38,7 @@ std::unique_ptr<SliceSource> configSource(const LogConfig& config, const std::st
 /// the dense attributes' grids (which say where the log is).
 std::unique_ptr<SliceSource> vdbSource(const std::string& path);
 
-/// A slice's source and its plane, from what `xylo slice` is given.
+/// A slice's (or a list of points') source and its plane, from what `xylo slice` (`xylo sample`) is given.
 struct OpenedSource {
     std::unique_ptr<SliceSource> source;
     SlicePlane plane;
@@ -52,5 +52,13 @@ struct OpenedSource {
 OpenedSource openSliceSource(const std::string& path, const std::vector<std::string>& patches,
                              const std::vector<std::string>& sets, const PlaneRequest& request,
                              const std::string& species = "");
+
+/// The same sources for points within `box` (mm, log frame; the caller pads it as its look-ups
+/// need): a config's field with its tables bounded by `box` and tuned to `footprintMm`; a .vdb;
+/// or a plan's manifest, of which only the shards within two voxels of `box` are read (each
+/// complete, or InputError naming it). `plane` is left empty.
+OpenedSource openPointSource(const std::string& path, const std::vector<std::string>& patches,
+                             const std::vector<std::string>& sets, const std::string& species, const BoxMm& box,
+                             double footprintMm);
 
 }  // namespace xylo
