@@ -164,7 +164,7 @@ struct DensityParams {
 };
 
 /// Orthotropic elastic constants of clear wood at 12 % moisture content, for the finite-element
-/// output (cut/fe_mesh.h): material axes L (along the fibre), R (normal to the growth layer), T
+/// output (fe/fe_mesh.h): material axes L (along the fibre), R (normal to the growth layer), T
 /// (L × R). Poisson ratios in the Wood Handbook's convention ν_ij = −ε_j/ε_i under stress along i
 /// (CalculiX's ν12, ν13, ν23 with 1 = L, 2 = R, 3 = T). Defaults: yellow birch (Betula
 /// alleghaniensis), USDA FPL Wood Handbook FPL-GTR-282 (2021) Tables 5-1 and 5-2 with
