@@ -30,25 +30,7 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-/// A folder in the system's temporary directory, removed when the test ends.
-class TempDir {
-public:
-    explicit TempDir(const std::string& name)
-        : mPath(fs::temp_directory_path() / ("xylo_fe_test_" + std::to_string(getpid()) + "_" + name)) {
-        fs::remove_all(mPath);
-        fs::create_directories(mPath);
-    }
-    ~TempDir() {
-        std::error_code ec;
-        // Kept on failure (or with XYLO_KEEP_TEST_FILES set), to look at.
-        if (!::testing::Test::HasFailure() && !std::getenv("XYLO_KEEP_TEST_FILES")) fs::remove_all(mPath, ec);
-    }
-    std::string file(const std::string& name) const { return (mPath / name).string(); }
-    const fs::path& path() const { return mPath; }
-
-private:
-    fs::path mPath;
-};
+using test::TempDir;
 
 using test::partOf;
 using test::runCommand;

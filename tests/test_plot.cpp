@@ -12,6 +12,7 @@
 #include <limits>
 #include <string>
 
+#include "test_util.h"
 #include "xylo/core/error.h"
 #include "xylo/plot/chart.h"
 
@@ -23,31 +24,7 @@ namespace fs = std::filesystem;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kPi = 3.14159265358979323846;
 
-/// A fresh folder in the system's temporary folder, removed when the test ends unless asked to keep it.
-class TempDir {
-public:
-    TempDir() {
-        const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-        mPath = fs::temp_directory_path() /
-                ("xylo_plot_test_" + std::to_string(getpid()) + "_" + info->test_suite_name() + "_" + info->name());
-        fs::remove_all(mPath);
-        fs::create_directories(mPath);
-    }
-    ~TempDir() {
-        // Failed tests keep their pictures so a person can look.
-        if (::testing::Test::HasFailure()) {
-            std::printf("plot test files kept in %s\n", mPath.string().c_str());
-            return;
-        }
-        std::error_code ec;
-        fs::remove_all(mPath, ec);
-    }
-    std::string file(const std::string& name) const { return (mPath / name).string(); }
-    size_t entries() const { return std::distance(fs::directory_iterator(mPath), fs::directory_iterator()); }
-
-private:
-    fs::path mPath;
-};
+using test::TempDir;
 
 std::string readBytes(const std::string& path) {
     std::ifstream in(path, std::ios::binary);

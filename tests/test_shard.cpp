@@ -21,23 +21,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-/// A folder of its own under the system's temporary one, removed with everything in it.
-class TempDir {
-public:
-    explicit TempDir(const std::string& name)
-        : mPath(fs::temp_directory_path() / ("xylo_test_" + std::to_string(getpid()) + "_" + name)) {
-        fs::remove_all(mPath);
-        fs::create_directories(mPath);
-    }
-    ~TempDir() {
-        std::error_code ec;
-        fs::remove_all(mPath, ec);
-    }
-    std::string operator/(const std::string& name) const { return (mPath / name).string(); }
-
-private:
-    fs::path mPath;
-};
+using test::TempDir;
 
 LogConfig defaultLog() { return parseConfig(std::string(defaultConfigText()), "default.toml").config; }
 

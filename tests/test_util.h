@@ -2,11 +2,15 @@
 // files.
 #pragma once
 
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <iterator>
 #include <random>
 #include <string>
 #include <system_error>
 
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include "xylo/config/load.h"
@@ -30,6 +34,43 @@ amplitude = 0.15
 wavelength_mm = 20
 phase = 0.4
 )";
+
+/// A fresh folder in the system's temporary folder, unique to this process and test (or `name`),
+/// removed with everything in it when the test ends — kept, and where said, when the test failed
+/// or XYLO_KEEP_TEST_FILES is set, for a person to look at.
+class TempDir {
+public:
+    TempDir() : TempDir(currentTestName()) {}
+    explicit TempDir(const std::string& name)
+        : mPath(std::filesystem::temp_directory_path() / ("xylo_test_" + std::to_string(getpid()) + "_" + name)) {
+        std::filesystem::remove_all(mPath);
+        std::filesystem::create_directories(mPath);
+    }
+    ~TempDir() {
+        if (::testing::Test::HasFailure() || std::getenv("XYLO_KEEP_TEST_FILES")) {
+            std::printf("test files kept in %s\n", mPath.string().c_str());
+            return;
+        }
+        std::error_code ec;
+        std::filesystem::remove_all(mPath, ec);
+    }
+    TempDir(const TempDir&) = delete;
+    TempDir& operator=(const TempDir&) = delete;
+    const std::filesystem::path& path() const { return mPath; }
+    std::string file(const std::string& name) const { return (mPath / name).string(); }
+    std::string operator/(const std::string& name) const { return file(name); }
+    /// How many files and folders it holds.
+    size_t entries() const {
+        return static_cast<size_t>(std::distance(std::filesystem::directory_iterator(mPath), std::filesystem::directory_iterator()));
+    }
+
+private:
+    static std::string currentTestName() {
+        const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+        return info ? std::string(info->test_suite_name()) + "_" + info->name() : "no_test";
+    }
+    std::filesystem::path mPath;
+};
 
 /// A file path in the system's temporary folder, unique to this process, removed when the
 /// test ends (with everything in it, when a test made it a folder).
