@@ -12,9 +12,10 @@ add_custom_command(
 file(GLOB XYLO_SPECIES_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/configs/species/*.toml)
 add_custom_command(
   OUTPUT ${XYLO_GENERATED}/species.inc
-  COMMAND ${CMAKE_COMMAND} -DSPECIES_DIR=${PROJECT_SOURCE_DIR}/configs/species -DOUT=${XYLO_GENERATED}/species.inc
-          -P ${PROJECT_SOURCE_DIR}/cmake/embed_species.cmake
-  DEPENDS ${XYLO_SPECIES_FILES} ${PROJECT_SOURCE_DIR}/cmake/embed_species.cmake
+  COMMAND ${CMAKE_COMMAND} -DDIR=${PROJECT_SOURCE_DIR}/configs/species -DPATTERN=*.toml -DSTRUCT=EmbeddedSpecies
+          -DARRAY=kEmbeddedSpecies -DSTEM=ON -DOUT=${XYLO_GENERATED}/species.inc
+          -P ${PROJECT_SOURCE_DIR}/cmake/embed_folder.cmake
+  DEPENDS ${XYLO_SPECIES_FILES} ${PROJECT_SOURCE_DIR}/cmake/embed_folder.cmake
   COMMENT "Embedding configs/species/*.toml")
 
 add_library(xylo_config STATIC

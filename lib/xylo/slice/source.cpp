@@ -266,6 +266,17 @@ std::unique_ptr<SliceSource> shardsSource(const std::string& path, const ShardPl
                                                   " of " + std::to_string(plan.shards.size()) + ")");
 }
 
+/// A baked .vdb, which takes no --set, --patch or --species; its note (unverifiable) a warning.
+OpenedSource openVdb(const std::string& path, const std::vector<std::string>& patches,
+                     const std::vector<std::string>& sets, const std::string& species) {
+    refuseChanges(patches, sets, species, "a .vdb is already baked");
+    OpenedSource out;
+    auto vdb = std::make_unique<VdbSource>(path);
+    if (!vdb->note().empty()) out.warnings.push_back(vdb->note());
+    out.source = std::move(vdb);
+    return out;
+}
+
 void refuseExtension(const std::string& path) {
     throw InputError(path + ": expected a .toml config or a baked .vdb (or a plan's manifest, .json)");
 }
@@ -278,10 +289,7 @@ OpenedSource openPointSource(const std::string& path, const std::vector<std::str
     const std::string ext = std::filesystem::path(path).extension().string();
     OpenedSource out;
     if (ext == ".vdb") {
-        refuseChanges(patches, sets, species, "a .vdb is already baked");
-        auto vdb = std::make_unique<VdbSource>(path);
-        if (!vdb->note().empty()) out.warnings.push_back(vdb->note());
-        out.source = std::move(vdb);
+        out = openVdb(path, patches, sets, species);
     } else if (ext == ".json") {
         refuseChanges(patches, sets, species, "a manifest's shards are baked");
         const ShardPlan plan = readManifest(path);
@@ -302,10 +310,7 @@ OpenedSource openSliceSource(const std::string& path, const std::vector<std::str
     const std::string ext = std::filesystem::path(path).extension().string();
     OpenedSource out;
     if (ext == ".vdb") {
-        refuseChanges(patches, sets, species, "a .vdb is already baked");
-        auto vdb = std::make_unique<VdbSource>(path);
-        if (!vdb->note().empty()) out.warnings.push_back(vdb->note());
-        out.source = std::move(vdb);
+        out = openVdb(path, patches, sets, species);
         out.plane = makePlane(request, out.source->bounds());
     } else if (ext == ".json") {
         // A plan's manifest: only the shards the plane's box touches (a pixel and two voxels
