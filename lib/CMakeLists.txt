@@ -4,12 +4,12 @@
 #   xylo_core     core/     vectors, hashing, errors, progress, files written whole, placements   (no dependency)
 #   xylo_config   config/   the typed config, its loading, the table of attributes                core, toml++
 #   xylo_model    model/    rings, grain, fibre cells, vessels, rays, knots                       config
-#   xylo_field    field/    the one WoodField: point, lattice and point-list queries               model
+#   xylo_shade    shade/    dive angle, eq. 4, Marschner et al. 2005                              core
+#   xylo_field    field/    the one WoodField: point, lattice and point-list queries; a pixel's mean  model, shade
 #   xylo_vdb      vdb/      .vdb files written whole, hashed, read, described; NanoVDB            core, OpenVDB, TBB, json
 #   xylo_bake     bake/     leaves of the field into OpenVDB grids; estimates                     field, vdb
 #   xylo_shard    shard/    plans of shards, manifests, Slurm scripts, the merge                  bake, vdb
 #   xylo_image    image/    EXR, PNG, GIF, LIC; the plane an image lies in                        core, OpenEXR, libpng, giflib, TBB
-#   xylo_shade    shade/    dive angle, eq. 4, Marschner et al. 2005                              core
 #   xylo_slice    slice/    a plane of a config, a .vdb or a plan's shards into images            shard, image, shade
 #   xylo_plot     plot/     one cairo canvas written whole (PNG, SVG); the chart of a fit          core, cairo
 #   xylo_fit      fit/      grain parameters from profiles and face images, their reports         config, image, plot, Ceres
@@ -24,12 +24,12 @@
 add_subdirectory(xylo/core)
 add_subdirectory(xylo/config)
 add_subdirectory(xylo/model)
+add_subdirectory(xylo/shade)
 add_subdirectory(xylo/field)
 add_subdirectory(xylo/vdb)
 add_subdirectory(xylo/bake)
 add_subdirectory(xylo/shard)
 add_subdirectory(xylo/image)
-add_subdirectory(xylo/shade)
 add_subdirectory(xylo/slice)
 add_subdirectory(xylo/plot)
 add_subdirectory(xylo/fit)

@@ -147,7 +147,8 @@ TEST(Texture, AFlatFaceEqualsTheSliceOfItsPlane) {
     const SurfaceTextures tex = bakeTextures(field, mesh, pl, atlas, o);
     // The slice of each face's plane in the log frame: right = u, up = −v, normal = the face's,
     // 0.25 mm pixels, the same spp. The sample points and footprints are then the same numbers
-    // (all exact in binary), so the texture must equal the slice bit for bit.
+    // (all exact in binary), so the texture must equal the slice bit for bit — the dive angle
+    // too: one accumulator (field/sample_mean.h) gives a channel one meaning in both.
     for (size_t ci = 0; ci < atlas.charts.size(); ++ci) {
         const UvChart& c = atlas.charts[ci];
         const double w = dot(mesh.points[mesh.triangles[c.triangles[0]][0]], c.normalPart);
@@ -164,21 +165,24 @@ TEST(Texture, AFlatFaceEqualsTheSliceOfItsPlane) {
         so.plane.pixelMm = 1 / kTexelsPerMm;
         so.spp = o.spp;
         so.channels = {SliceChannel::of(attribute("color")), SliceChannel::of(attribute("fiber")),
-                       SliceChannel::of(attribute("vessel"))};
+                       SliceChannel::of(attribute("vessel")), SliceChannel::dive()};
         const auto source = configSource(config, "test", planeBounds(so.plane), so.plane.pixelMm);
         const SliceResult s = slice(*source, so);
-        int differ = 0, vesselTexels = 0;
+        int differ = 0, vesselTexels = 0, divingTexels = 0;
         for (int row = 0; row < c.heightPx; ++row)
             for (int col = 0; col < c.widthPx; ++col) {
                 const size_t pix = static_cast<size_t>(row) * c.widthPx + col;
                 const int x = c.x0Px + col, y = c.y0Px + row;
-                for (const char* plane : {"color.R", "color.G", "color.B", "fiber.X", "fiber.Y", "fiber.Z", "vessel.V"})
+                for (const char* plane : {"color.R", "color.G", "color.B", "fiber.X", "fiber.Y", "fiber.Z", "vessel.V",
+                                          "dive.V"})
                     if (s.image.find(plane)[pix] != at(tex, plane, x, y)) ++differ;
                 if (at(tex, "vessel.V", x, y) > 0) ++vesselTexels;
+                if (std::fabs(at(tex, "dive.V", x, y)) > 1e-3f) ++divingTexels;
                 EXPECT_EQ(at(tex, "inside.V", x, y), 1.0f);
             }
         EXPECT_EQ(differ, 0) << "chart " << ci;
         EXPECT_GT(vesselTexels, 0) << "chart " << ci;  // the comparison saw vessels too
+        EXPECT_GT(divingTexels, 0) << "chart " << ci;  // and fibres out of the face by over 1 mrad
     }
 }
 

@@ -104,20 +104,218 @@ openvdb::GridBase::Ptr makeAttributeGrid(const Attribute& a, bool half) {
     return g;
 }
 
+namespace {
+
+/// One thread's leaves: each evaluated straight into its buffers and kept where some voxel is
+/// active. Dense attributes get their leaves up front and the field writes straight into their
+/// buffers (OpenVDB's leaf offset is (x << 6) + (y << 3) + z); the sparse ones (vessel, ray) are
+/// evaluated into scratch and get a leaf only when some voxel is above zero (no
+/// allocate-then-free).
+class LeafBaker {
+public:
+    LeafBaker(const WoodField& field, const LeafPlan& plan, const std::vector<const Attribute*>& attrs,
+              const Footprint& footprint, std::vector<Leaves>& leaves)
+        : mField(field), mPlan(plan), mAttrs(attrs), mNa(attrs.size()), mFootprint(footprint), mLeaves(leaves) {
+        for (size_t j = 0; j < mNa; ++j)
+            if (attrs[j]->sparse) mSparse[j].resize(static_cast<size_t>(kLeafVoxels) * attrs[j]->components());
+        if (plan.mask) {  // (only a masked plan takes the list path: a bake of the log allocates nothing)
+            mFootprints.assign(kLeafVoxels, footprint);
+            for (size_t j = 0; j < mNa; ++j)
+                mCompact[j].resize(static_cast<size_t>(kLeafVoxels) * attrs[j]->components());
+        }
+    }
+
+    /// Leaf li of the plan: its active voxels (0: no leaf kept).
+    uint64_t bake(size_t li) {
+        const openvdb::Coord origin = mPlan.leaves[li];
+        openvdb::CoordBBox sub;
+        VoxelMask wanted;
+        bool masked = false;
+        if (!planned(mPlan, origin, sub, wanted, masked)) return 0;
+        VoxelMask mask = evaluate(origin, sub, wanted, masked);
+        if (masked) {
+            // Voxels of the sub-box the plan's mask leaves out: back to the background.
+            for (auto it = mask.beginOn(); it; ++it) {
+                if (wanted.isOn(it.pos())) continue;
+                for (size_t j = 0; j < mNa; ++j) {
+                    const int c = mAttrs[j]->components();
+                    float* data = values(j);
+                    for (int q = 0; q < c; ++q) data[c * it.pos() + q] = 0.0f;
+                }
+            }
+            mask &= wanted;
+        }
+        const uint64_t count = mask.countOn();
+        if (count == 0) {
+            for (size_t j = 0; j < mNa; ++j) mFl[j].reset(), mVl[j].reset();
+            return 0;
+        }
+        // Inactive voxels hold the background, 0, as in any OpenVDB tree: those outside the
+        // sub-box were never written, and the field gives zeros outside the log.
+        for (size_t j = 0; j < mNa; ++j) {
+            if (mAttrs[j]->sparse) keepSparse(j, li, origin, mask);
+            else keep(j, li, mask);
+        }
+        return count;
+    }
+
+private:
+    /// Attribute j's values of the leaf being baked: its scratch (sparse) or its leaf's buffer.
+    float* values(size_t j) {
+        if (mAttrs[j]->sparse) return mSparse[j].data();
+        return mAttrs[j]->components() == 3 ? reinterpret_cast<float*>(mVl[j]->buffer().data()) : mFl[j]->buffer().data();
+    }
+
+    float* newLeaf(size_t j, const openvdb::Coord& origin) {
+        if (mAttrs[j]->components() == 3) {
+            mVl[j] = std::make_unique<Vec3Leaf>(origin, openvdb::Vec3s(0.0f), false);
+            return reinterpret_cast<float*>(mVl[j]->buffer().data());
+        }
+        mFl[j] = std::make_unique<FloatLeaf>(origin, 0.0f, false);
+        return mFl[j]->buffer().data();
+    }
+
+    /// The field at the leaf's planned voxels; the voxels evaluated and inside the log. Only the
+    /// leaf's voxels in the planned sub-box are evaluated (a lattice over it, writing at its
+    /// offset in the leaf); the others stay outside, at the background. Clears `masked` where
+    /// only the kept voxels were evaluated.
+    VoxelMask evaluate(const openvdb::Coord& origin, const openvdb::CoordBBox& sub, const VoxelMask& wanted,
+                       bool& masked) {
+        const openvdb::Coord d = sub.min() - origin;
+        const int base = (d.x() << 6) | (d.y() << 3) | d.z();
+        const bool whole = sub == openvdb::CoordBBox(origin, origin.offsetBy(kLeafDim - 1));
+        if (!whole || masked) std::memset(mInside, 0, sizeof mInside);
+        FieldOutputs out;
+        out.inside = mInside + base;
+        for (size_t j = 0; j < mNa; ++j) {
+            const int c = mAttrs[j]->components();
+            float* data = mAttrs[j]->sparse ? mSparse[j].data() : newLeaf(j, origin);
+            out.add(*mAttrs[j], data + c * base);
+        }
+        Lattice lat = mPlan.frame.lattice(sub.min(), sub.dim());
+        lat.stride[0] = kLeafDim * kLeafDim;
+        lat.stride[1] = kLeafDim;
+        lat.stride[2] = 1;
+        if (masked && 4 * wanted.countOn() < 3 * sub.volume()) {
+            // A leaf the mask keeps less than three quarters of (a part's surface): only its
+            // kept voxels, as a list of the lattice's own points (the list query gives the
+            // lattice's values bit for bit), then put where the lattice would have put them.
+            evaluateListed(lat, d, wanted, out);
+            masked = false;  // every voxel evaluated is kept
+        } else {
+            mField.sample(lat, mFootprint, out);
+        }
+        // The active mask: evaluated, asked for and inside the log.
+        VoxelMask mask;
+        for (int off = 0; off < kLeafVoxels; ++off)
+            if (mInside[off]) mask.setOn(off);
+        return mask;
+    }
+
+    /// The lattice's points the mask keeps, as a list query, written where the lattice query
+    /// would have written them.
+    void evaluateListed(const Lattice& lat, const openvdb::Coord& d, const VoxelMask& wanted, const FieldOutputs& leafOut) {
+        // The tree axis innermost when a step runs along it, as the lattice query goes, so that
+        // runs of points share their column.
+        int inner = 2;
+        for (int k = 0; k < 3; ++k)
+            if (lat.count[k] > 1 && lat.step[k].x == 0 && lat.step[k].z == 0) inner = k;
+        const int a = (inner + 1) % 3, b = (inner + 2) % 3;
+        mPoints.clear();
+        mOffsets.clear();
+        int ijk[3];
+        for (ijk[a] = 0; ijk[a] < lat.count[a]; ++ijk[a])
+            for (ijk[b] = 0; ijk[b] < lat.count[b]; ++ijk[b])
+                for (ijk[inner] = 0; ijk[inner] < lat.count[inner]; ++ijk[inner]) {
+                    const int off = ((d.x() + ijk[0]) << 6) | ((d.y() + ijk[1]) << 3) | (d.z() + ijk[2]);
+                    if (!wanted.isOn(off)) continue;
+                    mPoints.push_back(lat.point(ijk[0], ijk[1], ijk[2]));
+                    mOffsets.push_back(off);
+                }
+        FieldOutputs listOut;
+        listOut.inside = mListInside;
+        for (size_t j = 0; j < mNa; ++j) listOut.add(*mAttrs[j], mCompact[j].data());
+        mField.sample(mPoints.data(), mFootprints.data(), mPoints.size(), listOut);
+        // Into the leaf: leafOut's arrays start at the sub-box's offset `base`.
+        const int base = (d.x() << 6) | (d.y() << 3) | d.z();
+        for (size_t k = 0; k < mPoints.size(); ++k) leafOut.inside[mOffsets[k] - base] = mListInside[k];
+        for (size_t j = 0; j < mNa; ++j) {
+            const int c = mAttrs[j]->components();
+            float* dst = leafOut.find(*mAttrs[j]);
+            for (size_t k = 0; k < mPoints.size(); ++k)
+                for (int q = 0; q < c; ++q) dst[c * (mOffsets[k] - base) + q] = mCompact[j][c * k + q];
+        }
+    }
+
+    /// A dense attribute's leaf, active where the mask is.
+    void keep(size_t j, size_t li, const VoxelMask& mask) {
+        if (mAttrs[j]->components() == 3) {
+            mVl[j]->setValueMask(mask);
+            mLeaves[j].vecs[li] = std::move(mVl[j]);
+        } else {
+            mFl[j]->setValueMask(mask);
+            mLeaves[j].floats[li] = std::move(mFl[j]);
+        }
+    }
+
+    /// A sparse attribute: a leaf only where some voxel's component is above zero, active there.
+    void keepSparse(size_t j, size_t li, const openvdb::Coord& origin, const VoxelMask& mask) {
+        const int c = mAttrs[j]->components();
+        const float* values = mSparse[j].data();
+        VoxelMask some;
+        if (c == 1) {
+            for (auto it = mask.beginOn(); it; ++it)
+                if (values[it.pos()] > 0) some.setOn(it.pos());
+        } else {
+            for (auto it = mask.beginOn(); it; ++it)
+                if (values[3 * it.pos()] > 0 || values[3 * it.pos() + 1] > 0 || values[3 * it.pos() + 2] > 0)
+                    some.setOn(it.pos());
+        }
+        if (some.isOff()) return;
+        float* data = newLeaf(j, origin);
+        for (auto it = some.beginOn(); it; ++it)
+            for (int q = 0; q < c; ++q) data[c * it.pos() + q] = values[c * it.pos() + q];
+        keep(j, li, some);
+    }
+
+    const WoodField& mField;
+    const LeafPlan& mPlan;
+    const std::vector<const Attribute*>& mAttrs;
+    const size_t mNa;
+    const Footprint mFootprint;
+    std::vector<Leaves>& mLeaves;
+    uint8_t mInside[kLeafVoxels];
+    std::vector<float> mSparse[FieldOutputs::kMaxAttributes];
+    std::unique_ptr<FloatLeaf> mFl[FieldOutputs::kMaxAttributes];
+    std::unique_ptr<Vec3Leaf> mVl[FieldOutputs::kMaxAttributes];
+    // The list path's buffers: the kept voxels' points, their offsets in the leaf, and compact
+    // outputs.
+    std::vector<Vec3d> mPoints;
+    std::vector<int> mOffsets;
+    std::vector<Footprint> mFootprints;
+    uint8_t mListInside[kLeafVoxels];
+    std::vector<float> mCompact[FieldOutputs::kMaxAttributes];
+};
+
+/// The plan's leaves valid: origins multiples of 8, none twice.
+void checkLeaves(const std::vector<openvdb::Coord>& leaves) {
+    std::vector<openvdb::Coord> sorted = leaves;
+    for (const openvdb::Coord& c : sorted)
+        if ((c.x() | c.y() | c.z()) & (kLeafDim - 1))
+            throw std::invalid_argument("bakeLeaves: leaf origin " + std::to_string(c.x()) + "," +
+                                        std::to_string(c.y()) + "," + std::to_string(c.z()) +
+                                        " is not a multiple of 8");
+    std::sort(sorted.begin(), sorted.end());
+    if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end())
+        throw std::invalid_argument("bakeLeaves: a leaf is listed twice");
+}
+
+}  // namespace
+
 LeafBakeResult bakeLeaves(const WoodField& field, const LeafPlan& plan, const std::vector<const Attribute*>& attrs,
                           const LeafBakeOptions& o) {
     const size_t n = plan.leaves.size(), na = attrs.size();
-    {
-        std::vector<openvdb::Coord> sorted = plan.leaves;
-        for (const openvdb::Coord& c : sorted)
-            if ((c.x() | c.y() | c.z()) & (kLeafDim - 1))
-                throw std::invalid_argument("bakeLeaves: leaf origin " + std::to_string(c.x()) + "," +
-                                            std::to_string(c.y()) + "," + std::to_string(c.z()) +
-                                            " is not a multiple of 8");
-        std::sort(sorted.begin(), sorted.end());
-        if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end())
-            throw std::invalid_argument("bakeLeaves: a leaf is listed twice");
-    }
+    checkLeaves(plan.leaves);
     if (na > static_cast<size_t>(FieldOutputs::kMaxAttributes))
         throw InputError("bake: at most " + std::to_string(FieldOutputs::kMaxAttributes) + " grids at once");
     LeafBakeResult result;
@@ -130,178 +328,13 @@ LeafBakeResult bakeLeaves(const WoodField& field, const LeafPlan& plan, const st
     const Footprint footprint = plan.frame.footprint();
     std::atomic<uint64_t> activeTotal{0};
     Stage progress(o.reporter, o.label, n);
-
-    // Dense attributes get their leaves up front and the field writes straight into their
-    // buffers (OpenVDB's leaf offset is (x << 6) + (y << 3) + z); the sparse ones (vessel, ray)
-    // are evaluated into scratch and get a leaf only when some voxel is above zero (no
-    // allocate-then-free).
     auto body = [&](const tbb::blocked_range<size_t>& range) {
-        uint8_t inside[kLeafVoxels];
-        std::vector<float> sparse[FieldOutputs::kMaxAttributes];
-        for (size_t j = 0; j < na; ++j)
-            if (attrs[j]->sparse) sparse[j].resize(static_cast<size_t>(kLeafVoxels) * attrs[j]->components());
-        std::unique_ptr<FloatLeaf> fl[FieldOutputs::kMaxAttributes];
-        std::unique_ptr<Vec3Leaf> vl[FieldOutputs::kMaxAttributes];
+        LeafBaker baker(field, plan, attrs, footprint, leaves);
         uint64_t active = 0;
-        // The list path's buffers: the kept voxels' points, their offsets in the leaf, and
-        // compact outputs.
-        std::vector<Vec3d> points;
-        std::vector<int> offsets;
-        std::vector<Footprint> footprints;
-        uint8_t listInside[kLeafVoxels];
-        std::vector<float> compact[FieldOutputs::kMaxAttributes];
-        if (plan.mask) {  // (only a masked plan takes the list path: a bake of the log allocates nothing)
-            footprints.assign(kLeafVoxels, footprint);
-            for (size_t j = 0; j < na; ++j) compact[j].resize(static_cast<size_t>(kLeafVoxels) * attrs[j]->components());
-        }
-        auto evalListed = [&](const Lattice& lat, const openvdb::Coord& d, const VoxelMask& wanted,
-                              const FieldOutputs& leafOut) {
-            // The tree axis innermost when a step runs along it, as the lattice query goes, so that
-            // runs of points share their column.
-            int inner = 2;
-            for (int k = 0; k < 3; ++k)
-                if (lat.count[k] > 1 && lat.step[k].x == 0 && lat.step[k].z == 0) inner = k;
-            const int a = (inner + 1) % 3, b = (inner + 2) % 3;
-            points.clear();
-            offsets.clear();
-            int ijk[3];
-            for (ijk[a] = 0; ijk[a] < lat.count[a]; ++ijk[a])
-                for (ijk[b] = 0; ijk[b] < lat.count[b]; ++ijk[b])
-                    for (ijk[inner] = 0; ijk[inner] < lat.count[inner]; ++ijk[inner]) {
-                        const int off = ((d.x() + ijk[0]) << 6) | ((d.y() + ijk[1]) << 3) | (d.z() + ijk[2]);
-                        if (!wanted.isOn(off)) continue;
-                        points.push_back(lat.point(ijk[0], ijk[1], ijk[2]));
-                        offsets.push_back(off);
-                    }
-            FieldOutputs listOut;
-            listOut.inside = listInside;
-            for (size_t j = 0; j < na; ++j) listOut.add(*attrs[j], compact[j].data());
-            field.sample(points.data(), footprints.data(), points.size(), listOut);
-            // Into the leaf: leafOut's arrays start at the sub-box's offset `base`.
-            const int base = (d.x() << 6) | (d.y() << 3) | d.z();
-            for (size_t k = 0; k < points.size(); ++k) leafOut.inside[offsets[k] - base] = listInside[k];
-            for (size_t j = 0; j < na; ++j) {
-                const int c = attrs[j]->components();
-                float* dst = leafOut.find(*attrs[j]);
-                for (size_t k = 0; k < points.size(); ++k)
-                    for (int q = 0; q < c; ++q) dst[c * (offsets[k] - base) + q] = compact[j][c * k + q];
-            }
-        };
         for (size_t li = range.begin(); li != range.end(); ++li) {
             if (interrupted(o.reporter)) break;
-            const openvdb::Coord origin = plan.leaves[li];
-            openvdb::CoordBBox sub;
-            VoxelMask wanted;
-            bool masked = false;
-            if (!planned(plan, origin, sub, wanted, masked)) {
-                progress.add();
-                continue;
-            }
-            // Only the leaf's voxels in the planned sub-box are evaluated (a lattice over it,
-            // writing at its offset in the leaf); the others stay outside, at the background.
-            const openvdb::Coord d = sub.min() - origin;
-            const int base = (d.x() << 6) | (d.y() << 3) | d.z();
-            const bool whole = sub == openvdb::CoordBBox(origin, origin.offsetBy(kLeafDim - 1));
-            if (!whole || masked) std::memset(inside, 0, sizeof inside);
-            FieldOutputs out;
-            out.inside = inside + base;
-            for (size_t j = 0; j < na; ++j) {
-                const int c = attrs[j]->components();
-                float* data;
-                if (attrs[j]->sparse) {
-                    data = sparse[j].data();
-                } else if (c == 3) {
-                    vl[j] = std::make_unique<Vec3Leaf>(origin, openvdb::Vec3s(0.0f), false);
-                    data = reinterpret_cast<float*>(vl[j]->buffer().data());
-                } else {
-                    fl[j] = std::make_unique<FloatLeaf>(origin, 0.0f, false);
-                    data = fl[j]->buffer().data();
-                }
-                out.add(*attrs[j], data + c * base);
-            }
-            Lattice lat = plan.frame.lattice(sub.min(), sub.dim());
-            lat.stride[0] = kLeafDim * kLeafDim;
-            lat.stride[1] = kLeafDim;
-            lat.stride[2] = 1;
-            if (masked && 4 * wanted.countOn() < 3 * sub.volume()) {
-                // A leaf the mask keeps less than three quarters of (a part's surface): only its
-                // kept voxels, as a list of the lattice's own points (the list query gives the
-                // lattice's values bit for bit), then put where the lattice would have put them.
-                evalListed(lat, d, wanted, out);
-                masked = false;  // every voxel evaluated is kept
-            } else {
-                field.sample(lat, footprint, out);
-            }
-            // The active mask: evaluated, asked for and inside the log.
-            VoxelMask mask;
-            for (int off = 0; off < kLeafVoxels; ++off)
-                if (inside[off]) mask.setOn(off);
-            if (masked) {
-                // Voxels of the sub-box the plan's mask leaves out: back to the background.
-                for (auto it = mask.beginOn(); it; ++it) {
-                    if (wanted.isOn(it.pos())) continue;
-                    for (size_t j = 0; j < na; ++j) {
-                        const int c = attrs[j]->components();
-                        float* data = attrs[j]->sparse ? sparse[j].data()
-                                      : c == 3        ? reinterpret_cast<float*>(vl[j]->buffer().data())
-                                                      : fl[j]->buffer().data();
-                        for (int q = 0; q < c; ++q) data[c * it.pos() + q] = 0.0f;
-                    }
-                }
-                mask &= wanted;
-            }
-            const uint64_t count = mask.countOn();
+            active += baker.bake(li);
             progress.add();
-            if (count == 0) {
-                for (size_t j = 0; j < na; ++j) fl[j].reset(), vl[j].reset();
-                continue;
-            }
-            active += count;
-            // Inactive voxels hold the background, 0, as in any OpenVDB tree: those outside the
-            // sub-box were never written, and the field gives zeros outside the log.
-            for (size_t j = 0; j < na; ++j) {
-                const Attribute& a = *attrs[j];
-                const int c = a.components();
-                if (!a.sparse) {
-                    if (c == 3) {
-                        vl[j]->setValueMask(mask);
-                        leaves[j].vecs[li] = std::move(vl[j]);
-                    } else {
-                        fl[j]->setValueMask(mask);
-                        leaves[j].floats[li] = std::move(fl[j]);
-                    }
-                    continue;
-                }
-                // Sparse: active only where some component is above zero.
-                const float* values = sparse[j].data();
-                VoxelMask some;
-                if (c == 1) {
-                    for (auto it = mask.beginOn(); it; ++it)
-                        if (values[it.pos()] > 0) some.setOn(it.pos());
-                } else {
-                    for (auto it = mask.beginOn(); it; ++it)
-                        if (values[3 * it.pos()] > 0 || values[3 * it.pos() + 1] > 0 || values[3 * it.pos() + 2] > 0)
-                            some.setOn(it.pos());
-                }
-                if (some.isOff()) continue;
-                float* data;
-                if (c == 3) {
-                    vl[j] = std::make_unique<Vec3Leaf>(origin, openvdb::Vec3s(0.0f), false);
-                    data = reinterpret_cast<float*>(vl[j]->buffer().data());
-                } else {
-                    fl[j] = std::make_unique<FloatLeaf>(origin, 0.0f, false);
-                    data = fl[j]->buffer().data();
-                }
-                for (auto it = some.beginOn(); it; ++it)
-                    for (int q = 0; q < c; ++q) data[c * it.pos() + q] = values[c * it.pos() + q];
-                if (c == 3) {
-                    vl[j]->setValueMask(some);
-                    leaves[j].vecs[li] = std::move(vl[j]);
-                } else {
-                    fl[j]->setValueMask(some);
-                    leaves[j].floats[li] = std::move(fl[j]);
-                }
-            }
         }
         activeTotal += active;
     };

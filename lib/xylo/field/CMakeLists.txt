@@ -2,4 +2,4 @@
 add_library(xylo_field STATIC
   wood_field.cpp
   knots_in_log.cpp)
-target_link_libraries(xylo_field PUBLIC xylo_model)
+target_link_libraries(xylo_field PUBLIC xylo_model xylo_shade)

@@ -15,6 +15,7 @@
 #include "xylo/image/gif.h"
 #include "xylo/image/lic.h"
 #include "xylo/image/png.h"
+#include "xylo/field/sample_mean.h"
 #include "xylo/shade/shading.h"
 
 namespace xylo {
@@ -161,6 +162,203 @@ std::vector<SliceChannel> sliceChannelGroups(const SliceSource& source, const Sl
     return groups;
 }
 
+namespace {
+
+/// What a slice evaluates and where its channels go: the source's attributes (the groups', and
+/// what shading, dive and flow need), each attribute group's planes with its slot among them,
+/// the shaded, dive and flow planes.
+struct SliceLayout {
+    struct DataGroup {
+        const Attribute* attribute;
+        int slot;
+        std::vector<float*> planes;
+    };
+    std::vector<const Attribute*> evaluated;
+    std::vector<DataGroup> data;
+    std::vector<float*> shadedPlanes, divePlanes, flowPlanes;
+    int fiberSlot = -1, albedoSlot = -1;  // -1: not evaluated
+    bool shade = false;
+
+    SliceLayout(const std::vector<SliceChannel>& groups, bool grey, ImageF& img) {
+        auto wanted = [&](const SliceChannel& c) { return std::find(groups.begin(), groups.end(), c) != groups.end(); };
+        shade = wanted(SliceChannel::shaded());
+        const Attribute& fiberAttr = attribute("fiber");
+        const Attribute& albedoAttr = attribute(grey ? "reflectance" : "color");
+        const bool anyFiber = shade || wanted(SliceChannel::of(fiberAttr)) || wanted(SliceChannel::dive()) ||
+                              wanted(SliceChannel::flow());
+        for (const SliceChannel& c : groups)
+            for (const Attribute* a : needs(c, grey))
+                if (std::find(evaluated.begin(), evaluated.end(), a) == evaluated.end()) evaluated.push_back(a);
+        auto slot = [&](const Attribute& a) {
+            return static_cast<int>(std::find(evaluated.begin(), evaluated.end(), &a) - evaluated.begin());
+        };
+        fiberSlot = anyFiber ? slot(fiberAttr) : -1;
+        albedoSlot = shade ? slot(albedoAttr) : -1;
+        for (const SliceChannel& c : groups) {
+            std::vector<float*> planes;
+            for (const std::string& name : c.planes()) planes.push_back(img.add(name));
+            switch (c.kind) {
+                case SliceChannel::Kind::Shaded: shadedPlanes = planes; break;
+                case SliceChannel::Kind::Dive: divePlanes = planes; break;
+                case SliceChannel::Kind::Flow: flowPlanes = planes; break;
+                case SliceChannel::Kind::Attribute: data.push_back({c.attribute, slot(*c.attribute), planes}); break;
+            }
+        }
+    }
+
+    std::vector<const Attribute*> averaged() const {
+        std::vector<const Attribute*> a;
+        for (const DataGroup& g : data) a.push_back(g.attribute);
+        return a;
+    }
+};
+
+/// One thread's slicing of row tasks: the k × k sub-grid of kRowsPerTask rows of pixels as one
+/// lattice of the source, each pixel's mean (SampleMean) and its shading under every light.
+class RowSlicer {
+public:
+    RowSlicer(const SliceSource& source, const SliceOptions& o, const SliceLayout& layout, int k, SliceResult& result)
+        : mSource(source), mO(o), mPlane(o.plane), mLayout(layout), mK(k), mResult(result),
+          mMean(layout.averaged()), mBound(layout.data.size()),
+          mExtraLights(o.lights.size() > 1 ? o.lights.size() - 1 : 0), mExtra(3 * mExtraLights),
+          mView(normalize(o.shading.view.value_or(o.plane.normal))), mValues(layout.evaluated.size()) {}
+
+    /// Slices rows [4·task, 4·task + 4) of the image; returns its pixels inside the log.
+    uint64_t run(int task) {
+        const int r0 = task * kRowsPerTask, r1 = std::min(mPlane.heightPx, r0 + kRowsPerTask);
+        sampleRows(r0, r1);
+        uint64_t inside = 0;
+        for (int row = r0; row < r1; ++row)
+            for (int col = 0; col < mPlane.widthPx; ++col) inside += pixel(r0, row, col);
+        return inside;
+    }
+
+private:
+    /// The source's values at the sub-grid of rows [r0, r1), bound to the mean.
+    void sampleRows(int r0, int r1) {
+        const int k = mK, cols = mPlane.widthPx * k, rows = (r1 - r0) * k;
+        const size_t n = static_cast<size_t>(cols) * rows;
+        mIn.resize(n);
+        FieldOutputs out;
+        out.inside = mIn.data();
+        for (size_t j = 0; j < mLayout.evaluated.size(); ++j) {
+            mValues[j].resize(n * mLayout.evaluated[j]->components());
+            out.add(*mLayout.evaluated[j], mValues[j].data());
+        }
+        mFiber = mLayout.fiberSlot >= 0 ? mValues[mLayout.fiberSlot].data() : nullptr;
+        mAlbedo = mLayout.albedoSlot >= 0 ? mValues[mLayout.albedoSlot].data() : nullptr;
+        for (size_t g = 0; g < mLayout.data.size(); ++g) mBound[g] = mValues[mLayout.data[g].slot].data();
+        mMean.bind(mBound, mFiber);
+        const double step = mPlane.pixelMm / k;
+        // Each sample's footprint: its cell of the sub-grid (vessel and ray occupancy average it).
+        Footprint fp;
+        fp.halfAxis[0] = mPlane.right * (0.5 * step);
+        fp.halfAxis[1] = mPlane.up * (0.5 * step);
+        Lattice lat;
+        lat.origin = mPlane.at(0.5 / k, r0 + 0.5 / k);
+        lat.step[0] = mPlane.right * step;
+        lat.step[1] = mPlane.up * (-step);
+        lat.step[2] = mPlane.normal;
+        lat.count[0] = cols;
+        lat.count[1] = rows;
+        lat.count[2] = 1;
+        lat.stride[0] = 1;
+        lat.stride[1] = cols;
+        lat.stride[2] = 0;
+        mSource.sample(lat, fp, out);
+    }
+
+    /// Sample s's colour under each light: the first's added to shaded, the others' to mExtra.
+    void shadeSample(size_t s, double shaded[3]) {
+        const ShadingOptions& sh = mO.shading;
+        const Vec3d d{mFiber[3 * s], mFiber[3 * s + 1], mFiber[3 * s + 2]};
+        double albedo[3];
+        for (int q = 0; q < 3; ++q) albedo[q] = sh.greyAlbedo ? mAlbedo[s] : mAlbedo[3 * s + q];
+        for (size_t li = 0; li < mO.lights.size(); ++li) {
+            double diffuse, colored, white;  // × albedo, × albedo, × 1
+            if (sh.model == ShadingModel::Phong) {
+                const PhongTerms t = tiltedPhong(mPlane.normal, mPlane.up, d, mO.lights[li], mView, sh.shininess);
+                diffuse = sh.kd * t.diffuse;
+                colored = 0;
+                white = sh.ks * t.specular;
+            } else {
+                const MarschnerTerms t = marschner(sh.marschner, mPlane.normal, d, mO.lights[li], mView);
+                const double cosine = std::max(0.0, dot(mPlane.normal, mO.lights[li]));
+                diffuse = cosine * t.diffuseFactor;
+                colored = cosine * t.fiber;
+                white = cosine * t.surface;
+            }
+            for (int q = 0; q < 3; ++q) {
+                const double v = albedo[q] * (diffuse + colored) + white;
+                if (li == 0) shaded[q] += v;
+                else mExtra[3 * (li - 1) + q] += v;
+            }
+        }
+    }
+
+    /// Pixel (row, col) from its samples; 1 if any lies inside the log.
+    int pixel(int r0, int row, int col) {
+        const int k = mK, cols = mPlane.widthPx * k;
+        const size_t pix = static_cast<size_t>(row) * mPlane.widthPx + col;
+        mMean.begin(mPlane.normal, mPlane.right, mPlane.up);
+        double shaded[3] = {0, 0, 0};
+        std::fill(mExtra.begin(), mExtra.end(), 0.0);
+        for (int sy = 0; sy < k; ++sy)
+            for (int sx = 0; sx < k; ++sx) {
+                const size_t s = static_cast<size_t>((row - r0) * k + sy) * cols + col * k + sx;
+                if (!mIn[s]) continue;
+                mMean.add(s);
+                if (mLayout.shade) shadeSample(s, shaded);
+            }
+        const int m = mMean.count();
+        if (m == 0) return 0;
+        const double cover = static_cast<double>(m) / (k * k);
+        // Data: the mean of the samples inside the log; a direction's mean renormalised.
+        for (size_t g = 0; g < mLayout.data.size(); ++g) {
+            const SliceLayout::DataGroup& group = mLayout.data[g];
+            if (group.attribute->kind == AttributeKind::Direction) {
+                const Vec3d d = mMean.direction(g);
+                for (int q = 0; q < 3; ++q) group.planes[q][pix] = static_cast<float>(d[q]);
+            } else {
+                for (size_t q = 0; q < group.planes.size(); ++q)
+                    group.planes[q][pix] = static_cast<float>(mMean.mean(g, static_cast<int>(q)));
+            }
+        }
+        if (!mLayout.divePlanes.empty()) mLayout.divePlanes[0][pix] = static_cast<float>(mMean.dive());
+        if (!mLayout.flowPlanes.empty()) {
+            mLayout.flowPlanes[0][pix] = static_cast<float>(mMean.flowU());
+            mLayout.flowPlanes[1][pix] = static_cast<float>(mMean.flowV());
+        }
+        // Shaded colour: premultiplied by the fraction of the pixel inside the log.
+        const double w = 1.0 / (k * k);
+        if (!mLayout.shadedPlanes.empty()) {
+            for (int q = 0; q < 3; ++q) mLayout.shadedPlanes[q][pix] = static_cast<float>(shaded[q] * w);
+            mLayout.shadedPlanes[3][pix] = static_cast<float>(cover);
+        }
+        for (size_t li = 0; li < mExtraLights; ++li)
+            for (int q = 0; q < 3; ++q) mResult.frames[li][3 * pix + q] = static_cast<float>(mExtra[3 * li + q] * w);
+        return 1;
+    }
+
+    const SliceSource& mSource;
+    const SliceOptions& mO;
+    const SlicePlane& mPlane;
+    const SliceLayout& mLayout;
+    const int mK;
+    SliceResult& mResult;
+    SampleMean mMean;
+    std::vector<const float*> mBound;
+    const size_t mExtraLights;
+    std::vector<double> mExtra;
+    const Vec3d mView;
+    std::vector<std::vector<float>> mValues;  // per evaluated attribute
+    std::vector<uint8_t> mIn;
+    const float* mFiber = nullptr;
+    const float* mAlbedo = nullptr;
+};
+
+}  // namespace
+
 SliceResult slice(const SliceSource& source, const SliceOptions& o) {
     const auto start = std::chrono::steady_clock::now();
     const SlicePlane& plane = o.plane;
@@ -168,63 +366,13 @@ SliceResult slice(const SliceSource& source, const SliceOptions& o) {
     if (o.spp < 1 || k * k != o.spp || k > 16)
         throw InputError("--spp: expected a square number of samples per pixel (1, 4, 9, 16, … 256), got " +
                          std::to_string(o.spp));
-    const bool grey = o.shading.greyAlbedo;
     const std::vector<SliceChannel> groups = sliceChannelGroups(source, o);
-    auto wanted = [&](const SliceChannel& c) { return std::find(groups.begin(), groups.end(), c) != groups.end(); };
-    const bool shade = wanted(SliceChannel::shaded());
-    if (shade && o.lights.empty()) throw InputError("slice: shading needs a light");
-    const Attribute& fiberAttr = attribute("fiber");
-    const Attribute& albedoAttr = attribute(grey ? "reflectance" : "color");
-    const bool anyFiber = shade || wanted(SliceChannel::of(fiberAttr)) || wanted(SliceChannel::dive()) ||
-                          wanted(SliceChannel::flow());
-
-    // What the source evaluates: the attribute groups, and what shading, dive and flow need.
-    std::vector<const Attribute*> evaluated;
-    auto evaluate = [&](const Attribute* a) {
-        if (std::find(evaluated.begin(), evaluated.end(), a) == evaluated.end()) evaluated.push_back(a);
-    };
-    for (const SliceChannel& c : groups)
-        for (const Attribute* a : needs(c, grey)) evaluate(a);
-    auto slot = [&](const Attribute& a) {
-        return static_cast<int>(std::find(evaluated.begin(), evaluated.end(), &a) - evaluated.begin());
-    };
-    const int fiberSlot = anyFiber ? slot(fiberAttr) : -1;
-    const int albedoSlot = shade ? slot(albedoAttr) : -1;
-
     SliceResult result;
     result.image = ImageF(plane.widthPx, plane.heightPx);
-    ImageF& img = result.image;
-    // Each attribute group's planes, with its slot and where its sums sit in a pixel's.
-    struct DataGroup {
-        const Attribute* attribute;
-        int slot, sum;
-        std::vector<float*> planes;
-    };
-    std::vector<DataGroup> data;
-    std::vector<float*> shadedPlanes, divePlanes, flowPlanes;
-    int sums = 0;
-    for (const SliceChannel& c : groups) {
-        std::vector<float*> planes;
-        for (const std::string& name : c.planes()) planes.push_back(img.add(name));
-        switch (c.kind) {
-            case SliceChannel::Kind::Shaded: shadedPlanes = planes; break;
-            case SliceChannel::Kind::Dive: divePlanes = planes; break;
-            case SliceChannel::Kind::Flow: flowPlanes = planes; break;
-            case SliceChannel::Kind::Attribute:
-                data.push_back({c.attribute, slot(*c.attribute), sums, planes});
-                sums += c.attribute->components();
-                break;
-        }
-    }
+    const SliceLayout layout(groups, o.shading.greyAlbedo, result.image);
+    if (layout.shade && o.lights.empty()) throw InputError("slice: shading needs a light");
     const size_t extraLights = o.lights.size() > 1 ? o.lights.size() - 1 : 0;
-    result.frames.assign(extraLights, std::vector<float>(3 * img.pixels(), 0.0f));
-
-    const Vec3d view = normalize(o.shading.view.value_or(plane.normal));
-    const double step = plane.pixelMm / k;
-    // Each sample's footprint: its cell of the sub-grid (vessel and ray occupancy average it).
-    Footprint fp;
-    fp.halfAxis[0] = plane.right * (0.5 * step);
-    fp.halfAxis[1] = plane.up * (0.5 * step);
+    result.frames.assign(extraLights, std::vector<float>(3 * result.image.pixels(), 0.0f));
 
     const BoxMm log = source.bounds();
     if (!intersects(plane, log))
@@ -234,129 +382,24 @@ SliceResult slice(const SliceSource& source, const SliceOptions& o) {
     const int tasks = (plane.heightPx + kRowsPerTask - 1) / kRowsPerTask;
     Stage progress(o.reporter, "slice", static_cast<uint64_t>(tasks));
     std::atomic<uint64_t> inside{0};
-    auto body = [&](const tbb::blocked_range<int>& range) {
-        const int cols = plane.widthPx * k;
-        std::vector<std::vector<float>> values(evaluated.size());
-        std::vector<uint8_t> in;
-        std::vector<double> sum(sums), extra(3 * extraLights);
-        for (int task = range.begin(); task != range.end(); ++task) {
-            if (interrupted(o.reporter)) break;
-            const int r0 = task * kRowsPerTask, r1 = std::min(plane.heightPx, r0 + kRowsPerTask);
-            const int rows = (r1 - r0) * k;
-            const size_t n = static_cast<size_t>(cols) * rows;
-            in.resize(n);
-            FieldOutputs out;
-            out.inside = in.data();
-            for (size_t j = 0; j < evaluated.size(); ++j) {
-                values[j].resize(n * evaluated[j]->components());
-                out.add(*evaluated[j], values[j].data());
-            }
-            const float* fiber = fiberSlot >= 0 ? values[fiberSlot].data() : nullptr;
-            const float* albedoValues = albedoSlot >= 0 ? values[albedoSlot].data() : nullptr;
-            Lattice lat;
-            lat.origin = plane.at(0.5 / k, r0 + 0.5 / k);
-            lat.step[0] = plane.right * step;
-            lat.step[1] = plane.up * (-step);
-            lat.step[2] = plane.normal;
-            lat.count[0] = cols;
-            lat.count[1] = rows;
-            lat.count[2] = 1;
-            lat.stride[0] = 1;
-            lat.stride[1] = cols;
-            lat.stride[2] = 0;
-            source.sample(lat, fp, out);
-
-            uint64_t insideHere = 0;
-            for (int row = r0; row < r1; ++row)
-                for (int col = 0; col < plane.widthPx; ++col) {
-                    const size_t pix = static_cast<size_t>(row) * plane.widthPx + col;
-                    std::fill(sum.begin(), sum.end(), 0.0);
-                    double dive = 0, flowU = 0, flowV = 0;
-                    double shaded[3] = {0, 0, 0};
-                    std::fill(extra.begin(), extra.end(), 0.0);
-                    int m = 0;
-                    for (int sy = 0; sy < k; ++sy)
-                        for (int sx = 0; sx < k; ++sx) {
-                            const size_t s = static_cast<size_t>((row - r0) * k + sy) * cols + col * k + sx;
-                            if (!in[s]) continue;
-                            ++m;
-                            for (const DataGroup& g : data) {
-                                const int c = g.attribute->components();
-                                const float* v = values[g.slot].data() + c * s;
-                                for (int q = 0; q < c; ++q) sum[g.sum + q] += v[q];
-                            }
-                            if (!anyFiber) continue;
-                            const Vec3d d{fiber[3 * s], fiber[3 * s + 1], fiber[3 * s + 2]};
-                            dive += diveAngle(d, plane.normal);
-                            flowU += dot(d, plane.right);
-                            flowV += dot(d, plane.up);
-                            if (!shade) continue;
-                            double albedo[3];
-                            for (int q = 0; q < 3; ++q) albedo[q] = grey ? albedoValues[s] : albedoValues[3 * s + q];
-                            for (size_t li = 0; li < o.lights.size(); ++li) {
-                                double diffuse, colored, white;  // × albedo, × albedo, × 1
-                                if (o.shading.model == ShadingModel::Phong) {
-                                    const PhongTerms t = tiltedPhong(plane.normal, plane.up, d, o.lights[li], view,
-                                                                     o.shading.shininess);
-                                    diffuse = o.shading.kd * t.diffuse;
-                                    colored = 0;
-                                    white = o.shading.ks * t.specular;
-                                } else {
-                                    const MarschnerTerms t =
-                                        marschner(o.shading.marschner, plane.normal, d, o.lights[li], view);
-                                    const double cosine = std::max(0.0, dot(plane.normal, o.lights[li]));
-                                    diffuse = cosine * t.diffuseFactor;
-                                    colored = cosine * t.fiber;
-                                    white = cosine * t.surface;
-                                }
-                                for (int q = 0; q < 3; ++q) {
-                                    const double v = albedo[q] * (diffuse + colored) + white;
-                                    if (li == 0) shaded[q] += v;
-                                    else extra[3 * (li - 1) + q] += v;
-                                }
-                            }
-                        }
-                    if (m == 0) continue;
-                    ++insideHere;
-                    const double inv = 1.0 / m, cover = static_cast<double>(m) / (k * k);
-                    // Data: the mean of the samples inside the log; a direction's mean renormalised.
-                    for (const DataGroup& g : data) {
-                        if (g.attribute->kind == AttributeKind::Direction) {
-                            const Vec3d d = normalize(Vec3d{sum[g.sum], sum[g.sum + 1], sum[g.sum + 2]});
-                            for (int q = 0; q < 3; ++q) g.planes[q][pix] = static_cast<float>(d[q]);
-                        } else {
-                            for (size_t q = 0; q < g.planes.size(); ++q)
-                                g.planes[q][pix] = static_cast<float>(sum[g.sum + q] * inv);
-                        }
-                    }
-                    if (!divePlanes.empty()) divePlanes[0][pix] = static_cast<float>(dive * inv);
-                    if (!flowPlanes.empty()) {
-                        flowPlanes[0][pix] = static_cast<float>(flowU * inv);
-                        flowPlanes[1][pix] = static_cast<float>(flowV * inv);
-                    }
-                    // Shaded colour: premultiplied by the fraction of the pixel inside the log.
-                    const double w = 1.0 / (k * k);
-                    if (!shadedPlanes.empty()) {
-                        for (int q = 0; q < 3; ++q) shadedPlanes[q][pix] = static_cast<float>(shaded[q] * w);
-                        shadedPlanes[3][pix] = static_cast<float>(cover);
-                    }
-                    for (size_t li = 0; li < extraLights; ++li)
-                        for (int q = 0; q < 3; ++q)
-                            result.frames[li][3 * pix + q] = static_cast<float>(extra[3 * li + q] * w);
-                }
-            inside += insideHere;
-            progress.add();
-        }
-    };
     tbb::task_arena arena(o.threads > 0 ? o.threads : tbb::task_arena::automatic);
-    arena.execute([&] { tbb::parallel_for(tbb::blocked_range<int>(0, tasks), body); });
+    arena.execute([&] {
+        tbb::parallel_for(tbb::blocked_range<int>(0, tasks), [&](const tbb::blocked_range<int>& range) {
+            RowSlicer slicer(source, o, layout, k, result);
+            for (int task = range.begin(); task != range.end(); ++task) {
+                if (interrupted(o.reporter)) break;
+                inside += slicer.run(task);
+                progress.add();
+            }
+        });
+    });
     progress.finish();
     throwIfInterrupted(o.reporter);
     result.insidePixels = inside.load();
     if (result.insidePixels == 0)
         throw InputError("slice: the plane misses the log: no pixel of the " + std::to_string(plane.widthPx) + " × " +
                          std::to_string(plane.heightPx) + " image lies inside it");
-    result.samples = static_cast<uint64_t>(img.pixels()) * o.spp;
+    result.samples = static_cast<uint64_t>(result.image.pixels()) * o.spp;
     result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return result;
 }

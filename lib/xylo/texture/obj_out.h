@@ -24,7 +24,7 @@ ObjFiles writeObj(const std::string& objPath, const std::string& name, const Ren
                   const SurfaceTextures& textures);
 
 /// Writes every plane of the baked textures (surface_texture.h: color.RGB linear, fiber.XYZ in the
-/// part frame, anisotropy.U/V/strength, vessel.V, ray.V, dive.V in degrees, inside.V) to `path`
+/// part frame, anisotropy.U/V/strength, vessel.V, ray.V, dive.V in radians, inside.V) to `path`
 /// as OpenEXR, 32-bit float, with the atlas's layout in the header (xylo:texelsPerMm,
 /// xylo:part, xylo:uvs "own" or "xylo atlas"). Atomic.
 void writeTextureMaps(const std::string& path, const std::string& name, const UvAtlas& atlas,

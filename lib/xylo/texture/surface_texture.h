@@ -127,8 +127,9 @@ struct TextureOptions {
 ///    0: along the normal) — KHR_materials_anisotropy's direction and strength;
 ///  - vessel.V: vessel occupancy (0 where the config has no vessels), a roughness hint;
 ///  - ray.V: ray occupancy (0 where the config has no rays);
-///  - dive.V: the fibre's dive angle out of the surface, degrees (0: in the surface, 90: along
-///    the normal; docs/model.md's chatoyancy depends on it), from the renormalised mean fibre;
+///  - dive.V: the dive angle α = asin(−d · n) of docs/model.md (eq. 40), radians, positive where
+///    the fibre goes into the part as it runs up the tree: the mean over the texel's samples, as
+///    a slice's dive.V (both are field/sample_mean.h's); what the chatoyancy depends on;
 ///  - inside.V: the fraction of the texel's samples inside the log.
 /// Texels not covered by a triangle hold the value of the nearest covered texel of their chart,
 /// out to paddingPx rings (dilation); beyond, zero.
