@@ -173,7 +173,9 @@ TEST(Shards, PlansKeepTheMemoryLimit) {
         planShards(config, o, r);
         ADD_FAILURE() << "a 1 kB limit was planned";
     } catch (const InputError& e) {
-        EXPECT_NE(std::string(e.what()).find("--max-memory"), std::string::npos) << e.what();
+        // Named as the library's API names it; the command line says --max-memory for it.
+        EXPECT_EQ(e.parameter(), "PlanRequest::maxMemoryBytes") << e.what();
+        EXPECT_EQ(std::string(e.what()).rfind("PlanRequest::maxMemoryBytes: ", 0), 0u) << e.what();
     }
 }
 

@@ -116,4 +116,42 @@ std::string nanoVdbSummary(const std::string& path, const NanoVdbFile& f) {
     return line;
 }
 
+std::string flagOf(const std::string& parameter) {
+    // Every name a library InputError::forParameter gives (tests/cli/test_architecture.py
+    // holds the library to this table).
+    static const std::pair<const char*, const char*> kFlags[] = {
+        {"SliceOptions::spp", "--spp"},
+        {"TextureOptions::spp", "--spp"},
+        {"UvAtlas::texelsPerMm", "--texels-per-mm"},
+        {"PlaneRequest::height", "--height"},
+        {"PlaneRequest::azimuthDeg", "--azimuth"},
+        {"PlaneRequest::distanceMm", "--distance"},
+        {"PlaneRequest::angleDeg", "--angle"},
+        {"PlaneRequest::preset", "--preset"},
+        {"PlaneRequest::origin", "--origin"},
+        {"PlaneRequest::normal", "--normal"},
+        {"PlaneRequest::up", "--up"},
+        {"PlaneRequest::widthMm", "--size"},
+        {"PlaneRequest::widthPx", "--px"},
+        {"TetOptions::tetSizeMm", "--tet-size"},
+        {"PlanRequest::maxMemoryBytes", "--max-memory"},
+        {"CutOptions::only", "--part"},
+        {"CutOptions::place", "--place"},
+        {"mmPerMeshUnit", "--mesh-units"},
+        {"ConfigSources::species", "--species"},
+        {"readProfileCsv ringWidthMm", "--ring-width"},
+        {"openSliceSource patches/sets/species", "--set/--patch/--species"},
+        {"writeSlicePng", "--png"},
+        {"writeFlowPicture", "--lic"},
+    };
+    for (const auto& [name, flag] : kFlags)
+        if (parameter == name) return flag;
+    return "";
+}
+
+std::string commandLineMessage(const InputError& e) {
+    const std::string flag = e.parameter().empty() ? "" : flagOf(e.parameter());
+    return flag.empty() ? e.what() : flag + ": " + e.problem();
+}
+
 }  // namespace xylo::cli

@@ -85,7 +85,9 @@ int runFit(const FitArgs& a) {
     }
     FitOptions o;
     o.model = *model;
-    o.loss = a.loss;
+    const std::optional<FitLoss> loss = fitLossFromName(a.loss);
+    if (!loss) throw InputError("--loss: expected huber, cauchy or none, got " + a.loss);
+    o.loss = *loss;
     o.outlierSigma = a.outlierSigma;
     const FitReport r = fitProfile(profile, o);
 

@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "args.h"
 #include "commands.h"
 #include "help.h"
 #include "xylo/core/error.h"
@@ -44,7 +45,7 @@ int main(int argc, char** argv) {
         std::cout << app.help();  // a bare `xylo`: the overview
         return 0;
     } catch (const xylo::InputError& e) {
-        std::cerr << "xylo: error: " << e.what() << "\n";
+        std::cerr << "xylo: error: " << cli::commandLineMessage(e) << "\n";
         return 2;
     } catch (const xylo::Interrupted&) {
         std::cerr << "\nxylo: interrupted; nothing was written\n";

@@ -127,6 +127,24 @@ class Architecture(unittest.TestCase):
                         wrong.append(f"{src.relative_to(ROOT)}:{n}: a terminal escape")
         self.assertEqual(wrong, [])
 
+    def test_the_library_names_its_parameters_and_the_command_line_maps_them(self):
+        # An error about a parameter starts with the library's name for it
+        # (InputError::forParameter), never with a flag; tools/args.cpp's flagOf has a flag for
+        # every name the library gives.
+        table = (ROOT / "tools" / "args.cpp").read_text()
+        mapped = set(re.findall(r'\{"([^"]+)", "--[^"]*"\}', table))
+        named, flagged = set(), []
+        for f in folders():
+            for src in sources(f):
+                text = src.read_text()
+                named |= set(re.findall(r'forParameter\(\s*"([^"]+)"', text))
+                for m in re.finditer(r'InputError\(\s*(?:std::string\()?"--[a-z]', text):
+                    line = text.count("\n", 0, m.start()) + 1
+                    flagged.append(f"{src.relative_to(ROOT)}:{line}")
+        self.assertGreater(len(named), 10, "the scan found the library's forParameter names")
+        self.assertEqual(sorted(named - mapped), [], "parameters without a flag in tools/args.cpp")
+        self.assertEqual(flagged, [], "library errors that start with a flag")
+
 
 if __name__ == "__main__":
     unittest.main()

@@ -573,7 +573,7 @@ toml::table withSpecies(toml::table&& root, const std::string& cliSpecies, std::
     root.erase("species");
     if (name.empty()) return std::move(root);
     const EmbeddedSpecies* s = findSpecies(name);
-    if (!s) throw InputError("--species: " + unknownSpecies(name));
+    if (!s) throw InputError::forParameter("ConfigSources::species", unknownSpecies(name));
     toml::table merged = speciesTable(*s);
     mergeInto(merged, std::move(root));
     speciesOut = name;
@@ -676,19 +676,8 @@ private:
     std::ostringstream mOut;
 };
 
-}  // namespace
-
-std::string toToml(const LogConfig& c) {
-    TomlWriter w;
-    if (!c.species.empty()) w.comment("grown from the species preset " + c.species + " (every key resolved below)");
-    w.integer("xylo", kSchemaVersion);
-    w.integer("seed", static_cast<int64_t>(c.seed));
-
-    w.section("log");
-    w.number("length_mm", c.log.lengthMm);
-    if (c.log.radiusMm) w.number("radius_mm", *c.log.radiusMm);
-
-    const RingsParams& r = c.rings;
+/// [rings]: the measured widths inline, or the generated ones' keys.
+void writeRings(TomlWriter& w, const RingsParams& r) {
     w.section("rings");
     w.integer("years", r.years);
     if (r.widthsMm.empty()) {
@@ -715,8 +704,10 @@ std::string toToml(const LogConfig& c) {
     w.number("taper_mm_per_m", r.taperMmPerM);
     w.integer("sapwood_years", r.sapwoodYears);
     w.number("heartwood_transition_years", r.heartwoodTransitionYears);
+}
 
-    const GrainParams& g = c.grain;
+/// [grain] and its [grain.wavy], [grain.interlocked], [grain.noise].
+void writeGrain(TomlWriter& w, const GrainParams& g) {
     w.section("grain");
     w.number("spiral", g.spiral);
     w.number("spiral_per_year", g.spiralPerYear);
@@ -732,13 +723,10 @@ std::string toToml(const LogConfig& c) {
     w.number("max", g.noise.max);
     if (g.noise.max > 0) w.number("scale_mm", g.noise.scaleMm);
     w.integer("octaves", g.noise.octaves);
+}
 
-    w.section("fiber");
-    w.number("shift", c.fiber.shift);
-    if (c.fiber.shift > 0) w.number("cell_mm", c.fiber.cellMm);
-    w.number("length_mm", c.fiber.lengthMm);
-
-    const VesselParams& v = c.vessels;
+/// [vessels]: the keys of its kind.
+void writeVessels(TomlWriter& w, const VesselParams& v) {
     w.section("vessels");
     w.string("kind", vesselKindName(v.kind));
     if (v.kind != VesselKind::None) {
@@ -758,6 +746,78 @@ std::string toToml(const LogConfig& c) {
         }
     }
     w.number("reflectance", v.reflectance);
+}
+
+/// [knots] and its [[knots.branch]] tables.
+void writeKnots(TomlWriter& w, const KnotParams& k) {
+    w.section("knots");
+    w.string("placement", knotPlacementName(k.placement));
+    if (k.placement == KnotPlacement::Whorls) {
+        w.number("whorl_spacing_mm", k.whorlSpacingMm);
+        w.integer("per_whorl", k.perWhorl);
+        w.number("azimuth_jitter_deg", k.azimuthJitterDeg);
+    }
+    if (k.placement == KnotPlacement::Scattered) w.number("per_m", k.perM);
+    w.number("height_jitter_mm", k.heightJitterMm);
+    w.number("rise", k.rise);
+    w.number("slope", k.slope);
+    w.number("twist", k.twist);
+    w.number("radius_per_year_mm", k.radiusPerYearMm);
+    w.number("life_years", k.lifeYears);
+    w.number("occlusion_years", k.occlusionYears);
+    if (k.lengthMm) w.number("length_mm", *k.lengthMm);
+    w.number("vary", k.vary);
+    w.number("bark_mm", k.barkMm);
+    w.number("flow_reach", k.flowReach);
+    w.number("blend_years", k.blendYears);
+    w.number("density_factor", k.densityFactor);
+    w.numbers("live_rgb", k.liveRgb);
+    w.numbers("dead_rgb", k.deadRgb);
+    w.numbers("bark_rgb", k.barkRgb);
+    for (const KnotBranchParams& b : k.branches) {
+        w.arraySection("knots.branch");
+        w.number("y_mm", b.yMm);
+        w.number("azimuth_deg", b.azimuthDeg);
+        const std::pair<const char*, const std::optional<double>*> optional[] = {
+            {"rise", &b.rise}, {"slope", &b.slope}, {"twist", &b.twist}, {"radius_per_year_mm", &b.radiusPerYearMm},
+            {"life_years", &b.lifeYears}, {"occlusion_years", &b.occlusionYears}, {"length_mm", &b.lengthMm}};
+        for (const auto& [key, value] : optional)
+            if (*value) w.number(key, **value);
+    }
+}
+
+/// [bake]; the grids named, the default ones where the config names none.
+void writeBake(TomlWriter& w, const LogConfig& c) {
+    w.section("bake");
+    w.number("voxel_mm", c.bake.voxelMm);
+    if (c.bake.regionMm) w.numbers("region_mm", *c.bake.regionMm);
+    std::vector<std::string> grids;
+    for (const Attribute* a : c.bake.grids.empty() ? defaultAttributes(c) : c.bake.grids) grids.push_back(a->name);
+    w.strings("grids", grids);
+    w.boolean("half", c.bake.half);
+    w.integer("samples", c.bake.samples);
+}
+
+}  // namespace
+
+std::string toToml(const LogConfig& c) {
+    TomlWriter w;
+    if (!c.species.empty()) w.comment("grown from the species preset " + c.species + " (every key resolved below)");
+    w.integer("xylo", kSchemaVersion);
+    w.integer("seed", static_cast<int64_t>(c.seed));
+
+    w.section("log");
+    w.number("length_mm", c.log.lengthMm);
+    if (c.log.radiusMm) w.number("radius_mm", *c.log.radiusMm);
+
+    writeRings(w, c.rings);
+    writeGrain(w, c.grain);
+    w.section("fiber");
+    w.number("shift", c.fiber.shift);
+    if (c.fiber.shift > 0) w.number("cell_mm", c.fiber.cellMm);
+    w.number("length_mm", c.fiber.lengthMm);
+
+    writeVessels(w, c.vessels);
 
     w.section("rays");
     w.number("density_per_mm2", c.rays.densityPerMm2);
@@ -796,52 +856,8 @@ std::string toToml(const LogConfig& c) {
 
     // Written only when knots are on, so that every knot-free config resolves to the text it
     // did before [knots] existed (their outputs' xylo:config and content hashes unchanged).
-    if (c.knotsOn()) {
-        const KnotParams& k = c.knots;
-        w.section("knots");
-        w.string("placement", knotPlacementName(k.placement));
-        if (k.placement == KnotPlacement::Whorls) {
-            w.number("whorl_spacing_mm", k.whorlSpacingMm);
-            w.integer("per_whorl", k.perWhorl);
-            w.number("azimuth_jitter_deg", k.azimuthJitterDeg);
-        }
-        if (k.placement == KnotPlacement::Scattered) w.number("per_m", k.perM);
-        w.number("height_jitter_mm", k.heightJitterMm);
-        w.number("rise", k.rise);
-        w.number("slope", k.slope);
-        w.number("twist", k.twist);
-        w.number("radius_per_year_mm", k.radiusPerYearMm);
-        w.number("life_years", k.lifeYears);
-        w.number("occlusion_years", k.occlusionYears);
-        if (k.lengthMm) w.number("length_mm", *k.lengthMm);
-        w.number("vary", k.vary);
-        w.number("bark_mm", k.barkMm);
-        w.number("flow_reach", k.flowReach);
-        w.number("blend_years", k.blendYears);
-        w.number("density_factor", k.densityFactor);
-        w.numbers("live_rgb", k.liveRgb);
-        w.numbers("dead_rgb", k.deadRgb);
-        w.numbers("bark_rgb", k.barkRgb);
-        for (const KnotBranchParams& b : k.branches) {
-            w.arraySection("knots.branch");
-            w.number("y_mm", b.yMm);
-            w.number("azimuth_deg", b.azimuthDeg);
-            const std::pair<const char*, const std::optional<double>*> optional[] = {
-                {"rise", &b.rise}, {"slope", &b.slope}, {"twist", &b.twist}, {"radius_per_year_mm", &b.radiusPerYearMm},
-                {"life_years", &b.lifeYears}, {"occlusion_years", &b.occlusionYears}, {"length_mm", &b.lengthMm}};
-            for (const auto& [key, value] : optional)
-                if (*value) w.number(key, **value);
-        }
-    }
-
-    w.section("bake");
-    w.number("voxel_mm", c.bake.voxelMm);
-    if (c.bake.regionMm) w.numbers("region_mm", *c.bake.regionMm);
-    std::vector<std::string> grids;
-    for (const Attribute* a : c.bake.grids.empty() ? defaultAttributes(c) : c.bake.grids) grids.push_back(a->name);
-    w.strings("grids", grids);
-    w.boolean("half", c.bake.half);
-    w.integer("samples", c.bake.samples);
+    if (c.knotsOn()) writeKnots(w, c.knots);
+    writeBake(w, c);
     return w.str();
 }
 

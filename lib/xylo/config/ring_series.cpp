@@ -405,43 +405,36 @@ RingWidthFile readRingWidths(const std::string& path) {
 
 bool isMeanSeriesId(const std::string& id) { return lower(id) == "mean"; }
 
-RingSeries selectRingSeries(const RingWidthFile& total, const std::string& id, const RingWidthFile* earlywood,
-                            const RingWidthFile* latewood, int minCores) {
-    RingSeries s;
-    const bool mean = isMeanSeriesId(id);
-    std::string name = id;
-    if (name.empty())
-        for (const RingCore& c : total.cores)
-            if (!isPart(c.id)) {
-                name = c.id;
-                break;
-            }
-    if (name.empty() && !total.cores.empty()) name = total.cores[0].id.substr(0, total.cores[0].id.size() - 2);
+namespace {
 
-    // Earlywood and latewood: the pair of files, or the ID's EW/LW cores.
-    auto part = [&](const RingWidthFile* file, const char* suffix) -> std::optional<Years> {
-        if (mean) {
-            std::vector<const RingCore*> cores;
-            const RingWidthFile& f = file ? *file : total;
-            for (const RingCore& c : f.cores)  // a file of its own: every core; else the suffixed ones
-                if (file || (isPart(c.id) && lower(c.id).substr(c.id.size() - 2) == suffix)) cores.push_back(&c);
-            if (cores.empty()) return std::nullopt;
-            return meanOf(cores);
-        }
-        const RingCore* c = file ? findCore(*file, name) : findCore(total, name + suffix);
-        if (!c && file) c = findCore(*file, name + suffix);
-        if (!c) {
-            if (file)
-                throw InputError(file->path + ": no core " + name + " (the " + (std::string(suffix) == "ew" ? "earlywood" : "latewood") +
-                                 " of the series); it has " + coreList(*file));
-            return std::nullopt;
-        }
-        return yearsOf(*c);
-    };
-    const std::optional<Years> ew = part(earlywood, "ew"), lw = part(latewood, "lw");
+/// Earlywood or latewood widths (suffix "ew" or "lw"): a file of their own (its core of the
+/// series' name, or every core for the mean), else the series' suffixed cores of `total`.
+std::optional<Years> partYears(const RingWidthFile& total, const RingWidthFile* file, const char* suffix, bool mean,
+                               const std::string& name) {
+    if (mean) {
+        std::vector<const RingCore*> cores;
+        const RingWidthFile& f = file ? *file : total;
+        for (const RingCore& c : f.cores)  // a file of its own: every core; else the suffixed ones
+            if (file || (isPart(c.id) && lower(c.id).substr(c.id.size() - 2) == suffix)) cores.push_back(&c);
+        if (cores.empty()) return std::nullopt;
+        return meanOf(cores);
+    }
+    const RingCore* c = file ? findCore(*file, name) : findCore(total, name + suffix);
+    if (!c && file) c = findCore(*file, name + suffix);
+    if (!c) {
+        if (file)
+            throw InputError(file->path + ": no core " + name + " (the " + (std::string(suffix) == "ew" ? "earlywood" : "latewood") +
+                             " of the series); it has " + coreList(*file));
+        return std::nullopt;
+    }
+    return yearsOf(*c);
+}
 
+/// The total widths year by year: the mean of the cores (the chronology, which it sets), the
+/// named core, or earlywood + latewood.
+Years totalWidths(const RingWidthFile& total, const std::string& id, const std::string& name, bool mean, int minCores,
+                  const std::optional<Years>& ew, const std::optional<Years>& lw, Chronology& chronology) {
     Years widths;
-    Chronology chronology;
     std::vector<RingCore> sums;  // a file of earlywood and latewood cores alone: each ID's total
     if (mean) {
         std::vector<const RingCore*> cores;
@@ -488,14 +481,12 @@ RingSeries selectRingSeries(const RingWidthFile& total, const std::string& id, c
                              (mean ? "" : " (or series_id = \"mean\" for the mean of them all)"));
         }
     }
-    // The measured span: from the first to the last measured year.
-    const auto [a, b] = measuredSpan(widths.v);
-    const std::string coreName = mean ? "the mean of " + plural(chronology.used, "core") : "core " + name;
-    if (a == b) throw InputError(total.path + ": " + coreName + " has no measured ring");
-    s.firstYear = widths.first + static_cast<int>(a);
-    s.widthsMm.assign(widths.v.begin() + static_cast<long>(a), widths.v.begin() + static_cast<long>(b));
+    return widths;
+}
 
-    // Missing rings and gaps.
+/// Missing rings (width 0) grown at the file's unit, gaps (not measured) interpolated linearly;
+/// a warning for each kind.
+void fillMissing(RingSeries& s, const RingWidthFile& total, const std::string& coreName) {
     std::vector<int> missing, gaps;
     const double floorMm = total.unitMm < 1 ? total.unitMm : 0.001;
     for (size_t i = 0; i < s.widthsMm.size(); ++i) {
@@ -520,8 +511,11 @@ RingSeries selectRingSeries(const RingWidthFile& total, const std::string& id, c
     if (!gaps.empty())
         s.warnings.push_back(total.path + ": " + coreName + ": not measured in " + yearRanges(gaps) +
                              ": widths interpolated linearly from the years either side");
+}
 
-    // Latewood fractions, year by year, where earlywood and latewood are both measured.
+/// Latewood fractions, year by year, where earlywood and latewood are both measured.
+void latewoodFractions(RingSeries& s, const RingWidthFile& total, const std::string& coreName,
+                       const std::optional<Years>& ew, const std::optional<Years>& lw) {
     if (ew && lw) {
         std::vector<int> unknown;
         double sum = 0;
@@ -549,6 +543,11 @@ RingSeries selectRingSeries(const RingWidthFile& total, const std::string& id, c
         s.warnings.push_back(total.path + ": " + coreName + ": " + (ew ? "earlywood" : "latewood") + " widths without " +
                              (ew ? "latewood" : "earlywood") + " ones: the latewood fraction stays rings.latewood_fraction");
     }
+}
+
+/// The series' radius and description (file, core, years, rings; the mean's cores and years).
+void describe(RingSeries& s, const RingWidthFile& total, const std::string& coreName, bool mean,
+              const Chronology& chronology, int minCores) {
     const int last = s.firstYear + static_cast<int>(s.widthsMm.size()) - 1;
     std::string file = total.path;
     if (const size_t slash = file.find_last_of('/'); slash != std::string::npos) file = file.substr(slash + 1);
@@ -577,6 +576,38 @@ RingSeries selectRingSeries(const RingWidthFile& total, const std::string& id, c
             s.description += "; the site's cores span " + std::to_string(c.siteFirst) + "–" + std::to_string(c.siteLast) +
                              ", the years outside left out";
     }
+}
+
+}  // namespace
+
+RingSeries selectRingSeries(const RingWidthFile& total, const std::string& id, const RingWidthFile* earlywood,
+                            const RingWidthFile* latewood, int minCores) {
+    RingSeries s;
+    const bool mean = isMeanSeriesId(id);
+    std::string name = id;
+    if (name.empty())
+        for (const RingCore& c : total.cores)
+            if (!isPart(c.id)) {
+                name = c.id;
+                break;
+            }
+    if (name.empty() && !total.cores.empty()) name = total.cores[0].id.substr(0, total.cores[0].id.size() - 2);
+
+    // Earlywood and latewood: the pair of files, or the ID's EW/LW cores.
+    const std::optional<Years> ew = partYears(total, earlywood, "ew", mean, name),
+                               lw = partYears(total, latewood, "lw", mean, name);
+    Chronology chronology;
+    const Years widths = totalWidths(total, id, name, mean, minCores, ew, lw, chronology);
+    // The measured span: from the first to the last measured year.
+    const auto [a, b] = measuredSpan(widths.v);
+    const std::string coreName = mean ? "the mean of " + plural(chronology.used, "core") : "core " + name;
+    if (a == b) throw InputError(total.path + ": " + coreName + " has no measured ring");
+    s.firstYear = widths.first + static_cast<int>(a);
+    s.widthsMm.assign(widths.v.begin() + static_cast<long>(a), widths.v.begin() + static_cast<long>(b));
+
+    fillMissing(s, total, coreName);
+    latewoodFractions(s, total, coreName, ew, lw);
+    describe(s, total, coreName, mean, chronology, minCores);
     return s;
 }
 

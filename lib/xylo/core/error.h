@@ -11,6 +11,24 @@ namespace xylo {
 class InputError : public std::runtime_error {
 public:
     using std::runtime_error::runtime_error;
+
+    /// A bad value of a parameter of the library's API: what() is "PARAMETER: PROBLEM", the
+    /// parameter named as the API names it ("SliceOptions::spp", "PlaneRequest::widthPx"). A
+    /// front end that calls it something else (the command line's --spp) finds the name in
+    /// parameter() and says problem() under its own.
+    static InputError forParameter(const std::string& parameter, const std::string& problem) {
+        InputError e(parameter + ": " + problem);
+        e.mParameter = parameter;
+        e.mProblem = problem;
+        return e;
+    }
+    /// The parameter a forParameter error is about; empty for any other.
+    const std::string& parameter() const { return mParameter; }
+    /// What is wrong with it (what() without the parameter's name).
+    const std::string& problem() const { return mProblem; }
+
+private:
+    std::string mParameter, mProblem;
 };
 
 /// A failure while doing valid work (I/O, resources). Exit code 1.

@@ -207,12 +207,11 @@ namespace {
 using Say = std::function<void(const std::string&)>;
 
 /// "there is no part NAME (did you mean …?); the parts read are …".
-InputError unknownPart(const std::string& name, const std::string& where, const std::vector<std::string>& allNames) {
+std::string noSuchPart(const std::string& name, const std::vector<std::string>& allNames) {
     const std::string near = nearest(name, allNames);
     std::string list;
     for (const std::string& n : allNames) list += (list.empty() ? "" : ", ") + n;
-    return InputError(where + ": there is no part " + name + (near.empty() ? "" : " (did you mean " + near + "?)") +
-                      "; the parts read are " + list);
+    return "there is no part " + name + (near.empty() ? "" : " (did you mean " + near + "?)") + "; the parts read are " + list;
 }
 
 /// Refuses, before anything is made, what could not be written: a layout or report path.
@@ -262,7 +261,7 @@ std::vector<MeshPart> readParts(const CutOptions& o, const Cutlist& list, std::v
         std::vector<MeshPart> kept;
         for (const std::string& n : o.only) {
             auto it = std::find_if(parts.begin(), parts.end(), [&](const MeshPart& p) { return p.name == n; });
-            if (it == parts.end()) throw unknownPart(n, "--part", allNames);
+            if (it == parts.end()) throw InputError::forParameter("CutOptions::only", noSuchPart(n, allNames));
             if (std::none_of(kept.begin(), kept.end(), [&](const MeshPart& p) { return p.name == n; })) kept.push_back(*it);
         }
         parts = std::move(kept);
@@ -297,7 +296,7 @@ void checkFileNames(const std::vector<MeshPart>& parts, const CutOptions& o) {
 std::vector<PlacementRequest> placementRequests(const std::vector<MeshPart>& parts, const std::vector<std::string>& allNames,
                                                 const Cutlist& list, const CutOptions& o) {
     if (o.place.place && parts.size() > 1)
-        throw InputError("--place: " + std::to_string(parts.size()) +
+        throw InputError::forParameter("CutOptions::place", std::to_string(parts.size()) +
                          " parts were read; --place places one (select it with --part, or give each part "
                          "place = [...] in a --cutlist)");
     std::vector<PlacementRequest> requests(parts.size(), o.place);
@@ -305,7 +304,7 @@ std::vector<PlacementRequest> placementRequests(const std::vector<MeshPart>& par
         auto it = std::find_if(parts.begin(), parts.end(), [&](const MeshPart& p) { return p.name == e.name; });
         if (it == parts.end()) {
             if (std::find(allNames.begin(), allNames.end(), e.name) != allNames.end()) continue;  // not selected
-            throw unknownPart(e.name, e.where, allNames);
+            throw InputError(e.where + ": " + noSuchPart(e.name, allNames));
         }
         requests[it - parts.begin()] = merged(e.request, o.place);
     }

@@ -79,34 +79,39 @@ void label(cairo_t* cr, double x, double y, const std::string& text, double size
     cairo_show_text(cr, text.c_str());
 }
 
-void draw(cairo_t* cr, const WoodField& field, const std::vector<LayoutPart>& parts) {
-    cairo_set_source_rgb(cr, 1, 1, 1);
-    cairo_paint(cr);
-    cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
-    const Rings& rings = field.rings();
-    const double lengthMm = field.config().log.lengthMm, yMid = lengthMm / 2;
-    const double rMax = field.maxRadius();
-    const int years = static_cast<int>(std::floor(rings.years()));
+/// Where the views lie on the page: the end face at the left (+x to the right, +z down: θ grows
+/// clockwise from above, docs/model.md: seen from above, looking down −y), the side view at the
+/// right.
+struct Page {
+    static constexpr double margin = 50, top = 70;
+    double faceSize, s, cx, cy;  // the end face's size (px), its scale (px per mm) and centre
+    explicit Page(double rMax)
+        : faceSize(kHeightPx - top - margin), s(faceSize / (2.05 * rMax)), cx(margin + faceSize / 2),
+          cy(top + faceSize / 2) {}
+    P2 face(double x, double z) const { return P2{cx + s * x, cy + s * z}; }
+};
 
-    // Left: the end face at mid-height, +x to the right, +z down (θ grows clockwise from above,
-    // docs/model.md: seen from above, looking down −y).
-    const double margin = 50, top = 70;
-    const double faceSize = kHeightPx - top - margin;
-    const double s = faceSize / (2.05 * rMax);
-    const double cx = margin + faceSize / 2, cy = top + faceSize / 2;
-    auto face = [&](double x, double z) { return P2{cx + s * x, cy + s * z}; };
+/// The title and the end face's caption.
+void drawTitle(cairo_t* cr, const WoodField& field, size_t parts) {
+    const double lengthMm = field.config().log.lengthMm, rMax = field.maxRadius();
     cairo_set_font_size(cr, 18);
     cairo_set_source_rgb(cr, 0, 0, 0);
-    cairo_move_to(cr, margin, 32);
-    const std::string title = "cutting list: " + std::to_string(parts.size()) + " part" + (parts.size() == 1 ? "" : "s") +
+    cairo_move_to(cr, Page::margin, 32);
+    const std::string title = "cutting list: " + std::to_string(parts) + " part" + (parts == 1 ? "" : "s") +
                               " from a log " + formatNumber(std::round(lengthMm)) + " mm long, " +
                               formatNumber(std::round(2 * rMax)) + " mm across";
     cairo_show_text(cr, title.c_str());
     cairo_set_font_size(cr, 13);
-    cairo_move_to(cr, margin, 54);
-    cairo_show_text(cr, ("end face: the rings at y = " + formatNumber(std::round(yMid)) +
+    cairo_move_to(cr, Page::margin, 54);
+    cairo_show_text(cr, ("end face: the rings at y = " + formatNumber(std::round(lengthMm / 2)) +
                          " mm, seen from above; every part's box as seen from above").c_str());
-    // Rings: each year's layer, then the bark.
+}
+
+/// The end face at mid-height: each year's layer, then the bark, and the pith.
+void drawEndFace(cairo_t* cr, const WoodField& field, const Page& page) {
+    const Rings& rings = field.rings();
+    const double yMid = field.config().log.lengthMm / 2;
+    const int years = static_cast<int>(std::floor(rings.years()));
     for (int t = 1; t <= years + 1; ++t) {
         const bool bark = t == years + 1;
         for (int i = 0; i <= 360; ++i) {
@@ -114,7 +119,7 @@ void draw(cairo_t* cr, const WoodField& field, const std::vector<LayoutPart>& pa
             const double r = bark ? field.barkRadius(th, yMid)
                                   : rings.radius(static_cast<double>(t), rings.angle(th)) - rings.taper() * yMid;
             if (r <= 0) continue;
-            const P2 p = face(r * std::cos(th), r * std::sin(th));
+            const P2 p = page.face(r * std::cos(th), r * std::sin(th));
             i == 0 ? cairo_move_to(cr, p.x, p.y) : cairo_line_to(cr, p.x, p.y);
         }
         cairo_close_path(cr);
@@ -128,14 +133,17 @@ void draw(cairo_t* cr, const WoodField& field, const std::vector<LayoutPart>& pa
         cairo_stroke(cr);
     }
     cairo_set_source_rgb(cr, 0.35, 0.2, 0.1);
-    const P2 pith = face(0, 0);
+    const P2 pith = page.face(0, 0);
     cairo_arc(cr, pith.x, pith.y, 3, 0, kTwoPi);
     cairo_fill(cr);
+}
 
-    // Right: the side view, unrolled: a column per part (in the order of their sides of the log),
-    // each bar the part's span of heights against the log's length, labelled below.
-    const double sideLeft = margin + faceSize + 110, sideWidth = kWidthPx - sideLeft - margin;
-    const double sideTop = top, sideBottom = top + faceSize - 40;
+/// The side view, unrolled: a column per part (in the order of their sides of the log), each
+/// bar the part's span of heights against the log's length, labelled below.
+void drawSideView(cairo_t* cr, const WoodField& field, const std::vector<LayoutPart>& parts, const Page& page) {
+    const double lengthMm = field.config().log.lengthMm;
+    const double sideLeft = Page::margin + page.faceSize + 110, sideWidth = kWidthPx - sideLeft - Page::margin;
+    const double sideTop = Page::top, sideBottom = Page::top + page.faceSize - 40;
     const double yScale = (sideBottom - sideTop) / lengthMm;
     auto sideY = [&](double y) { return sideBottom - yScale * y; };
     cairo_set_source_rgb(cr, 0, 0, 0);
@@ -190,42 +198,55 @@ void draw(cairo_t* cr, const WoodField& field, const std::vector<LayoutPart>& pa
         cairo_show_text(cr, parts[i].name.c_str());
         cairo_restore(cr);
     }
+}
 
-    // The parts, in both views.
+/// Each part's box on the end face as seen from above, named, with its sawing.
+void drawPartsOnFace(cairo_t* cr, const std::vector<LayoutPart>& parts, const Page& page) {
     for (size_t i = 0; i < parts.size(); ++i) {
-        const std::vector<Vec3d> c = corners(parts[i].placed);
         std::vector<P2> endPts;
-        for (const Vec3d& q : c) endPts.push_back(face(q.x, q.z));
-        for (const std::vector<P2>* poly : {&endPts}) {
-            const std::vector<P2> h = hull(*poly);
-            for (size_t k = 0; k < h.size(); ++k) k == 0 ? cairo_move_to(cr, h[k].x, h[k].y) : cairo_line_to(cr, h[k].x, h[k].y);
-            cairo_close_path(cr);
-            partColour(cr, i, 0.45);
-            cairo_fill_preserve(cr);
-            partColour(cr, i, 1.0);
-            cairo_set_line_width(cr, 1.5);
-            cairo_stroke(cr);
-        }
+        for (const Vec3d& q : corners(parts[i].placed)) endPts.push_back(page.face(q.x, q.z));
+        const std::vector<P2> h = hull(endPts);
+        for (size_t k = 0; k < h.size(); ++k) k == 0 ? cairo_move_to(cr, h[k].x, h[k].y) : cairo_line_to(cr, h[k].x, h[k].y);
+        cairo_close_path(cr);
+        partColour(cr, i, 0.45);
+        cairo_fill_preserve(cr);
+        partColour(cr, i, 1.0);
+        cairo_set_line_width(cr, 1.5);
+        cairo_stroke(cr);
         const Vec3d m = parts[i].placed.placement.toLog(parts[i].placed.box.centre);
-        const P2 e = face(m.x, m.z);
+        const P2 e = page.face(m.x, m.z);
         label(cr, e.x, e.y, parts[i].name, 12);
-        const P2 under = face(m.x, m.z);
         cairo_set_font_size(cr, 10);
         cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
         const std::string how = sawingName(parts[i].placed.sawing);
-        cairo_move_to(cr, under.x - 3.0 * how.size(), under.y + 16);
+        cairo_move_to(cr, e.x - 3.0 * how.size(), e.y + 16);
         cairo_show_text(cr, how.c_str());
     }
-    // A scale bar of 100 mm under the end face.
+}
+
+/// A scale bar of 100 mm under the end face.
+void drawScaleBar(cairo_t* cr, const Page& page) {
     cairo_set_source_rgb(cr, 0, 0, 0);
     cairo_set_line_width(cr, 2);
-    const P2 b0{margin, kHeightPx - 20.0};
+    const P2 b0{Page::margin, kHeightPx - 20.0};
     cairo_move_to(cr, b0.x, b0.y);
-    cairo_line_to(cr, b0.x + 100 * s, b0.y);
+    cairo_line_to(cr, b0.x + 100 * page.s, b0.y);
     cairo_stroke(cr);
     cairo_set_font_size(cr, 12);
-    cairo_move_to(cr, b0.x + 100 * s + 8, b0.y + 4);
+    cairo_move_to(cr, b0.x + 100 * page.s + 8, b0.y + 4);
     cairo_show_text(cr, "100 mm");
+}
+
+void draw(cairo_t* cr, const WoodField& field, const std::vector<LayoutPart>& parts) {
+    cairo_set_source_rgb(cr, 1, 1, 1);
+    cairo_paint(cr);
+    cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+    const Page page(field.maxRadius());
+    drawTitle(cr, field, parts.size());
+    drawEndFace(cr, field, page);
+    drawSideView(cr, field, parts, page);
+    drawPartsOnFace(cr, parts, page);
+    drawScaleBar(cr, page);
 }
 
 }  // namespace

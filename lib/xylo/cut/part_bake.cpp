@@ -40,17 +40,12 @@ BoxMm logBoxOf(const PlacedPart& placed) {
     return b;
 }
 
-PartBakeResult bakePart(const WoodField& field, const MeshPart& part, const PlacedPart& placed,
-                        const PartBakeOptions& o) {
-    initVdb();
-    if (o.grids.empty()) throw InputError("cut: no grids to make");
-    const auto start = std::chrono::steady_clock::now();
-    const double s = o.voxelMm;
-    const openvdb::math::Transform::Ptr xform = bakeTransform(s, o.units);
-    PartBakeResult result;
+namespace {
 
-    // The part's inside: the level set's interior (voxel centres where the signed distance is
-    // below zero), in the part's own frame and the grids' world units.
+/// The part's signed distance (OpenVDB's level set of its mesh) in its own frame and the grids'
+/// world units, under the grids' transform (--up z: the same voxels, index by index, under a
+/// turned transform: distances do not change).
+openvdb::FloatGrid::Ptr partSurface(const MeshPart& part, const PartBakeOptions& o) {
     const double toWorld = 1.0 / mmPerUnit(o.units);
     std::vector<openvdb::Vec3s> points;
     points.reserve(part.mesh.points.size());
@@ -60,13 +55,104 @@ PartBakeResult bakePart(const WoodField& field, const MeshPart& part, const Plac
     std::vector<openvdb::Vec3I> triangles;
     triangles.reserve(part.mesh.triangles.size());
     for (const auto& t : part.mesh.triangles) triangles.emplace_back(t[0], t[1], t[2]);
-    openvdb::FloatGrid::Ptr surface =
-        openvdb::tools::meshToLevelSet<openvdb::FloatGrid>(*xform, points, triangles, o.surfaceHalfWidthVoxels);
-    // --up z: the same voxels, index by index, under a turned transform (distances do not change).
-    const openvdb::math::Transform::Ptr worldXform = bakeTransform(s, o.units, o.up);
-    surface->setTransform(worldXform->copy());
+    openvdb::FloatGrid::Ptr surface = openvdb::tools::meshToLevelSet<openvdb::FloatGrid>(
+        *bakeTransform(o.voxelMm, o.units), points, triangles, o.surfaceHalfWidthVoxels);
+    surface->setTransform(bakeTransform(o.voxelMm, o.units, o.up)->copy());
     surface->setName("surface");
     surface->insertMeta("xylo:unit", openvdb::StringMetadata(unitsName(o.units)));
+    return surface;
+}
+
+/// The part's voxel frame in the log: voxel ijk at placement.toLog(ijk·s).
+VoxelFrame partFrame(const Placement& placement, double s) {
+    VoxelFrame frame;
+    frame.originMm = placement.toLog(Vec3d{});
+    frame.axisMm[0] = placement.dirToLog(Vec3d{s, 0, 0});
+    frame.axisMm[1] = placement.dirToLog(Vec3d{0, s, 0});
+    frame.axisMm[2] = placement.dirToLog(Vec3d{0, 0, s});
+    return frame;
+}
+
+/// Every voxel inside the part must be inside the log: the placement checked the mesh's
+/// vertices, this checks its voxels (a bark that curves in between them, a config's cap).
+void requireInsideLog(const std::string& name, const PartBakeResult& result, const openvdb::MaskTree& mask,
+                      const openvdb::FloatGrid& density, const VoxelFrame& frame) {
+    if (result.activeVoxels == result.partVoxels) return;
+    const auto acc = density.getConstAccessor();
+    Vec3d first;
+    for (auto it = mask.cbeginValueOn(); it; ++it)
+        if (!acc.isValueOn(it.getCoord())) {
+            const openvdb::Coord c = it.getCoord();
+            first = frame.originMm + frame.axisMm[0] * c.x() + frame.axisMm[1] * c.y() + frame.axisMm[2] * c.z();
+            break;
+        }
+    throw InputError("part " + name + ": " + std::to_string(result.partVoxels - result.activeVoxels) + " of its " +
+                     std::to_string(result.partVoxels) + " voxels lie outside the log (the first at (" + mm(first.x) +
+                     ", " + mm(first.y) + ", " + mm(first.z) + ") mm, log frame): place it farther inside");
+}
+
+/// Mass: Σ density (g/cm³) × voxel (cm³), leaf by leaf in the tree's order (fixed); kg.
+double massKg(const openvdb::FloatGrid& density, double voxelMm) {
+    double grams = 0;
+    const double voxelCm3 = voxelMm * voxelMm * voxelMm / 1000.0;
+    for (auto leaf = density.tree().cbeginLeaf(); leaf; ++leaf) {
+        double sum = 0;
+        for (auto v = leaf->cbeginValueOn(); v; ++v) sum += *v;
+        grams += sum * voxelCm3;
+    }
+    return grams / 1000.0;
+}
+
+/// A direction grid's vectors into the part's frame (vectors of the log frame turned by Rᵀ),
+/// then into the grids' world (--up).
+void directionsToPart(openvdb::Vec3SGrid& grid, const Placement& pl, WorldUp up) {
+    openvdb::tools::foreach(grid.beginValueOn(), [pl, up](const openvdb::Vec3SGrid::ValueOnIter& it) {
+        const openvdb::Vec3s v = *it;
+        const Vec3d d = logToWorldAxes(up, pl.dirToPart(Vec3d{v.x(), v.y(), v.z()}));
+        it.setValue(openvdb::Vec3s(static_cast<float>(d.x), static_cast<float>(d.y), static_cast<float>(d.z)));
+    });
+}
+
+/// The file's metadata: a bake's, with the part and where it sits in the log.
+openvdb::MetaMap partMetadata(const LogConfig& config, const MeshPart& part, const PlacedPart& placed,
+                              const PartBakeOptions& o, double massKg) {
+    BakeOptions bo;
+    bo.voxelMm = o.voxelMm;
+    bo.grids = o.grids;
+    bo.half = o.half;
+    bo.units = o.units;
+    bo.up = o.up;
+    openvdb::MetaMap meta = bakeMetadata(config, bo);
+    // OpenVDB's convention (row vectors, the translation in the last row): mat.transform(pPart)
+    // is pLog, as with a grid's own transform. (cutlist.json's 16 numbers are the same map
+    // row-major for column vectors, pLog = M · (pPart, 1), as numpy users write it.)
+    const std::array<double, 16> m = placed.placement.matrix();
+    openvdb::Mat4d mat;
+    for (int i = 0; i < 4; ++i)
+        for (int j = 0; j < 4; ++j) mat(j, i) = m[4 * i + j];
+    meta.insertMeta("xylo:frame", openvdb::StringMetadata("part"));
+    meta.insertMeta("xylo:part", openvdb::StringMetadata(part.name));
+    meta.insertMeta("xylo:placement", openvdb::Mat4DMetadata(mat));
+    meta.insertMeta("xylo:sawing", openvdb::StringMetadata(sawingName(placed.sawing)));
+    meta.insertMeta("xylo:pith_distance_mm", openvdb::DoubleMetadata(placed.pithDistanceMm));
+    meta.insertMeta("xylo:height_mm", openvdb::DoubleMetadata(placed.heightMm));
+    meta.insertMeta("xylo:mass_kg", openvdb::DoubleMetadata(massKg));
+    return meta;
+}
+
+}  // namespace
+
+PartBakeResult bakePart(const WoodField& field, const MeshPart& part, const PlacedPart& placed,
+                        const PartBakeOptions& o) {
+    initVdb();
+    if (o.grids.empty()) throw InputError("cut: no grids to make");
+    const auto start = std::chrono::steady_clock::now();
+    const double s = o.voxelMm;
+    PartBakeResult result;
+
+    // The part's inside: the level set's interior (voxel centres where the signed distance is
+    // below zero).
+    const openvdb::FloatGrid::Ptr surface = partSurface(part, o);
     const openvdb::BoolGrid::Ptr interior = openvdb::tools::sdfInteriorMask(*surface);
     const auto mask = std::make_shared<openvdb::MaskTree>(interior->tree(), false, openvdb::TopologyCopy());
     result.partVoxels = mask->activeVoxelCount();
@@ -75,13 +161,7 @@ PartBakeResult bakePart(const WoodField& field, const MeshPart& part, const Plac
         throw InputError("part " + part.name + ": no voxel centre lies inside it at " + formatNumber(s) +
                          " mm voxels (its box is " + mm(2 * placed.box.halfMm[2]) + " mm thin): give --voxel " +
                          formatNumber(std::round(placed.box.halfMm[2] * 100) / 100) + " or less");
-
-    // The part's voxel frame in the log: voxel ijk at placement.toLog(ijk·s).
-    VoxelFrame frame;
-    frame.originMm = placed.placement.toLog(Vec3d{});
-    frame.axisMm[0] = placed.placement.dirToLog(Vec3d{s, 0, 0});
-    frame.axisMm[1] = placed.placement.dirToLog(Vec3d{0, s, 0});
-    frame.axisMm[2] = placed.placement.dirToLog(Vec3d{0, 0, s});
+    const VoxelFrame frame = partFrame(placed.placement, s);
     const LeafPlan plan = LeafPlan::fromMask(frame, mask);
 
     // Density as well, for the mass (and the inside test: it is dense), if not asked for.
@@ -105,75 +185,20 @@ PartBakeResult bakePart(const WoodField& field, const MeshPart& part, const Plac
     size_t densityIndex = 0;
     while (attrs[densityIndex] != &density) ++densityIndex;
     const auto densityGrid = openvdb::gridPtrCast<openvdb::FloatGrid>(baked.grids[densityIndex]);
-
-    // Every voxel inside the part must be inside the log: the placement checked the mesh's
-    // vertices, this checks its voxels (a bark that curves in between them, a config's cap).
-    if (result.activeVoxels != result.partVoxels) {
-        const auto acc = densityGrid->getConstAccessor();
-        Vec3d first;
-        for (auto it = mask->cbeginValueOn(); it; ++it)
-            if (!acc.isValueOn(it.getCoord())) {
-                const openvdb::Coord c = it.getCoord();
-                first = frame.originMm + frame.axisMm[0] * c.x() + frame.axisMm[1] * c.y() + frame.axisMm[2] * c.z();
-                break;
-            }
-        throw InputError("part " + part.name + ": " + std::to_string(result.partVoxels - result.activeVoxels) + " of its " +
-                         std::to_string(result.partVoxels) + " voxels lie outside the log (the first at (" + mm(first.x) +
-                         ", " + mm(first.y) + ", " + mm(first.z) + ") mm, log frame): place it farther inside");
-    }
-    // Mass: Σ density (g/cm³) × voxel (cm³), leaf by leaf in the tree's order (fixed).
-    double grams = 0;
-    const double voxelCm3 = s * s * s / 1000.0;
-    for (auto leaf = densityGrid->tree().cbeginLeaf(); leaf; ++leaf) {
-        double sum = 0;
-        for (auto v = leaf->cbeginValueOn(); v; ++v) sum += *v;
-        grams += sum * voxelCm3;
-    }
-    result.massKg = grams / 1000.0;
+    requireInsideLog(part.name, result, *mask, *densityGrid, frame);
+    result.massKg = massKg(*densityGrid, s);
     if (!densityAsked) baked.grids.pop_back();
 
-    // Directions into the part's frame (vectors of the log frame turned by Rᵀ), then into the
-    // grids' world (--up).
-    for (size_t j = 0; j < o.grids.size(); ++j) {
-        if (o.grids[j]->kind != AttributeKind::Direction) continue;
-        const Placement pl = placed.placement;
-        const WorldUp up = o.up;
-        openvdb::tools::foreach(openvdb::gridPtrCast<openvdb::Vec3SGrid>(baked.grids[j])->beginValueOn(),
-                                [pl, up](const openvdb::Vec3SGrid::ValueOnIter& it) {
-                                    const openvdb::Vec3s v = *it;
-                                    const Vec3d d = logToWorldAxes(up, pl.dirToPart(Vec3d{v.x(), v.y(), v.z()}));
-                                    it.setValue(openvdb::Vec3s(static_cast<float>(d.x), static_cast<float>(d.y),
-                                                               static_cast<float>(d.z)));
-                                });
-    }
+    for (size_t j = 0; j < o.grids.size(); ++j)
+        if (o.grids[j]->kind == AttributeKind::Direction)
+            directionsToPart(*openvdb::gridPtrCast<openvdb::Vec3SGrid>(baked.grids[j]), placed.placement, o.up);
+    const openvdb::math::Transform::Ptr worldXform = bakeTransform(s, o.units, o.up);
     for (const auto& g : baked.grids) {
         g->setTransform(worldXform->copy());
         result.grids.push_back(g);
     }
     result.grids.push_back(surface);
-
-    // The file's metadata: a bake's, with the part and where it sits in the log.
-    BakeOptions bo;
-    bo.voxelMm = s;
-    bo.grids = o.grids;
-    bo.half = o.half;
-    bo.units = o.units;
-    bo.up = o.up;
-    result.metadata = bakeMetadata(field.config(), bo);
-    // OpenVDB's convention (row vectors, the translation in the last row): mat.transform(pPart)
-    // is pLog, as with a grid's own transform. (cutlist.json's 16 numbers are the same map
-    // row-major for column vectors, pLog = M · (pPart, 1), as numpy users write it.)
-    const std::array<double, 16> m = placed.placement.matrix();
-    openvdb::Mat4d mat;
-    for (int i = 0; i < 4; ++i)
-        for (int j = 0; j < 4; ++j) mat(j, i) = m[4 * i + j];
-    result.metadata.insertMeta("xylo:frame", openvdb::StringMetadata("part"));
-    result.metadata.insertMeta("xylo:part", openvdb::StringMetadata(part.name));
-    result.metadata.insertMeta("xylo:placement", openvdb::Mat4DMetadata(mat));
-    result.metadata.insertMeta("xylo:sawing", openvdb::StringMetadata(sawingName(placed.sawing)));
-    result.metadata.insertMeta("xylo:pith_distance_mm", openvdb::DoubleMetadata(placed.pithDistanceMm));
-    result.metadata.insertMeta("xylo:height_mm", openvdb::DoubleMetadata(placed.heightMm));
-    result.metadata.insertMeta("xylo:mass_kg", openvdb::DoubleMetadata(result.massKg));
+    result.metadata = partMetadata(field.config(), part, placed, o, result.massKg);
     return result;
 }
 

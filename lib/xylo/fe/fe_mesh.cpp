@@ -119,18 +119,16 @@ double meanDensityGcm3(const LogConfig& c) {
     return (1 - f) * c.density.earlywoodGcm3 + f * c.density.latewoodGcm3;
 }
 
-InpLayout writeInp(const std::string& path, const FeMesh& fe, const TetMesh& tets, const ElementFrames& frames,
-                   const LogConfig& config, const FeOptions& options, const std::string& partName) {
-    const size_t n = fe.elementCount();
-    if (frames.l.size() != n || tets.tets.size() != n)
-        throw std::logic_error("writeInp: the frames, tetrahedra and elements differ in number");
-    InpLayout layout;
+namespace {
 
-    // Orientation sets: an element joins the first set whose written frame is within the
-    // tolerance (rotation angle θ of A·Bᵀ, trace = 1 + 2 cos θ); the last set hit is tried first.
-    const double minTrace = 1 + 2 * std::cos(options.orientationToleranceDeg * kPi / 180);
+/// Orientation sets: an element joins the first set whose written frame is within the tolerance
+/// (rotation angle θ of A·Bᵀ, trace = 1 + 2 cos θ); the last set hit is tried first. Returns the
+/// element whose frame each set writes; `orientationOf` gets each element's set.
+std::vector<size_t> orientationSets(const ElementFrames& frames, double toleranceDeg,
+                                    std::vector<uint32_t>& orientationOf) {
+    const size_t n = orientationOf.size();
+    const double minTrace = 1 + 2 * std::cos(toleranceDeg * kPi / 180);
     std::vector<size_t> orientationSeed;  // element whose frame a set writes
-    std::vector<uint32_t> orientationOf(n);
     size_t last = 0;
     for (size_t e = 0; e < n; ++e) {
         auto within = [&](size_t set) {
@@ -138,7 +136,7 @@ InpLayout writeInp(const std::string& path, const FeMesh& fe, const TetMesh& tet
             return dot(frames.l[e], frames.l[s]) + dot(frames.r[e], frames.r[s]) + dot(frames.t[e], frames.t[s]) >= minTrace;
         };
         size_t found = orientationSeed.size();
-        if (options.orientationToleranceDeg > 0 && !orientationSeed.empty()) {
+        if (toleranceDeg > 0 && !orientationSeed.empty()) {
             if (within(last)) {
                 found = last;
             } else {
@@ -153,6 +151,21 @@ InpLayout writeInp(const std::string& path, const FeMesh& fe, const TetMesh& tet
         orientationOf[e] = uint32_t(found);
         last = found;
     }
+    return orientationSeed;
+}
+
+}  // namespace
+
+InpLayout writeInp(const std::string& path, const FeMesh& fe, const TetMesh& tets, const ElementFrames& frames,
+                   const LogConfig& config, const FeOptions& options, const std::string& partName) {
+    const size_t n = fe.elementCount();
+    if (frames.l.size() != n || tets.tets.size() != n)
+        throw std::logic_error("writeInp: the frames, tetrahedra and elements differ in number");
+    InpLayout layout;
+
+    // Orientation sets: each element's, and the element whose frame each set writes.
+    std::vector<uint32_t> orientationOf(n);
+    const std::vector<size_t> orientationSeed = orientationSets(frames, options.orientationToleranceDeg, orientationOf);
     layout.orientations = orientationSeed.size();
 
     // Materials: the density factor's step, or one.

@@ -215,7 +215,7 @@ TetMesh tetrahedralize(const TriangleMesh& surface, const TetOptions& o) {
         throw InputError("tetgen: the surface has " + std::to_string(surface.triangles.size()) +
                          " triangles; a closed solid needs at least 4");
     if (!(o.tetSizeMm >= 0) || !std::isfinite(o.tetSizeMm))
-        throw InputError("--tet-size: expected a size in mm >= 0 (0: no bound), got " + formatNumber(o.tetSizeMm));
+        throw InputError::forParameter("TetOptions::tetSizeMm", "expected a size in mm >= 0 (0: no bound), got " + formatNumber(o.tetSizeMm));
     if (o.radiusEdgeRatio != 0 && !(o.radiusEdgeRatio >= 1.0))
         throw InputError("tet radius-edge bound: expected a number >= 1 (TetGen needs about 1.1 or more), got " +
                          formatNumber(o.radiusEdgeRatio));

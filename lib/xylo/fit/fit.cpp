@@ -201,16 +201,16 @@ void initialise(const Problem& pr, int terms, Blocks& b, bool& tooShort, double&
 
 /// One Ceres solve over the points with inlier[i]; `loss` null: plain least squares.
 /// The residuals of the points with inlier[i] on `problem` (its loss functions owned by it;
-/// `lossName` "none" or "": plain least squares), with the parameters of terms the model does
+/// FitLoss::None: plain least squares), with the parameters of terms the model does
 /// not have held constant: the solve and the covariance see the same problem.
 void buildProblem(ceres::Problem& problem, const Problem& pr, int terms, const std::vector<bool>& inlier,
-                  const std::string& lossName, double scale, Blocks& b) {
+                  FitLoss lossKind, double scale, Blocks& b) {
     const bool offset = pr.prof.kind == ProfileKind::Offset;
     for (size_t i = 0; i < pr.z.size(); ++i) {
         if (!inlier[i]) continue;
         ceres::LossFunction* loss = nullptr;
-        if (lossName == "huber") loss = new ceres::HuberLoss(1.345 * scale);
-        else if (lossName == "cauchy") loss = new ceres::CauchyLoss(2.385 * scale);
+        if (lossKind == FitLoss::Huber) loss = new ceres::HuberLoss(1.345 * scale);
+        else if (lossKind == FitLoss::Cauchy) loss = new ceres::CauchyLoss(2.385 * scale);
         const double sw = std::sqrt(pr.w[i]);
         if (offset)
             problem.AddResidualBlock(fit::OffsetResidual::create(pr.y[i], pr.z[i], sw), loss, b.linear, b.wavy);
@@ -229,13 +229,13 @@ void buildProblem(ceres::Problem& problem, const Problem& pr, int terms, const s
     if (!(terms & kWavy)) problem.SetParameterBlockConstant(b.wavy);
 }
 
-void solve(const Problem& pr, int terms, const std::vector<bool>& inlier, const std::string& lossName, double scale,
+void solve(const Problem& pr, int terms, const std::vector<bool>& inlier, FitLoss lossKind, double scale,
            Blocks& b) {
     const Blocks start = b;
     ceres::Problem::Options po;
     po.loss_function_ownership = ceres::TAKE_OWNERSHIP;
     ceres::Problem problem(po);
-    buildProblem(problem, pr, terms, inlier, lossName, scale, b);
+    buildProblem(problem, pr, terms, inlier, lossKind, scale, b);
     const bool offset = pr.prof.kind == ProfileKind::Offset;
     if (!offset && (terms & kInter)) {
         problem.SetParameterLowerBound(b.inter, 0, 0.0);
@@ -367,7 +367,7 @@ std::vector<double> standardErrors(const Problem& pr, int terms, const std::vect
                                    double variance) {
     ceres::Problem problem;
     const bool offset = pr.prof.kind == ProfileKind::Offset;
-    buildProblem(problem, pr, terms, inlier, "none", 1.0, b);
+    buildProblem(problem, pr, terms, inlier, FitLoss::None, 1.0, b);
     std::vector<const double*> blocks = {offset ? b.linear : b.spiral};
     if (terms & kWavy) blocks.push_back(b.wavy);
     if (!offset && (terms & kInter)) blocks.push_back(b.inter);
@@ -450,7 +450,7 @@ Candidate fitTerms(const Problem& pr, int terms, const FitOptions& o, const std:
         throw InputError(pr.prof.source + ": after rejecting " + std::to_string(n - kept) + " outliers only " +
                          std::to_string(kept) + " points remain for the model's " + std::to_string(k) +
                          " parameters (raise --outlier-sigma, or measure more points)");
-    solve(pr, terms, c.inlier, "none", scale, c.b);
+    solve(pr, terms, c.inlier, FitLoss::None, scale, c.b);
     const std::vector<double> rf = residuals(pr, c.b, terms);
     c.used = 0;
     c.rss = 0;
@@ -582,40 +582,11 @@ std::vector<std::string> doubts(const Problem& pr, const Candidate& c) {
     return out;
 }
 
-}  // namespace
 
-const char* fitModelName(FitModel m) {
-    switch (m) {
-        case FitModel::Spiral: return "spiral";
-        case FitModel::Wavy: return "wavy";
-        case FitModel::WavySpiral: return "wavy+spiral";
-        case FitModel::Interlocked: return "interlocked";
-        case FitModel::Auto: return "auto";
-    }
-    return "?";
-}
-
-std::optional<FitModel> fitModelFromName(const std::string& name) {
-    for (FitModel m : {FitModel::Spiral, FitModel::Wavy, FitModel::WavySpiral, FitModel::Interlocked, FitModel::Auto})
-        if (name == fitModelName(m)) return m;
-    return std::nullopt;
-}
-
-double FitReport::predict(double y, double t) const {
-    if (kind == ProfileKind::Offset)
-        return c + g1 * y + (a * l / kTwoPi) * (std::cos(phi) - std::cos(kTwoPi * y / l + phi));
-    return g1 + g1PerYear * t + a * std::sin(kTwoPi * y / l + phi) + b * std::sin(kTwoPi * t / p + psi);
-}
-
-double FitReport::value(const std::string& key) const {
-    for (const FitParameter& q : params)
-        if (q.key == key) return q.value;
-    return 0;
-}
-
-FitReport fitProfile(const Profile& prof, const FitOptions& o) {
-    if (o.loss != "huber" && o.loss != "cauchy" && o.loss != "none")
-        throw InputError("--loss: expected huber, cauchy or none, got " + o.loss);
+/// The profile as a problem: its points checked (finite, weights within 12 orders of
+/// magnitude), weights relative to their mean, y about its middle, the Nyquist periods of the
+/// sampling along y and t.
+Problem problemOf(const Profile& prof) {
     Problem pr{prof, {}, {}, {}, {}, 0, 0, 0, 0};
     if (prof.points.empty()) throw InputError(prof.source + ": no points to fit");
     // Magnitudes a log can have (and double arithmetic can fit): the weights only relative.
@@ -658,9 +629,6 @@ FitReport fitProfile(const Profile& prof, const FitOptions& o) {
         for (size_t i = 1; i < ts.size(); ++i) tgaps.push_back(ts[i] - ts[i - 1]);
         pr.tNyquistPeriod = 2.0 * std::max(fit::median(tgaps), 1e-6);
     }
-    // A growth-time trend of the slope; an offset profile has none (its model is ∫G dy).
-    const bool trend = pr.hasT && pr.tHi > pr.tLo && prof.kind == ProfileKind::Slope;
-    const bool flat = std::all_of(pr.z.begin(), pr.z.end(), [&](double v) { return v == pr.z.front(); });
     // The sampling's Nyquist limit: twice the median spacing of the sorted heights.
     std::vector<double> ys = pr.y;
     std::sort(ys.begin(), ys.end());
@@ -669,30 +637,23 @@ FitReport fitProfile(const Profile& prof, const FitOptions& o) {
         if (ys[i] > ys[i - 1]) gaps.push_back(ys[i] - ys[i - 1]);
     pr.nyquistPeriod = 2.0 * std::max(fit::median(gaps), pr.record * 1e-6);
 
-    auto check = [&](FitModel m) {
-        const int k = parameterCount(termsOf(m, trend), prof.kind);
-        if (static_cast<int>(n) <= k)
-            throw InputError(prof.source + ": " + std::to_string(n) + " points for the " + fitModelName(m) +
-                             " model's " + std::to_string(k) + " parameters: need more points than parameters");
-    };
-    if (o.model == FitModel::Interlocked) {
-        if (!trend) throw InputError(prof.source + ": the interlocked model needs t_years (or r_mm) with several values");
-        if (prof.kind == ProfileKind::Offset) throw InputError(prof.source + ": the interlocked model fits slopes (angle_deg), not offsets");
-    }
-    const std::string flatMessage = prof.source + ": every value is " + formatSignificant(pr.z.front(), 6) +
-                                    ": there is no wave to fit (--model spiral fits a constant slope)";
-    if (o.model != FitModel::Auto) {
-        check(o.model);
-        const int terms = termsOf(o.model, trend);
-        if (flat && (terms & (kWavy | kInter))) throw InputError(flatMessage);
-        const Candidate c = fitTerms(pr, terms, o, nullptr);
-        if ((c.terms & kWavy) && c.tooShort) throw InputError(tooShortMessage(pr, c.b.wavy[1]));
-        if ((c.terms & kInter) && c.interTooShort) throw InputError(interTooShortMessage(pr, c.b.inter[1]));
-        FitReport r = reportOf(pr, c, o.model);
-        for (const std::string& w : doubts(pr, c)) r.notes.push_back(w);
-        return r;
-    }
+    return pr;
+}
 
+/// InputError unless the problem has more points than model m has parameters.
+void check(const Problem& pr, FitModel m, bool trend) {
+    const size_t n = pr.z.size();
+    const int k = parameterCount(termsOf(m, trend), pr.prof.kind);
+    if (static_cast<int>(n) <= k)
+        throw InputError(pr.prof.source + ": " + std::to_string(n) + " points for the " + fitModelName(m) +
+                         " model's " + std::to_string(k) + " parameters: need more points than parameters");
+}
+
+/// Model auto: the candidates with enough points, compared by (Q)AICc on the inliers of the
+/// richest one; periods noise could have made left out.
+FitReport fitAuto(const Problem& pr, const FitOptions& o, bool trend, bool flat) {
+    const Profile& prof = pr.prof;
+    const size_t n = pr.z.size();
     // auto: the candidates, compared by AICc on the inliers of the richest one.
     std::vector<FitModel> models = {FitModel::Spiral, FitModel::WavySpiral, FitModel::Wavy};
     if (trend && prof.kind == ProfileKind::Slope) {
@@ -709,7 +670,7 @@ FitReport fitProfile(const Profile& prof, const FitOptions& o) {
                                 }),
                  models.end());
     if (models.empty()) {
-        check(FitModel::Spiral);
+        check(pr, FitModel::Spiral, trend);
         throw InputError(prof.source + ": " + std::to_string(n) + " points are too few to compare models (auto needs " +
                          std::to_string(parameterCount(termsOf(FitModel::Spiral, trend), prof.kind) + 2) +
                          " or more even for spiral); measure more points, or choose --model");
@@ -773,6 +734,34 @@ FitReport fitProfile(const Profile& prof, const FitOptions& o) {
     FitReport r = reportOf(pr, chosen, best);
     r.notes.insert(r.notes.begin(), notes.begin(), notes.end());
     return r;
+}
+
+}  // namespace
+
+FitReport fitProfile(const Profile& prof, const FitOptions& o) {
+    const Problem pr = problemOf(prof);
+    // A growth-time trend of the slope; an offset profile has none (its model is ∫G dy).
+    const bool trend = pr.hasT && pr.tHi > pr.tLo && prof.kind == ProfileKind::Slope;
+    const bool flat = std::all_of(pr.z.begin(), pr.z.end(), [&](double v) { return v == pr.z.front(); });
+    if (o.model == FitModel::Interlocked) {
+        if (!trend) throw InputError(prof.source + ": the interlocked model needs t_years (or r_mm) with several values");
+        if (prof.kind == ProfileKind::Offset) throw InputError(prof.source + ": the interlocked model fits slopes (angle_deg), not offsets");
+    }
+    const std::string flatMessage = prof.source + ": every value is " + formatSignificant(pr.z.front(), 6) +
+                                    ": there is no wave to fit (--model spiral fits a constant slope)";
+    if (o.model != FitModel::Auto) {
+        check(pr, o.model, trend);
+        const int terms = termsOf(o.model, trend);
+        if (flat && (terms & (kWavy | kInter))) throw InputError(flatMessage);
+        const Candidate c = fitTerms(pr, terms, o, nullptr);
+        if ((c.terms & kWavy) && c.tooShort) throw InputError(tooShortMessage(pr, c.b.wavy[1]));
+        if ((c.terms & kInter) && c.interTooShort) throw InputError(interTooShortMessage(pr, c.b.inter[1]));
+        FitReport r = reportOf(pr, c, o.model);
+        for (const std::string& w : doubts(pr, c)) r.notes.push_back(w);
+        return r;
+    }
+
+    return fitAuto(pr, o, trend, flat);
 }
 
 }  // namespace xylo

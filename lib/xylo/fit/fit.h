@@ -15,9 +15,14 @@ enum class FitModel { Spiral, Wavy, WavySpiral, Interlocked, Auto };
 const char* fitModelName(FitModel m);
 std::optional<FitModel> fitModelFromName(const std::string& name);
 
+/// The robust loss of the fit's residuals: Huber's, Cauchy's, or none (plain least squares).
+enum class FitLoss { Huber, Cauchy, None };
+const char* fitLossName(FitLoss loss);  ///< "huber", "cauchy", "none"
+std::optional<FitLoss> fitLossFromName(const std::string& name);
+
 struct FitOptions {
     FitModel model = FitModel::Auto;
-    std::string loss = "huber";  ///< huber | cauchy | none (plain least squares)
+    FitLoss loss = FitLoss::Huber;
     double outlierSigma = 4.0;   ///< residuals beyond this many robust σ are rejected
 };
 

@@ -39,8 +39,8 @@ Profile readProfileCsv(const std::string& path, std::optional<double> ringWidthM
     std::ifstream in(path);
     if (!in) throw InputError(path + ": cannot read: " + std::strerror(errno));
     if (ringWidthMm && !(*ringWidthMm > 1e-6 && *ringWidthMm < 1e6))
-        throw InputError("--ring-width: expected a ring width in mm between 1e-6 and 1e6, got " +
-                         formatNumber(*ringWidthMm));
+        throw InputError::forParameter("readProfileCsv ringWidthMm", "expected a ring width in mm between 1e-6 and 1e6, got " +
+                                                                   formatNumber(*ringWidthMm));
     Profile p;
     p.source = path;
     const std::vector<std::string> known = {"y_mm", "angle_deg", "offset_mm", "t_years", "r_mm", "weight"};

@@ -1,4 +1,5 @@
-// The fit's TOML fragment, summary and picture.
+// A fit's report: the names of its options, its predictions, its TOML fragment, summary and
+// picture.
 #include "xylo/fit/report.h"
 
 #include <algorithm>
@@ -11,8 +12,53 @@
 #include "xylo/core/atomic_file.h"
 #include "xylo/core/error.h"
 #include "xylo/core/format.h"
+#include "xylo/core/vec.h"
 
 namespace xylo {
+
+const char* fitModelName(FitModel m) {
+    switch (m) {
+        case FitModel::Spiral: return "spiral";
+        case FitModel::Wavy: return "wavy";
+        case FitModel::WavySpiral: return "wavy+spiral";
+        case FitModel::Interlocked: return "interlocked";
+        case FitModel::Auto: return "auto";
+    }
+    return "?";
+}
+
+const char* fitLossName(FitLoss loss) {
+    switch (loss) {
+        case FitLoss::Huber: return "huber";
+        case FitLoss::Cauchy: return "cauchy";
+        case FitLoss::None: return "none";
+    }
+    return "?";
+}
+
+std::optional<FitLoss> fitLossFromName(const std::string& name) {
+    for (FitLoss l : {FitLoss::Huber, FitLoss::Cauchy, FitLoss::None})
+        if (name == fitLossName(l)) return l;
+    return std::nullopt;
+}
+
+std::optional<FitModel> fitModelFromName(const std::string& name) {
+    for (FitModel m : {FitModel::Spiral, FitModel::Wavy, FitModel::WavySpiral, FitModel::Interlocked, FitModel::Auto})
+        if (name == fitModelName(m)) return m;
+    return std::nullopt;
+}
+
+double FitReport::predict(double y, double t) const {
+    if (kind == ProfileKind::Offset)
+        return c + g1 * y + (a * l / kTwoPi) * (std::cos(phi) - std::cos(kTwoPi * y / l + phi));
+    return g1 + g1PerYear * t + a * std::sin(kTwoPi * y / l + phi) + b * std::sin(kTwoPi * t / p + psi);
+}
+
+double FitReport::value(const std::string& key) const {
+    for (const FitParameter& q : params)
+        if (q.key == key) return q.value;
+    return 0;
+}
 
 std::string fitToToml(const FitReport& r, const Profile& prof, const std::string& method) {
     // The fitted keys, and the grain terms the model held at zero: a bake of the patched config

@@ -132,14 +132,14 @@ SlicePlane makePlane(const PlaneRequest& q, const BoxMm& log) {
     // Numbers first: a NaN height or azimuth would make a plane of NaNs that no check below sees.
     auto finite = [](const std::optional<double>& v, const char* option, const char* expected) {
         if (v && !(std::fabs(*v) < 1e7))
-            throw InputError(std::string(option) + ": expected " + expected + ", got " + formatNumber(*v));
+            throw InputError::forParameter(option, std::string("expected ") + expected + ", got " + formatNumber(*v));
     };
-    finite(q.height, "--height", "a height in mm");
-    finite(q.azimuthDeg, "--azimuth", "an angle in degrees");
-    finite(q.distanceMm, "--distance", "a distance in mm");
+    finite(q.height, "PlaneRequest::height", "a height in mm");
+    finite(q.azimuthDeg, "PlaneRequest::azimuthDeg", "an angle in degrees");
+    finite(q.distanceMm, "PlaneRequest::distanceMm", "a distance in mm");
     if (q.angleDeg && !(*q.angleDeg >= 0 && *q.angleDeg <= 90))
-        throw InputError("--angle: expected degrees in [0, 90] (0 = radial, 90 = tangential), got " +
-                         formatNumber(*q.angleDeg));
+        throw InputError::forParameter("PlaneRequest::angleDeg", "expected degrees in [0, 90] (0 = radial, 90 = tangential), got " +
+                                                               formatNumber(*q.angleDeg));
     const double radius = std::max(log.hi.x, log.hi.z);
     const double lengthMm = log.hi.y - log.lo.y;
     const double height = q.height.value_or(0.5 * (log.lo.y + log.hi.y));
@@ -180,15 +180,15 @@ SlicePlane makePlane(const PlaneRequest& q, const BoxMm& log) {
         defaultW = std::max(2 * half, 1.0);
         p.face = q.preset;
     } else {
-        throw InputError("--preset: expected end, radial, tangential or rift, got " + q.preset);
+        throw InputError::forParameter("PlaneRequest::preset", "expected end, radial, tangential or rift, got " + q.preset);
     }
     if (q.origin) origin = *q.origin;
     if (q.normal) normal = *q.normal;
     if (!(std::fabs(origin.x) < 1e7 && std::fabs(origin.y) < 1e7 && std::fabs(origin.z) < 1e7))
-        throw InputError("--origin: expected a point in mm, got " + vecText(origin));
+        throw InputError::forParameter("PlaneRequest::origin", "expected a point in mm, got " + vecText(origin));
 
     if (!(length(normal) > 1e-12) || !std::isfinite(length(normal)))
-        throw InputError("--normal: expected a non-zero direction, got " + vecText(normal));
+        throw InputError::forParameter("PlaneRequest::normal", "expected a non-zero direction, got " + vecText(normal));
     normal = normalize(normal);
     if (!up) {
         // The tree axis projected into the face; for an end face −z (normal +y) or +z (−y),
@@ -199,11 +199,11 @@ SlicePlane makePlane(const PlaneRequest& q, const BoxMm& log) {
         else up = normal.y > 0 ? Vec3d{0, 0, -1} : Vec3d{0, 0, 1};
     }
     if (!(length(*up) > 1e-12) || !std::isfinite(length(*up)))
-        throw InputError("--up: expected a non-zero direction, got " + vecText(*up));
+        throw InputError::forParameter("PlaneRequest::up", "expected a non-zero direction, got " + vecText(*up));
     const Vec3d inPlane = *up - normal * dot(*up, normal);
     if (length(inPlane) < 1e-9 * length(*up))
-        throw InputError("--up: " + vecText(*up) + " is parallel to the normal " + vecText(normal) +
-                         "; give a direction that lies in the face");
+        throw InputError::forParameter("PlaneRequest::up", vecText(*up) + " is parallel to the normal " + vecText(normal) +
+                                                         "; give a direction that lies in the face");
     p.up = normalize(inPlane);
     p.normal = normal;
     p.right = normalize(cross(p.up, p.normal));
@@ -211,15 +211,15 @@ SlicePlane makePlane(const PlaneRequest& q, const BoxMm& log) {
 
     const double w = q.widthMm.value_or(defaultW), h = q.heightMm.value_or(q.widthMm ? w : defaultH);
     if (!(w > 0) || !(h > 0) || !std::isfinite(w) || !std::isfinite(h))
-        throw InputError("--size: expected W,H in mm, both > 0, got " + formatNumber(w) + "," + formatNumber(h));
+        throw InputError::forParameter("PlaneRequest::widthMm", "expected W,H in mm, both > 0, got " + formatNumber(w) + "," + formatNumber(h));
     if (q.widthPx < 1 || q.widthPx > 65536)
-        throw InputError("--px: expected a width in pixels in [1, 65536], got " + std::to_string(q.widthPx));
+        throw InputError::forParameter("PlaneRequest::widthPx", "expected a width in pixels in [1, 65536], got " + std::to_string(q.widthPx));
     p.widthPx = q.widthPx;
     p.pixelMm = w / q.widthPx;
     p.heightPx = std::max(1, static_cast<int>(std::lround(h / p.pixelMm)));
     if (static_cast<double>(p.widthPx) * p.heightPx > 1.0e9)
-        throw InputError("--px: " + std::to_string(p.widthPx) + " × " + std::to_string(p.heightPx) +
-                         " pixels is over 1e9; use fewer pixels or a smaller --size");
+        throw InputError::forParameter("PlaneRequest::widthPx", std::to_string(p.widthPx) + " × " + std::to_string(p.heightPx) +
+                                                   " pixels is over 1e9; use fewer pixels or a smaller size");
     return p;
 }
 

@@ -574,16 +574,9 @@ std::string sizeWarning(const MeshPart& part, const std::string& where, double m
 
 constexpr double kFarMm = 1e7;  // 10 km
 
-MeshIntake intakeCheckedSoup(PolygonSoup soup, const std::string& where, const MeshIntakeOptions& options) {
-    MeshIntake intake;
-    intake.pointsRead = soup.points.size();
-    intake.facesRead = soup.polygons.size();
-    if (!(options.mmPerUnit > 0) || !std::isfinite(options.mmPerUnit))
-        throw InputError(where + ": the mesh unit must be a positive length in mm, got " + num(options.mmPerUnit));
-    if (soup.polygons.empty())
-        throw InputError(where + ": no faces (" + std::to_string(soup.points.size()) +
-                         " points): a point cloud is not a part");
-
+/// The soup's first checks, in the file's units (faces naming missing points, coordinates that
+/// are not numbers), then its points scaled to mm.
+void checkAndScale(PolygonSoup& soup, const std::string& where, const MeshIntakeOptions& options) {
     // Faces naming missing points first: the index of where things are (SourceIndex) follows them.
     for (size_t f = 0; f < soup.polygons.size(); ++f)
         for (size_t v : soup.polygons[f])
@@ -601,7 +594,10 @@ MeshIntake intakeCheckedSoup(PolygonSoup soup, const std::string& where, const M
     }
 
     for (Vec3d& p : soup.points) p *= options.mmPerUnit;
-    const SourceIndex source(soup);
+}
+
+/// No face's corner beyond 10 km.
+void requireNear(const PolygonSoup& soup, const SourceIndex& source, const std::string& where) {
     // A face's corner beyond 10 km is no furniture's (a stray point no face uses is dropped by
     // cleaning): said here, before it makes the part "flat" or its bounding box overflow.
     for (const auto& polygon : soup.polygons)
@@ -611,18 +607,12 @@ MeshIntake intakeCheckedSoup(PolygonSoup soup, const std::string& where, const M
                 throw InputError(where + ": " + source.vertexName(v) + " is at (" + num(p.x) + ", " + num(p.y) + ", " +
                                  num(p.z) + ") mm, beyond 10 km: check the file's units (--mesh-units) or that vertex");
         }
-    // The file's UVs, if any, to be found again by position once the parts are made.
-    const std::vector<std::vector<Vec2d>> fileUvs = std::move(soup.polygonUvs);
-    const std::string uvsNotRead = soup.uvsNotRead;
-    const std::vector<std::vector<size_t>> filePolygons = fileUvs.empty() ? std::vector<std::vector<size_t>>{} : soup.polygons;
+}
 
-    std::vector<Point> points;
-    points.reserve(soup.points.size());
-    for (const Vec3d& p : soup.points) points.emplace_back(p.x, p.y, p.z);
-    Polygons polygons = std::move(soup.polygons);
-    Cleaning cleaning;
-    Mesh whole = soupToMesh(points, polygons, cleaning, where);
-
+/// The cleaned mesh's connected components as parts: oriented outward, largest first, named
+/// STEM, STEM-2, …, each with the non-manifold spots where it has a vertex (orient_polygon_soup
+/// split them).
+std::vector<PartWork> splitParts(Mesh& whole, Cleaning& cleaning, const std::string& stem) {
     std::vector<Mesh> components;
     PMP::split_connected_components(whole, components);
     std::vector<PartWork> work(components.size());
@@ -633,10 +623,8 @@ MeshIntake intakeCheckedSoup(PolygonSoup soup, const std::string& where, const M
     }
     std::stable_sort(work.begin(), work.end(),
                      [](const PartWork& a, const PartWork& b) { return a.volumeAsReadMm3 > b.volumeAsReadMm3; });
-    const std::string stem = stemOf(where);
     for (size_t i = 0; i < work.size(); ++i) work[i].name = i == 0 ? stem : stem + "-" + std::to_string(i + 1);
 
-    // Non-manifold spots, each given to the parts that have a vertex there (orient_polygon_soup split them).
     for (PartWork& w : work) {
         std::unordered_set<std::array<double, 3>, CoordHash> at;
         for (Mesh::Vertex_index v : w.mesh.vertices()) at.insert(key(toVec(w.mesh.point(v))));
@@ -646,10 +634,11 @@ MeshIntake intakeCheckedSoup(PolygonSoup soup, const std::string& where, const M
             if (at.count(key(e[0])) && at.count(key(e[1]))) w.nonManifoldEdges.push_back(e);
     }
 
-    std::vector<std::string> refusals;
-    std::vector<Findings> findings(work.size());
-    for (size_t i = 0; i < work.size(); ++i) findings[i] = inspect(work[i].mesh);
-    // Nested shells: a closed part with a point inside another closed part (boxes first, as a filter).
+    return work;
+}
+
+/// Nested shells: a closed part with a point inside another closed part (boxes first, as a filter).
+void findNested(const std::vector<PartWork>& work, std::vector<Findings>& findings) {
     for (size_t i = 0; i < work.size(); ++i) {
         if (findings[i].flat || !findings[i].holes.empty() || !findings[i].intersections.empty()) continue;
         const BoxMm outer = bounds(toTriangleMesh(work[i].mesh));
@@ -668,76 +657,182 @@ MeshIntake intakeCheckedSoup(PolygonSoup soup, const std::string& where, const M
         }
     }
 
+}
+
+/// One part admitted (as read, or repaired where asked), or its refusals added and null. A
+/// part that needs repair while another is refused anyway is not repaired: counted in
+/// `repairsSkipped`.
+std::optional<MeshPart> admitPart(PartWork& w, const Findings& f, const std::string& where, const MeshIntakeOptions& options,
+                                  const SourceIndex& source, Cleaning& cleaning, bool refusedAnyway,
+                                  std::vector<std::string>& refusals, size_t& repairsSkipped) {
+    const std::string head = where + ": part " + w.name;
+    MeshPart part;
+    part.name = w.name;
+    part.source = where;
+    part.mmPerUnit = options.mmPerUnit;
+    const bool nonManifold = !w.nonManifoldVertices.empty() || !w.nonManifoldEdges.empty();
+    if (nonManifold && !options.repair) {
+        for (const Vec3d& p : w.nonManifoldVertices)
+            refusals.push_back(head + " has a non-manifold " + source.vertexAt(p) +
+                               ": sheets of the surface meet only at that point; --repair splits it");
+        for (const auto& e : w.nonManifoldEdges)
+            refusals.push_back(head + " has a non-manifold edge from " + source.vertexAt(e[0]) + " to " +
+                               mm(e[1]) + ": more than two faces share it; --repair splits it");
+    }
+    if (f.flat || f.nested || (!f.ok() && !options.repair)) {
+        for (std::string& line : describe(f, w.mesh, head, source, false)) refusals.push_back(std::move(line));
+        return std::nullopt;
+    }
+    if (nonManifold && options.repair) {
+        const size_t nv = w.nonManifoldVertices.size(), ne = w.nonManifoldEdges.size();
+        if (nv) part.repairs.push_back("split " + std::to_string(nv) + " non-manifold vertex" + (nv == 1 ? "" : "es") +
+                                       ", the first at " + mm(w.nonManifoldVertices.front()));
+        if (ne) part.repairs.push_back("split " + std::to_string(ne) + " non-manifold edge" + (ne == 1 ? "" : "s") +
+                                       ", the first from " + mm(w.nonManifoldEdges.front()[0]));
+    }
+    const bool repaired = !f.ok();
+    if (repaired && refusedAnyway) {
+        ++repairsSkipped;
+        return std::nullopt;
+    }
+    if (repaired) {
+        Mesh reference;
+        try {
+            reference = repair(w, f, options, head, cleaning, part);
+        } catch (const CGAL::Failure_exception& e) {
+            // fuzz_mesh: a CGAL assertion inside the repair of a badly broken part took xylo
+            // down (terminate); the part is refused instead.
+            refusals.push_back(head + " cannot be repaired: CGAL stopped on it (" + e.message() +
+                               (e.expression().empty() ? "" : ": " + e.expression()) + ")");
+            return std::nullopt;
+        }
+        const Findings after = inspect(w.mesh);
+        if (!after.ok()) {
+            for (std::string& line : describe(after, w.mesh, head, source, true)) refusals.push_back(std::move(line));
+            return std::nullopt;
+        }
+        part.maxDisplacementMm = displacementMm(w.mesh, reference, diagonalMm(bounds(toTriangleMesh(reference))));
+    }
+    part.mesh = toTriangleMesh(w.mesh);
+    part.volumeMm3 = signedVolume(part.mesh);
+    if (!(part.volumeMm3 > 0)) {  // what the checks cannot tell from a solid: the cut would be empty
+        refusals.push_back(head + " encloses no volume (" + num(part.volumeMm3) + " mm³" +
+                           (repaired ? " after --repair" : "") + "): mend it in the modeller");
+        return std::nullopt;
+    }
+    if (!repaired) part.volumeBeforeRepairMm3 = part.volumeMm3;  // splitting moves nothing
+    if (!part.repairs.empty()) {
+        part.repairs.push_back("volume " + num(part.volumeBeforeRepairMm3) + " -> " + num(part.volumeMm3) +
+                               " mm³, the surface moved by up to " + num(part.maxDisplacementMm) + " mm");
+    }
+    return part;
+}
+
+/// The file's UVs for each part, found by the positions of each triangle's corners (cleaning
+/// moves no point): a face of the file with those three points, its UVs at them. A part with a
+/// triangle the file does not have (repair made it) or without UVs in the file keeps none.
+void keepFileUvs(MeshIntake& intake, const std::vector<std::vector<Vec2d>>& fileUvs,
+                 const std::vector<std::vector<size_t>>& filePolygons, const std::vector<Vec3d>& filePoints,
+                 const SourceIndex& source, const std::string& where) {
+    for (MeshPart& part : intake.parts) {
+        size_t notTheFiles = 0, withoutUvs = 0;
+        part.cornerUv.resize(part.mesh.triangles.size());
+        for (size_t t = 0; t < part.mesh.triangles.size(); ++t) {
+            const auto& tri = part.mesh.triangles[t];
+            const Vec3d* p[3] = {&part.mesh.points[tri[0]], &part.mesh.points[tri[1]], &part.mesh.points[tri[2]]};
+            const long f = source.faceWith(*p[0], *p[1], *p[2]);
+            if (f < 0) {
+                ++notTheFiles;
+                continue;
+            }
+            if (fileUvs[size_t(f)].empty()) {
+                ++withoutUvs;
+                continue;
+            }
+            const std::vector<size_t>& poly = filePolygons[size_t(f)];
+            for (int k = 0; k < 3; ++k)
+                for (size_t j = 0; j < poly.size(); ++j)
+                    if (key(filePoints[poly[j]]) == key(*p[k])) {
+                        part.cornerUv[t][k] = fileUvs[size_t(f)][j];
+                        break;
+                    }
+        }
+        if (notTheFiles + withoutUvs) {
+            part.cornerUv.clear();
+            const std::string of = " of its " + std::to_string(part.mesh.triangles.size()) + " triangles";
+            std::string why;
+            if (notTheFiles)
+                why = std::to_string(notTheFiles) + of + " are not the file's (" +
+                      (part.repairs.empty() ? "cleaning" : "the repair") + " made them)";
+            if (withoutUvs)
+                why += (why.empty() ? "" : ", ") + std::to_string(withoutUvs) + (notTheFiles ? " have" : of + " have") +
+                       " no UVs in the file";
+            intake.warnings.push_back(where + ": part " + part.name + ": its UVs are not kept: " + why +
+                                      "; xylo makes UVs of its own");
+        }
+    }
+}
+
+/// What cleaning did, one line per kind of fix.
+void reportCleaning(MeshIntake& intake, const Cleaning& cleaning) {
+    auto count = [&](const char* verb, size_t n, const std::string& one, const std::string& many) {
+        if (n) intake.cleaning.push_back(std::string(verb) + " " + std::to_string(n) + " " + (n == 1 ? one : many));
+    };
+    count("merged", cleaning.mergedPoints, "duplicate point", "duplicate points");
+    count("dropped", cleaning.degenerateFaces, "degenerate face (a repeated vertex)", "degenerate faces (a repeated vertex)");
+    count("dropped", cleaning.duplicateFaces, "duplicate face", "duplicate faces");
+    count("dropped", cleaning.reversedTwins, "duplicate face (the reversed twin of a double-sided face)",
+          "duplicate faces (reversed twins of double-sided faces)");
+    count("dropped", cleaning.unusedPoints, "unused point", "unused points");
+    count("triangulated", cleaning.polygonsTriangulated, "polygon", "polygons");
+    count("removed", cleaning.zeroAreaFaces, "zero-area face (collapsing its short edge)",
+          "zero-area faces (collapsing their short edges)");
+    count("turned", cleaning.turnedOutward, "component outward", "components outward");
+
+}
+
+MeshIntake intakeCheckedSoup(PolygonSoup soup, const std::string& where, const MeshIntakeOptions& options) {
+    MeshIntake intake;
+    intake.pointsRead = soup.points.size();
+    intake.facesRead = soup.polygons.size();
+    if (!(options.mmPerUnit > 0) || !std::isfinite(options.mmPerUnit))
+        throw InputError(where + ": the mesh unit must be a positive length in mm, got " + num(options.mmPerUnit));
+    if (soup.polygons.empty())
+        throw InputError(where + ": no faces (" + std::to_string(soup.points.size()) +
+                         " points): a point cloud is not a part");
+
+    checkAndScale(soup, where, options);
+    const SourceIndex source(soup);
+    requireNear(soup, source, where);
+    // The file's UVs, if any, to be found again by position once the parts are made.
+    const std::vector<std::vector<Vec2d>> fileUvs = std::move(soup.polygonUvs);
+    const std::string uvsNotRead = soup.uvsNotRead;
+    const std::vector<std::vector<size_t>> filePolygons = fileUvs.empty() ? std::vector<std::vector<size_t>>{} : soup.polygons;
+
+    std::vector<Point> points;
+    points.reserve(soup.points.size());
+    for (const Vec3d& p : soup.points) points.emplace_back(p.x, p.y, p.z);
+    Polygons polygons = std::move(soup.polygons);
+    Cleaning cleaning;
+    Mesh whole = soupToMesh(points, polygons, cleaning, where);
+
+    const std::string stem = stemOf(where);
+    std::vector<PartWork> work = splitParts(whole, cleaning, stem);
+
+    std::vector<std::string> refusals;
+    std::vector<Findings> findings(work.size());
+    for (size_t i = 0; i < work.size(); ++i) findings[i] = inspect(work[i].mesh);
+    findNested(work, findings);
+
     // A flat or nested part is refused even with --repair, and the file with it: the other parts'
     // repairs (seconds each, for a rebuild) are not attempted then, only named.
     const bool refusedAnyway =
         std::any_of(findings.begin(), findings.end(), [](const Findings& f) { return f.flat || f.nested; });
     size_t repairsSkipped = 0;
-    for (size_t i = 0; i < work.size(); ++i) {
-        PartWork& w = work[i];
-        const Findings& f = findings[i];
-        const std::string head = where + ": part " + w.name;
-        MeshPart part;
-        part.name = w.name;
-        part.source = where;
-        part.mmPerUnit = options.mmPerUnit;
-        const bool nonManifold = !w.nonManifoldVertices.empty() || !w.nonManifoldEdges.empty();
-        if (nonManifold && !options.repair) {
-            for (const Vec3d& p : w.nonManifoldVertices)
-                refusals.push_back(head + " has a non-manifold " + source.vertexAt(p) +
-                                   ": sheets of the surface meet only at that point; --repair splits it");
-            for (const auto& e : w.nonManifoldEdges)
-                refusals.push_back(head + " has a non-manifold edge from " + source.vertexAt(e[0]) + " to " +
-                                   mm(e[1]) + ": more than two faces share it; --repair splits it");
-        }
-        if (f.flat || f.nested || (!f.ok() && !options.repair)) {
-            for (std::string& line : describe(f, w.mesh, head, source, false)) refusals.push_back(std::move(line));
-            continue;
-        }
-        if (nonManifold && options.repair) {
-            const size_t nv = w.nonManifoldVertices.size(), ne = w.nonManifoldEdges.size();
-            if (nv) part.repairs.push_back("split " + std::to_string(nv) + " non-manifold vertex" + (nv == 1 ? "" : "es") +
-                                           ", the first at " + mm(w.nonManifoldVertices.front()));
-            if (ne) part.repairs.push_back("split " + std::to_string(ne) + " non-manifold edge" + (ne == 1 ? "" : "s") +
-                                           ", the first from " + mm(w.nonManifoldEdges.front()[0]));
-        }
-        const bool repaired = !f.ok();
-        if (repaired && refusedAnyway) {
-            ++repairsSkipped;
-            continue;
-        }
-        if (repaired) {
-            Mesh reference;
-            try {
-                reference = repair(w, f, options, head, cleaning, part);
-            } catch (const CGAL::Failure_exception& e) {
-                // fuzz_mesh: a CGAL assertion inside the repair of a badly broken part took xylo
-                // down (terminate); the part is refused instead.
-                refusals.push_back(head + " cannot be repaired: CGAL stopped on it (" + e.message() +
-                                   (e.expression().empty() ? "" : ": " + e.expression()) + ")");
-                continue;
-            }
-            const Findings after = inspect(w.mesh);
-            if (!after.ok()) {
-                for (std::string& line : describe(after, w.mesh, head, source, true)) refusals.push_back(std::move(line));
-                continue;
-            }
-            part.maxDisplacementMm = displacementMm(w.mesh, reference, diagonalMm(bounds(toTriangleMesh(reference))));
-        }
-        part.mesh = toTriangleMesh(w.mesh);
-        part.volumeMm3 = signedVolume(part.mesh);
-        if (!(part.volumeMm3 > 0)) {  // what the checks cannot tell from a solid: the cut would be empty
-            refusals.push_back(head + " encloses no volume (" + num(part.volumeMm3) + " mm³" +
-                               (repaired ? " after --repair" : "") + "): mend it in the modeller");
-            continue;
-        }
-        if (!repaired) part.volumeBeforeRepairMm3 = part.volumeMm3;  // splitting moves nothing
-        if (!part.repairs.empty()) {
-            part.repairs.push_back("volume " + num(part.volumeBeforeRepairMm3) + " -> " + num(part.volumeMm3) +
-                                   " mm³, the surface moved by up to " + num(part.maxDisplacementMm) + " mm");
-        }
-        intake.parts.push_back(std::move(part));
-    }
+    for (size_t i = 0; i < work.size(); ++i)
+        if (std::optional<MeshPart> part = admitPart(work[i], findings[i], where, options, source, cleaning,
+                                                     refusedAnyway, refusals, repairsSkipped))
+            intake.parts.push_back(std::move(*part));
     if (!refusals.empty()) {
         if (repairsSkipped)
             refusals.push_back(where + ": " + std::to_string(repairsSkipped) + " other part" +
@@ -754,64 +849,10 @@ MeshIntake intakeCheckedSoup(PolygonSoup soup, const std::string& where, const M
     for (size_t i = 0; i < intake.parts.size(); ++i)
         intake.parts[i].name = i == 0 ? stem : stem + "-" + std::to_string(i + 1);
 
-    // The file's UVs for each part, found by the positions of each triangle's corners (cleaning
-    // moves no point): a face of the file with those three points, its UVs at them. A part with a
-    // triangle the file does not have (repair made it) or without UVs in the file keeps none.
     if (!uvsNotRead.empty())
         intake.warnings.push_back(where + ": its UVs are not read: " + uvsNotRead + "; xylo makes UVs of its own");
-    if (!fileUvs.empty())
-        for (MeshPart& part : intake.parts) {
-            size_t notTheFiles = 0, withoutUvs = 0;
-            part.cornerUv.resize(part.mesh.triangles.size());
-            for (size_t t = 0; t < part.mesh.triangles.size(); ++t) {
-                const auto& tri = part.mesh.triangles[t];
-                const Vec3d* p[3] = {&part.mesh.points[tri[0]], &part.mesh.points[tri[1]], &part.mesh.points[tri[2]]};
-                const long f = source.faceWith(*p[0], *p[1], *p[2]);
-                if (f < 0) {
-                    ++notTheFiles;
-                    continue;
-                }
-                if (fileUvs[size_t(f)].empty()) {
-                    ++withoutUvs;
-                    continue;
-                }
-                const std::vector<size_t>& poly = filePolygons[size_t(f)];
-                for (int k = 0; k < 3; ++k)
-                    for (size_t j = 0; j < poly.size(); ++j)
-                        if (key(soup.points[poly[j]]) == key(*p[k])) {
-                            part.cornerUv[t][k] = fileUvs[size_t(f)][j];
-                            break;
-                        }
-            }
-            if (notTheFiles + withoutUvs) {
-                part.cornerUv.clear();
-                const std::string of = " of its " + std::to_string(part.mesh.triangles.size()) + " triangles";
-                std::string why;
-                if (notTheFiles)
-                    why = std::to_string(notTheFiles) + of + " are not the file's (" +
-                          (part.repairs.empty() ? "cleaning" : "the repair") + " made them)";
-                if (withoutUvs)
-                    why += (why.empty() ? "" : ", ") + std::to_string(withoutUvs) + (notTheFiles ? " have" : of + " have") +
-                           " no UVs in the file";
-                intake.warnings.push_back(where + ": part " + part.name + ": its UVs are not kept: " + why +
-                                          "; xylo makes UVs of its own");
-            }
-        }
-
-    auto count = [&](const char* verb, size_t n, const std::string& one, const std::string& many) {
-        if (n) intake.cleaning.push_back(std::string(verb) + " " + std::to_string(n) + " " + (n == 1 ? one : many));
-    };
-    count("merged", cleaning.mergedPoints, "duplicate point", "duplicate points");
-    count("dropped", cleaning.degenerateFaces, "degenerate face (a repeated vertex)", "degenerate faces (a repeated vertex)");
-    count("dropped", cleaning.duplicateFaces, "duplicate face", "duplicate faces");
-    count("dropped", cleaning.reversedTwins, "duplicate face (the reversed twin of a double-sided face)",
-          "duplicate faces (reversed twins of double-sided faces)");
-    count("dropped", cleaning.unusedPoints, "unused point", "unused points");
-    count("triangulated", cleaning.polygonsTriangulated, "polygon", "polygons");
-    count("removed", cleaning.zeroAreaFaces, "zero-area face (collapsing its short edge)",
-          "zero-area faces (collapsing their short edges)");
-    count("turned", cleaning.turnedOutward, "component outward", "components outward");
-
+    if (!fileUvs.empty()) keepFileUvs(intake, fileUvs, filePolygons, soup.points, source, where);
+    reportCleaning(intake, cleaning);
     for (const MeshPart& part : intake.parts) {
         std::string w = sizeWarning(part, where, options.mmPerUnit);
         if (!w.empty()) intake.warnings.push_back(std::move(w));
@@ -838,7 +879,7 @@ double mmPerMeshUnit(const std::string& units) {
     if (units == "cm") return 10;
     if (units == "m") return 1000;
     if (units == "in") return 25.4;
-    throw InputError("--mesh-units: unknown unit '" + units + "': expected mm, cm, m or in");
+    throw InputError::forParameter("mmPerMeshUnit", "unknown unit '" + units + "': expected mm, cm, m or in");
 }
 
 MeshIntake readMeshParts(const std::string& path, const MeshIntakeOptions& options) {

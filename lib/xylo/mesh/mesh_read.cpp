@@ -163,6 +163,106 @@ const unsigned char* accessorElement(const tinygltf::Model& model, const tinyglt
     return data.data() + offset;
 }
 
+/// A primitive's TEXCOORD_0, float or normalised unsigned bytes/shorts (the spec's three kinds),
+/// one per POSITION; empty where it has none or they cannot be read (as if there were none).
+std::vector<Vec2d> gltfTexcoords(const tinygltf::Model& model, const tinygltf::Primitive& prim,
+                                 const tinygltf::Accessor& pa) {
+    std::vector<Vec2d> uvs;
+    const auto tc = prim.attributes.find("TEXCOORD_0");
+    if (tc == prim.attributes.end() || tc->second < 0 || size_t(tc->second) >= model.accessors.size()) return uvs;
+    const tinygltf::Accessor& ta = model.accessors[tc->second];
+    const int bytes = tinygltf::GetComponentSizeInBytes(uint32_t(ta.componentType));
+    const bool known = ta.type == TINYGLTF_TYPE_VEC2 && !ta.sparse.isSparse && ta.count == pa.count &&
+                       (ta.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT ||
+                        (ta.normalized && (ta.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ||
+                                           ta.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT)));
+    for (size_t i = 0; known && i < ta.count; ++i) {
+        const unsigned char* e = accessorElement(model, ta, i, size_t(2 * bytes));
+        if (!e) break;
+        double u, v;
+        if (bytes == 4) {
+            float f[2];
+            std::memcpy(f, e, 8);
+            u = f[0], v = f[1];
+        } else if (bytes == 2) {
+            uint16_t q[2];
+            std::memcpy(q, e, 4);
+            u = q[0] / 65535.0, v = q[1] / 65535.0;
+        } else {
+            u = e[0] / 255.0, v = e[1] / 255.0;
+        }
+        uvs.push_back({u, v});
+    }
+    if (uvs.size() != pa.count) uvs.clear();
+    return uvs;
+}
+
+/// The triangles' corners of a primitive as soup indices (its vertices start at `first`); false
+/// where its index accessor does not exist (the primitive is skipped).
+bool gltfCorners(const std::string& path, const tinygltf::Model& model, const tinygltf::Primitive& prim,
+                 int meshIndex, size_t first, size_t vertices, std::vector<size_t>& corners) {
+    if (prim.indices < 0) {
+        for (size_t i = 0; i < vertices; ++i) corners.push_back(first + i);
+        return true;
+    }
+    if (size_t(prim.indices) >= model.accessors.size()) return false;
+    const tinygltf::Accessor& ia = model.accessors[prim.indices];
+    const int bytes = tinygltf::GetComponentSizeInBytes(uint32_t(ia.componentType));
+    for (size_t i = 0; i < ia.count; ++i) {
+        const unsigned char* e = bytes > 0 ? accessorElement(model, ia, i, size_t(bytes)) : nullptr;
+        if (!e)
+            throw InputError(path + ": mesh " + std::to_string(meshIndex) + ": index " + std::to_string(i) +
+                             " lies past the end of its buffer (truncated file?)");
+        uint32_t v = 0;
+        if (bytes == 1) v = *e;
+        else if (bytes == 2) { uint16_t s; std::memcpy(&s, e, 2); v = s; }
+        else { std::memcpy(&v, e, 4); }
+        corners.push_back(first + v);  // a missing vertex is caught by intake, named by face
+    }
+    return true;
+}
+
+/// A mesh's triangle primitives into the soup, its positions turned into the world.
+void addGltfMesh(const std::string& path, const tinygltf::Model& model, int meshIndex,
+                 const std::array<double, 16>& worldFromMesh, PolygonSoup& soup) {
+    if (meshIndex < 0 || size_t(meshIndex) >= model.meshes.size()) return;
+    for (const tinygltf::Primitive& prim : model.meshes[meshIndex].primitives) {
+        if (prim.mode != TINYGLTF_MODE_TRIANGLES && prim.mode != -1) continue;  // points, lines, strips: no solid
+        const auto pos = prim.attributes.find("POSITION");
+        if (pos == prim.attributes.end() || pos->second < 0 || size_t(pos->second) >= model.accessors.size())
+            continue;
+        const tinygltf::Accessor& pa = model.accessors[pos->second];
+        if (pa.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT || pa.type != TINYGLTF_TYPE_VEC3)
+            throw InputError(path + ": mesh " + std::to_string(meshIndex) +
+                             ": POSITION is not float VEC3 (quantized positions are not read); export plain floats");
+        if (pa.sparse.isSparse)
+            throw InputError(path + ": mesh " + std::to_string(meshIndex) +
+                             ": sparse POSITION accessors are not read; export without sparse accessors");
+        const size_t first = soup.points.size();
+        for (size_t i = 0; i < pa.count; ++i) {
+            const unsigned char* e = accessorElement(model, pa, i, 12);
+            if (!e)
+                throw InputError(path + ": mesh " + std::to_string(meshIndex) + ": POSITION element " +
+                                 std::to_string(i) + " lies past the end of its buffer (truncated file?)");
+            float xyz[3];
+            std::memcpy(xyz, e, 12);
+            soup.points.push_back(transformPoint(worldFromMesh, {xyz[0], xyz[1], xyz[2]}));
+        }
+        const std::vector<Vec2d> uvs = gltfTexcoords(model, prim, pa);
+        std::vector<size_t> corners;
+        if (!gltfCorners(path, model, prim, meshIndex, first, pa.count, corners)) continue;
+        for (size_t i = 0; i + 2 < corners.size(); i += 3) {
+            soup.polygons.push_back({corners[i], corners[i + 1], corners[i + 2]});
+            std::vector<Vec2d> faceUv;
+            for (int k = 0; k < 3 && !uvs.empty(); ++k)
+                if (corners[i + k] - first < uvs.size()) faceUv.push_back(uvs[corners[i + k] - first]);
+            if (faceUv.size() != 3) faceUv.clear();
+            soup.polygonUvs.resize(soup.polygons.size() - 1);
+            soup.polygonUvs.push_back(std::move(faceUv));
+        }
+    }
+}
+
 PolygonSoup readGltf(const std::string& path, bool binary) {
     tinygltf::Model model;
     tinygltf::TinyGLTF loader;
@@ -173,89 +273,6 @@ PolygonSoup readGltf(const std::string& path, bool binary) {
 
     PolygonSoup soup;
     soup.format = binary ? "glTF (binary)" : "glTF";
-    auto addMesh = [&](int meshIndex, const std::array<double, 16>& worldFromMesh) {
-        if (meshIndex < 0 || size_t(meshIndex) >= model.meshes.size()) return;
-        for (const tinygltf::Primitive& prim : model.meshes[meshIndex].primitives) {
-            if (prim.mode != TINYGLTF_MODE_TRIANGLES && prim.mode != -1) continue;  // points, lines, strips: no solid
-            const auto pos = prim.attributes.find("POSITION");
-            if (pos == prim.attributes.end() || pos->second < 0 || size_t(pos->second) >= model.accessors.size())
-                continue;
-            const tinygltf::Accessor& pa = model.accessors[pos->second];
-            if (pa.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT || pa.type != TINYGLTF_TYPE_VEC3)
-                throw InputError(path + ": mesh " + std::to_string(meshIndex) +
-                                 ": POSITION is not float VEC3 (quantized positions are not read); export plain floats");
-            if (pa.sparse.isSparse)
-                throw InputError(path + ": mesh " + std::to_string(meshIndex) +
-                                 ": sparse POSITION accessors are not read; export without sparse accessors");
-            const size_t first = soup.points.size();
-            for (size_t i = 0; i < pa.count; ++i) {
-                const unsigned char* e = accessorElement(model, pa, i, 12);
-                if (!e)
-                    throw InputError(path + ": mesh " + std::to_string(meshIndex) + ": POSITION element " +
-                                     std::to_string(i) + " lies past the end of its buffer (truncated file?)");
-                float xyz[3];
-                std::memcpy(xyz, e, 12);
-                soup.points.push_back(transformPoint(worldFromMesh, {xyz[0], xyz[1], xyz[2]}));
-            }
-            // TEXCOORD_0, float or normalised unsigned bytes/shorts (the spec's three kinds).
-            std::vector<Vec2d> uvs;
-            const auto tc = prim.attributes.find("TEXCOORD_0");
-            if (tc != prim.attributes.end() && tc->second >= 0 && size_t(tc->second) < model.accessors.size()) {
-                const tinygltf::Accessor& ta = model.accessors[tc->second];
-                const int bytes = tinygltf::GetComponentSizeInBytes(uint32_t(ta.componentType));
-                const bool known = ta.type == TINYGLTF_TYPE_VEC2 && !ta.sparse.isSparse && ta.count == pa.count &&
-                                   (ta.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT ||
-                                    (ta.normalized && (ta.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ||
-                                                       ta.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT)));
-                for (size_t i = 0; known && i < ta.count; ++i) {
-                    const unsigned char* e = accessorElement(model, ta, i, size_t(2 * bytes));
-                    if (!e) break;
-                    double u, v;
-                    if (bytes == 4) {
-                        float f[2];
-                        std::memcpy(f, e, 8);
-                        u = f[0], v = f[1];
-                    } else if (bytes == 2) {
-                        uint16_t q[2];
-                        std::memcpy(q, e, 4);
-                        u = q[0] / 65535.0, v = q[1] / 65535.0;
-                    } else {
-                        u = e[0] / 255.0, v = e[1] / 255.0;
-                    }
-                    uvs.push_back({u, v});
-                }
-                if (uvs.size() != pa.count) uvs.clear();  // unreadable: as if there were none
-            }
-            std::vector<size_t> corners;
-            if (prim.indices < 0) {
-                for (size_t i = 0; i < pa.count; ++i) corners.push_back(first + i);
-            } else {
-                if (size_t(prim.indices) >= model.accessors.size()) continue;
-                const tinygltf::Accessor& ia = model.accessors[prim.indices];
-                const int bytes = tinygltf::GetComponentSizeInBytes(uint32_t(ia.componentType));
-                for (size_t i = 0; i < ia.count; ++i) {
-                    const unsigned char* e = bytes > 0 ? accessorElement(model, ia, i, size_t(bytes)) : nullptr;
-                    if (!e)
-                        throw InputError(path + ": mesh " + std::to_string(meshIndex) + ": index " + std::to_string(i) +
-                                         " lies past the end of its buffer (truncated file?)");
-                    uint32_t v = 0;
-                    if (bytes == 1) v = *e;
-                    else if (bytes == 2) { uint16_t s; std::memcpy(&s, e, 2); v = s; }
-                    else { std::memcpy(&v, e, 4); }
-                    corners.push_back(first + v);  // a missing vertex is caught by intake, named by face
-                }
-            }
-            for (size_t i = 0; i + 2 < corners.size(); i += 3) {
-                soup.polygons.push_back({corners[i], corners[i + 1], corners[i + 2]});
-                std::vector<Vec2d> faceUv;
-                for (int k = 0; k < 3 && !uvs.empty(); ++k)
-                    if (corners[i + k] - first < uvs.size()) faceUv.push_back(uvs[corners[i + k] - first]);
-                if (faceUv.size() != 3) faceUv.clear();
-                soup.polygonUvs.resize(soup.polygons.size() - 1);
-                soup.polygonUvs.push_back(std::move(faceUv));
-            }
-        }
-    };
     // The default scene's node trees; a file without scenes still has its meshes, placed as they are.
     // A reference to a node or a mesh the file does not have, or a node reached twice (glTF's nodes
     // form disjoint trees: at most one parent each, no cycles), is refused: such a file is not glTF 2.0.
@@ -289,11 +306,11 @@ PolygonSoup readGltf(const std::string& path, bool binary) {
             const auto [n, worldFromNode] = stack.back();
             stack.pop_back();
             const tinygltf::Node& node = model.nodes[size_t(n)];
-            addMesh(node.mesh, worldFromNode);
+            addGltfMesh(path, model, node.mesh, worldFromNode, soup);
             for (int c : node.children) visit(c, "node " + std::to_string(n), &worldFromNode);
         }
     } else {
-        for (size_t m = 0; m < model.meshes.size(); ++m) addMesh(int(m), nodeMatrix(tinygltf::Node{}));
+        for (size_t m = 0; m < model.meshes.size(); ++m) addGltfMesh(path, model, int(m), nodeMatrix(tinygltf::Node{}), soup);
     }
     if (std::all_of(soup.polygonUvs.begin(), soup.polygonUvs.end(), [](const auto& f) { return f.empty(); }))
         soup.polygonUvs.clear();

@@ -64,6 +64,14 @@ Rings::Rings(const RingsParams& p, uint64_t seed)
       mSeries(!p.widthsMm.empty()) {
     if (mBound >= 1) throw InputError("rings: fluctuation + eccentricity must stay below 1");
 
+    yearWidths(p, seed);
+    fluctuation(p, seed);
+    integrate();
+    packTables();
+    inverseTables(p.widthMm);
+}
+
+void Rings::yearWidths(const RingsParams& p, uint64_t seed) {
     // Year knots of the mean width, w_j at t = j + ½, j = −1 .. years + margin.
     const int knotCount = mYears + static_cast<int>(kMarginYears) + 3;
     mYearWidth.resize(knotCount);
@@ -91,7 +99,9 @@ Rings::Rings(const RingsParams& p, uint64_t seed)
         for (int i = 0; i + 1 < knotCount; ++i)
             mSeriesBump[i] = mYearWidth[i] - 0.5 * (mSeriesEdge[i] + mSeriesEdge[i + 1]);
     }
+}
 
+void Rings::fluctuation(const RingsParams& p, uint64_t seed) {
     // Harmonic scales c_k: a 1/k spectrum whose worst case sums to ε_max (|u cos + v sin| <= √2).
     mHarmonicScale.assign(mHarmonics, 0.0);
     if (mHarmonics > 0) {
@@ -109,7 +119,9 @@ Rings::Rings(const RingsParams& p, uint64_t seed)
                 mKnots[static_cast<size_t>(c - 1) * mKnotsPerColumn + m] =
                     toSigned(hashCell(seed, Stream::Fluctuation, (c + 1) / 2, m, (c + 1) % 2));
     }
+}
 
+void Rings::integrate() {
     // The tables: integrals of w·coef, exact at the samples up to the quadrature (degree 7).
     mSamples = static_cast<int>(std::ceil(mTMax / mDt)) + 1;
     mValue.assign(static_cast<size_t>(mSamples) * mColumns, 0.0);
@@ -129,7 +141,9 @@ Rings::Rings(const RingsParams& p, uint64_t seed)
             mValue[n * mColumns + c] = mValue[(n - 1) * mColumns + c] + half * s;
         }
     }
+}
 
+void Rings::packTables() {
     // Bounds: w(t) lies within its year knots, and 1 + ε >= 1 − b.
     mMinRadiusDt = *std::min_element(mYearWidth.begin(), mYearWidth.end()) * (1 - mBound);
     {
@@ -172,10 +186,12 @@ Rings::Rings(const RingsParams& p, uint64_t seed)
             mRadiusDt2Bound = std::max(mRadiusDt2Bound, bound * perYear2);
         }
     }
+}
 
+void Rings::inverseTables(double widthMm) {
     // Inverse of R̄ on a uniform ρ grid.
     const double rhoMax = meanRadius(mTMax) * (1 + mBound) + 1.0;
-    mDrho = std::max(1e-6, p.widthMm / 8.0);
+    mDrho = std::max(1e-6, widthMm / 8.0);
     mInvDrho = 1.0 / mDrho;
     const int invCount = static_cast<int>(std::ceil(rhoMax / mDrho)) + 2;
     mInverseMean.resize(invCount);

@@ -114,6 +114,12 @@ public:
     std::vector<double> latewoodStarts(const std::vector<double>& latewoodFractions) const;
 
 private:
+    // The constructor's stages, in order.
+    void yearWidths(const RingsParams& p, uint64_t seed);  ///< the mean width's year knots (measured: edges, bumps)
+    void fluctuation(const RingsParams& p, uint64_t seed);  ///< harmonic scales c_k and knots u_k, v_k
+    void integrate();      ///< the tables V, S: integrals of w·coef at the samples
+    void packTables();     ///< bounds; the packed Hermite intervals, R̄'s cubics, |∂²R/∂t²|
+    void inverseTables(double widthMm);  ///< R̄⁻¹ on a ρ grid; the (θ, ρ) start of the search for T
     double widthAt(double tYears) const;     ///< w(t), from the year knots (C¹ smoothstep)
     double seriesWidthIntegral(int i, double x) const;  ///< measured rings: ∫ w over [0, x] of row i's year
     double harmonicAt(int column, double tYears) const;  ///< the unscaled coefficient u_k or v_k at t

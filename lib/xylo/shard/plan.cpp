@@ -231,7 +231,7 @@ ShardPlan planShards(const LogConfig& config, const BakeOptions& options, const 
             one.regionMm = regionOf(openvdb::CoordBBox(openvdb::Coord(c.x() & ~7, c.y() & ~7, c.z() & ~7),
                                                        openvdb::Coord((c.x() & ~7) + 7, (c.y() & ~7) + 7, (c.z() & ~7) + 7)),
                                     options.voxelMm);
-            throw InputError("--max-memory: " + formatBytes(r.maxMemoryBytes) +
+            throw InputError::forParameter("PlanRequest::maxMemoryBytes", formatBytes(r.maxMemoryBytes) +
                              " per shard is below what even a brick of one leaf (8³ voxels) needs, about " +
                              formatBytes(estimateBake(config, one).totalBytes) +
                              " with the field's tables; allow more memory, or use a larger --voxel");

@@ -93,7 +93,7 @@ std::vector<Vec3d> sweepLights(const SlicePlane& plane, double fromDeg, double t
 
 void writeSlicePng(const std::string& path, const SliceResult& r) {
     const ImageF& img = r.image;
-    if (!img.find("R")) throw InputError("--png: needs the shaded channel");
+    if (!img.find("R")) throw InputError::forParameter("writeSlicePng", "needs the shaded channel");
     writePng(path, img.width(), img.height(),
              toSrgb8(img.find("R"), img.find("G"), img.find("B"), img.width(), img.height()).data());
 }
@@ -116,7 +116,7 @@ void writeSweep(const std::string& stem, const SliceResult& r, int delay) {
 
 void writeFlowPicture(const std::string& path, const SliceResult& r, int halfLengthPx) {
     const ImageF& img = r.image;
-    if (!img.find("flow.U")) throw InputError("--lic: needs the flow channel (the fiber grid)");
+    if (!img.find("flow.U")) throw InputError::forParameter("writeFlowPicture", "needs the flow channel (the fiber grid)");
     const std::vector<float> grey =
         lineIntegralConvolution(img.find("flow.U"), img.find("flow.V"), img.width(), img.height(), halfLengthPx, 1);
     std::vector<uint8_t> rgb(3 * img.pixels());
@@ -364,8 +364,9 @@ SliceResult slice(const SliceSource& source, const SliceOptions& o) {
     const SlicePlane& plane = o.plane;
     const int k = static_cast<int>(std::lround(std::sqrt(static_cast<double>(o.spp))));
     if (o.spp < 1 || k * k != o.spp || k > 16)
-        throw InputError("--spp: expected a square number of samples per pixel (1, 4, 9, 16, … 256), got " +
-                         std::to_string(o.spp));
+        throw InputError::forParameter("SliceOptions::spp",
+                                      "expected a square number of samples per pixel (1, 4, 9, 16, … 256), got " +
+                                          std::to_string(o.spp));
     const std::vector<SliceChannel> groups = sliceChannelGroups(source, o);
     SliceResult result;
     result.image = ImageF(plane.widthPx, plane.heightPx);

@@ -240,7 +240,7 @@ namespace {
 void refuseChanges(const std::vector<std::string>& patches, const std::vector<std::string>& sets,
                    const std::string& species, const char* baked) {
     if (!patches.empty() || !sets.empty() || !species.empty())
-        throw InputError(std::string("--set/--patch/--species: only a .toml source can be changed; ") + baked);
+        throw InputError::forParameter("openSliceSource patches/sets/species", std::string("only a .toml source can be changed; ") + baked);
 }
 
 /// A plan's shards within `pad` of `box` (mm) as one source: only those are read. InputError

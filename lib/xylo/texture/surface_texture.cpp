@@ -123,7 +123,7 @@ double orient(const Vec2d& a, const Vec2d& b, const Vec2d& c) {
 
 void checkAtlasArguments(double texelsPerMm, int maxSizePx, int paddingPx) {
     if (!(texelsPerMm > 0) || !std::isfinite(texelsPerMm))
-        throw InputError("--texels-per-mm: expected a number > 0, got " + formatNumber(texelsPerMm));
+        throw InputError::forParameter("UvAtlas::texelsPerMm", "expected a number > 0, got " + formatNumber(texelsPerMm));
     if (paddingPx < 0 || paddingPx > kMaxPaddingPx)
         throw InputError("texture padding: expected 0 to " + std::to_string(kMaxPaddingPx) + " texels, got " +
                          std::to_string(paddingPx));
@@ -733,8 +733,9 @@ SurfaceTextures bakeTextures(const WoodField& field, const TriangleMesh& mesh, c
     const auto start = std::chrono::steady_clock::now();
     const int k = static_cast<int>(std::lround(std::sqrt(static_cast<double>(o.spp))));
     if (o.spp < 1 || k * k != o.spp || k > 16)
-        throw InputError("--spp: expected a square number of samples per texel (1, 4, 9, 16, … 256), got " +
-                         std::to_string(o.spp));
+        throw InputError::forParameter("TextureOptions::spp",
+                                      "expected a square number of samples per texel (1, 4, 9, 16, … 256), got " +
+                                          std::to_string(o.spp));
     SurfaceTextures result;
     result.image = ImageF(atlas.widthPx, atlas.heightPx);
     float* planes[kPlanes];
