@@ -1,7 +1,8 @@
-"""Helpers shared by the CLI suites: the binary under test and a PNG's size."""
+"""Helpers shared by the CLI suites: the binary under test, a run of it and a PNG's size."""
 
 import os
 import struct
+import subprocess
 import zlib
 from pathlib import Path
 
@@ -31,6 +32,17 @@ def xylo_binary():
     if not (os.path.isfile(path) and os.access(path, os.X_OK)):
         raise RuntimeError(f"XYLO_BIN={path} is not an executable file")
     return os.path.abspath(path)
+
+
+def run_xylo(*args, cwd=None, env=None, timeout=300, check=False):
+    """`xylo ARGS` (each str()'d) with an empty stdin, its output captured as text; the
+    CompletedProcess. With check, an AssertionError naming the command, its exit code and
+    output unless it exits 0."""
+    r = subprocess.run([xylo_binary(), *map(str, args)], cwd=cwd, env=env, stdin=subprocess.DEVNULL,
+                       capture_output=True, text=True, timeout=timeout)
+    if check and r.returncode != 0:
+        raise AssertionError(f"xylo {' '.join(map(str, args))} exited {r.returncode}:\n{r.stdout}\n{r.stderr}")
+    return r
 
 
 def png_size(path):

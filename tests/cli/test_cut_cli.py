@@ -16,7 +16,7 @@ try:
 except ImportError as e:  # the pyenv python3 on PATH does not see Debian's packages
     raise ImportError(f"{e}: run this suite with /usr/bin/python3 (Debian's python3-openvdb)")
 
-from cli_util import png_size, xylo_binary
+from cli_util import png_size, run_xylo, xylo_binary
 
 XYLO = xylo_binary()
 ROOT = Path(__file__).resolve().parents[2]
@@ -63,7 +63,7 @@ class CutCli(unittest.TestCase):
         shutil.rmtree(self.tmp, ignore_errors=True)
 
     def run_xylo(self, *args):
-        return subprocess.run([XYLO, *map(str, args)], capture_output=True, text=True, timeout=300)
+        return run_xylo(*args)
 
     def test_the_chair_is_cut_into_part_grids_with_its_cutting_list_and_layout(self):
         out = self.tmp / "chair"

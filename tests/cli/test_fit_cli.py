@@ -13,7 +13,7 @@ import tempfile
 import tomllib
 import unittest
 from pathlib import Path
-from cli_util import png_size, xylo_binary
+from cli_util import png_size, run_xylo, xylo_binary
 
 XYLO = None
 
@@ -77,10 +77,7 @@ class FitCase(unittest.TestCase):
         self.dir.rmdir()
 
     def run_xylo(self, *args, check=True):
-        r = subprocess.run([XYLO, *map(str, args)], cwd=self.dir, capture_output=True, text=True, timeout=300)
-        if check and r.returncode != 0:
-            self.fail(f"xylo {' '.join(map(str, args))} exited {r.returncode}: {r.stderr}")
-        return r
+        return run_xylo(*args, cwd=self.dir, check=check)
 
     def assert_input_error(self, args, *fragments):
         """Exit 2, one clear line on stderr naming every fragment, no output left behind."""

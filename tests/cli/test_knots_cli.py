@@ -12,16 +12,13 @@ import tempfile
 import unittest
 from pathlib import Path
 
-from cli_util import png_size, xylo_binary
+from cli_util import png_size, run_xylo, xylo_binary
 
 ROOT = Path(__file__).resolve().parents[2]
 
 
 def run(*args, check=True):
-    p = subprocess.run([xylo_binary(), *map(str, args)], capture_output=True, text=True, timeout=600)
-    if check and p.returncode != 0:
-        raise AssertionError(f"xylo {' '.join(map(str, args))} failed ({p.returncode}):\n{p.stderr}")
-    return p
+    return run_xylo(*args, timeout=600, check=check)
 
 
 class Knots(unittest.TestCase):

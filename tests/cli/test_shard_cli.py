@@ -14,7 +14,7 @@ import tempfile
 import unittest
 from pathlib import Path
 
-from cli_util import xylo_binary
+from cli_util import run_xylo, xylo_binary
 
 XYLO = None
 
@@ -40,10 +40,7 @@ class Shards(unittest.TestCase):
         self.tmp.cleanup()
 
     def run_xylo(self, *args, ok=True):
-        r = subprocess.run([XYLO, *args], cwd=self.dir, capture_output=True, text=True, timeout=300)
-        if ok:
-            self.assertEqual(r.returncode, 0, f"xylo {' '.join(args)}:\n{r.stdout}\n{r.stderr}")
-        return r
+        return run_xylo(*args, cwd=self.dir, check=ok)
 
     def refused(self, *args, says):
         before = sorted(p.name for p in self.dir.rglob("*"))

@@ -8,7 +8,7 @@ import subprocess
 import tempfile
 import unittest
 from pathlib import Path
-from cli_util import png_size, xylo_binary
+from cli_util import png_size, run_xylo, xylo_binary
 
 XYLO = None
 
@@ -45,7 +45,7 @@ class SliceCase(unittest.TestCase):
         (self.dir / "log.toml").write_text(LOG)
 
     def run_xylo(self, *args):
-        return subprocess.run([XYLO, *map(str, args)], cwd=self.dir, capture_output=True, text=True, timeout=120)
+        return run_xylo(*args, cwd=self.dir, timeout=120)
 
     def assertRejected(self, args, *fragments):
         r = self.run_xylo(*args)

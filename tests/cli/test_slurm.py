@@ -30,7 +30,7 @@ import time
 import unittest
 from pathlib import Path
 
-from cli_util import xylo_binary
+from cli_util import run_xylo, xylo_binary
 
 XYLO = None
 CLUSTER = Path(__file__).resolve().parents[2] / "scripts" / "slurm_cluster.sh"
@@ -141,10 +141,7 @@ class Slurm(unittest.TestCase):
             pass  # the controller does not answer: stopping the daemons is all that is left
 
     def run_xylo(self, *args, cwd):
-        r = subprocess.run([XYLO, *map(str, args)], cwd=cwd, env=self.env, stdin=subprocess.DEVNULL,
-                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, timeout=300 * SCALE)
-        self.assertEqual(r.returncode, 0, f"xylo {' '.join(map(str, args))}: {r.stdout}{r.stderr}")
-        return r.stdout
+        return run_xylo(*args, cwd=cwd, env=self.env, timeout=300 * SCALE, check=True).stdout
 
     def states(self, ids):
         """{job or task id: state} of the jobs ids (comma-separated) that Slurm still knows."""

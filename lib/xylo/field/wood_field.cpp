@@ -9,6 +9,10 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "xylo/model/fiber_cells.h"
+#include "xylo/model/profile.h"
+#include "xylo/model/rays.h"
+
 namespace xylo {
 
 namespace {
@@ -31,7 +35,93 @@ float clamp01f(double v) { return static_cast<float>(std::clamp(v, 0.0, 1.0)); }
 const SubsamplePattern kPointPattern{};  // n = 0: a point sample
 }  // namespace
 
-struct WoodField::Column {
+/// The field's parts and the stages of a query: WoodField's private implementation, so that
+/// its header shows only the queries.
+class WoodField::Impl {
+public:
+    Impl(const LogConfig& config, std::optional<BoxMm> domain, double footprintMm);
+    double barkRadius(double thetaRad, double yMm) const;
+    size_t memoryBytes() const;
+    WoodSample sample(const Vec3d& pLog, const Footprint& footprint) const;
+    void sample(const Lattice& lattice, const Footprint& footprint, const FieldOutputs& out) const;
+    void sample(const Vec3d* pointsLog, const Footprint* footprints, size_t count, const FieldOutputs& out) const;
+
+    struct Column;
+    struct Subsamples;
+    struct FootprintAxes;
+    struct PointState;
+    struct Scratch;
+    struct RayList;
+    struct AxialMemo;
+    void columnAt(double x, double z, Column& c) const;
+    /// Column slot `slot` of the scratch made to hold (x, z)'s column: kept if it already does
+    /// (the memo, compared bit for bit), else filled. Slots below `slot` must be valid.
+    void keptColumn(Scratch& sc, int slot, double x, double z) const;
+    /// Stage one: inside?, t, θ0 and (if asked) their gradients.
+    void locate(Column& c, double y, const Grain::Axial& axial, bool wantGradients, PointState& p) const;
+    void locateStem(Column& c, double y, const Grain::Axial& axial, bool wantGradients, PointState& p) const;
+    /// Stage three inside a knot: the branch's wood.
+    void knotAttributes(const PointState& p, WoodSample& s) const;
+    /// Where some points (a block, or a column of it) lie in (t, θ0 − thetaRef, y), each widened
+    /// by its footprint's reach; and the smallest R̄ among them.
+    struct Window {
+        bool any = false;
+        double tLo = 1e300, tHi = -1e300, dLo = 1e300, dHi = -1e300, yLo = 1e300, yHi = -1e300, rMin = 1e300;
+        /// The union with another window relative to the same angle.
+        void add(const Window& o) {
+            any = any || o.any;
+            tLo = std::min(tLo, o.tLo);
+            tHi = std::max(tHi, o.tHi);
+            dLo = std::min(dLo, o.dLo);
+            dHi = std::max(dHi, o.dHi);
+            yLo = std::min(yLo, o.yLo);
+            yHi = std::max(yHi, o.yHi);
+            rMin = std::min(rMin, o.rMin);
+        }
+    };
+    /// Stage two: the rays some point of a window (a block) can reach; thetaMid, the angle it is
+    /// relative to, becomes the list's reference.
+    void gatherRays(const Window& window, double thetaMid, RayList& out) const;
+    static void window(const PointState* points, int count, double thetaRef, Window& out);
+    /// θ0 of the first of `points` inside the log (false: none is).
+    static bool firstTheta0(const PointState* points, int count, double& theta0);
+    /// The rays of a block's list that some point of a window (a column of it) can reach.
+    void selectRays(const Window& window, const RayList& block, RayList& out) const;
+    /// A located point's footprint in (t, θ0, y): its half-axes and how far it reaches (none for a
+    /// point sample, or when the pattern has no subsamples).
+    static void projectFootprint(const FootprintAxes& axes, PointState& p);
+    /// The vessels that can reach some point of a column window (relative to thetaRef).
+    void vesselsNear(const Window& window, double thetaRef, std::vector<uint32_t>& out) const;
+    /// Stage three: every attribute of one located point; `vessels`, if given, lists every
+    /// vessel that can reach it.
+    void attributes(const PointState& p, const Subsamples& sub, const RayList& rays,
+                    const std::vector<uint32_t>* vessels, FiberCells::Cache& cells, WoodSample& s) const;
+    /// Stages two and three for the located points sc.points[0, count) of a block, whose runs of
+    /// equal column index are its columns: each point's attributes stored at sc.outIndex[i] of
+    /// `out`, or (`keep` given, a block of one point) kept there. One function for every query,
+    /// so that the compiler inlines the stages into it as it did when there was one query.
+    void finishBlock(Scratch& sc, int count, const FieldOutputs* out, WoodSample* keep) const;
+    static void store(const WoodSample& s, int64_t index, const FieldOutputs& out);
+    /// This thread's scratch, its column memo cleared if it last served another field.
+    Scratch& scratch() const;
+    /// The subsample pattern of the config's bake.samples (kept while that does not change).
+    void makeSubsamples(Subsamples& out) const;
+
+    LogConfig mConfig;
+    Rings mRings;
+    Grain mGrain;
+    FiberCells mCells;
+    RingProfile mProfile;
+    Vessels mVessels;
+    Rays mRays;
+    std::unique_ptr<Knots> mKnots;
+    double mMaxRadius;
+    /// Unique per field object, so that per-thread scratch never mixes two fields' columns.
+    uint64_t mId;
+    static uint64_t nextId();
+};
+
+struct WoodField::Impl::Column {
     double x, z, r, invR, theta;
     Vec3d rHat, thetaHat;
     Rings::Angle angle;
@@ -42,14 +132,14 @@ struct WoodField::Column {
 };
 
 /// The subsample pattern of every footprint that is not a point (bake.samples subsamples).
-struct WoodField::Subsamples {
+struct WoodField::Impl::Subsamples {
     int n = 0;
     int patternFor = -1;  ///< the sample count `pattern` was filled for
     SubsamplePattern pattern;
 };
 
 /// A footprint's half-axes, ready to project gradients onto.
-struct WoodField::FootprintAxes {
+struct WoodField::Impl::FootprintAxes {
     bool point = true;  ///< a point sample: no subsamples
     Vec3d halfAxis[3];
     bool axisAligned = false;  ///< halfAxis[k] = halfSize[k]·e_k (a voxel): dots are products
@@ -74,7 +164,7 @@ struct WoodField::FootprintAxes {
 };
 
 /// Stage one's result for one point: where it sits in (t, θ0) and how those change.
-struct WoodField::PointState {
+struct WoodField::Impl::PointState {
     int column;
     double y;
     bool inside, pith;
@@ -92,7 +182,7 @@ struct WoodField::PointState {
     double tStem;
 };
 
-struct WoodField::RayList {
+struct WoodField::Impl::RayList {
     double thetaMid = 0;  ///< the gather's reference angle
     bool wraps = false;   ///< a point and a ray may be more than half a turn apart (Rays::gather)
     std::vector<Rays::Ray> rays;
@@ -101,7 +191,7 @@ struct WoodField::RayList {
 /// Grain::axial() of the last height met at one position along a block's inner axis: the
 /// block's columns share their heights (compared bit for bit: the terms are a pure function of
 /// y, for one field; scratch() clears it for another).
-struct WoodField::AxialMemo {
+struct WoodField::Impl::AxialMemo {
     bool valid = false;
     double y = 0;
     Grain::Axial terms;
@@ -115,7 +205,7 @@ struct WoodField::AxialMemo {
     }
 };
 
-struct WoodField::Scratch {
+struct WoodField::Impl::Scratch {
     Column columns[kBlockPoints];
     /// columns[i] holds columnAt(columnX[i], columnZ[i]) while i < validColumns: a block
     /// whose columns sit where the last block's did (the next leaf up, in a bake) reuses them
@@ -136,7 +226,7 @@ struct WoodField::Scratch {
     AxialMemo axial[kBlockDim];
 };
 
-WoodField::WoodField(const LogConfig& config, std::optional<BoxMm> domain, double footprintMm)
+WoodField::Impl::Impl(const LogConfig& config, std::optional<BoxMm> domain, double footprintMm)
     : mConfig(config),
       mRings(config.rings, config.seed),
       mGrain(config.grain, config.rings.widthMm, mRings.tMax(), config.log.lengthMm, config.seed),
@@ -161,7 +251,7 @@ WoodField::WoodField(const LogConfig& config, std::optional<BoxMm> domain, doubl
 
 WoodField::~WoodField() = default;
 
-uint64_t WoodField::nextId() {
+uint64_t WoodField::Impl::nextId() {
     static std::atomic<uint64_t> counter{0};
     return ++counter;  // never 0, the id of no field
 }
@@ -187,14 +277,14 @@ std::pair<double, double> WoodField::ageRange(const Rings& rings, const LogConfi
     return {tLo, std::max(tLo, tHi)};
 }
 
-double WoodField::barkRadius(double thetaRad, double yMm) const {
+double WoodField::Impl::barkRadius(double thetaRad, double yMm) const {
     const Rings::Angle a = mRings.angle(thetaRad);
     double r = mRings.radius(mRings.years(), a);
     if (mConfig.log.radiusMm) r = std::min(r, *mConfig.log.radiusMm + mRings.taper() * yMm);
     return r - mRings.taper() * yMm;
 }
 
-size_t WoodField::memoryBytes() const { return mVessels.memoryBytes() + (size_t(8) << 20); }
+size_t WoodField::Impl::memoryBytes() const { return mVessels.memoryBytes() + (size_t(8) << 20); }
 
 double WoodField::estimateBytes(const LogConfig& config, std::optional<BoxMm> domain) {
     const Rings rings(config.rings, config.seed);
@@ -205,7 +295,7 @@ double WoodField::estimateBytes(const LogConfig& config, std::optional<BoxMm> do
     return Vessels::estimateBytes(config.vessels, rings, lo, hi) + noise + double(8 << 20);
 }
 
-void WoodField::columnAt(double x, double z, Column& c) const {
+void WoodField::Impl::columnAt(double x, double z, Column& c) const {
     c.x = x;
     c.z = z;
     c.r = std::sqrt(x * x + z * z);
@@ -220,7 +310,7 @@ void WoodField::columnAt(double x, double z, Column& c) const {
     c.knots.valid = false;
 }
 
-void WoodField::makeSubsamples(Subsamples& s) const {
+void WoodField::Impl::makeSubsamples(Subsamples& s) const {
     s.n = std::clamp(mConfig.bake.samples, 1, kMaxSubsamples);
     if (s.patternFor == s.n) return;
     s.patternFor = s.n;
@@ -236,7 +326,7 @@ void WoodField::makeSubsamples(Subsamples& s) const {
         }
 }
 
-void WoodField::locate(Column& c, double y, const Grain::Axial& axial, bool wantGradients, PointState& p) const {
+void WoodField::Impl::locate(Column& c, double y, const Grain::Axial& axial, bool wantGradients, PointState& p) const {
     locateStem(c, y, axial, wantGradients, p);
     if (!mKnots) return;
     p.knot = KnotEffect{};
@@ -249,7 +339,7 @@ void WoodField::locate(Column& c, double y, const Grain::Axial& axial, bool want
     if (p.knot.theta0Shift != 0) p.theta0 = wrapTwoPi(p.theta0 + p.knot.theta0Shift);
 }
 
-void WoodField::locateStem(Column& c, double y, const Grain::Axial& axial, bool wantGradients, PointState& p) const {
+void WoodField::Impl::locateStem(Column& c, double y, const Grain::Axial& axial, bool wantGradients, PointState& p) const {
     const double tau = mRings.taper();
     double bark = c.barkNoTaperMm;
     if (mConfig.log.radiusMm) bark = std::min(bark, *mConfig.log.radiusMm + tau * y);
@@ -279,7 +369,7 @@ void WoodField::locateStem(Column& c, double y, const Grain::Axial& axial, bool 
     p.gradTheta0 = c.thetaHat * c.invR + p.gradT * dTheta0dt + Vec3d{0, dTheta0dy, 0};
 }
 
-void WoodField::window(const PointState* points, int count, double thetaRef,
+void WoodField::Impl::window(const PointState* points, int count, double thetaRef,
                        Window& w) {
     w = Window{};
     for (int i = 0; i < count; ++i) {
@@ -298,7 +388,7 @@ void WoodField::window(const PointState* points, int count, double thetaRef,
     }
 }
 
-void WoodField::vesselsNear(const Window& w, double thetaRef, std::vector<uint32_t>& out) const {
+void WoodField::Impl::vesselsNear(const Window& w, double thetaRef, std::vector<uint32_t>& out) const {
     out.clear();
     if (!w.any) return;
     // Each point's own window, t ± reach and θ0 ± reach, lies in this one; 1e-9 more on every
@@ -307,7 +397,7 @@ void WoodField::vesselsNear(const Window& w, double thetaRef, std::vector<uint32
     mVessels.near(w.tLo - eps, w.tHi + eps, thetaRef + 0.5 * (w.dLo + w.dHi), 0.5 * (w.dHi - w.dLo) + eps, out);
 }
 
-void WoodField::knotAttributes(const PointState& p, WoodSample& s) const {
+void WoodField::Impl::knotAttributes(const PointState& p, WoodSample& s) const {
     const KnotParams& k = mKnots->params();
     const bool live = p.knot.state == KnotState::Live;
     s.knot = live ? 1 : 2;
@@ -331,7 +421,7 @@ void WoodField::knotAttributes(const PointState& p, WoodSample& s) const {
     s.densityGcm3 = mProfile.densityGcm3(s.latewood) * k.densityFactor;
 }
 
-void WoodField::attributes(const PointState& p, const Subsamples& sub, const RayList& rays,
+void WoodField::Impl::attributes(const PointState& p, const Subsamples& sub, const RayList& rays,
                            const std::vector<uint32_t>* vessels, FiberCells::Cache& cells, WoodSample& s) const {
     s.inside = p.inside;
     if (!p.inside) return;
@@ -403,7 +493,7 @@ void WoodField::attributes(const PointState& p, const Subsamples& sub, const Ray
     s.densityGcm3 = mProfile.densityGcm3(s.latewood) * (1.0 - s.vessel);
 }
 
-void WoodField::projectFootprint(const FootprintAxes& axes, PointState& p) {
+void WoodField::Impl::projectFootprint(const FootprintAxes& axes, PointState& p) {
     for (int k = 0; k < 3; ++k) p.axisT[k] = p.axisTheta[k] = p.axisY[k] = 0;
     p.reach = Rays::Reach{0, 0, 0};
     p.area = p.inside && !axes.point && !p.pith;  // (sub.n >= 1: makeSubsamples)
@@ -418,7 +508,7 @@ void WoodField::projectFootprint(const FootprintAxes& axes, PointState& p) {
     }
 }
 
-void WoodField::selectRays(const Window& w, const RayList& block, RayList& out) const {
+void WoodField::Impl::selectRays(const Window& w, const RayList& block, RayList& out) const {
     out.thetaMid = block.thetaMid;
     out.wraps = block.wraps;
     out.rays.clear();
@@ -427,7 +517,7 @@ void WoodField::selectRays(const Window& w, const RayList& block, RayList& out) 
     if (w.any) Rays::select(block.rays, block.wraps, w.tLo, w.tHi, w.dLo, w.dHi, w.yLo, w.yHi, w.rMin, out.rays);
 }
 
-bool WoodField::firstTheta0(const PointState* points, int count, double& theta0) {
+bool WoodField::Impl::firstTheta0(const PointState* points, int count, double& theta0) {
     for (int i = 0; i < count; ++i)
         if (points[i].inside) {
             theta0 = points[i].theta0;
@@ -436,7 +526,7 @@ bool WoodField::firstTheta0(const PointState* points, int count, double& theta0)
     return false;
 }
 
-void WoodField::gatherRays(const Window& w, double thetaMid, RayList& list) const {
+void WoodField::Impl::gatherRays(const Window& w, double thetaMid, RayList& list) const {
     // The angles within max(dHi, −dLo) = max |θ0 − thetaMid| + reach.
     list.thetaMid = thetaMid;
     list.wraps = mRays.gather(w.tLo, w.tHi, thetaMid, std::max(w.dHi, -w.dLo), w.yLo, w.yHi, w.rMin, list.rays);
@@ -462,7 +552,7 @@ bool FieldOutputs::needsGradients() const {
     return false;
 }
 
-WoodField::Scratch& WoodField::scratch() const {
+WoodField::Impl::Scratch& WoodField::Impl::scratch() const {
     static thread_local std::unique_ptr<Scratch> tls;
     if (!tls) tls = std::make_unique<Scratch>();
     Scratch& sc = *tls;
@@ -477,7 +567,7 @@ WoodField::Scratch& WoodField::scratch() const {
     return sc;
 }
 
-void WoodField::keptColumn(Scratch& sc, int slot, double x, double z) const {
+void WoodField::Impl::keptColumn(Scratch& sc, int slot, double x, double z) const {
     if (slot < sc.validColumns && std::memcmp(&sc.columnX[slot], &x, sizeof(double)) == 0 &&
         std::memcmp(&sc.columnZ[slot], &z, sizeof(double)) == 0)
         return;
@@ -487,7 +577,7 @@ void WoodField::keptColumn(Scratch& sc, int slot, double x, double z) const {
     sc.validColumns = std::max(sc.validColumns, slot + 1);
 }
 
-void WoodField::finishBlock(Scratch& sc, int np, const FieldOutputs* out, WoodSample* keep) const {
+void WoodField::Impl::finishBlock(Scratch& sc, int np, const FieldOutputs* out, WoodSample* keep) const {
     // Stage two: each column's window in (t, θ0, y), relative to the block's ray reference (the
     // first point inside; without rays, the column's own first point), and the rays near the
     // block, once: the block's window is their union.
@@ -536,7 +626,7 @@ void WoodField::finishBlock(Scratch& sc, int np, const FieldOutputs* out, WoodSa
     }
 }
 
-WoodSample WoodField::sample(const Vec3d& pLog, const Footprint& footprint) const {
+WoodSample WoodField::Impl::sample(const Vec3d& pLog, const Footprint& footprint) const {
     // A block of one point, in this thread's scratch (its column slot 0 is rewritten, memo and all).
     Scratch& sc = scratch();
     columnAt(pLog.x, pLog.z, sc.columns[0]);
@@ -552,7 +642,7 @@ WoodSample WoodField::sample(const Vec3d& pLog, const Footprint& footprint) cons
     return out;
 }
 
-void WoodField::sample(const Lattice& lat, const Footprint& footprint, const FieldOutputs& out) const {
+void WoodField::Impl::sample(const Lattice& lat, const Footprint& footprint, const FieldOutputs& out) const {
     Scratch& sc = scratch();
     const FootprintAxes axes(footprint);
     const bool wantGradients = out.needsGradients() || (!footprint.isPoint() && (mVessels.enabled() || mRays.enabled()));
@@ -603,7 +693,7 @@ void WoodField::sample(const Lattice& lat, const Footprint& footprint, const Fie
             }
 }
 
-void WoodField::sample(const Vec3d* points, const Footprint* footprints, size_t count, const FieldOutputs& out) const {
+void WoodField::Impl::sample(const Vec3d* points, const Footprint* footprints, size_t count, const FieldOutputs& out) const {
     Scratch& sc = scratch();
     const FootprintAxes pointAxes{Footprint{}};
     const bool effects = mVessels.enabled() || mRays.enabled();
@@ -647,7 +737,7 @@ void WoodField::sample(const Vec3d* points, const Footprint* footprints, size_t 
     }
 }
 
-void WoodField::store(const WoodSample& s, int64_t o, const FieldOutputs& out) {
+void WoodField::Impl::store(const WoodSample& s, int64_t o, const FieldOutputs& out) {
     using F = FieldOutputs;
     if (out.inside) out.inside[o] = s.inside ? 1 : 0;
     if (!s.inside) {
@@ -683,6 +773,26 @@ void WoodField::store(const WoodSample& s, int64_t o, const FieldOutputs& out) {
         float* dst = q.data + 3 * o;
         for (int c = 0; c < 3; ++c) dst[c] = clamp01f(v[c]);
     }
+}
+
+WoodField::WoodField(const LogConfig& config, std::optional<BoxMm> domain, double footprintMm)
+    : mImpl(std::make_unique<Impl>(config, domain, footprintMm)) {}
+WoodField::WoodField(WoodField&&) noexcept = default;
+WoodField& WoodField::operator=(WoodField&&) noexcept = default;
+const LogConfig& WoodField::config() const { return mImpl->mConfig; }
+const Rings& WoodField::rings() const { return mImpl->mRings; }
+const Grain& WoodField::grain() const { return mImpl->mGrain; }
+const Vessels& WoodField::vessels() const { return mImpl->mVessels; }
+const Knots* WoodField::knots() const { return mImpl->mKnots.get(); }
+double WoodField::maxRadius() const { return mImpl->mMaxRadius; }
+double WoodField::barkRadius(double thetaRad, double yMm) const { return mImpl->barkRadius(thetaRad, yMm); }
+size_t WoodField::memoryBytes() const { return mImpl->memoryBytes(); }
+WoodSample WoodField::sample(const Vec3d& pLog, const Footprint& footprint) const { return mImpl->sample(pLog, footprint); }
+void WoodField::sample(const Lattice& lattice, const Footprint& footprint, const FieldOutputs& out) const {
+    mImpl->sample(lattice, footprint, out);
+}
+void WoodField::sample(const Vec3d* pointsLog, const Footprint* footprints, size_t count, const FieldOutputs& out) const {
+    mImpl->sample(pointsLog, footprints, count, out);
 }
 
 }  // namespace xylo

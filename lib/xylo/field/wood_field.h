@@ -17,11 +17,8 @@
 #include "xylo/config/attributes.h"
 #include "xylo/config/config.h"
 #include "xylo/core/vec.h"
-#include "xylo/model/fiber_cells.h"
 #include "xylo/model/grain.h"
 #include "xylo/model/knots.h"
-#include "xylo/model/profile.h"
-#include "xylo/model/rays.h"
 #include "xylo/model/rings.h"
 #include "xylo/model/vessels.h"
 
@@ -99,20 +96,23 @@ public:
     explicit WoodField(const LogConfig& config, std::optional<BoxMm> domain = std::nullopt, double footprintMm = 0);
     ~WoodField();
 
-    const LogConfig& config() const { return mConfig; }
-    const Rings& rings() const { return mRings; }
-    const Grain& grain() const { return mGrain; }
-    const Vessels& vessels() const { return mVessels; }
+    WoodField(WoodField&&) noexcept;
+    WoodField& operator=(WoodField&&) noexcept;
+
+    const LogConfig& config() const;
+    const Rings& rings() const;
+    const Grain& grain() const;
+    const Vessels& vessels() const;
     /// The config's knots, or null when it has none.
-    const Knots* knots() const { return mKnots.get(); }
+    const Knots* knots() const;
 
     /// The log's bounding box, mm.
-    BoxMm logBounds() const { return logBounds(mRings, mConfig); }
+    BoxMm logBounds() const { return logBounds(rings(), config()); }
     static BoxMm logBounds(const Rings& rings, const LogConfig& config);
     /// The bark's radius at direction θ and height y (rings and taper, capped by radius_mm).
     double barkRadius(double thetaRad, double yMm) const;
     /// The largest bark radius anywhere (a bound).
-    double maxRadius() const { return mMaxRadius; }
+    double maxRadius() const;
 
     /// Everything at one point. `footprint` sets the anti-aliasing of vessel and ray occupancy.
     WoodSample sample(const Vec3d& pLog, const Footprint& footprint = {}) const;
@@ -140,79 +140,9 @@ public:
     static std::pair<double, double> ageRange(const Rings& rings, const LogConfig& config, const BoxMm& domain);
 
 private:
-    struct Column;
-    struct Subsamples;
-    struct FootprintAxes;
-    struct PointState;
-    struct Scratch;
-    struct RayList;
-    struct AxialMemo;
-    void columnAt(double x, double z, Column& c) const;
-    /// Column slot `slot` of the scratch made to hold (x, z)'s column: kept if it already does
-    /// (the memo, compared bit for bit), else filled. Slots below `slot` must be valid.
-    void keptColumn(Scratch& sc, int slot, double x, double z) const;
-    /// Stage one: inside?, t, θ0 and (if asked) their gradients.
-    void locate(Column& c, double y, const Grain::Axial& axial, bool wantGradients, PointState& p) const;
-    void locateStem(Column& c, double y, const Grain::Axial& axial, bool wantGradients, PointState& p) const;
-    /// Stage three inside a knot: the branch's wood.
-    void knotAttributes(const PointState& p, WoodSample& s) const;
-    /// Where some points (a block, or a column of it) lie in (t, θ0 − thetaRef, y), each widened
-    /// by its footprint's reach; and the smallest R̄ among them.
-    struct Window {
-        bool any = false;
-        double tLo = 1e300, tHi = -1e300, dLo = 1e300, dHi = -1e300, yLo = 1e300, yHi = -1e300, rMin = 1e300;
-        /// The union with another window relative to the same angle.
-        void add(const Window& o) {
-            any = any || o.any;
-            tLo = std::min(tLo, o.tLo);
-            tHi = std::max(tHi, o.tHi);
-            dLo = std::min(dLo, o.dLo);
-            dHi = std::max(dHi, o.dHi);
-            yLo = std::min(yLo, o.yLo);
-            yHi = std::max(yHi, o.yHi);
-            rMin = std::min(rMin, o.rMin);
-        }
-    };
-    /// Stage two: the rays some point of a window (a block) can reach; thetaMid, the angle it is
-    /// relative to, becomes the list's reference.
-    void gatherRays(const Window& window, double thetaMid, RayList& out) const;
-    static void window(const PointState* points, int count, double thetaRef, Window& out);
-    /// θ0 of the first of `points` inside the log (false: none is).
-    static bool firstTheta0(const PointState* points, int count, double& theta0);
-    /// The rays of a block's list that some point of a window (a column of it) can reach.
-    void selectRays(const Window& window, const RayList& block, RayList& out) const;
-    /// A located point's footprint in (t, θ0, y): its half-axes and how far it reaches (none for a
-    /// point sample, or when the pattern has no subsamples).
-    static void projectFootprint(const FootprintAxes& axes, PointState& p);
-    /// The vessels that can reach some point of a column window (relative to thetaRef).
-    void vesselsNear(const Window& window, double thetaRef, std::vector<uint32_t>& out) const;
-    /// Stage three: every attribute of one located point; `vessels`, if given, lists every
-    /// vessel that can reach it.
-    void attributes(const PointState& p, const Subsamples& sub, const RayList& rays,
-                    const std::vector<uint32_t>* vessels, FiberCells::Cache& cells, WoodSample& s) const;
-    /// Stages two and three for the located points sc.points[0, count) of a block, whose runs of
-    /// equal column index are its columns: each point's attributes stored at sc.outIndex[i] of
-    /// `out`, or (`keep` given, a block of one point) kept there. One function for every query,
-    /// so that the compiler inlines the stages into it as it did when there was one query.
-    void finishBlock(Scratch& sc, int count, const FieldOutputs* out, WoodSample* keep) const;
-    static void store(const WoodSample& s, int64_t index, const FieldOutputs& out);
-    /// This thread's scratch, its column memo cleared if it last served another field.
-    Scratch& scratch() const;
-    /// The subsample pattern of the config's bake.samples (kept while that does not change).
-    void makeSubsamples(Subsamples& out) const;
-
-    LogConfig mConfig;
-    Rings mRings;
-    Grain mGrain;
-    FiberCells mCells;
-    RingProfile mProfile;
-    Vessels mVessels;
-    Rays mRays;
-    std::unique_ptr<Knots> mKnots;
-    double mMaxRadius;
-    /// Unique per field object, so that per-thread scratch never mixes two fields' columns.
-    uint64_t mId;
-    static uint64_t nextId();
+    /// The model's parts, the stages of a query and their per-thread scratch (wood_field.cpp).
+    class Impl;
+    std::unique_ptr<Impl> mImpl;
 };
 
 }  // namespace xylo
