@@ -1,8 +1,11 @@
 // Config loading: defaults, validation messages, overrides, patches and the resolved round trip.
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <map>
 #include <set>
 #include <sstream>
@@ -12,6 +15,7 @@
 
 #include "test_util.h"
 #include "xylo/config/attributes.h"
+#include "xylo/config/schema.h"
 #include "xylo/core/error.h"
 #include "xylo/core/vec.h"
 
@@ -192,6 +196,146 @@ TEST(Config, ResolvedTomlRoundTrips) {
     EXPECT_EQ(text.find("0.029999"), std::string::npos) << "numbers are written in their shortest form";
 }
 
+std::string joined(const std::vector<std::string>& keys) {
+    std::string out;
+    for (const std::string& k : keys) out += (out.empty() ? "" : ", ") + k;
+    return out.empty() ? "(nothing)" : out;
+}
+
+/// Every config xylo ships (configs/, the paper's presets) and every species preset on the
+/// default log, resolved.
+std::vector<std::pair<std::string, LoadedConfig>> shippedConfigs() {
+    std::vector<std::pair<std::string, LoadedConfig>> out;
+    for (const auto& dir : {std::string(XYLO_CONFIGS_DIR), std::string(XYLO_CONFIGS_DIR) + "/kawai2000"})
+        for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+            if (entry.path().extension() != ".toml") continue;
+            ConfigSources src;
+            src.path = entry.path().string();
+            out.emplace_back(entry.path().filename().string(), loadConfig(src));
+        }
+    for (const SpeciesInfo& s : speciesList()) {
+        ConfigSources src;
+        src.species = s.name;
+        out.emplace_back("--species " + s.name, loadConfig(src));
+    }
+    return out;
+}
+
+TEST(ConfigSchema, EveryShippedConfigReadsBackEqualFromItsResolvedText) {
+    // The resolved TOML (every output's xylo:config) grows the same log: every key of the schema
+    // agrees (operator==), not only the text. A key the reader knows and the writer left out, or
+    // wrote with another value, shows here by name.
+    const auto configs = shippedConfigs();
+    ASSERT_GE(configs.size(), 30u);
+    for (const auto& [name, loaded] : configs) {
+        LogConfig back = parseConfig(toToml(loaded.config), "resolved.toml").config;
+        EXPECT_TRUE(back == loaded.config) << name << " differs in " << joined(configDifferences(loaded.config, back));
+        back.species = loaded.config.species;  // written as a comment line, not a key
+        EXPECT_EQ(toToml(back), toToml(loaded.config)) << name;
+    }
+}
+
+TEST(ConfigSchema, EqualityComparesEveryKey) {
+    // Changing any one key of the reference config makes the configs differ on that key alone;
+    // the species a config was grown from is provenance, not a key.
+    ConfigSources src;
+    src.path = std::string(XYLO_CONFIGS_DIR) + "/reference.toml";
+    const LogConfig base = loadConfig(src).config;
+    ASSERT_FALSE(base.bake.grids.empty()) << "the reference lists its grids (else vessels.kind would change them)";
+    int changed = 0;
+    for (const ConfigField& f : configFields()) {
+        LogConfig c = base;
+        const FieldMember& m = f.member;
+        const std::string key = f.key;
+        if (m.number) m.number(c) += 1;
+        else if (m.optionalNumber) m.optionalNumber(c) = m.optionalNumber(c).value_or(0) + 1;
+        else if (m.integer) m.integer(c) += 1;
+        else if (m.boolean) m.boolean(c) = !m.boolean(c);
+        else if (m.rgb) m.rgb(c)[1] += 1;
+        else if (m.list) m.list(c).push_back(1);
+        else if (m.text) m.text(c) += "x";
+        else if (key == "seed") c.seed += 1;
+        else if (key == "vessels.kind") c.vessels.kind = base.vessels.kind == VesselKind::Ring ? VesselKind::Diffuse : VesselKind::Ring;
+        else if (key == "knots.placement") c.knots.placement = base.knots.placement == KnotPlacement::Whorls ? KnotPlacement::Scattered : KnotPlacement::Whorls;
+        else if (key == "knots.branch") c.knots.branches.push_back(KnotBranchParams{});
+        else if (key == "bake.region_mm") c.bake.regionMm = std::array<double, 6>{0, 0, 0, 1, 2, 3};
+        else if (key == "bake.grids") c.bake.grids.pop_back();
+        else if (key == "species") {
+            c.species = "another";
+            EXPECT_TRUE(c == base) << "the species is not compared";
+            continue;
+        } else {
+            EXPECT_EQ(key.rfind("rings.series", 0), 0u) << key << ": a row with nothing to compare";
+            continue;  // the series keys are read into the widths, which are compared
+        }
+        EXPECT_FALSE(c == base) << key;
+        EXPECT_EQ(joined(configDifferences(base, c)), key);
+        ++changed;
+    }
+    EXPECT_EQ(changed, static_cast<int>(configFields().size()) - 6) << "all but species and the five series keys";
+}
+
+TEST(ConfigSchema, TheReferenceShowsEveryKey) {
+    // configs/reference.toml sets every key, or shows it in a comment where setting it would
+    // change the log it documents (measured rings, whorls): `key =` or `# key =` under its table.
+    std::ifstream in(std::string(XYLO_CONFIGS_DIR) + "/reference.toml");
+    std::map<std::string, std::set<std::string>> shown;  // section -> keys
+    std::string section;
+    for (std::string line; std::getline(in, line);) {
+        if (line.rfind("[[", 0) == 0) section = line.substr(2, line.find("]]") - 2);
+        else if (line.rfind("[", 0) == 0) section = line.substr(1, line.find(']') - 1);
+        size_t start = line.rfind("# ", 0) == 0 ? 2 : 0;
+        const size_t eq = line.find(" =", start);
+        if (eq != std::string::npos && eq > start && line.find_first_of(" #", start) == eq)
+            shown[section].insert(line.substr(start, eq - start));
+    }
+    for (const ConfigField& f : configFields()) {
+        if (std::string(f.key) == "species") continue;  // merged before the schema sees the file
+        const std::string sec(f.section()), name(f.name());
+        const bool isTable = std::string(f.key) == "knots.branch";
+        EXPECT_TRUE(isTable ? shown.count("knots.branch") > 0 : shown[sec].count(name) > 0)
+            << f.key << " is not shown in configs/reference.toml";
+    }
+}
+
+/// The generated tables of docs/config.md: after each marker line, the table down to its end.
+TEST(ConfigDocs, KeyTablesAreTheSchemas) {
+    const std::string path = std::string(XYLO_CONFIGS_DIR) + "/../docs/config.md";
+    std::ifstream in(path);
+    ASSERT_TRUE(in) << path;
+    std::vector<std::string> lines;
+    for (std::string line; std::getline(in, line);) lines.push_back(line);
+    const std::string marker = "generated from lib/xylo/config/schema.cpp";
+    std::set<std::string> seen;
+    std::vector<std::string> out;
+    bool stale = false;
+    for (size_t i = 0; i < lines.size(); ++i) {
+        out.push_back(lines[i]);
+        if (lines[i].rfind("<!--", 0) != 0 || lines[i].find(marker) == std::string::npos) continue;
+        const size_t open = lines[i].find("keys of ["), close = lines[i].find("]:");
+        const std::string section = open == std::string::npos ? "" : lines[i].substr(open + 9, close - open - 9);
+        seen.insert(section);
+        std::string table;
+        while (i + 1 < lines.size() && lines[i + 1].rfind("|", 0) == 0) table += lines[++i] + "\n";
+        const std::string expected = configKeyTable(section);
+        if (table != expected) {
+            stale = true;
+            ADD_FAILURE() << "docs/config.md's table of [" << section << "] is not the schema's; expected:\n" << expected;
+        }
+        std::istringstream rows(expected);
+        for (std::string row; std::getline(rows, row);) out.push_back(row);
+    }
+    for (const std::string& section : configSections())
+        EXPECT_TRUE(seen.count(section)) << "docs/config.md has no generated table of [" << section << "]";
+    if (stale && std::getenv("XYLO_UPDATE_DOCS")) {
+        std::ofstream o(path);
+        for (const std::string& l : out) o << l << "\n";
+        std::cout << "wrote " << path << "\n";
+    } else if (stale) {
+        ADD_FAILURE() << "XYLO_UPDATE_DOCS=1 build/tests/xylo_model_tests --gtest_filter='ConfigDocs.*' writes them";
+    }
+}
+
 /// Every leaf of a TOML table by its dotted path ("rings.width_mm", "knots.branch[1].y_mm"), as text.
 void leavesOf(const toml::node& node, const std::string& path, std::map<std::string, std::string>& out) {
     if (const toml::table* t = node.as_table()) {
@@ -234,7 +378,7 @@ TEST(Config, EveryKeyOfTheReferenceIsWrittenBackWithItsValue) {
         const auto it = resolved.find(key);
         // [elastic] is written only when it is not the default (so that outputs made before it
         // existed stay the same); the reference's values are the defaults.
-        if (it == resolved.end() && key.rfind("elastic.", 0) == 0 && loaded.config.elastic == ElasticParams{}) continue;
+        if (it == resolved.end() && key.rfind("elastic.", 0) == 0 && toToml(loaded.config).find("[elastic]") == std::string::npos) continue;
         if (it == resolved.end()) {
             ADD_FAILURE() << key << " (= " << value << " in reference.toml) is not in the resolved TOML";
             continue;

@@ -87,7 +87,7 @@ scale_with_density = true
     const std::string text = toToml(c);
     EXPECT_THAT(text, HasSubstr("[elastic]\ne_l_mpa = 12205.0\n"));
     const LogConfig back = test::config(text);
-    EXPECT_TRUE(back.elastic == c.elastic);
+    EXPECT_TRUE(back == c);  // every key, [elastic] among them
     EXPECT_EQ(toToml(back), text);
 }
 

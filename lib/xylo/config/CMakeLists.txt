@@ -23,6 +23,7 @@ add_library(xylo_config STATIC
   config.cpp
   load.cpp
   ring_series.cpp
+  schema.cpp
   toml_reader.cpp
   ${XYLO_GENERATED}/default_config.inc
   ${XYLO_GENERATED}/species.inc)

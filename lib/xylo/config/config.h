@@ -183,13 +183,6 @@ struct ElasticParams {
     /// centroid) over the config's mean density ρ̄ = (1 − f)·ρ_earlywood + f·ρ_latewood, f the
     /// latewood fraction (modulus proportional to density). Poisson ratios are kept.
     bool scaleWithDensity = false;
-
-    bool operator==(const ElasticParams& o) const {
-        return eLMpa == o.eLMpa && eRMpa == o.eRMpa && eTMpa == o.eTMpa && gLRMpa == o.gLRMpa &&
-               gLTMpa == o.gLTMpa && gRTMpa == o.gRTMpa && nuLR == o.nuLR && nuLT == o.nuLT && nuRT == o.nuRT &&
-               scaleWithDensity == o.scaleWithDensity;
-    }
-    bool operator!=(const ElasticParams& o) const { return !(*this == o); }
 };
 
 struct Attribute;  // a row of the table of the field's attributes (attributes.h)
@@ -222,6 +215,11 @@ struct LogConfig {
     bool vesselsOn() const { return vessels.kind != VesselKind::None; }
     bool knotsOn() const { return knots.on(); }
 };
+
+/// Whether two configs grow the same log: every key of the schema (config/schema.h) agrees. The
+/// species a config was grown from is where its keys came from, not a key: it is not compared.
+bool operator==(const LogConfig& a, const LogConfig& b);
+inline bool operator!=(const LogConfig& a, const LogConfig& b) { return !(a == b); }
 
 const char* vesselKindName(VesselKind kind);
 const char* knotPlacementName(KnotPlacement placement);
