@@ -32,7 +32,6 @@ import json
 import os
 import re
 import shutil
-import socket
 import statistics
 import subprocess
 import sys
@@ -40,9 +39,9 @@ import tempfile
 import time
 from pathlib import Path
 
-CLUSTER = Path(__file__).resolve().parents[1] / "scripts" / "slurm_cluster.sh"
-FINAL = {"COMPLETED", "FAILED", "CANCELLED", "TIMEOUT", "OUT_OF_MEMORY", "NODE_FAIL", "PREEMPTED", "BOOT_FAIL",
-         "DEADLINE", "REVOKED", "SPECIAL_EXIT"}
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
+from slurm_cluster import FINAL, Cluster  # noqa: E402 (scripts/ is not a package)
+
 # What the jobs run as $XYLO: the real xylo, its start and end (s since the epoch) logged to stderr.
 TIMER = """\
 #!/bin/bash
@@ -70,61 +69,6 @@ def run(cmd, env=None, cwd=None):
     if r.returncode != 0:
         raise SystemExit(f"bench: {' '.join(map(str, cmd))} failed ({r.returncode}):\n{r.stdout}{r.stderr}")
     return wall, r.stdout
-
-
-def free_ports(n):
-    socks = []
-    try:
-        for _ in range(n):
-            s = socket.socket()
-            s.bind(("", 0))
-            socks.append(s)
-        return [s.getsockname()[1] for s in socks]
-    finally:
-        for s in socks:
-            s.close()
-
-
-class Cluster:
-    """The private cluster: started in DIR on free ports, stopped (its jobs cancelled) on exit."""
-
-    def __init__(self, folder):
-        self.folder = folder
-        self.env = dict(os.environ)
-        ctld, slurmd = free_ports(2)
-        self.env.update(SLURM_CLUSTER_CTLD_PORT=str(ctld), SLURM_CLUSTER_SLURMD_PORT=str(slurmd))
-        self.jobs = []
-
-    def __enter__(self):
-        r = subprocess.run([str(CLUSTER), "start", str(self.folder)], env=self.env, stdin=subprocess.DEVNULL,
-                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, timeout=120)
-        if r.returncode != 0:
-            raise SystemExit("bench: the Slurm cluster did not start:\n" + r.stderr)
-        self.env["SLURM_CONF"] = re.fullmatch(r"export SLURM_CONF=(\S+)\s*", r.stdout).group(1)
-        return self
-
-    def __exit__(self, *exc):
-        try:
-            if self.jobs:
-                subprocess.run(["scancel", *self.jobs], env=self.env, stdout=subprocess.DEVNULL,
-                               stderr=subprocess.DEVNULL, timeout=30)
-                end = time.monotonic() + 20
-                while time.monotonic() < end and any(s not in FINAL for s in self.states(self.jobs).values()):
-                    time.sleep(0.5)
-        except subprocess.TimeoutExpired:
-            pass
-        finally:
-            r = subprocess.run([str(CLUSTER), "stop", str(self.folder)], env=self.env, stdin=subprocess.DEVNULL,
-                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, timeout=120)
-            if r.returncode != 0:
-                log(f"bench: slurm_cluster.sh stop: exit {r.returncode}: {r.stderr}")
-        return False
-
-    def states(self, ids):
-        r = subprocess.run(["squeue", "-h", "-t", "all", "-j", ",".join(ids), "-o", "%i %T"], env=self.env,
-                           stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                           timeout=30)
-        return dict(line.split() for line in r.stdout.splitlines() if line.strip())
 
 
 def logs_text(slurm):
@@ -254,6 +198,8 @@ def main():
                         r = direct_run(work, xylo, config, voxel, n)
                         direct[n].append(r)
                         log(f"repeat {i + 1}: direct, {n} thread(s): wall {r['wall_seconds']:.2f} s")
+    except RuntimeError as e:  # the cluster did not start
+        raise SystemExit(f"bench: {e}")
     finally:
         if not a.dir:
             shutil.rmtree(work, ignore_errors=True)

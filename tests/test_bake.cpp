@@ -10,6 +10,7 @@
 #include <nanovdb/util/IO.h>
 
 #include "test_util.h"
+#include "vdb_test_util.h"
 #include "xylo/config/load.h"
 #include "xylo/bake/bake.h"
 #include "xylo/bake/estimate.h"
@@ -22,56 +23,12 @@
 namespace xylo {
 namespace {
 
-// Every effect on, small: a 40 mm section of a 12-year log at 0.5 mm.
-const char* kSmall = R"(xylo = 1
-seed = 9
-[log]
-length_mm = 40
-[rings]
-years = 12
-width_mm = 2.5
-width_jitter = 0.3
-juvenile = 0.5
-juvenile_years = 4
-fluctuation = 0.15
-fluctuation_years = 3
-eccentricity = 0.1
-taper_mm_per_m = 20
-[grain]
-spiral = 0.05
-spiral_per_year = 0.002
-[grain.wavy]
-amplitude = 0.15
-wavelength_mm = 20
-[grain.interlocked]
-amplitude = 0.05
-period_years = 5
-[grain.noise]
-max = 0.02
-scale_mm = 10
-[fiber]
-shift = 0.2
-cell_mm = 0.3
-length_mm = 2
-[vessels]
-kind = "ring"
-per_mm = 2
-radius_mm = 0.1
-radius_sd_mm = 0.02
-band = 0.2
-jitter = 0.2
-[rays]
-density_per_mm2 = 0.3
-width_mm = 0.25
-height_mm = 3
-length_years = 5
-[bake]
-voxel_mm = 0.5
-)";
-
-struct Init {
-    Init() { initVdb(); }
-} gInit;
+// Every effect on, small: a 40 mm section of a 12-year log at 0.5 mm, with rays.
+LogConfig smallLog() {
+    return test::everyEffect({"seed=9", "log.length_mm=40", "rings.years=12", "fiber.length_mm=2",
+                              "rays.density_per_mm2=0.3", "rays.width_mm=0.25", "rays.height_mm=3", "rays.length_years=5",
+                              "bake.voxel_mm=0.5"});
+}
 
 template <typename GridT>
 typename GridT::ConstPtr gridOf(const BakeResult& r, const std::string& name) {
@@ -109,7 +66,7 @@ void expectSameGrids(const BakeResult& a, const BakeResult& b) {
 }
 
 TEST(Bake, ThreadCountDoesNotChangeAVoxel) {
-    const LogConfig c = test::config(kSmall);
+    const LogConfig c = smallLog();
     BakeOptions o = bakeOptionsFrom(c);
     o.threads = 1;
     const BakeResult one = bake(c, o);
@@ -123,7 +80,7 @@ TEST(Bake, ThreadCountDoesNotChangeAVoxel) {
 }
 
 TEST(Bake, ASubRegionEqualsThatRegionOfALargerBake) {
-    const LogConfig c = test::config(kSmall);
+    const LogConfig c = smallLog();
     BakeOptions big = bakeOptionsFrom(c);
     big.regionMm = BoxMm{{-20, 3, -25}, {25, 37, 4}};
     const BakeResult large = bake(c, big);
@@ -175,7 +132,7 @@ uint64_t expectBackgroundWhereInactive(const GridT& g) {
 TEST(Bake, InactiveVoxelsHoldTheBackground) {
     // The log's edge and a region that cuts leaves on every side: voxels outside either are
     // inactive and 0 (never a computed value under an off bit).
-    const LogConfig c = test::config(kSmall);
+    const LogConfig c = smallLog();
     for (const std::optional<BoxMm>& region : {std::optional<BoxMm>{}, std::optional<BoxMm>{BoxMm{{-7.3, 11.0, -13.7}, {9.25, 23.5, 1.0}}}}) {
         BakeOptions o = bakeOptionsFrom(c);
         o.regionMm = region;
@@ -190,7 +147,7 @@ TEST(Bake, InactiveVoxelsHoldTheBackground) {
 }
 
 TEST(Bake, RegionIncludesVoxelsWhoseCentresLieOnItsBounds) {
-    const LogConfig c = test::config(kSmall);
+    const LogConfig c = smallLog();
     BakeOptions o = bakeOptionsFrom(c);
     o.grids = {&attribute("age")};
     o.regionMm = BoxMm{{1.0, 2.0, 3.0}, {2.0, 3.0, 4.0}};  // centres at multiples of 0.5 mm
@@ -205,7 +162,7 @@ TEST(Bake, RegionIncludesVoxelsWhoseCentresLieOnItsBounds) {
 }
 
 TEST(Bake, EstimateCountsTheVoxelsTheBakeMakes) {
-    const LogConfig c = test::config(kSmall);
+    const LogConfig c = smallLog();
     const BakeOptions o = bakeOptionsFrom(c);
     const BakeEstimate e = estimateBake(c, o);
     const BakeResult r = bake(c, o);
@@ -217,7 +174,7 @@ TEST(Bake, EstimateCountsTheVoxelsTheBakeMakes) {
 }
 
 TEST(Bake, GridsCarryTheirTypesClassesAndMetadata) {
-    const LogConfig c = test::config(kSmall);
+    const LogConfig c = smallLog();
     BakeOptions o = bakeOptionsFrom(c);
     o.units = WorldUnits::Millimetres;
     o.half = true;
@@ -360,7 +317,7 @@ region_mm = [15, 1, -6, 27, 1, 6]
 }
 
 TEST(Bake, WriteIsAtomic) {
-    const LogConfig c = test::config(kSmall);
+    const LogConfig c = smallLog();
     BakeOptions o = bakeOptionsFrom(c);
     o.grids = {&attribute("age")};
     o.regionMm = BoxMm{{0, 0, 0}, {5, 5, 5}};
@@ -414,7 +371,7 @@ uint64_t expectSameValues(const OpenGridT& open, const nanovdb::GridHandle<>& ha
 }
 
 TEST(Bake, UpZStandsTheLogUprightWithItsFibre) {
-    const LogConfig c = test::config(kSmall);
+    const LogConfig c = smallLog();
     BakeOptions o = bakeOptionsFrom(c);
     o.grids = {&attribute("density"), &attribute("color"), &attribute("fiber")};
     const BakeResult y = bake(c, o);
@@ -443,7 +400,7 @@ TEST(Bake, UpZStandsTheLogUprightWithItsFibre) {
 }
 
 TEST(NanoVdb, TheGridsReadBackByNanoVdbWithEveryValue) {
-    const LogConfig c = test::config(kSmall);
+    const LogConfig c = smallLog();
     const BakeOptions o = bakeOptionsFrom(c);
     const BakeResult r = bake(c, o);
     const test::TempPath path("bake.nvdb");

@@ -9,6 +9,7 @@
 
 #include "cut_test_util.h"
 #include "test_util.h"
+#include "vdb_test_util.h"
 #include "xylo/vdb/vdb_io.h"
 #include "xylo/core/error.h"
 #include "xylo/cut/part_bake.h"
@@ -49,7 +50,6 @@ struct Baked {
 
 Baked cutOne(const LogConfig& config, const MeshPart& part, const PlacementRequest& request, double voxelMm,
              std::vector<const Attribute*> grids) {
-    initVdb();
     const WoodField field(config);
     Baked b;
     b.placed = placeParts(field, {part}, {request}, PackOptions{}).at(0);
@@ -264,7 +264,6 @@ TEST(Cut, FlatSawnRingsRunAlongTheWidestFaceAndQuarterSawnAcrossIt) {
 TEST(Cut, PackedPartsNeverOverlapVoxelByVoxel) {
     // Six legs and four rails in one log: no voxel centre of one part lies inside another.
     const LogConfig config = test::config(kLog);
-    initVdb();
     const WoodField field(config);
     std::vector<MeshPart> parts;
     for (int i = 0; i < 6; ++i)
@@ -374,7 +373,6 @@ TEST(Cut, AnExplicitPlacementThatLeavesTheLogIsRefusedWithTheDistance) {
 
 TEST(Cut, APartBakesTheSameOnOneThreadAndTwo) {
     const LogConfig config = test::config(std::string(kLog) + "[grain]\nspiral = 0.05\n[fiber]\nshift = 0.2\ncell_mm = 0.4\n");
-    initVdb();
     const WoodField field(config);
     const MeshPart tor = partOf("torus", shapes::torus({0, 0, 0}, 25, 9, 48, 24));
     PlacementRequest q;
@@ -399,7 +397,6 @@ TEST(Cut, APartBakesTheSameOnOneThreadAndTwo) {
 // surface's distances unchanged, the metadata saying so.
 TEST(Cut, UpZTurnsThePartsGridsAsBlenderTurnsItsGltf) {
     const LogConfig config = test::config(std::string(kLog) + "[grain]\nspiral = 0.05\n");
-    initVdb();
     const WoodField field(config);
     const MeshPart box = partOf("box", shapes::box({0, 0, 0}, {30, 20, 10}));
     PlacementRequest q;

@@ -8,47 +8,6 @@
 namespace xylo {
 namespace {
 
-// Every end-face effect, infinite fibres, point-sampled vessels (a footprint would average).
-const char* kEverything = R"(xylo = 1
-seed = 5
-[log]
-length_mm = 300
-[rings]
-years = 30
-width_mm = 2.5
-width_jitter = 0.3
-juvenile = 0.5
-juvenile_years = 5
-fluctuation = 0.2
-fluctuation_years = 4
-eccentricity = 0.1
-taper_mm_per_m = 10
-[grain]
-spiral = 0.06
-spiral_per_year = 0.002
-[grain.wavy]
-amplitude = 0.15
-wavelength_mm = 30
-[grain.interlocked]
-amplitude = 0.05
-period_years = 7
-[grain.noise]
-max = 0.02
-scale_mm = 20
-[fiber]
-shift = 0.3
-cell_mm = 0.3
-[vessels]
-kind = "semi-ring"
-per_mm = 2
-density_per_mm2 = 20
-radius_mm = 0.12
-radius_sd_mm = 0.03
-band = 0.15
-latewood_radius_mm = 0.04
-latewood_density_per_mm2 = 5
-)";
-
 /// Follows the fibre from p for `distance` mm (RK4, step h), returning the end point.
 Vec3d traceFibre(const WoodField& f, Vec3d p, double distance, double h) {
     for (double s = 0; s < distance; s += h) {
@@ -62,7 +21,7 @@ Vec3d traceFibre(const WoodField& f, Vec3d p, double distance, double h) {
 }
 
 TEST(Field, EndFaceAttributesAreConstantAlongTheFibre) {
-    const WoodField field(test::config(kEverything));
+    const WoodField field(test::everyEffect());
     test::PointSampler ps(31);
     int checked = 0, vesselHits = 0, moved = 0;
     for (int i = 0; i < 300; ++i) {
@@ -96,7 +55,7 @@ TEST(Field, EndFaceAttributesAreConstantAlongTheFibre) {
 TEST(Field, FiniteFibresAndRaysEndAlongTheTreeAxis) {
     // Beyond the paper: fibre cells end every length_mm (staggered), rays have a height. Both
     // are bounded along y, so over 10 cm of fibre some points must change.
-    const std::string text = std::string(kEverything) +
+    const std::string text = std::string(test::kEveryEffect) +
                              "[rays]\ndensity_per_mm2 = 2\nwidth_mm = 0.3\nheight_mm = 3\nlength_years = 10\n";
     LogConfig c = test::config(text);
     c.fiber.lengthMm = 2.0;
@@ -115,7 +74,7 @@ TEST(Field, FiniteFibresAndRaysEndAlongTheTreeAxis) {
 }
 
 TEST(Field, LatticeAgreesWithPointSamples) {
-    LogConfig c = test::config(std::string(kEverything) +
+    LogConfig c = test::config(std::string(test::kEveryEffect) +
                                "[rays]\ndensity_per_mm2 = 1\nwidth_mm = 0.3\nheight_mm = 3\nlength_years = 10\n");
     const double voxel = 0.4;
     const WoodField field(c, std::nullopt, voxel);
@@ -160,7 +119,7 @@ TEST(Field, LatticeAgreesWithPointSamples) {
 TEST(Field, ALatticeAroundThePithAgreesWithPointSamples) {
     // A block around the pith spans every θ0, so some of its points and rays lie on either side
     // of the angle half a turn from the block's reference: their difference is wrapped.
-    LogConfig c = test::config(std::string(kEverything) +
+    LogConfig c = test::config(std::string(test::kEveryEffect) +
                                "[rays]\ndensity_per_mm2 = 3\nwidth_mm = 0.3\nheight_mm = 3\nlength_years = 10\n");
     const double voxel = 0.25;
     const WoodField field(c, std::nullopt, voxel);
@@ -213,7 +172,7 @@ struct AllOutputs {
 TEST(Field, PointListAgreesWithPointSamples) {
     // Points scattered through the log (and a few outside it), each with its own footprint: none,
     // a voxel of the log frame, a voxel turned in the log, a pixel of a tilted plane.
-    LogConfig c = test::config(std::string(kEverything) +
+    LogConfig c = test::config(std::string(test::kEveryEffect) +
                                "[rays]\ndensity_per_mm2 = 1\nwidth_mm = 0.3\nheight_mm = 3\nlength_years = 10\n");
     const WoodField field(c, std::nullopt, 0.3);
     test::PointSampler ps(77);
@@ -255,7 +214,7 @@ TEST(Field, PointListAgreesWithPointSamples) {
 TEST(Field, PointListOfALatticeGivesTheLattice) {
     // A lattice's points as a list, in the lattice's order (columns along the tree axis
     // innermost) and in another: the same values as the lattice, whatever the order.
-    LogConfig c = test::config(std::string(kEverything) +
+    LogConfig c = test::config(std::string(test::kEveryEffect) +
                                "[rays]\ndensity_per_mm2 = 1\nwidth_mm = 0.3\nheight_mm = 3\nlength_years = 10\n");
     const double voxel = 0.4;
     const WoodField field(c, std::nullopt, voxel);
@@ -299,7 +258,7 @@ TEST(Field, TwoFieldsOnOneThreadKeepTheirOwnValues) {
     // The per-thread scratch remembers fibre cells, grain terms and columns by position; a field
     // must never see another's (two logs of one config but their seeds: the same cells and
     // heights, other shifts and grain noise).
-    LogConfig ca = test::config(kEverything), cb = ca;
+    LogConfig ca = test::everyEffect(), cb = ca;
     cb.seed = ca.seed + 1;
     const WoodField a(ca), b(cb);
     const Vec3d p{21.3, 140.2, -9.7};
@@ -332,7 +291,7 @@ TEST(Field, TwoFieldsOnOneThreadKeepTheirOwnValues) {
 }
 
 TEST(Field, OutsideTheLogIsOutside) {
-    const WoodField field(test::config(kEverything));
+    const WoodField field(test::everyEffect());
     EXPECT_FALSE(field.sample({0, -0.01, 0}).inside);
     EXPECT_FALSE(field.sample({0, 300.01, 0}).inside);
     EXPECT_TRUE(field.sample({0, 300, 0}).inside);

@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include "test_util.h"
+#include "vdb_test_util.h"
 #include "xylo/bake/bake.h"
 #include "xylo/vdb/vdb_hash.h"
 #include "xylo/vdb/vdb_io.h"
@@ -191,7 +192,6 @@ TEST(VerifyVdb, AReaderThatSpinsIsStoppedByItsTimeLimit) {
 }
 
 TEST(VerifyVdb, AnotherToolsFileIsUnverifiableAndReadsSafely) {
-    initVdb();
     auto g = openvdb::FloatGrid::create(0.0f);
     g->setName("density");
     g->tree().setValue(openvdb::Coord(1, 2, 3), 0.5f);

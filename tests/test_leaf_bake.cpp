@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "test_util.h"
+#include "vdb_test_util.h"
 #include "xylo/bake/bake.h"
 #include "xylo/bake/leaf_bake.h"
 #include "xylo/vdb/vdb_io.h"
@@ -16,52 +17,12 @@
 namespace xylo {
 namespace {
 
-// Every effect on, small: a 30 mm section of a 10-year log.
-const char* kLog = R"(xylo = 1
-seed = 4
-[log]
-length_mm = 30
-[rings]
-years = 10
-width_mm = 2.5
-width_jitter = 0.3
-fluctuation = 0.15
-fluctuation_years = 3
-eccentricity = 0.1
-taper_mm_per_m = 20
-[grain]
-spiral = 0.05
-[grain.wavy]
-amplitude = 0.15
-wavelength_mm = 20
-[grain.noise]
-max = 0.02
-scale_mm = 10
-[fiber]
-shift = 0.2
-cell_mm = 0.3
-length_mm = 2
-[vessels]
-kind = "semi-ring"
-per_mm = 2
-density_per_mm2 = 10
-radius_mm = 0.1
-radius_sd_mm = 0.02
-band = 0.2
-latewood_radius_mm = 0.05
-latewood_density_per_mm2 = 4
-[rays]
-density_per_mm2 = 0.3
-width_mm = 0.25
-height_mm = 3
-length_years = 5
-[bake]
-voxel_mm = 0.5
-)";
-
-struct Init {
-    Init() { initVdb(); }
-} gInit;
+// Every effect on, small: a 30 mm section of a 10-year log at 0.5 mm, with rays.
+LogConfig smallLog() {
+    return test::everyEffect({"seed=4", "log.length_mm=30", "rings.years=10", "fiber.length_mm=2",
+                              "rays.density_per_mm2=0.3", "rays.width_mm=0.25", "rays.height_mm=3", "rays.length_years=5",
+                              "bake.voxel_mm=0.5"});
+}
 
 /// The leaves of every voxel of an index box.
 std::vector<openvdb::Coord> leavesOf(const openvdb::CoordBBox& box) {
@@ -109,7 +70,7 @@ TEST(LeafBake, TheLogFramesPlanIsTheBake) {
     // A plan of every leaf over a region (the bake leaves out those beyond the bark), in the
     // log frame's axes, written as an identity rotation applied to the voxel's edges: the bake's
     // grids, voxel for voxel.
-    const LogConfig c = test::config(kLog);
+    const LogConfig c = smallLog();
     BakeOptions o = bakeOptionsFrom(c);
     o.regionMm = BoxMm{{-26, 2.2, -9.6}, {11.3, 27, 27}};
     const BakeResult baked = bake(c, o);
@@ -150,7 +111,7 @@ VoxelFrame turnedFrame(double voxelMm, const Vec3d& originMm) {
 }
 
 TEST(LeafBake, ATurnedPlanHoldsThePointSamplesAtItsVoxels) {
-    const LogConfig c = test::config(kLog);
+    const LogConfig c = smallLog();
     const double s = 0.4;
     const VoxelFrame frame = turnedFrame(s, Vec3d{8, 15, -3});  // its box holds the pith
     LeafPlan plan;
@@ -200,7 +161,7 @@ TEST(LeafBake, ATurnedPlanHoldsThePointSamplesAtItsVoxels) {
 TEST(LeafBake, AMaskKeepsOnlyItsVoxels) {
     // A ball of voxels and an active tile of 128³ voxels (a quarter of the log): only their
     // voxels inside the log are baked, with the values of an unmasked bake.
-    const LogConfig c = test::config(kLog);
+    const LogConfig c = smallLog();
     const double s = 0.5;
     auto mask = openvdb::MaskTree::Ptr(new openvdb::MaskTree(false));
     const openvdb::Coord centre(3, 30, -5);
@@ -249,7 +210,7 @@ TEST(LeafBake, AMaskKeepsOnlyItsVoxels) {
 TEST(LeafBake, AMaskedPlanHoldsTheUnmaskedValues) {
     // At 0.1 mm, where i·0.1 + j·0.1 and (i + j)·0.1 round differently, so that a leaf must be
     // computed from the same first voxel with the mask as without.
-    const LogConfig c = test::config(kLog);
+    const LogConfig c = smallLog();
     const double s = 0.1;
     auto mask = openvdb::MaskTree::Ptr(new openvdb::MaskTree(false));
     const openvdb::Coord centre(37, 150, -41);
@@ -289,7 +250,7 @@ TEST(LeafBake, AMaskedPlanHoldsTheUnmaskedValues) {
 }
 
 TEST(LeafBake, APlanOfBadLeavesIsRefused) {
-    const LogConfig c = test::config(kLog);
+    const LogConfig c = smallLog();
     const WoodField field(c, std::nullopt, 0.5);
     LeafPlan plan;
     plan.frame = VoxelFrame::aligned(0.5);

@@ -9,6 +9,7 @@
 #include <random>
 #include <string>
 #include <system_error>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -34,6 +35,58 @@ amplitude = 0.15
 wavelength_mm = 20
 phase = 0.4
 )";
+
+/// Every effect of the model on, in one config: the rings' width jitter, juvenile trend,
+/// fluctuation, eccentricity and taper; spiral grain and its change, wavy, interlocked and noise
+/// grain; the fibre cells' brightness shift (infinite fibres); semi-ring vessels (ring rows and
+/// diffuse pores, so every vessel stage). No rays and no knots: a test adds them. A 300-mm log of
+/// 30 rings, seed 5. The tests that must see every stage of the field start from it.
+inline constexpr const char* kEveryEffect = R"(xylo = 1
+seed = 5
+[log]
+length_mm = 300
+[rings]
+years = 30
+width_mm = 2.5
+width_jitter = 0.3
+juvenile = 0.5
+juvenile_years = 5
+fluctuation = 0.2
+fluctuation_years = 4
+eccentricity = 0.1
+taper_mm_per_m = 10
+[grain]
+spiral = 0.06
+spiral_per_year = 0.002
+[grain.wavy]
+amplitude = 0.15
+wavelength_mm = 30
+[grain.interlocked]
+amplitude = 0.05
+period_years = 7
+[grain.noise]
+max = 0.02
+scale_mm = 20
+[fiber]
+shift = 0.3
+cell_mm = 0.3
+[vessels]
+kind = "semi-ring"
+per_mm = 2
+density_per_mm2 = 20
+radius_mm = 0.12
+radius_sd_mm = 0.03
+band = 0.15
+latewood_radius_mm = 0.04
+latewood_density_per_mm2 = 5
+)";
+
+/// kEveryEffect with `sets` applied as --set applies them ("log.length_mm=40"), validated.
+inline LogConfig everyEffect(const std::vector<std::string>& sets = {}) {
+    std::vector<Override> overrides;
+    for (const std::string& s : sets) overrides.push_back(parseSetOption(s));
+    return parseConfig(kEveryEffect, "every-effect.toml", overrides).config;
+}
 
 /// A fresh folder in the system's temporary folder, unique to this process and test (or `name`),
 /// removed with everything in it when the test ends — kept, and where said, when the test failed

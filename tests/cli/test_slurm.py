@@ -22,9 +22,9 @@ import json
 import os
 import re
 import shutil
-import socket
 import stat
 import subprocess
+import sys
 import tempfile
 import time
 import unittest
@@ -32,12 +32,11 @@ from pathlib import Path
 
 from cli_util import run_xylo, xylo_binary
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "scripts"))
+from slurm_cluster import FINAL, Cluster, missing_slurm  # noqa: E402 (scripts/ is not a package)
+
 XYLO = None
-CLUSTER = Path(__file__).resolve().parents[2] / "scripts" / "slurm_cluster.sh"
 FAILING = 1  # the shard whose first attempt is killed
-# Slurm states after which a job does not run again (a requeued task goes back to PENDING).
-FINAL = {"COMPLETED", "FAILED", "CANCELLED", "TIMEOUT", "OUT_OF_MEMORY", "NODE_FAIL", "PREEMPTED", "BOOT_FAIL",
-         "DEADLINE", "REVOKED", "SPECIAL_EXIT"}
 SCALE = 3 if os.environ.get("XYLO_SANITIZED") else 1
 TEMPORARY = ".xylo-tmp-"
 
@@ -45,26 +44,6 @@ TEMPORARY = ".xylo-tmp-"
 def setUpModule():
     global XYLO
     XYLO = xylo_binary()
-
-
-def missing_slurm():
-    """The Slurm and MUNGE programs that are not installed (daemons are in sbin)."""
-    path = os.environ.get("PATH", "") + ":/usr/sbin:/sbin"
-    return [b for b in ("sbatch", "squeue", "scontrol", "slurmctld", "slurmd", "munged") if not shutil.which(b, path=path)]
-
-
-def free_ports(n):
-    """n TCP ports free right now (the cluster's own, so that it does not clash with another)."""
-    socks = []
-    try:
-        for _ in range(n):
-            s = socket.socket()
-            s.bind(("", 0))
-            socks.append(s)
-        return [s.getsockname()[1] for s in socks]
-    finally:
-        for s in socks:
-            s.close()
 
 
 WRAPPER = """\
@@ -105,50 +84,23 @@ class Slurm(unittest.TestCase):
         self.tmp = Path(tempfile.mkdtemp(prefix="xylo-slurm-")).resolve()
         self.addCleanup(shutil.rmtree, self.tmp, ignore_errors=True)
         self.tmp.chmod(0o755)  # munged runs as the munge user and keeps its log and pid file in here
-        self.cluster = self.tmp / "cluster"
-        self.env = dict(os.environ)
-        ctld, slurmd = free_ports(2)
-        self.env.update(SLURM_CLUSTER_CTLD_PORT=str(ctld), SLURM_CLUSTER_SLURMD_PORT=str(slurmd))
-        self.jobs = []
+        self.slurm_cluster = Cluster(self.tmp / "cluster")
+        self.cluster = self.slurm_cluster.folder
+        self.env = self.slurm_cluster.env  # SLURM_CONF joins it when the cluster starts
+        self.jobs = self.slurm_cluster.jobs
         # Cleanups run last first: the jobs are cancelled, then the daemons stopped, then the folder goes.
-        self.addCleanup(self.stop_cluster)
-        self.addCleanup(self.cancel_jobs)
-        r = subprocess.run([str(CLUSTER), "start", str(self.cluster)], env=self.env, stdin=subprocess.DEVNULL,
-                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, timeout=120)
-        self.assertEqual(r.returncode, 0, "the cluster did not start:\n" + r.stderr)
-        m = re.fullmatch(r"export SLURM_CONF=(\S+)\s*", r.stdout)
-        self.assertTrue(m, r.stdout)
-        self.env["SLURM_CONF"] = m.group(1)
-
-    def stop_cluster(self):
-        r = subprocess.run([str(CLUSTER), "stop", str(self.cluster)], env=self.env, stdin=subprocess.DEVNULL,
-                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, timeout=120)
-        if r.returncode != 0:
-            print(f"\nslurm_cluster.sh stop: exit {r.returncode}: {r.stderr}")
-
-    def cancel_jobs(self):
-        """Cancels what is left of the jobs submitted (a failed test's), and waits for them to end."""
-        if not self.jobs or "SLURM_CONF" not in self.env:
-            return
-        ids = ",".join(self.jobs)
+        self.addCleanup(self.slurm_cluster.stop)
+        self.addCleanup(self.slurm_cluster.cancel)
         try:
-            subprocess.run(["scancel", *self.jobs], env=self.env, stdout=subprocess.DEVNULL,
-                           stderr=subprocess.DEVNULL, timeout=30)
-            end = time.monotonic() + 20
-            while time.monotonic() < end and not all(s in FINAL for s in self.states(ids).values()):
-                time.sleep(0.5)
-        except subprocess.TimeoutExpired:
-            pass  # the controller does not answer: stopping the daemons is all that is left
+            self.slurm_cluster.start()
+        except RuntimeError as e:
+            self.fail(str(e))
 
     def run_xylo(self, *args, cwd):
         return run_xylo(*args, cwd=cwd, env=self.env, timeout=300 * SCALE, check=True).stdout
 
     def states(self, ids):
-        """{job or task id: state} of the jobs ids (comma-separated) that Slurm still knows."""
-        r = subprocess.run(["squeue", "-h", "-t", "all", "-j", ids, "-o", "%i %T"], env=self.env,
-                           stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                           timeout=30)
-        return dict(line.split() for line in r.stdout.splitlines() if line.strip())
+        return self.slurm_cluster.states(ids)
 
     def logs(self):
         """The Slurm jobs' logs and the controller's last lines, for a failure's message."""
