@@ -26,11 +26,16 @@ std::string_view ConfigField::name() const {
     return dot == std::string_view::npos ? k : k.substr(dot + 1);
 }
 
+namespace {
+
+/// A double as the resolved config writes it: its shortest exact text, always a TOML float.
 std::string tomlFloat(double v) {
     std::string t = formatNumber(v);
     if (t.find_first_of(".eEn") == std::string::npos) t += ".0";
     return t;
 }
+
+}  // namespace
 
 void TomlWriter::comment(const std::string& text) { mOut += "# " + text + "\n"; }
 void TomlWriter::section(const std::string& name) { mOut += (mOut.empty() ? "[" : "\n[") + name + "]\n"; }
@@ -88,41 +93,28 @@ struct Row : ConfigField {
     Row& usedBy(const char* text) { return usedByDoc = text, *this; }
 };
 
-Row number(const char* key, double& (*m)(LogConfig&), FieldBounds b) {
-    Row r(key, FieldType::Number, b);
-    r.member.number = m;
+/// A row of `type` whose member is `m`, held in the accessor slot of that type.
+template <typename T>
+Row row(const char* key, FieldType type, T& (*FieldMember::*slot)(LogConfig&), T& (*m)(LogConfig&), FieldBounds b) {
+    Row r(key, type, b);
+    r.member.*slot = m;
     return r;
+}
+Row number(const char* key, double& (*m)(LogConfig&), FieldBounds b) {
+    return row(key, FieldType::Number, &FieldMember::number, m, b);
 }
 Row optionalNumber(const char* key, std::optional<double>& (*m)(LogConfig&), FieldBounds b) {
-    Row r(key, FieldType::OptionalNumber, b);
-    r.member.optionalNumber = m;
-    return r;
+    return row(key, FieldType::OptionalNumber, &FieldMember::optionalNumber, m, b);
 }
 Row integer(const char* key, int& (*m)(LogConfig&), FieldBounds b) {
-    Row r(key, FieldType::Integer, b);
-    r.member.integer = m;
-    return r;
+    return row(key, FieldType::Integer, &FieldMember::integer, m, b);
 }
-Row boolean(const char* key, bool& (*m)(LogConfig&)) {
-    Row r(key, FieldType::Boolean, {});
-    r.member.boolean = m;
-    return r;
-}
-Row rgb(const char* key, Rgb& (*m)(LogConfig&), FieldBounds b) {
-    Row r(key, FieldType::Rgb, b);
-    r.member.rgb = m;
-    return r;
-}
+Row boolean(const char* key, bool& (*m)(LogConfig&)) { return row(key, FieldType::Boolean, &FieldMember::boolean, m, {}); }
+Row rgb(const char* key, Rgb& (*m)(LogConfig&), FieldBounds b) { return row(key, FieldType::Rgb, &FieldMember::rgb, m, b); }
 Row list(const char* key, std::vector<double>& (*m)(LogConfig&), FieldBounds b) {
-    Row r(key, FieldType::NumberList, b);
-    r.member.list = m;
-    return r;
+    return row(key, FieldType::NumberList, &FieldMember::list, m, b);
 }
-Row text(const char* key, std::string& (*m)(LogConfig&)) {
-    Row r(key, FieldType::Text, {});
-    r.member.text = m;
-    return r;
-}
+Row text(const char* key, std::string& (*m)(LogConfig&)) { return row(key, FieldType::Text, &FieldMember::text, m, {}); }
 Row other(const char* key) { return Row(key, FieldType::Other, {}); }
 
 /// A companion: required (a number > lo) once its effect is non-zero, written only then.
@@ -130,7 +122,6 @@ Row companionNumber(const char* key, double& (*m)(LogConfig&), const char* effec
     return number(key, m, {0, hi, true}).companion(effect).defaults("none");
 }
 
-bool never(const LogConfig&) { return false; }
 bool generatedRings(const LogConfig& c) { return c.rings.widthsMm.empty(); }
 bool measuredRings(const LogConfig& c) { return !c.rings.widthsMm.empty(); }
 bool vesselsOn(const LogConfig& c) { return c.vesselsOn(); }
@@ -199,7 +190,7 @@ Rows topRows() {
         other("seed").byHand().io(writeSeed, sameSeed).typed("integer").defaults("`1`").range("[0, 2⁶³ − 1]")
             .docs("—", "structural: every random draw is a hash of (seed, cell)"),
         // Where the keys came from, not a key of the log: written as a comment, not compared.
-        other("species").byHand().when(never).typed("string").defaults("none").range("a name `xylo species` lists")
+        other("species").byHand().typed("string").defaults("none").range("a name `xylo species` lists")
             .docs("—", "the preset (`configs/species/NAME.toml`) beneath this config: every key the config (or a "
                        "`--patch`, `--set`) sets wins; `--species NAME` overrides it"),
 
@@ -227,27 +218,27 @@ Rows ringRows() {
                        "companion `juvenile_years`"),
         companionNumber("rings.juvenile_years", MEMBER(rings.juvenileYears), "rings.juvenile").byHand()
             .when(generatedRings).docs("years", "companion of `juvenile` (required once it is ≠ 0): e-folding time"),
-        other("rings.series").byHand().when(never).typed("string").defaults("none")
+        other("rings.series").byHand().typed("string").defaults("none")
             .range("a `.rwl` (Tucson) or `.csv` file")
             .docs("path", "measured rings: every ring's width from a core of a tree-ring file, the pith at its first "
                           "year and the bark at its last (`years` is then their count; `width_mm`, `width_jitter`, "
                           "`juvenile` have no effect). Relative to the config's folder. See [Rings from a real "
                           "tree](../README.md#rings-from-a-real-tree)"),
-        other("rings.series_id").byHand().when(never).typed("string").defaults("the first core")
+        other("rings.series_id").byHand().typed("string").defaults("the first core")
             .range("a core ID of the file, or `\"mean\"`")
             .docs("—", "which core; `\"mean\"` is the site's chronology: the mean width of the cores measured each "
                        "year, over the longest run of years that at least `series_min_cores` cores cover (the "
                        "summary and `xylo info` say which years, how many cores a year and the radius)"),
-        other("rings.series_min_cores").byHand().when(never).typed("integer")
+        other("rings.series_min_cores").byHand().typed("integer")
             .defaults("half the most cores any year has, rounded up").range("≥ 1; with `series_id = \"mean\"`")
             .docs("cores", "the years the mean keeps: those at least this many cores cover (a core covers its first "
                            "to its last measured year). Where fewer do, the mean is of a few trees, or of one, at "
                            "ages no core measured together"),
-        other("rings.series_earlywood").byHand().when(never).typed("string").defaults("none").range("a `.rwl` file")
+        other("rings.series_earlywood").byHand().typed("string").defaults("none").range("a `.rwl` file")
             .docs("path", "earlywood widths, with `series_latewood` (the same core ID): each ring's latewood "
                           "fraction. Without the pair, cores ID`EW` and ID`LW` of `series` are used when the file "
                           "has them"),
-        other("rings.series_latewood").byHand().when(never).typed("string").defaults("none").range("a `.rwl` file")
+        other("rings.series_latewood").byHand().typed("string").defaults("none").range("a `.rwl` file")
             .docs("path", "latewood widths, with `series_earlywood`"),
         list("rings.widths_mm", MEMBER(rings.widthsMm), {0, 1000, true}).byHand().when(measuredRings)
             .defaults("none")
@@ -543,7 +534,8 @@ bool sectionIsDefault(const LogConfig& c, std::string_view section) {
     return true;
 }
 
-/// Whether the row is written for this config: it applies and, a companion, its effect is on.
+/// Whether the row is written for this config: it applies and, a companion, its effect is on; a
+/// row with nothing to write (the species, the series files) never is.
 bool written(const ConfigField& f, const LogConfig& c) {
     if (f.applies && !f.applies(c)) return false;
     if (f.companionOf && valueOf(configField(f.companionOf).member.number, c) == 0) return false;

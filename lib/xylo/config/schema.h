@@ -89,9 +89,6 @@ const ConfigField& configField(std::string_view key);
 /// The keys on which two configs differ, in table order (empty: a == b).
 std::vector<std::string> configDifferences(const LogConfig& a, const LogConfig& b);
 
-/// Writes a double to TOML as the resolved config does: its shortest exact text, always a float.
-std::string tomlFloat(double v);
-
 /// A small ordered TOML writer: sections in schema order, numbers in their shortest exact form.
 class TomlWriter {
 public:
