@@ -210,7 +210,7 @@ TEST(Bake, MetresCannotHoldVesselSizedVoxels) {
         bakeTransform(0.01, WorldUnits::Metres);
         FAIL() << "10 µm voxels in metres should be refused";
     } catch (const InputError& e) {
-        EXPECT_NE(std::string(e.what()).find("--units mm"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("BakeOptions::units mm"), std::string::npos) << e.what();
     }
     EXPECT_NO_THROW(bakeTransform(0.01, WorldUnits::Millimetres));
     EXPECT_NO_THROW(bakeTransform(0.015, WorldUnits::Metres));

@@ -156,7 +156,8 @@ TEST(Config, OverridesApplyInOrderAndNameThemselves) {
     EXPECT_DOUBLE_EQ(c.grain.wavy.amplitude, 0.2);
     EXPECT_EQ(c.vessels.kind, VesselKind::Ring);  // a bare word is a string
     const std::string e = errorOf("xylo = 1\n", {parseSetOption("rings.years=-3")});
-    EXPECT_NE(e.find("--set rings.years=-3: rings.years: expected an integer"), std::string::npos) << e;
+    EXPECT_NE(e.find("ConfigSources::overrides rings.years=-3: rings.years: expected an integer"), std::string::npos)
+        << e;
     EXPECT_THROW(parseSetOption("noequals"), InputError);
 }
 

@@ -327,7 +327,7 @@ TEST(Fit, BadProfilesNameTheLineAndColumn) {
     EXPECT_NE(csvError("y_mm, angle_deg\n0, 1\nnan, 2\n").find(":3: column y_mm: expected a finite number"),
               std::string::npos);
     EXPECT_NE(csvError("y_mm, angle_deg\n0, 1, 3\n").find(":2: expected 2 values"), std::string::npos);
-    EXPECT_NE(csvError("y_mm, angle_deg, r_mm\n0, 1, 3\n").find("--ring-width"), std::string::npos);
+    EXPECT_NE(csvError("y_mm, angle_deg, r_mm\n0, 1, 3\n").find("readProfileCsv ringWidthMm"), std::string::npos);
     EXPECT_NE(csvError("y_mm, angle_deg, weight\n0, 1, -3\n").find("weight: expected a number > 0"), std::string::npos);
 }
 

@@ -365,7 +365,8 @@ TEST(ImageProfile, BadInputIsAnInputError) {
         }
         return "no error";
     };
-    EXPECT_NE(message(png.path(), {}).find("--pixel-mm"), std::string::npos) << "a PNG needs its pixel size";
+    EXPECT_NE(message(png.path(), {}).find("FaceImageOptions::pixelMm"), std::string::npos)
+        << "a PNG needs its pixel size";
     FaceImageOptions radial;
     radial.pixelMm = 0.1;
     radial.face = "radial";
@@ -375,13 +376,13 @@ TEST(ImageProfile, BadInputIsAnInputError) {
     EXPECT_NE(message("/tmp/face.tif", o).find(".png or .exr"), std::string::npos);
     EXPECT_NE(message("/tmp/no_such_face.png", o), "no error");
     o.axis = "sideways";
-    EXPECT_NE(message(png.path(), o).find("--axis"), std::string::npos);
+    EXPECT_NE(message(png.path(), o).find("FaceImageOptions::axis"), std::string::npos);
     o.axis.reset();
     o.face = "bark";
-    EXPECT_NE(message(png.path(), o).find("--face"), std::string::npos);
+    EXPECT_NE(message(png.path(), o).find("FaceImageOptions::face"), std::string::npos);
     o.face.reset();
     o.pixelMm = -1;
-    EXPECT_NE(message(png.path(), o).find("--pixel-mm"), std::string::npos);
+    EXPECT_NE(message(png.path(), o).find("FaceImageOptions::pixelMm"), std::string::npos);
     o.pixelMm = 0.1;
     o.rowBandPx = 0;
     EXPECT_NE(message(png.path(), o), "no error");

@@ -300,9 +300,10 @@ TEST(Atlas, TooLargeIsRefusedWithAResolutionThatFits) {
     } catch (const InputError& e) {
         const std::string m = e.what();
         EXPECT_THAT(m, HasSubstr("surface texture: the atlas needs "));
-        EXPECT_THAT(m, HasSubstr(" texels at --texels-per-mm 4, over the cap of 128 texels; --texels-per-mm "));
+        EXPECT_THAT(m,
+                    HasSubstr(" texels at UvAtlas::texelsPerMm 4, over the cap of 128 texels; UvAtlas::texelsPerMm "));
         EXPECT_THAT(m, HasSubstr(" would fit (or raise the cap)"));
-        const double fit = std::stod(m.substr(m.rfind("--texels-per-mm ") + 16));
+        const double fit = std::stod(m.substr(m.rfind("UvAtlas::texelsPerMm ") + 21));
         EXPECT_GT(fit, 1.0);
         EXPECT_LT(fit, 4.0);
         const UvAtlas a = makeAtlas(mesh, fit, 128, kPadding);

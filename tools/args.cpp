@@ -117,8 +117,8 @@ std::string nanoVdbSummary(const std::string& path, const NanoVdbFile& f) {
 }
 
 std::string flagOf(const std::string& parameter) {
-    // Every name a library InputError::forParameter gives (tests/cli/test_architecture.py
-    // holds the library to this table).
+    // Every name the library gives with xylo::option or InputError::forParameter
+    // (tests/cli/test_architecture.py holds the library to this table).
     static const std::pair<const char*, const char*> kFlags[] = {
         {"SliceOptions::spp", "--spp"},
         {"TextureOptions::spp", "--spp"},
@@ -143,15 +143,27 @@ std::string flagOf(const std::string& parameter) {
         {"openSliceSource patches/sets/species", "--set/--patch/--species"},
         {"writeSlicePng", "--png"},
         {"writeFlowPicture", "--lic"},
+        {"MeshIntakeOptions::repair", "--repair"},
+        {"MeshIntakeOptions::mmPerUnit", "--scale"},
+        {"CutOptions::meshes", "--mesh"},
+        {"CutOptions::cutlist", "--cutlist"},
+        {"CutOptions::layout", "--layout"},
+        {"PartBakeOptions::voxelMm", "--voxel"},
+        {"BakeOptions::voxelMm", "--voxel"},
+        {"BakeOptions::regionMm", "--region"},
+        {"BakeOptions::grids", "--grids"},
+        {"BakeOptions::units", "--units"},
+        {"ConfigSources::overrides", "--set"},
+        {"FitOptions::model", "--model"},
+        {"FitOptions::outlierSigma", "--outlier-sigma"},
+        {"FaceImageOptions::axis", "--axis"},
+        {"FaceImageOptions::face", "--face"},
+        {"FaceImageOptions::pixelMm", "--pixel-mm"},
+        {"FaceImageOptions::channel", "--channel"},
     };
     for (const auto& [name, flag] : kFlags)
         if (parameter == name) return flag;
     return "";
-}
-
-std::string commandLineMessage(const InputError& e) {
-    const std::string flag = e.parameter().empty() ? "" : flagOf(e.parameter());
-    return flag.empty() ? e.what() : flag + ": " + e.problem();
 }
 
 }  // namespace xylo::cli

@@ -52,12 +52,10 @@ WorldUnits parseWorldUnits(const std::string& text);
 /// --up y|z; InputError otherwise.
 WorldUp parseWorldUp(const std::string& text);
 
-/// The flag that sets a parameter of the library's API (InputError::forParameter's name:
-/// "SliceOptions::spp" → "--spp"); empty for one no flag sets.
+/// The flag that sets a parameter of the library's API (the name a library message gives with
+/// xylo::option or InputError::forParameter: "SliceOptions::spp" → "--spp"); empty for one no
+/// flag sets. main() installs it as the library's spelling of options (setOptionSpelling).
 std::string flagOf(const std::string& parameter);
-/// A library InputError as the command line says it: one about a parameter under its flag
-/// ("--spp: expected …"), any other as it is.
-std::string commandLineMessage(const InputError& e);
 
 /// The summary line of a NanoVDB file written: "wrote PATH: N grids as NanoVDB, SIZE, ... s".
 std::string nanoVdbSummary(const std::string& path, const NanoVdbFile& file);

@@ -83,9 +83,9 @@ int runSlice(const SliceArgs& a) {
             o.channels.push_back(*c);
         }
     }
-    if (a.model == "phong") o.shading.model = ShadingModel::Phong;
-    else if (a.model == "marschner") o.shading.model = ShadingModel::Marschner;
-    else throw InputError("--model: expected phong or marschner, got " + a.model);
+    const std::optional<ShadingModel> model = shadingModelFromName(a.model);
+    if (!model) throw InputError("--model: expected phong or marschner, got " + a.model);
+    o.shading.model = *model;
     // --kd, --ks, --shininess mean the same for both models; their defaults are the model's.
     if (o.shading.model == ShadingModel::Phong) {
         o.shading.kd = a.kd.value_or(o.shading.kd);

@@ -10,8 +10,11 @@
 #include "commands.h"
 #include "help.h"
 #include "xylo/core/error.h"
+#include "xylo/core/option_name.h"
+#include "xylo/shard/shard.h"
 
 int main(int argc, char** argv) {
+    xylo::setOptionSpelling(xylo::cli::flagOf);  // the library's messages name its options by their flags
     CLI::App app{"xylo " XYLO_VERSION " — volumetric baking of procedural solid wood (Kawai 2000 and beyond)", "xylo"};
     app.set_version_flag("--version", "xylo " XYLO_VERSION);
     app.require_subcommand(0, 1);
@@ -44,8 +47,12 @@ int main(int argc, char** argv) {
             if (sub->parsed()) return run();
         std::cout << app.help();  // a bare `xylo`: the overview
         return 0;
+    } catch (const xylo::IncompleteShards& e) {
+        std::cerr << "xylo: error: " << e.what() << "\nbake them with: xylo bake --manifest " << e.manifest()
+                  << " --shard K (each K above)\n";
+        return 2;
     } catch (const xylo::InputError& e) {
-        std::cerr << "xylo: error: " << cli::commandLineMessage(e) << "\n";
+        std::cerr << "xylo: error: " << e.what() << "\n";
         return 2;
     } catch (const xylo::Interrupted&) {
         std::cerr << "\nxylo: interrupted; nothing was written\n";

@@ -128,22 +128,33 @@ class Architecture(unittest.TestCase):
         self.assertEqual(wrong, [])
 
     def test_the_library_names_its_parameters_and_the_command_line_maps_them(self):
-        # An error about a parameter starts with the library's name for it
-        # (InputError::forParameter), never with a flag; tools/args.cpp's flagOf has a flag for
-        # every name the library gives.
+        # A message about an option names the library's parameter ("MeshIntakeOptions::repair"),
+        # through xylo::option or InputError::forParameter, and the front end spells it (the
+        # command line's --repair); no string of the library's code names a flag itself, and
+        # tools/args.cpp's flagOf has a flag for every name the library gives. The config
+        # schema's documentation rows are exempt: they are docs/config.md, the manual of the
+        # command line's config, where `--set` and `--species` are what the page explains.
         table = (ROOT / "tools" / "args.cpp").read_text()
         mapped = set(re.findall(r'\{"([^"]+)", "--[^"]*"\}', table))
+        literal = re.compile(r'"(?:[^"\\\n]|\\.)*"')
+        exempt = {LIB / "config" / "schema.cpp"}
         named, flagged = set(), []
         for f in folders():
             for src in sources(f):
                 text = src.read_text()
-                named |= set(re.findall(r'forParameter\(\s*"([^"]+)"', text))
-                for m in re.finditer(r'InputError\(\s*(?:std::string\()?"--[a-z]', text):
-                    line = text.count("\n", 0, m.start()) + 1
-                    flagged.append(f"{src.relative_to(ROOT)}:{line}")
-        self.assertGreater(len(named), 10, "the scan found the library's forParameter names")
+                named |= set(re.findall(r'(?:forParameter|\boption)\(\s*"([^"]+)"', text))
+                if src in exempt:
+                    continue
+                for n, line in enumerate(text.splitlines(), 1):
+                    for m in literal.finditer(line):
+                        before = literal.sub('""', line[: m.start()])
+                        if "//" in before or m.group(0).startswith('"#SBATCH'):
+                            continue  # a comment; Slurm's own options
+                        if re.search(r"(?<![-\w])--[a-z]", m.group(0)):
+                            flagged.append(f"{src.relative_to(ROOT)}:{n}: {m.group(0)}")
+        self.assertGreater(len(named), 30, "the scan found the library's parameter names")
         self.assertEqual(sorted(named - mapped), [], "parameters without a flag in tools/args.cpp")
-        self.assertEqual(flagged, [], "library errors that start with a flag")
+        self.assertEqual(flagged, [], "library strings that name a flag (name the parameter: xylo::option)")
 
 
 if __name__ == "__main__":

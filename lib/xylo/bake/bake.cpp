@@ -3,6 +3,7 @@
 #include "xylo/bake/bake.h"
 
 #include "xylo/bake/leaf_bake.h"
+#include "xylo/core/option_name.h"
 #include "xylo/vdb/vdb_io.h"
 
 #include <algorithm>
@@ -82,7 +83,9 @@ openvdb::math::Transform::Ptr bakeTransform(double voxelMm, WorldUnits units, Wo
                              formatNumber(size) + " " + unitsName(units) +
                              ", below what OpenVDB's transform can represent (about 14.4 µm in metres)";
     if (size * size * size < 3e-15)
-        throw InputError(hint + (units == WorldUnits::Metres ? "; use --units mm for vessel-resolution voxels" : ""));
+        throw InputError(hint + (units == WorldUnits::Metres
+                                     ? "; use " + option("BakeOptions::units") + " mm for vessel-resolution voxels"
+                                     : ""));
     try {
         if (up == WorldUp::Y) return openvdb::math::Transform::createLinearTransform(size);
         // The index axes mapped as logToWorldAxes maps the log frame's: x → x, y → z, z → −y.

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "xylo/core/error.h"
+#include "xylo/core/option_name.h"
 #include "xylo/field/wood_field.h"
 #include "xylo/model/rings.h"
 
@@ -28,8 +29,10 @@ void requireMemory(const BakeEstimate& est, const BakeOptions& o, double availab
     if (available > 0 && est.totalBytes > available)
         throw InputError("bake needs about " + formatBytes(est.totalBytes) + " (" + std::to_string(est.activeVoxels) +
                          " voxels × " + std::to_string(o.grids.size()) + " grids) but " + formatBytes(available) +
-                         " is available; shrink it with a larger --voxel (doubling it divides memory by 8), a "
-                         "smaller --region, or fewer --grids");
+                         " is available; shrink it with a larger " + option("BakeOptions::voxelMm") +
+                         " (doubling it divides memory by 8), a "
+                         "smaller " +
+                         option("BakeOptions::regionMm") + ", or fewer " + option("BakeOptions::grids"));
 }
 
 namespace {

@@ -17,6 +17,7 @@
 #include "xylo/config/toml_reader.h"
 #include "xylo/core/atomic_file.h"
 #include "xylo/core/error.h"
+#include "xylo/core/option_name.h"
 
 namespace xylo {
 
@@ -83,12 +84,12 @@ void applyOverride(toml::table& root, const Override& o) {
     }
     toml::table parsed;
     try {
-        parsed = toml::parse("v = " + o.value, o.label);
+        parsed = toml::parse("v = " + o.value, settingSource(o.label));
     } catch (const toml::parse_error&) {
         if (!isBareWord(o.value))
             throw InputError(o.label + ": expected a TOML value (a number, true or false, a \"string\" or an [array]), got " +
                              o.value);
-        parsed = toml::parse("v = \"" + o.value + "\"", o.label);
+        parsed = toml::parse("v = \"" + o.value + "\"", settingSource(o.label));
     }
     if (parsed.size() != 1 || !parsed.get("v"))
         throw InputError(o.label + ": expected a single TOML value, got " + o.value);
@@ -486,9 +487,10 @@ LoadedConfig validate(const toml::table& root, const std::string& sourceName, co
 Override parseSetOption(const std::string& text) {
     const size_t eq = text.find('=');
     Override o;
-    o.label = "--set " + text;
+    o.label = option("ConfigSources::overrides") + " " + text;
     if (eq == std::string::npos || eq == 0)
-        throw InputError(o.label + ": expected key=value, e.g. --set grain.wavy.amplitude=0.1");
+        throw InputError(o.label + ": expected key=value, e.g. " + option("ConfigSources::overrides") +
+                         " grain.wavy.amplitude=0.1");
     o.key = text.substr(0, eq);
     o.value = text.substr(eq + 1);
     return o;

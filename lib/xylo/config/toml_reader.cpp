@@ -10,9 +10,15 @@
 
 namespace xylo {
 
+namespace {
+constexpr char kSettingTag = '\x1e';  // starts a setting's source path (settingSource)
+}
+
+std::string settingSource(const std::string& label) { return kSettingTag + label; }
+
 std::string describeSource(const toml::source_region& source) {
     std::string path = source.path ? *source.path : std::string();
-    if (path.rfind("--", 0) == 0) return path;  // a command-line override has no line
+    if (!path.empty() && path[0] == kSettingTag) return path.substr(1);
     if (path.empty()) return std::string();
     if (source.begin.line > 0) path += ":" + std::to_string(source.begin.line);
     return path;

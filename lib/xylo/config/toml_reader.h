@@ -15,8 +15,13 @@
 
 namespace xylo {
 
-/// Where a TOML node came from, as a prefix for messages: "oak.toml:12" or "--set rings.years=3".
+/// Where a TOML node came from, as a prefix for messages: "oak.toml:12", or a setting's label
+/// alone ("--set rings.years=3") for a text parsed with settingSource.
 std::string describeSource(const toml::source_region& source);
+
+/// The source path to parse a one-line setting's text with (a command-line override): its nodes
+/// are then described by `label` alone, without the line that every such text has.
+std::string settingSource(const std::string& label);
 
 /// Levenshtein distance, for "did you mean" suggestions.
 int editDistance(const std::string& a, const std::string& b);

@@ -4,6 +4,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "xylo/core/option_name.h"
+
 namespace xylo {
 
 /// Bad input from the user: a config, an option, a file. The message names the file, key
@@ -13,11 +15,10 @@ public:
     using std::runtime_error::runtime_error;
 
     /// A bad value of a parameter of the library's API: what() is "PARAMETER: PROBLEM", the
-    /// parameter named as the API names it ("SliceOptions::spp", "PlaneRequest::widthPx"). A
-    /// front end that calls it something else (the command line's --spp) finds the name in
-    /// parameter() and says problem() under its own.
+    /// parameter named as the API names it ("SliceOptions::spp", "PlaneRequest::widthPx") and
+    /// spelled as the front end in use calls it (option(): the command line's --spp).
     static InputError forParameter(const std::string& parameter, const std::string& problem) {
-        InputError e(parameter + ": " + problem);
+        InputError e(option(parameter) + ": " + problem);
         e.mParameter = parameter;
         e.mProblem = problem;
         return e;

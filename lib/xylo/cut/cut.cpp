@@ -22,6 +22,7 @@
 #include "xylo/core/atomic_file.h"
 #include "xylo/core/error.h"
 #include "xylo/core/format.h"
+#include "xylo/core/option_name.h"
 #include "xylo/cut/layout.h"
 #include "xylo/field/wood_field.h"
 
@@ -232,7 +233,9 @@ std::vector<MeshPart> readParts(const CutOptions& o, const Cutlist& list, std::v
                                 CutResult& result, const Say& say) {
     std::vector<std::string> meshes = o.meshes;
     meshes.insert(meshes.end(), list.meshes.begin(), list.meshes.end());
-    if (meshes.empty()) throw InputError("cut: no meshes: give --mesh FILE (repeatable) or a cutting list's meshes = [...]");
+    if (meshes.empty())
+        throw InputError("cut: no meshes: give " + option("CutOptions::meshes") +
+                         " FILE (repeatable) or a cutting list's meshes = [...]");
     MeshIntakeOptions intake = o.intake;
     if (!o.unitsGiven && list.meshUnits) intake.mmPerUnit = mmPerMeshUnit(*list.meshUnits);
 
@@ -244,7 +247,8 @@ std::vector<MeshPart> readParts(const CutOptions& o, const Cutlist& list, std::v
         for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
         if (!o.unitsGiven && !list.meshUnits && (ext == ".gltf" || ext == ".glb")) {
             fileIntake.mmPerUnit = 1000;  // glTF 2.0 is in metres by its specification
-            say(path + ": glTF, read in metres as its specification says (--mesh-units to say otherwise)");
+            say(path + ": glTF, read in metres as its specification says (" + option("mmPerMeshUnit") +
+                " to say otherwise)");
         }
         MeshIntake in = readMeshParts(path, fileIntake);
         for (const std::string& c : in.cleaning) result.cleaning.push_back(path + ": " + c), say(path + ": " + c);
@@ -296,9 +300,12 @@ void checkFileNames(const std::vector<MeshPart>& parts, const CutOptions& o) {
 std::vector<PlacementRequest> placementRequests(const std::vector<MeshPart>& parts, const std::vector<std::string>& allNames,
                                                 const Cutlist& list, const CutOptions& o) {
     if (o.place.place && parts.size() > 1)
-        throw InputError::forParameter("CutOptions::place", std::to_string(parts.size()) +
-                         " parts were read; --place places one (select it with --part, or give each part "
-                         "place = [...] in a --cutlist)");
+        throw InputError::forParameter(
+            "CutOptions::place", std::to_string(parts.size()) + " parts were read; " + option("CutOptions::place") +
+                                     " places one (select it with " + option("CutOptions::only") +
+                                     ", or give each part "
+                                     "place = [...] in a " +
+                                     option("CutOptions::cutlist") + ")");
     std::vector<PlacementRequest> requests(parts.size(), o.place);
     for (const Cutlist::Entry& e : list.entries) {
         auto it = std::find_if(parts.begin(), parts.end(), [&](const MeshPart& p) { return p.name == e.name; });

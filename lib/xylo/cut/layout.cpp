@@ -9,6 +9,7 @@
 
 #include "xylo/core/error.h"
 #include "xylo/core/format.h"
+#include "xylo/core/option_name.h"
 #include "xylo/field/wood_field.h"
 #include "xylo/plot/canvas.h"
 
@@ -251,12 +252,12 @@ void draw(cairo_t* cr, const WoodField& field, const std::vector<LayoutPart>& pa
 
 }  // namespace
 
-void checkLayoutPath(const std::string& path) { canvasFormat(path, "--layout "); }
+void checkLayoutPath(const std::string& path) { canvasFormat(path, option("CutOptions::layout") + " "); }
 
 void writeLayout(const std::string& path, const WoodField& field, const std::vector<LayoutPart>& parts,
                  const std::string& formatOf) {
-    writeCanvas(path, canvasFormat(formatOf.empty() ? path : formatOf, "--layout "), kWidthPx, kHeightPx,
-                [&](cairo_t* cr) { draw(cr, field, parts); });
+    writeCanvas(path, canvasFormat(formatOf.empty() ? path : formatOf, option("CutOptions::layout") + " "), kWidthPx,
+                kHeightPx, [&](cairo_t* cr) { draw(cr, field, parts); });
 }
 
 }  // namespace xylo

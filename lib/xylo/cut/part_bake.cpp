@@ -14,6 +14,7 @@
 #include "xylo/vdb/vdb_io.h"
 #include "xylo/core/error.h"
 #include "xylo/core/format.h"
+#include "xylo/core/option_name.h"
 #include "xylo/field/wood_field.h"
 
 namespace xylo {
@@ -159,7 +160,8 @@ PartBakeResult bakePart(const WoodField& field, const MeshPart& part, const Plac
     result.maskSeconds = seconds(start);
     if (result.partVoxels == 0)
         throw InputError("part " + part.name + ": no voxel centre lies inside it at " + formatNumber(s) +
-                         " mm voxels (its box is " + mm(2 * placed.box.halfMm[2]) + " mm thin): give --voxel " +
+                         " mm voxels (its box is " + mm(2 * placed.box.halfMm[2]) + " mm thin): give " +
+                         option("PartBakeOptions::voxelMm") + " " +
                          formatNumber(std::round(placed.box.halfMm[2] * 100) / 100) + " or less");
     const VoxelFrame frame = partFrame(placed.placement, s);
     const LeafPlan plan = LeafPlan::fromMask(frame, mask);

@@ -14,6 +14,7 @@
 
 #include "xylo/core/error.h"
 #include "xylo/core/format.h"
+#include "xylo/core/option_name.h"
 #include "xylo/core/vec.h"
 #include "xylo/fit/periodogram.h"
 #include "xylo/fit/residuals.h"
@@ -449,7 +450,7 @@ Candidate fitTerms(const Problem& pr, int terms, const FitOptions& o, const std:
     if (kept <= k)
         throw InputError(pr.prof.source + ": after rejecting " + std::to_string(n - kept) + " outliers only " +
                          std::to_string(kept) + " points remain for the model's " + std::to_string(k) +
-                         " parameters (raise --outlier-sigma, or measure more points)");
+                         " parameters (raise " + option("FitOptions::outlierSigma") + ", or measure more points)");
     solve(pr, terms, c.inlier, FitLoss::None, scale, c.b);
     const std::vector<double> rf = residuals(pr, c.b, terms);
     c.used = 0;
@@ -551,14 +552,16 @@ std::string tooShortMessage(const Problem& pr, double period) {
     return pr.prof.source + ": the record spans " + formatNumber(std::round(pr.record * 100) / 100) +
            " mm, less than about one period of the wavy grain (the best period found is " +
            formatNumber(std::round(period * 100) / 100) +
-           " mm): its period cannot be determined from it; measure a longer profile, or fit --model spiral";
+           " mm): its period cannot be determined from it; measure a longer profile, or fit " +
+           option("FitOptions::model") + " spiral";
 }
 
 std::string interTooShortMessage(const Problem& pr, double period) {
     return pr.prof.source + ": the growth times span " + formatNumber(std::round((pr.tHi - pr.tLo) * 100) / 100) +
            " years, less than about one period of the interlocked grain (the best period found is " +
            formatNumber(std::round(period * 100) / 100) +
-           " years): its period cannot be determined; measure profiles over more years, or fit --model spiral";
+           " years): its period cannot be determined; measure profiles over more years, or fit " +
+           option("FitOptions::model") + " spiral";
 }
 
 /// What an explicitly chosen model's fit should be doubted for: a wave noise could have made,
@@ -673,7 +676,7 @@ FitReport fitAuto(const Problem& pr, const FitOptions& o, bool trend, bool flat)
         check(pr, FitModel::Spiral, trend);
         throw InputError(prof.source + ": " + std::to_string(n) + " points are too few to compare models (auto needs " +
                          std::to_string(parameterCount(termsOf(FitModel::Spiral, trend), prof.kind) + 2) +
-                         " or more even for spiral); measure more points, or choose --model");
+                         " or more even for spiral); measure more points, or choose " + option("FitOptions::model"));
     }
     FitModel richest = models.back() == FitModel::Interlocked ? FitModel::Interlocked : FitModel::WavySpiral;
     if (std::find(models.begin(), models.end(), richest) == models.end()) richest = FitModel::Spiral;
@@ -748,7 +751,8 @@ FitReport fitProfile(const Profile& prof, const FitOptions& o) {
         if (prof.kind == ProfileKind::Offset) throw InputError(prof.source + ": the interlocked model fits slopes (angle_deg), not offsets");
     }
     const std::string flatMessage = prof.source + ": every value is " + formatSignificant(pr.z.front(), 6) +
-                                    ": there is no wave to fit (--model spiral fits a constant slope)";
+                                    ": there is no wave to fit (" + option("FitOptions::model") +
+                                    " spiral fits a constant slope)";
     if (o.model != FitModel::Auto) {
         check(pr, o.model, trend);
         const int terms = termsOf(o.model, trend);

@@ -13,6 +13,7 @@
 
 #include "xylo/core/error.h"
 #include "xylo/core/format.h"
+#include "xylo/core/option_name.h"
 #include "xylo/core/progress.h"
 #include "xylo/core/vec.h"
 #include "xylo/image/exr.h"
@@ -72,8 +73,10 @@ double parseAxisRad(const std::string& path, const std::string& text) {
     char* end = nullptr;
     const double deg = std::strtod(text.c_str(), &end);
     if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(deg) || std::fabs(deg) > 1e6)
-        throw InputError(path + ": --axis: expected up, right or an angle in degrees counter-clockwise from image "
-                                "right, got \"" + text + "\"");
+        throw InputError(path + ": " + option("FaceImageOptions::axis") +
+                         ": expected up, right or an angle in degrees counter-clockwise from image "
+                         "right, got \"" +
+                         text + "\"");
     return deg * kDeg;
 }
 
@@ -84,10 +87,11 @@ FaceGeometry faceGeometry(const std::string& path, const FaceImageOptions& o, co
                           int width, int height) {
     FaceGeometry g;
     if (o.face && std::find(std::begin(kFaces), std::end(kFaces), *o.face) == std::end(kFaces))
-        throw InputError(path + ": --face: expected tangential, radial, rift or custom, got \"" + *o.face + "\"");
+        throw InputError(path + ": " + option("FaceImageOptions::face") +
+                         ": expected tangential, radial, rift or custom, got \"" + *o.face + "\"");
     if (o.pixelMm && !(*o.pixelMm >= 1e-6 && *o.pixelMm <= 1e3))
-        throw InputError(path + ": --pixel-mm: expected a pixel size in mm between 1e-6 and 1000, got " +
-                         formatNumber(*o.pixelMm));
+        throw InputError(path + ": " + option("FaceImageOptions::pixelMm") +
+                         ": expected a pixel size in mm between 1e-6 and 1000, got " + formatNumber(*o.pixelMm));
     const double axisRad = o.axis ? parseAxisRad(path, *o.axis) : 0.5 * kPi;
     if (plane) {
         g.fromHeader = true;
@@ -97,14 +101,16 @@ FaceGeometry faceGeometry(const std::string& path, const FaceImageOptions& o, co
         // ŷ in image axes, as the header's xylo:plane:tree_axis (right, up) holds it.
         g.axis = {plane->right.y, plane->up.y};
         if (o.pixelMm && std::fabs(*o.pixelMm - g.pixelMm) > 1e-6 * g.pixelMm)
-            throw InputError(path + ": --pixel-mm " + formatNumber(*o.pixelMm) +
+            throw InputError(path + ": " + option("FaceImageOptions::pixelMm") + " " + formatNumber(*o.pixelMm) +
                              " contradicts the header's xylo:plane:pixel_mm " + formatNumber(g.pixelMm));
         if (o.face && *o.face != g.face)
-            throw InputError(path + ": --face " + *o.face + " contradicts the header's xylo:plane:face " + g.face);
+            throw InputError(path + ": " + option("FaceImageOptions::face") + " " + *o.face +
+                             " contradicts the header's xylo:plane:face " + g.face);
     } else {
         if (!o.pixelMm)
-            throw InputError(path + ": the pixel size is unknown: give --pixel-mm (only an EXR from `xylo slice` "
-                                    "records it)");
+            throw InputError(path + ": the pixel size is unknown: give " + option("FaceImageOptions::pixelMm") +
+                             " (only an EXR from `xylo slice` "
+                             "records it)");
         g.pixelMm = *o.pixelMm;
         g.face = o.face.value_or("tangential");
         g.axis = {std::cos(axisRad), std::sin(axisRad)};
@@ -117,7 +123,8 @@ FaceGeometry faceGeometry(const std::string& path, const FaceImageOptions& o, co
     if (plane && o.axis) {
         const double diff = wrapPi(axisRad - std::atan2(g.axis.v, g.axis.u));
         if (std::fabs(diff) > 0.5 * kDeg)
-            throw InputError(path + ": --axis " + *o.axis + " contradicts the header, whose tree axis points " +
+            throw InputError(path + ": " + option("FaceImageOptions::axis") + " " + *o.axis +
+                             " contradicts the header, whose tree axis points " +
                              formatNumber(std::atan2(g.axis.v, g.axis.u) / kDeg) +
                              "° counter-clockwise from image right");
     }
@@ -487,11 +494,15 @@ std::string exrTexture(const std::string& path, const ImageF& exr, const std::ve
     };
     if (channel && *channel != "auto") {
         if (*channel == "luminance") {
-            if (!luminance()) throw InputError(path + ": --channel luminance: the image has no R, G, B channels");
+            if (!luminance())
+                throw InputError(path + ": " + option("FaceImageOptions::channel") +
+                                 " luminance: the image has no R, G, B channels");
             return "luminance";
         }
         const float* c = exr.find(*channel);
-        if (!c) throw InputError(path + ": --channel " + *channel + ": no such channel in the image");
+        if (!c)
+            throw InputError(path + ": " + option("FaceImageOptions::channel") + " " + *channel +
+                             ": no such channel in the image");
         copy(c);
         return *channel;
     }
@@ -582,7 +593,8 @@ FaceProfile profileFromImage(const std::string& path, const FaceImageOptions& o)
             texture = exrTexture(path, exr, inside, o.channel, grey);
             exr = ImageF();  // the channels are no longer needed
         } else if (o.channel && *o.channel != "luminance") {
-            throw InputError(path + ": --channel " + *o.channel + ": a PNG has only its luminance");
+            throw InputError(path + ": " + option("FaceImageOptions::channel") + " " + *o.channel +
+                             ": a PNG has only its luminance");
         }
         result.texture = texture;
         result.method = "structure tensor of " + texture;
@@ -601,7 +613,7 @@ FaceProfile profileFromImage(const std::string& path, const FaceImageOptions& o)
     if (result.steepFraction > 0.5)
         result.warnings.push_back(path + ": the streaks lean more than 45° from the tree axis in " +
                                   std::to_string(std::lround(100 * result.steepFraction)) +
-                                  " % of the face: is the tree axis (--axis) right?");
+                                  " % of the face: is the tree axis (" + option("FaceImageOptions::axis") + ") right?");
     return result;
 }
 

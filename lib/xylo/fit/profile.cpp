@@ -13,6 +13,7 @@
 #include "xylo/core/atomic_file.h"
 #include "xylo/core/error.h"
 #include "xylo/core/format.h"
+#include "xylo/core/option_name.h"
 #include "xylo/core/vec.h"
 
 namespace xylo {
@@ -80,7 +81,8 @@ Profile readProfileCsv(const std::string& path, std::optional<double> ringWidthM
                                          "(a traced fibre's tangential offset)");
             if (col[3] >= 0 && col[4] >= 0) throw InputError(where + ": give t_years or r_mm, not both");
             if (col[4] >= 0 && !ringWidthMm)
-                throw InputError(where + ": column r_mm needs --ring-width MM to turn radii into growth times");
+                throw InputError(where + ": column r_mm needs " + option("readProfileCsv ringWidthMm") +
+                                 " MM to turn radii into growth times");
             p.kind = col[1] >= 0 ? ProfileKind::Slope : ProfileKind::Offset;
             continue;
         }

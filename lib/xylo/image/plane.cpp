@@ -7,6 +7,7 @@
 
 #include "xylo/core/error.h"
 #include "xylo/core/format.h"
+#include "xylo/core/option_name.h"
 #include "xylo/core/vec.h"
 
 namespace xylo {
@@ -151,7 +152,9 @@ SlicePlane makePlane(const PlaneRequest& q, const BoxMm& log) {
     double defaultW = 2 * radius, defaultH = 2 * radius;
     if (q.preset.empty()) {
         if (!q.origin || !q.normal)
-            throw InputError("slice: expected --origin and --normal (or a --preset: end, radial, tangential, rift)");
+            throw InputError("slice: expected " + option("PlaneRequest::origin") + " and " +
+                             option("PlaneRequest::normal") + " (or a " + option("PlaneRequest::preset") +
+                             ": end, radial, tangential, rift)");
         origin = *q.origin;
         normal = *q.normal;
         p.face = "custom";

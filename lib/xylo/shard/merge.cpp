@@ -74,9 +74,9 @@ MergeStats mergeShards(const std::string& manifestPath, const ShardPlan& plan, c
     }
     if (bad > 0) {
         if (bad > 8) problems += "\n  … and " + std::to_string(bad - 8) + " more";
-        throw InputError(manifestPath + ": " + std::to_string(bad) + " of " + std::to_string(n) +
-                         " shards are not complete:" + problems + "\nbake them with: xylo bake --manifest " +
-                         manifestPath + " --shard K (each K above)");
+        throw IncompleteShards(manifestPath + ": " + std::to_string(bad) + " of " + std::to_string(n) +
+                                   " shards are not complete:" + problems,
+                               manifestPath, std::move(missing));
     }
     MergeStats stats;
     const openvdb::MetaMap metadata = bakeMetadata(plan.config, plan.options);

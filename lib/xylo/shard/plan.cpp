@@ -20,6 +20,7 @@
 #include "xylo/core/atomic_file.h"
 #include "xylo/core/error.h"
 #include "xylo/core/format.h"
+#include "xylo/core/option_name.h"
 #include "xylo/core/progress.h"
 #include "xylo/shard/shard_detail.h"
 
@@ -231,10 +232,12 @@ ShardPlan planShards(const LogConfig& config, const BakeOptions& options, const 
             one.regionMm = regionOf(openvdb::CoordBBox(openvdb::Coord(c.x() & ~7, c.y() & ~7, c.z() & ~7),
                                                        openvdb::Coord((c.x() & ~7) + 7, (c.y() & ~7) + 7, (c.z() & ~7) + 7)),
                                     options.voxelMm);
-            throw InputError::forParameter("PlanRequest::maxMemoryBytes", formatBytes(r.maxMemoryBytes) +
-                             " per shard is below what even a brick of one leaf (8³ voxels) needs, about " +
-                             formatBytes(estimateBake(config, one).totalBytes) +
-                             " with the field's tables; allow more memory, or use a larger --voxel");
+            throw InputError::forParameter(
+                "PlanRequest::maxMemoryBytes",
+                formatBytes(r.maxMemoryBytes) +
+                    " per shard is below what even a brick of one leaf (8³ voxels) needs, about " +
+                    formatBytes(estimateBake(config, one).totalBytes) +
+                    " with the field's tables; allow more memory, or use a larger " + option("BakeOptions::voxelMm"));
         }
         bx = std::max(bx + 1, bx * 2);
         bz = std::max(bz + 1, bz * 2);

@@ -18,6 +18,7 @@
 
 #include "xylo/bake/bake.h"
 #include "xylo/bake/estimate.h"
+#include "xylo/core/error.h"
 
 namespace xylo {
 
@@ -110,6 +111,21 @@ struct MergeStats {
     double seconds = 0;
     double peakGridBytes = 0;  ///< the largest merged grid in memory (the merge holds one at a time)
     std::string contentHash;
+};
+
+/// The refusal of work that needs shards of a plan that are missing or damaged (the merge, a
+/// slice or sample of the manifest): what() names each (the first eight), shards() holds them
+/// all. A front end adds how it bakes one (the command line: xylo bake --manifest M --shard K).
+class IncompleteShards : public InputError {
+public:
+    IncompleteShards(const std::string& message, std::string manifest, std::vector<int> shards)
+        : InputError(message), mManifest(std::move(manifest)), mShards(std::move(shards)) {}
+    const std::string& manifest() const { return mManifest; }
+    const std::vector<int>& shards() const { return mShards; }
+
+private:
+    std::string mManifest;
+    std::vector<int> mShards;
 };
 
 /// Checks every shard is present and complete, then merges them grid by grid (OpenVDB's tree

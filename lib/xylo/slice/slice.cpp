@@ -20,6 +20,14 @@
 
 namespace xylo {
 
+const char* shadingModelName(ShadingModel m) { return m == ShadingModel::Marschner ? "marschner" : "phong"; }
+
+std::optional<ShadingModel> shadingModelFromName(const std::string& name) {
+    for (ShadingModel m : {ShadingModel::Phong, ShadingModel::Marschner})
+        if (name == shadingModelName(m)) return m;
+    return std::nullopt;
+}
+
 namespace {
 
 constexpr int kRowsPerTask = 4;
@@ -418,7 +426,7 @@ ImageAttributes sliceAttributes(const SliceSource& source, const SliceOptions& o
     a.vectors.push_back({"xylo:shading:view", vec(normalize(o.shading.view.value_or(p.normal)))});
     a.strings.push_back({"xylo:version", XYLO_VERSION});
     a.strings.push_back({"xylo:source", source.description()});
-    a.strings.push_back({"xylo:shading:model", o.shading.model == ShadingModel::Phong ? "phong" : "marschner"});
+    a.strings.push_back({"xylo:shading:model", shadingModelName(o.shading.model)});
     a.strings.push_back({"xylo:config", source.configToml()});
     return a;
 }

@@ -16,6 +16,8 @@
 namespace xylo {
 
 enum class ShadingModel { Phong, Marschner };
+const char* shadingModelName(ShadingModel m);  ///< "phong", "marschner"
+std::optional<ShadingModel> shadingModelFromName(const std::string& name);
 
 struct ShadingOptions {
     ShadingModel model = ShadingModel::Phong;

@@ -252,16 +252,20 @@ std::unique_ptr<SliceSource> shardsSource(const std::string& path, const ShardPl
     if (needed.empty()) throw InputError(path + ": " + what + (plural ? " miss" : " misses") + " every shard of the plan");
     std::vector<std::string> files;
     std::string missing, list;
+    std::vector<int> incomplete;
     for (const int k : needed) {
         const ShardCheck c = checkShard(path, plan, k);
-        if (c.status != ShardCheck::Complete)
+        if (c.status != ShardCheck::Complete) {
             missing += "\n  shard " + std::to_string(k) + " (" + shardPath(path, plan, k) + "): " + c.message;
+            incomplete.push_back(k);
+        }
         files.push_back(shardPath(path, plan, k));
         list += (list.empty() ? "" : ", ") + std::to_string(k);
     }
     if (!missing.empty())
-        throw InputError(path + ": " + what + (plural ? " need" : " needs") + " shards that are not complete:" + missing +
-                         "\nbake them with: xylo bake --manifest " + path + " --shard K");
+        throw IncompleteShards(
+            path + ": " + what + (plural ? " need" : " needs") + " shards that are not complete:" + missing, path,
+            std::move(incomplete));
     return std::make_unique<VdbSource>(files, "manifest " + path + " (shard" + (needed.size() > 1 ? "s " : " ") + list +
                                                   " of " + std::to_string(plan.shards.size()) + ")");
 }

@@ -17,6 +17,7 @@
 #include "xylo/config/attributes.h"
 #include "xylo/core/error.h"
 #include "xylo/core/format.h"
+#include "xylo/core/option_name.h"
 #include "xylo/field/sample_mean.h"
 #include "xylo/field/wood_field.h"
 #include "xylo/image/png.h"
@@ -250,9 +251,9 @@ UvAtlas makeAtlas(const TriangleMesh& mesh, double texelsPerMm, int maxSizePx, i
             fit *= 0.98;
         }
         throw InputError("surface texture: the atlas needs " + std::to_string(p.widthPx) + " × " +
-                         std::to_string(p.heightPx) + " texels at --texels-per-mm " + formatNumber(texelsPerMm) +
-                         ", over the cap of " + std::to_string(maxSizePx) + " texels; --texels-per-mm " +
-                         formatNumber(fit) + " would fit (or raise the cap)");
+                         std::to_string(p.heightPx) + " texels at " + option("UvAtlas::texelsPerMm") + " " +
+                         formatNumber(texelsPerMm) + ", over the cap of " + std::to_string(maxSizePx) + " texels; " +
+                         option("UvAtlas::texelsPerMm") + " " + formatNumber(fit) + " would fit (or raise the cap)");
     }
     atlas.widthPx = static_cast<int>(p.widthPx);
     atlas.heightPx = static_cast<int>(p.heightPx);
@@ -322,9 +323,9 @@ UvAtlas makeAtlasFromUvs(const TriangleMesh& mesh, const std::vector<std::array<
     if (size > maxSizePx) {
         const double fit = std::stod(formatSignificant(texelsPerMm * maxSizePx / side * 0.995, 3));
         throw InputError("surface texture: the mesh's own UVs need " + std::to_string(size) + " × " +
-                         std::to_string(size) + " texels at --texels-per-mm " + formatNumber(texelsPerMm) +
-                         ", over the cap of " + std::to_string(maxSizePx) + " texels; --texels-per-mm " +
-                         formatNumber(fit) + " would fit (or raise the cap)");
+                         std::to_string(size) + " texels at " + option("UvAtlas::texelsPerMm") + " " +
+                         formatNumber(texelsPerMm) + ", over the cap of " + std::to_string(maxSizePx) + " texels; " +
+                         option("UvAtlas::texelsPerMm") + " " + formatNumber(fit) + " would fit (or raise the cap)");
     }
     UvAtlas atlas;
     atlas.ownUvs = true;
