@@ -16,6 +16,7 @@
 
 #include "test_util.h"
 #include "xylo/core/error.h"
+#include "xylo/core/option_name.h"
 #include "xylo/mesh/mesh_intake.h"
 
 #include "mesh_case.h"
@@ -25,6 +26,7 @@ namespace {
 
 using test::TempPath;
 using ::testing::HasSubstr;
+using ::testing::Not;
 using ::testing::StartsWith;
 using Faces = std::vector<std::vector<size_t>>;
 
@@ -266,6 +268,23 @@ GridBox gridBox(int n, double sizeMm) {
     return b;
 }
 
+// The library names its option as its API does; a front end's spelling, once installed, is what
+// every message says instead (the command line's "--repair", a binding's keyword).
+TEST(MeshIntake, RefusalsNameTheOptionAsTheFrontEndSpellsIt) {
+    const GridBox b = gridBox(4, 10);
+    Faces open(b.tris.begin() + 2, b.tris.end());
+    TempPath obj("spelt.obj");
+    writeObj(obj.path(), b.points, open);
+    EXPECT_THAT(intakeError(obj.path()), HasSubstr("; MeshIntakeOptions::repair fills it"));
+    setOptionSpelling(
+        [](const std::string& p) -> std::string { return p == "MeshIntakeOptions::repair" ? "repair=True" : ""; });
+    const std::string spelt = intakeError(obj.path());
+    setOptionSpelling(nullptr);
+    EXPECT_THAT(spelt, HasSubstr("; repair=True fills it"));
+    EXPECT_THAT(spelt, Not(HasSubstr("MeshIntakeOptions::repair")));
+    EXPECT_THAT(intakeError(obj.path()), HasSubstr("; MeshIntakeOptions::repair fills it")) << "spelling removed";
+}
+
 TEST(MeshIntake, OneHoleIsRefusedThenFilledWithRepair) {
     const GridBox b = gridBox(4, 10);
     Faces open;
@@ -277,7 +296,7 @@ TEST(MeshIntake, OneHoleIsRefusedThenFilledWithRepair) {
     const std::string err = intakeError(obj.path());
     const std::string stem = std::filesystem::path(obj.path()).stem().string();
     EXPECT_THAT(err, StartsWith(obj.path() + ": part " + stem + " is not closed: 1 hole with 4 border edges around "));
-    EXPECT_THAT(err, HasSubstr("--repair fills it"));
+    EXPECT_THAT(err, HasSubstr("MeshIntakeOptions::repair fills it"));
     // The vertex named is the file's own, at the position given, on the hole's rim in the z = 10 side.
     std::smatch m;
     ASSERT_TRUE(std::regex_search(err, m, std::regex(R"(around vertex (\d+) at \(([-\d.]+), ([-\d.]+), ([-\d.]+)\) mm)")))
@@ -311,7 +330,7 @@ TEST(MeshIntake, OpenEndIsCappedFlatWithRepair) {
     EXPECT_NEAR(part.volumeBeforeRepairMm3, 1000.0, 1e-6);
     EXPECT_LT(part.maxDisplacementMm, 1e-6);
     EXPECT_TRUE(anyHas(part.repairs, "filled 1 hole (")) << joined(part.repairs);
-    EXPECT_TRUE(anyHas(part.repairs, "volume 1000 -> 1000 mm")) << joined(part.repairs);
+    EXPECT_TRUE(anyHas(part.repairs, "volume 1000 -> 1000 mm³ (")) << joined(part.repairs);
 }
 
 TEST(MeshIntake, TwoHolesAreCounted) {
@@ -322,7 +341,7 @@ TEST(MeshIntake, TwoHolesAreCounted) {
             if (!((s == 4 || s == 5) && t < 2)) open.push_back(b.sides[s][t]);  // a quad of -z and of +z gone
     const std::string err = intakeMeshError(toMesh(b.points, open), "rail");
     EXPECT_THAT(err, HasSubstr("rail: part rail is not closed: 2 holes, the largest with 4 border edges"));
-    EXPECT_THAT(err, HasSubstr("--repair fills them"));
+    EXPECT_THAT(err, HasSubstr("MeshIntakeOptions::repair fills them"));
     const MeshIntake in = intakeMesh(toMesh(b.points, open), "rail", withRepair());
     ASSERT_EQ(in.parts.size(), 1u);
     EXPECT_TRUE(closedAndOriented(in.parts[0].mesh));
@@ -342,7 +361,7 @@ TEST(MeshIntake, SelfIntersectionIsRefusedThenResolvedWithRepair) {
     const std::set<int> atCorner = {2, 3, 6, 7, 10, 11};
     EXPECT_TRUE(atCorner.count(std::stoi(m[1])) || atCorner.count(std::stoi(m[2]))) << err;
     EXPECT_THAT(err, HasSubstr(" near ("));
-    EXPECT_THAT(err, HasSubstr("--repair resolves them"));
+    EXPECT_THAT(err, HasSubstr("MeshIntakeOptions::repair resolves them"));
 
     const MeshIntake in = intakeMesh(bad, "pushed", withRepair());
     ASSERT_GE(in.parts.size(), 1u);
@@ -399,7 +418,7 @@ f 4 1 5
 )");
     const std::string err = intakeError(p.path(), withRepair());
     EXPECT_THAT(err, HasSubstr("leak is still not closed: "));
-    EXPECT_THAT(err, HasSubstr("--repair could not fix it"));
+    EXPECT_THAT(err, HasSubstr("MeshIntakeOptions::repair could not fix it"));
 }
 
 TEST(MeshIntake, NonManifoldVertexIsRefusedThenSplitWithRepair) {
@@ -416,7 +435,7 @@ TEST(MeshIntake, NonManifoldVertexIsRefusedThenSplitWithRepair) {
     writeObj(obj.path(), points, tris);
     const std::string err = intakeError(obj.path());
     EXPECT_THAT(err, HasSubstr("has a non-manifold vertex 7 at (10, 10, 10) mm"));
-    EXPECT_THAT(err, HasSubstr("--repair splits it"));
+    EXPECT_THAT(err, HasSubstr("MeshIntakeOptions::repair splits it"));
 
     const MeshIntake in = readMeshParts(obj.path(), withRepair());
     ASSERT_EQ(in.parts.size(), 2u);
@@ -437,7 +456,7 @@ TEST(MeshIntake, NonManifoldEdgeIsRefusedThenSplitWithRepair) {
     tris.insert(tris.end(), more.begin(), more.end());
     const std::string err = intakeMeshError(toMesh(points, tris), "hinge");
     EXPECT_THAT(err, HasSubstr("hinge: part hinge has a non-manifold edge from vertex "));
-    EXPECT_THAT(err, HasSubstr("more than two faces share it; --repair splits it"));
+    EXPECT_THAT(err, HasSubstr("more than two faces share it; MeshIntakeOptions::repair splits it"));
     const MeshIntake in = intakeMesh(toMesh(points, tris), "hinge", withRepair());
     ASSERT_EQ(in.parts.size(), 2u);
     EXPECT_NEAR(in.parts[0].volumeMm3 + in.parts[1].volumeMm3, 2000.0, 1e-9);
@@ -456,25 +475,96 @@ TEST(MeshIntake, NestedShellIsRefused) {
                     HasSubstr("hollow: part hollow-2 lies inside part hollow (a cavity or a nested shell)"));
 }
 
-TEST(MeshIntake, FlatPartIsRefusedEvenWithRepair) {
+// Appends `b`'s points and triangles to `a`: two pieces of one file.
+void append(TriangleMesh& a, const TriangleMesh& b) {
+    const uint32_t offset = uint32_t(a.points.size());
+    a.points.insert(a.points.end(), b.points.begin(), b.points.end());
+    for (auto t : b.triangles) a.triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
+}
+
+TEST(MeshIntake, FlatPiecesAreRefusedAndDroppedWithRepair) {
     const TriangleMesh square = toMesh({{0, 0, 0}, {10, 0, 0}, {10, 10, 0}, {0, 10, 0}}, {{0, 1, 2}, {0, 2, 3}});
-    for (const MeshIntakeOptions& o : {MeshIntakeOptions{}, withRepair()}) {
-        const std::string err = intakeMeshError(square, "sheet", o);
-        EXPECT_THAT(err, HasSubstr("sheet: part sheet is flat: the part is 0 mm thick"));
-        EXPECT_THAT(err, HasSubstr("--repair cannot"));
-    }
+    const std::string err = intakeMeshError(square, "sheet");
+    EXPECT_THAT(err, HasSubstr("sheet: part sheet is flat: the part is 0 mm thick"));
+    EXPECT_THAT(err, HasSubstr("MeshIntakeOptions::repair drops it"));
+    // A file of nothing else is refused even with repair: nothing would be left.
+    EXPECT_THAT(intakeMeshError(square, "sheet", withRepair()),
+                StartsWith("sheet: nothing to cut: every piece of it encloses no volume, e.g.:\nsheet: part sheet is flat"));
     // A box of no height: its sides collapse and its top is the bottom's reversed twin.
-    const std::string err = intakeMeshError(box({0, 0, 0}, {10, 10, 0}), "lid", withRepair());
-    EXPECT_THAT(err, HasSubstr("is flat"));
-    // Beside an open box, the sheet refuses the file: the box's fill is not attempted, only named.
+    EXPECT_THAT(intakeMeshError(box({0, 0, 0}, {10, 10, 0}), "lid", withRepair()), HasSubstr("is flat"));
+    // Beside an open box: without repair both are refused; with it the sheet is dropped and the
+    // box filled, its volume the box's.
     TriangleMesh both = box({20, 0, 0}, {30, 10, 10});
     both.triangles.pop_back();
-    const uint32_t offset = uint32_t(both.points.size());
-    both.points.insert(both.points.end(), square.points.begin(), square.points.end());
-    for (auto t : square.triangles) both.triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
-    const std::string two = intakeMeshError(both, "pair", withRepair());
-    EXPECT_THAT(two, HasSubstr("is flat"));
-    EXPECT_THAT(two, HasSubstr("pair: 1 other part needs --repair's fixes, not attempted: the file is refused for the above"));
+    append(both, square);
+    const std::string two = intakeMeshError(both, "pair");
+    EXPECT_THAT(two, HasSubstr("pair: part pair-2 is flat"));
+    EXPECT_THAT(two, HasSubstr("pair: part pair is not closed"));
+    const MeshIntake in = intakeMesh(both, "pair", withRepair());
+    ASSERT_EQ(in.parts.size(), 1u);
+    EXPECT_EQ(in.parts[0].name, "pair");
+    EXPECT_NEAR(in.parts[0].volumeMm3, 1000, 1e-9);
+    EXPECT_TRUE(anyHas(in.cleaning, "dropped 1 piece enclosing no volume (open or flat sheets: fins, lone "
+                                    "triangles, internal faces; 2 faces), around (5, 5, 0) mm"))
+        << joined(in.cleaning);
+}
+
+// Fins, lone triangles and internal faces that are not flat (bent, or crumpled) are open sheets:
+// their holes closed would be most of them. Dropping them keeps the solid exactly as it was.
+TEST(MeshIntake, OpenSheetsAreRefusedThenDroppedWithRepairKeepingTheShape) {
+    TriangleMesh chair = box({0, 0, 0}, {40, 300, 40});
+    // A fin bent along an edge, and a crumpled internal sheet of four triangles inside the box.
+    append(chair, toMesh({{50, 250, 0}, {90, 250, 0}, {90, 250, 30}, {90, 280, 30}}, {{0, 1, 2}, {1, 3, 2}}));
+    append(chair, toMesh({{10, 100, 10}, {30, 100, 10}, {30, 120, 30}, {10, 120, 30}, {20, 110, 15}},
+                         {{0, 1, 4}, {1, 2, 4}, {2, 3, 4}, {3, 0, 4}}));
+    const std::string err = intakeMeshError(chair, "support");
+    EXPECT_THAT(err, HasSubstr("is an open sheet of 2 faces around"));
+    EXPECT_THAT(err, HasSubstr("is an open sheet of 4 faces around"));
+    EXPECT_THAT(err, HasSubstr("it encloses no volume; MeshIntakeOptions::repair drops it"));
+    const MeshIntake in = intakeMesh(chair, "support", withRepair());
+    ASSERT_EQ(in.parts.size(), 1u);
+    EXPECT_EQ(in.parts[0].volumeMm3, 40.0 * 300 * 40) << "the box as read: nothing repaired, nothing moved";
+    EXPECT_TRUE(in.parts[0].repairs.empty());
+    EXPECT_TRUE(anyHas(in.cleaning, "dropped 2 pieces enclosing no volume")) << joined(in.cleaning);
+    EXPECT_TRUE(anyHas(in.cleaning, "2–4 faces each, 6 in all")) << joined(in.cleaning);
+    // A solid with one face missing is no sheet: repair fills it (a fifth of its surface is open).
+    TriangleMesh open = box({0, 0, 0}, {10, 10, 10});
+    open.triangles.resize(open.triangles.size() - 2);
+    EXPECT_THAT(intakeMeshError(open, "open"), HasSubstr("is not closed"));
+    EXPECT_NEAR(intakeMesh(open, "open", withRepair()).parts.at(0).volumeMm3, 1000, 1e-6);
+}
+
+// With skipUnrepairable a part that no repair makes solid is left out with its reasons; the
+// others keep the names they have in the refusal (the pieces' names as read).
+TEST(MeshIntake, SkipUnrepairableLeavesOutWhatIsRefusedWithItsReasons) {
+    TriangleMesh caster = box({0, 0, 0}, {50, 50, 50});
+    append(caster, box({10, 10, 10}, {40, 40, 40}));  // a shell inside: refused even with repair
+    append(caster, box({100, 0, 0}, {110, 10, 10}));
+    EXPECT_THAT(intakeMeshError(caster, "caster", withRepair()), HasSubstr("part caster-2 lies inside part caster"));
+    MeshIntakeOptions o = withRepair();
+    o.skipUnrepairable = true;
+    const MeshIntake in = intakeMesh(caster, "caster", o);
+    ASSERT_EQ(in.parts.size(), 2u);
+    EXPECT_EQ(in.parts[0].name, "caster");
+    EXPECT_EQ(in.parts[1].name, "caster-3");
+    EXPECT_NEAR(in.parts[1].volumeMm3, 1000, 1e-9);
+    ASSERT_EQ(in.skipped.size(), 1u);
+    EXPECT_EQ(in.skipped[0].name, "caster-2");
+    ASSERT_EQ(in.skipped[0].reasons.size(), 1u);
+    EXPECT_THAT(in.skipped[0].reasons[0], HasSubstr("lies inside part caster"));
+}
+
+// A part under 0.1 % of its file's largest is warned of as a sliver (the leftovers of a broken
+// file: 433 mm³ beside a 40 L part), and kept.
+TEST(MeshIntake, SliversAreWarnedOf) {
+    TriangleMesh seat = box({0, 0, 0}, {400, 400, 40});  // 6.4 L
+    append(seat, box({500, 0, 0}, {501, 2, 2}));         // 4 mm³
+    append(seat, box({600, 0, 0}, {620, 20, 20}));       // 8000 mm³: 0.125 %, no sliver
+    const MeshIntake in = intakeMesh(seat, "seat", {});
+    ASSERT_EQ(in.parts.size(), 3u);
+    EXPECT_TRUE(anyHas(in.warnings, "seat: part seat-3 is a sliver: 4 mm³, 6.25e-05 % of part seat's 6400000 mm³"))
+        << joined(in.warnings);
+    EXPECT_FALSE(anyHas(in.warnings, "part seat-2 is a sliver")) << joined(in.warnings);
 }
 
 TEST(MeshIntake, EmptyFileIsRefused) {
@@ -721,14 +811,14 @@ TEST(MeshIntake, SizesOutOfProportionAreWarnedOf) {
     const MeshIntake leg = intakeMesh(box({0, 0, 0}, {0.04, 1.3, 0.04}), "leg", {});
     ASSERT_EQ(leg.warnings.size(), 1u);
     EXPECT_THAT(leg.warnings[0], HasSubstr("leg: part leg is 1.3 mm long and 0.04 mm thick"));
-    EXPECT_THAT(leg.warnings[0], HasSubstr("with --mesh-units m it would be 1300 mm"));
+    EXPECT_THAT(leg.warnings[0], HasSubstr("with mmPerMeshUnit m it would be 1300 mm"));
     // A table in mm read as metres.
     MeshIntakeOptions m;
     m.mmPerUnit = 1000;
     const MeshIntake table = intakeMesh(box({0, 0, 0}, {1200, 750, 800}), "table", m);
     ASSERT_EQ(table.warnings.size(), 1u);
     EXPECT_THAT(table.warnings[0], HasSubstr("is 1200000 mm long"));
-    EXPECT_THAT(table.warnings[0], HasSubstr("with --mesh-units mm it would be 1200 mm"));
+    EXPECT_THAT(table.warnings[0], HasSubstr("with mmPerMeshUnit mm it would be 1200 mm"));
     EXPECT_TRUE(intakeMesh(box({0, 0, 0}, {40, 1300, 40}), "fine", {}).warnings.empty());
 }
 

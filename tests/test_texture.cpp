@@ -135,6 +135,36 @@ TEST(Atlas, CurvedPartsGiveBoundedCharts) {
         for (const Vec2d& uv : corners) EXPECT_TRUE(uv.x >= 0 && uv.x <= 1 && uv.y >= 0 && uv.y <= 1);
 }
 
+// A ramp that winds twice around an axis, every triangle facing up: one chart by its dominant
+// axis, folding over itself in its projection (as surfaces xylo rebuilds can). The folded chart
+// is split into its triangles and the atlas laid out again: every texel a triangle holds is its
+// own, and each triangle's centre maps to a texel of that triangle.
+TEST(Atlas, AChartThatFoldsInItsProjectionIsSplitNotRefused) {
+    TriangleMesh ramp;
+    const int steps = 64;  // per turn; two turns
+    for (int i = 0; i <= 2 * steps; ++i) {
+        const double a = 2 * M_PI * i / steps, z = 10.0 * i / steps;
+        ramp.points.push_back({20 * std::cos(a), 20 * std::sin(a), z});
+        ramp.points.push_back({40 * std::cos(a), 40 * std::sin(a), z});
+    }
+    for (uint32_t i = 0; i < 2 * steps; ++i) {
+        const uint32_t in0 = 2 * i, out0 = in0 + 1, in1 = in0 + 2, out1 = in0 + 3;
+        ramp.triangles.push_back({in0, out0, out1});  // counter-clockwise from above: facing +z
+        ramp.triangles.push_back({in0, out1, in1});
+    }
+    const UvAtlas atlas = makeAtlas(ramp, 2, 4096, 2);
+    EXPECT_EQ(atlas.foldedCharts, 1u);
+    EXPECT_EQ(atlas.charts.size(), ramp.triangles.size()) << "the one chart split into its triangles";
+    for (size_t t = 0; t < ramp.triangles.size(); ++t) {
+        Vec2d c{0, 0};
+        for (const Vec2d& uv : atlas.cornerUv[t]) c.x += uv.x * atlas.widthPx / 3, c.y += uv.y * atlas.heightPx / 3;
+        const size_t texel = static_cast<size_t>(c.y) * atlas.widthPx + static_cast<size_t>(c.x);
+        EXPECT_EQ(atlas.texelTriangle[texel], static_cast<int32_t>(t)) << "triangle " << t;
+    }
+    // A mesh that does not fold keeps its charts whole.
+    EXPECT_EQ(makeAtlas(shapes::cylinder({0, 0, 0}, 10, 50, 16), 4, 4096, 2).foldedCharts, 0u);
+}
+
 TEST(Texture, AFlatFaceEqualsTheSliceOfItsPlane) {
     const LogConfig config = test::config(kLog);
     const WoodField field(config);
@@ -302,7 +332,7 @@ TEST(Atlas, TooLargeIsRefusedWithAResolutionThatFits) {
         EXPECT_THAT(m, HasSubstr("surface texture: the atlas needs "));
         EXPECT_THAT(m,
                     HasSubstr(" texels at UvAtlas::texelsPerMm 4, over the cap of 128 texels; UvAtlas::texelsPerMm "));
-        EXPECT_THAT(m, HasSubstr(" would fit (or raise the cap)"));
+        EXPECT_THAT(m, HasSubstr(" would fit (or raise the cap: makeAtlas maxSizePx)"));
         const double fit = std::stod(m.substr(m.rfind("UvAtlas::texelsPerMm ") + 21));
         EXPECT_GT(fit, 1.0);
         EXPECT_LT(fit, 4.0);

@@ -22,8 +22,8 @@ struct CutArgs : ConfigArgs {
         place, cutlist, layout, rebuildVoxel, kerf, report, outputs = "vdb,glb,obj,exr,tet", tetSize, tetQuality, texels;
     std::vector<std::string> meshes, parts;
     int64_t seed = -1;
-    int threads = 0;
-    bool repair = false, quiet = false, gridsGiven = false, tetLinear = false;
+    int threads = 0, maxTexturePx = CutOptions{}.maxTexturePx;
+    bool repair = false, skipUnrepairable = false, quiet = false, gridsGiven = false, tetLinear = false;
 };
 
 double positive(const std::string& text, const std::string& option, bool allowZero = false) {
@@ -44,6 +44,7 @@ int runCut(const CutArgs& a) {
     if (!a.meshUnits.empty()) o.intake.mmPerUnit = mmPerMeshUnit(a.meshUnits), o.unitsGiven = true;
     if (!a.scale.empty()) o.intake.mmPerUnit = positive(a.scale, "--scale"), o.unitsGiven = true;
     o.intake.repair = a.repair;
+    o.intake.skipUnrepairable = a.skipUnrepairable;
     if (!a.rebuildVoxel.empty()) o.intake.rebuildVoxelMm = positive(a.rebuildVoxel, "--rebuild-voxel");
     o.meshes = a.meshes;
     o.only = a.parts;
@@ -86,6 +87,7 @@ int runCut(const CutArgs& a) {
         o.fe.tet.radiusEdgeRatio = q;
     }
     if (!a.texels.empty()) o.texelsPerMm = positive(a.texels, "--texels-per-mm");
+    o.maxTexturePx = a.maxTexturePx;
     o.fe.quadratic = !a.tetLinear;
 
     const LoadedConfig loaded = loadConfig(sources);
@@ -131,7 +133,12 @@ Runner addCut(CLI::App& app) {
     cmd->add_option("-o,--output", a->output, "the folder for PART.vdb and cutlist.json (appear only when all are complete)");
     cmd->add_option("--mesh-units", a->meshUnits, "the meshes' units: mm (default), cm, m, in");
     cmd->add_option("--scale", a->scale, "mm per mesh unit (instead of --mesh-units)");
-    cmd->add_flag("--repair", a->repair, "fix holes, self-intersections and worse, and say how much the shape changed");
+    cmd->add_flag("--repair", a->repair,
+                  "drop pieces that enclose no volume (fins, lone triangles, internal sheets); fix holes, "
+                  "self-intersections and worse, and say how much the shape changed");
+    cmd->add_flag("--skip-unrepairable", a->skipUnrepairable,
+                  "leave out a part that is refused (after --repair, with it), its reasons in cutlist.json's "
+                  "skipped, and cut the others");
     cmd->add_option("--rebuild-voxel", a->rebuildVoxel, "the level-set rebuild's voxel in mm (default: the part's smallest extent / 64, never so fine that over 250 000 voxels cover the surface)");
     cmd->add_option("--part", a->parts, "cut only this part (repeatable)")->expected(1)->take_all();
     cmd->add_option("--sawing", a->sawing, "flat (default), quarter or rift");
@@ -150,6 +157,10 @@ Runner addCut(CLI::App& app) {
                     "ray, dive angle), tet (TetGen's tetrahedra with the material axes, .vtu and CalculiX .inp); "
                     "default vdb,glb,obj,exr,tet");
     cmd->add_option("--texels-per-mm", a->texels, "the textures' resolution on the surface (default 4)");
+    cmd->add_option("--max-texture-px", a->maxTexturePx,
+                    "the largest width or height of a part's texture, texels (default 8192; a part that needs more "
+                    "is refused with the --texels-per-mm that fits)")
+        ->check(CLI::Range(16, 65536));
     cmd->add_option("--tet-size", a->tetSize, "the FE mesh's element size in mm (default: the part's least extent / 4)");
     cmd->add_option("--tet-quality", a->tetQuality,
                     "the FE mesh's bound on each tetrahedron's circumradius / shortest edge (TetGen's -q; default "

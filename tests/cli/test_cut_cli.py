@@ -3,6 +3,7 @@ frame, metadata and surface, cutlist.json, the layout), and refusals that leave 
 
 import json
 import math
+import re
 import os
 import shutil
 import struct
@@ -287,6 +288,96 @@ print(n)
             self.assertEqual(r.returncode, 2, (mesh.name, r.stderr))
             self.assertIn(words, r.stderr, mesh.name)
             self.assertFalse(out.exists(), mesh.name)
+
+    def test_downloaded_meshes_are_cut_whole_their_sheets_dropped_and_broken_parts_skipped(self):
+        # The failure classes of downloaded furniture (tienvsfu/3d-chairs), in meshes of our own:
+        # a cushion with a stray triangle, a support with fins and an internal sheet, a caster
+        # with a shell inside it (no repair makes that a part), a leg in metres read as mm.
+        def write(path, boxes, sheets=()):
+            with open(path, "w") as f:
+                n = 0
+                for lo, hi in boxes:
+                    for c in range(8):
+                        f.write("v %g %g %g\n" % tuple(hi[k] if c >> k & 1 else lo[k] for k in range(3)))
+                    for q in ((0, 4, 6, 2), (1, 3, 7, 5), (0, 1, 5, 4), (2, 6, 7, 3), (0, 2, 3, 1), (4, 5, 7, 6)):
+                        f.write("f %d %d %d %d\n" % tuple(n + i + 1 for i in q))
+                    n += 8
+                for face in sheets:  # faces on their own (the cleaning merges their shared points)
+                    for v in face:
+                        f.write("v %g %g %g\n" % v)
+                    f.write("f " + " ".join(str(n + i + 1) for i in range(len(face))) + "\n")
+                    n += len(face)
+        cushion, support, caster, leg = (self.tmp / n for n in ("cushion.obj", "support.obj", "caster.obj", "leg.obj"))
+        write(cushion, [((0, 0, 0), (400, 60, 400))], [((500, 0, 0), (520, 0, 0), (500, 20, 0))])
+        write(support, [((0, 0, 0), (40, 300, 40))],
+              [((50, y, 0), (90, y, 0), (90, y, 30), (50, y, 30)) for y in (0, 100, 200)] +
+              [((10, 150, 10), (30, 150, 10), (30, 150, 30), (10, 150, 30))] +  # inside the box
+              [((50, 250, 0), (90, 250, 0), (90, 250, 30)), ((90, 250, 0), (90, 280, 30), (90, 250, 30))])  # bent
+        write(caster, [((0, 0, 0), (50, 50, 50)), ((10, 10, 10), (40, 40, 40))])
+        write(leg, [((0.3, 0.3, 0.3), (0.34, 1.6, 0.34))])  # no voxel centre inside
+
+        # Every file's problems in one run, each with its fix.
+        out = self.tmp / "out"
+        r = self.run_xylo("cut", self.log, "--mesh", cushion, "--mesh", support, "--mesh", caster, "-o", out)
+        self.assertEqual(r.returncode, 2, r.stderr)
+        for words in ("cushion.obj: part cushion-2 is flat", "support.obj: part support-3 is flat",
+                      "is an open sheet of 2 faces", "caster.obj: part caster-2 lies inside part caster",
+                      "--repair drops it"):
+            self.assertIn(words, r.stderr)
+        self.assertFalse(out.exists())
+
+        # --repair drops the sheets (the shape is the same: the volumes are exact), and
+        # --skip-unrepairable leaves the caster's inner shell out with its reason.
+        r = self.run_xylo("cut", self.log, "--mesh", cushion, "--mesh", support, "--mesh", caster, "-o", out,
+                          "--repair", "--skip-unrepairable", "--outputs", "vdb")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        cut = json.loads((out / "cutlist.json").read_text())
+        volumes = {p["name"]: p["volume_mm3"] for p in cut["parts"]}
+        self.assertEqual(sorted(volumes), ["caster", "cushion", "support"])
+        for name, v in (("cushion", 400 * 60 * 400), ("support", 40 * 300 * 40), ("caster", 50 ** 3)):
+            self.assertAlmostEqual(volumes[name], v, delta=1e-6 * v, msg=name)  # dropping moves nothing
+        cleaning = "\n".join(cut["cleaning"])
+        self.assertIn("cushion.obj: dropped 1 piece enclosing no volume", cleaning)
+        self.assertIn("support.obj: dropped 5 pieces enclosing no volume", cleaning)
+        self.assertRegex(cleaning, r"2 faces each, 10 in all\), around \([-\d., ]+\) mm, \([-\d., ]+\) mm, "
+                                   r"\([-\d., ]+\) mm and 2 more", "where the pieces were")
+        self.assertEqual([(s["name"], Path(s["source"]).name) for s in cut["skipped"]], [("caster-2", "caster.obj")])
+        self.assertIn("lies inside part caster", cut["skipped"][0]["reasons"][0])
+        self.assertIn("skipped part caster-2", r.stdout + r.stderr)
+
+        # --part cuts the part it names whatever the file's other parts are.
+        r = self.run_xylo("cut", self.log, "--mesh", caster, "--part", "caster", "-o", self.tmp / "one",
+                          "--outputs", "vdb")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertEqual([p["name"] for p in json.loads((self.tmp / "one" / "cutlist.json").read_text())["parts"]],
+                         ["caster"])
+        r = self.run_xylo("cut", self.log, "--mesh", caster, "--part", "caster-2", "-o", self.tmp / "two")
+        self.assertEqual(r.returncode, 2, r.stderr)
+        self.assertIn("lies inside part caster", r.stderr)
+
+        # A file in metres read as mm: the refusal says which units would make it a leg.
+        r = self.run_xylo("cut", self.log, "--mesh", leg, "-o", self.tmp / "leg")
+        self.assertEqual(r.returncode, 2, r.stderr)
+        self.assertIn("no voxel centre lies inside it", r.stderr)
+        self.assertIn("with --mesh-units m it would be 1300 mm", r.stderr)
+
+    def test_a_log_too_small_says_the_setting_that_fits_and_a_cap_that_changes_nothing_is_warned_of(self):
+        table = self.tmp / "table.obj"
+        box_obj(table, (0, 0, 0), (600, 700, 40))  # wider than the log's 252 mm radius allows
+        r = self.run_xylo("cut", self.log, "--mesh", table, "-o", self.tmp / "a", "--outputs", "vdb")
+        self.assertEqual(r.returncode, 2, r.stderr)
+        self.assertIn("does not fit in the log", r.stderr)
+        self.assertIn("log.radius_mm only caps it", r.stderr)
+        m = re.search(r"rings\.years = (\d+) would fit it", r.stderr)
+        self.assertTrue(m, r.stderr)
+        # A cap above the rings' radius changes nothing, and says so.
+        r = self.run_xylo("cut", self.log, "--mesh", table, "-o", self.tmp / "b", "--set", "log.radius_mm=600")
+        self.assertEqual(r.returncode, 2, r.stderr)
+        self.assertIn("log.radius_mm = 600 changes nothing", r.stdout + r.stderr)
+        # The setting the refusal gave fits the part.
+        r = self.run_xylo("cut", self.log, "--mesh", table, "-o", self.tmp / "c", "--outputs", "vdb", "--voxel", "8",
+                          "--set", f"rings.years={m.group(1)}")
+        self.assertEqual(r.returncode, 0, r.stderr)
 
     def test_output_folders_as_people_name_them(self):
         mesh = self.tmp / "rail.obj"

@@ -239,8 +239,14 @@ std::vector<MeshPart> readParts(const CutOptions& o, const Cutlist& list, std::v
     MeshIntakeOptions intake = o.intake;
     if (!o.unitsGiven && list.meshUnits) intake.mmPerUnit = mmPerMeshUnit(*list.meshUnits);
 
+    // A selection cuts the parts it names whatever the others are: their refusals are skipped
+    // then, and only a selected part's own refusal stops the cut.
+    if (!o.only.empty()) intake.skipUnrepairable = true;
+
     std::vector<MeshPart> parts;
+    std::vector<std::pair<std::string, SkippedPart>> skipped;  // file, part
     std::set<std::string> names;
+    std::string refusals;  // every file's, in one run
     for (const std::string& path : meshes) {
         MeshIntakeOptions fileIntake = intake;
         std::string ext = fs::path(path).extension().string();
@@ -250,25 +256,57 @@ std::vector<MeshPart> readParts(const CutOptions& o, const Cutlist& list, std::v
             say(path + ": glTF, read in metres as its specification says (" + option("mmPerMeshUnit") +
                 " to say otherwise)");
         }
-        MeshIntake in = readMeshParts(path, fileIntake);
+        MeshIntake in;
+        try {
+            in = readMeshParts(path, fileIntake);
+        } catch (const InputError& e) {
+            refusals += (refusals.empty() ? "" : "\n") + std::string(e.what());
+            continue;
+        }
         for (const std::string& c : in.cleaning) result.cleaning.push_back(path + ": " + c), say(path + ": " + c);
         for (const std::string& w : in.warnings) result.warnings.push_back(w);
+        std::vector<std::string> mine;
+        for (const MeshPart& p : in.parts) mine.push_back(p.name);
+        for (const SkippedPart& s : in.skipped) mine.push_back(s.name);
+        for (const std::string& n : mine)
+            if (!names.insert(n).second)
+                refusals += (refusals.empty() ? "" : "\n") + path + ": its part " + n +
+                            " has the name of a part of an earlier mesh; rename one file";
         for (MeshPart& p : in.parts) {
-            if (!names.insert(p.name).second)
-                throw InputError(path + ": its part " + p.name + " has the name of a part of an earlier mesh; rename one file");
             for (const std::string& rep : p.repairs) say(path + ": part " + p.name + ": " + rep);
             parts.push_back(std::move(p));
         }
+        for (SkippedPart& s : in.skipped) skipped.emplace_back(path, std::move(s));
     }
+    if (!refusals.empty()) throw InputError(refusals);
     for (const MeshPart& p : parts) allNames.push_back(p.name);
+    for (const auto& [path, s] : skipped) allNames.push_back(s.name);
     if (!o.only.empty()) {
         std::vector<MeshPart> kept;
         for (const std::string& n : o.only) {
+            for (const auto& [path, s] : skipped) {
+                if (s.name != n) continue;
+                std::string text;
+                for (const std::string& r : s.reasons) text += (text.empty() ? "" : "\n") + r;
+                throw InputError(text);
+            }
             auto it = std::find_if(parts.begin(), parts.end(), [&](const MeshPart& p) { return p.name == n; });
             if (it == parts.end()) throw InputError::forParameter("CutOptions::only", noSuchPart(n, allNames));
             if (std::none_of(kept.begin(), kept.end(), [&](const MeshPart& p) { return p.name == n; })) kept.push_back(*it);
         }
         parts = std::move(kept);
+    } else {
+        for (const auto& [path, s] : skipped) {
+            say("skipped part " + s.name + " of " + path + ": " + s.reasons.front() +
+                (s.reasons.size() > 1 ? " (and " + std::to_string(s.reasons.size() - 1) + " more problems)" : ""));
+            result.skipped.push_back({s.name, path, s.reasons});
+        }
+        if (parts.empty()) {
+            std::string text = "cut: every part is skipped:";
+            for (const auto& [path, s] : skipped)
+                for (const std::string& r : s.reasons) text += "\n" + r;
+            throw InputError(text);
+        }
     }
     return parts;
 }
@@ -381,6 +419,14 @@ struct PartOutput {
         const MeshPart& part = cp.part;
         cp.ownUvs = ownUvs;
         const UvAtlas atlas = atlasOf(part, cp.ownUvs, o);
+        if (atlas.foldedCharts) {
+            const std::string w = part.source + ": part " + part.name + ": " + std::to_string(atlas.foldedCharts) +
+                                  " chart" + (atlas.foldedCharts == 1 ? "" : "s") +
+                                  " of its surface folded over in projection and were split into their triangles "
+                                  "(the texture is as right; it has more seams)";
+            result.warnings.push_back(w);
+            say("warning: " + w);
+        }
         if (atlas.overlappingTexels) {
             const std::string w = part.source + ": part " + part.name + ": its UVs overlap: " +
                                   std::to_string(atlas.overlappingTexels) +
@@ -396,7 +442,7 @@ struct PartOutput {
         throwIfInterrupted(o.bake.reporter);
         cp.textureSeconds = tex.seconds;
         const std::string texels = std::to_string(atlas.widthPx) + " × " + std::to_string(atlas.heightPx) + " texels" +
-                                   (cp.ownUvs ? " on the mesh's own UVs" : " of " + formatNumber(1 / o.texelsPerMm) + " mm");
+                                   (cp.ownUvs ? " on the mesh's own UVs" : " of " + formatSignificant(1 / o.texelsPerMm, 3) + " mm");
         const RenderMesh surface = o.glb || o.obj ? renderMesh(part.mesh, atlas) : RenderMesh{};  // both files' vertices
         if (o.glb) {
             cp.glbFile = stemOf(part.name) + ".glb";
@@ -436,6 +482,48 @@ struct PartOutput {
     }
 };
 
+/// The radius the rings reach at the most, before log.radius_mm caps it (the field's bound).
+double ringsRadiusMm(const Rings& rings) { return (1 + rings.angularBound()) * rings.meanRadius(rings.years()); }
+
+/// For a part too big for the log: where the log's radius comes from and the setting that
+/// would fit the part alone, found by placing it in the logs that setting makes (the rings'
+/// own growth, taper and fluctuation included): the cap log.radius_mm lifted, or rings.years.
+std::string logThatFits(const LogConfig& config, const MeshPart& part, const PlacementRequest& request,
+                        const PackOptions& pack) {
+    const auto fits = [&](const LogConfig& c) {
+        try {
+            placeParts(WoodField(c, BoxMm{Vec3d{0, 0, 0}, Vec3d{0, 0, 0}}, 0), {part}, {request}, pack);
+            return true;
+        } catch (const InputError&) {
+            return false;
+        }
+    };
+    const Rings& rings = WoodField(config, BoxMm{Vec3d{0, 0, 0}, Vec3d{0, 0, 0}}, 0).rings();
+    const double ringsMm = ringsRadiusMm(rings);
+    const std::string where = "; the log's radius is its rings' (rings.years " + std::to_string(config.rings.years) +
+                              (config.rings.widthsMm.empty() ? " × rings.width_mm " + formatNumber(config.rings.widthMm)
+                                                             : " measured") +
+                              ", about " + formatDecimals(ringsMm, 1) + " mm at the most; log.radius_mm only caps it)";
+    if (config.log.radiusMm) {
+        LogConfig uncapped = config;
+        uncapped.log.radiusMm.reset();
+        if (fits(uncapped)) return where + ": without log.radius_mm = " + formatNumber(*config.log.radiusMm) + " it fits";
+    }
+    if (!config.rings.widthsMm.empty()) return where + ": a longer measured series, or a smaller part";
+    LogConfig bigger = config;
+    bigger.log.radiusMm.reset();
+    int lo = config.rings.years, hi = lo;  // fits(lo) is false; double hi until it fits, then bisect
+    for (bigger.rings.years = hi = std::max(lo + 1, lo * 5 / 4); hi <= 5000; bigger.rings.years = hi = hi * 2)
+        if (fits(bigger)) break;
+    if (hi > 5000) return where;
+    while (hi - lo > 1) {
+        bigger.rings.years = (lo + hi) / 2;
+        (fits(bigger) ? hi : lo) = bigger.rings.years;
+    }
+    return where + ": rings.years = " + std::to_string(hi) + (config.log.radiusMm ? " without log.radius_mm" : "") +
+           " would fit it";
+}
+
 /// cutlist.json: every part, its placement, volume, mass, repairs and files.
 nlohmann::json cutlistJson(const LogConfig& config, const CutOptions& o, const WoodField& logField, double kerfMm,
                            const CutResult& result, const std::vector<std::string>& staged) {
@@ -449,6 +537,10 @@ nlohmann::json cutlistJson(const LogConfig& config, const CutOptions& o, const W
     j["kerf_mm"] = kerfMm;
     j["cleaning"] = result.cleaning;
     j["warnings"] = result.warnings;
+    nlohmann::json skipped = nlohmann::json::array();
+    for (const CutResult::Skipped& s : result.skipped)
+        skipped.push_back({{"name", s.name}, {"source", s.source}, {"reasons", s.reasons}});
+    j["skipped"] = skipped;
     nlohmann::json list_ = nlohmann::json::array();
     for (const CutPart& cp : result.parts) {
         nlohmann::json p;
@@ -546,7 +638,24 @@ CutResult cutParts(const LogConfig& config, const CutOptions& o, const Say& say)
     PackOptions pack = o.pack;
     if (!o.kerfGiven && list.kerfMm) pack.kerfMm = *list.kerfMm;
     const WoodField logField(config, BoxMm{Vec3d{0, 0, 0}, Vec3d{0, 0, 0}}, o.bake.voxelMm);
-    const std::vector<PlacedPart> placed = placeParts(logField, parts, requests, pack);
+    if (config.log.radiusMm) {  // a cap the rings never reach changes nothing: said, not silent
+        const Rings& rings = logField.rings();
+        const double ringsMm = ringsRadiusMm(rings);
+        if (*config.log.radiusMm >= ringsMm) {
+            const std::string w = "log.radius_mm = " + formatNumber(*config.log.radiusMm) +
+                                  " changes nothing: it only caps the radius, and the log's " +
+                                  std::to_string(rings.years()) + " rings reach " + formatDecimals(ringsMm, 1) +
+                                  " mm (rings.years × rings.width_mm, about); more rings.years make a bigger log";
+            result.warnings.push_back(w);
+            say("warning: " + w);
+        }
+    }
+    std::vector<PlacedPart> placed;
+    try {
+        placed = placeParts(logField, parts, requests, pack);
+    } catch (const PartDoesNotFit& e) {
+        throw InputError(std::string(e.what()) + logThatFits(config, parts[e.part()], requests[e.part()], pack));
+    }
     result.placeSeconds = seconds(placeStart);
     for (size_t i = 0; i < parts.size(); ++i) {
         const PlacedPart& p = placed[i];
@@ -570,9 +679,20 @@ CutResult cutParts(const LogConfig& config, const CutOptions& o, const Say& say)
         const WoodField field(config, BoxMm{box.lo - Vec3d{pad, pad, pad}, box.hi + Vec3d{pad, pad, pad}}, o.bake.voxelMm);
         cp.setupSeconds = seconds(setupStart);
         PartOutput out{field, config, o, staging, staged, result, say};
-        if (o.vdb) out.grids(cp);
-        if (o.glb || o.obj || o.exr) out.textures(cp, usesOwnUvs[i]);
-        if (o.tet) out.feMesh(cp);
+        // Every error names the part (those about the part's input already do).
+        const std::string who = cp.part.source + ": part " + cp.part.name;
+        const auto named = [&](const std::string& what) {
+            return what.rfind(who, 0) == 0 || what.rfind("part " + cp.part.name + ":", 0) == 0 ? what : who + ": " + what;
+        };
+        try {
+            if (o.vdb) out.grids(cp);
+            if (o.glb || o.obj || o.exr) out.textures(cp, usesOwnUvs[i]);
+            if (o.tet) out.feMesh(cp);
+        } catch (const InputError& e) {
+            throw InputError(named(e.what()));
+        } catch (const RuntimeError& e) {
+            throw RuntimeError(named(e.what()));
+        }
         result.parts.push_back(std::move(cp));
     }
 

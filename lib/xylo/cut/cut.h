@@ -91,6 +91,12 @@ struct CutPart {
 struct CutResult {
     std::vector<std::string> cleaning;  ///< "legs.obj: merged 24 duplicate points", ...
     std::vector<std::string> warnings;
+    /// The parts left out (MeshIntakeOptions::skipUnrepairable), each with why, as refusals say it.
+    struct Skipped {
+        std::string name, source;
+        std::vector<std::string> reasons;
+    };
+    std::vector<Skipped> skipped;
     std::vector<CutPart> parts;
     std::vector<std::string> files;     ///< every file written, outDir's cutlist.json last but the layout
     double intakeSeconds = 0, placeSeconds = 0, totalSeconds = 0;

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "xylo/core/error.h"
 #include "xylo/core/part_placement.h"
 #include "xylo/mesh/mesh.h"
 #include "xylo/mesh/obb.h"
@@ -58,13 +59,24 @@ struct PlacedPart {
     double azimuthDeg = 0;        ///< θ of the box centre
 };
 
+/// A part too big for the log's radius anywhere (alone): what placeParts throws for it, naming
+/// it and what it lacks; `part` indexes the parts given. The caller may add which log would fit.
+class PartDoesNotFit : public InputError {
+public:
+    PartDoesNotFit(const std::string& message, size_t part) : InputError(message), mPart(part) {}
+    size_t part() const { return mPart; }
+
+private:
+    size_t mPart;
+};
+
 /// Places every part in the log: explicit placements as given (refused, naming the part and the
 /// offending distance, where a vertex leaves the log), the others packed around them in a
 /// deterministic order (longest parts first): the box's longest axis along the tree axis, the
 /// asked sawing pattern, then the first free place scanning heights from mid-log outward,
 /// distances from the pith outward (from the least that keeps pithMarginMm clear) and the log's
 /// sides around. No two parts' boxes come within kerfMm. A part that fits nowhere is refused by
-/// name with what it lacks (length, or radius). Results are in the order of `parts`.
+/// name with what it lacks (length, or radius: PartDoesNotFit). Results are in the order of `parts`.
 std::vector<PlacedPart> placeParts(const WoodField& field, const std::vector<MeshPart>& parts,
                                    const std::vector<PlacementRequest>& requests, const PackOptions& options);
 

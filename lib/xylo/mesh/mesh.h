@@ -20,6 +20,13 @@ struct TriangleMesh {
     std::vector<std::array<uint32_t, 3>> triangles;
 };
 
+/// Triangle t's normal by its corners' order, its length twice the triangle's area.
+inline Vec3d triangleNormal(const TriangleMesh& m, uint32_t t) {
+    const auto& tri = m.triangles[t];
+    const Vec3d& p0 = m.points[tri[0]];
+    return cross(m.points[tri[1]] - p0, m.points[tri[2]] - p0);
+}
+
 /// The mesh's axis-aligned bounding box (empty for no points).
 BoxMm bounds(const TriangleMesh& mesh);
 /// The enclosed volume, mm³ (divergence theorem; positive for outward triangles of a closed mesh).
@@ -43,6 +50,10 @@ struct MeshPart {
     /// empty otherwise (xylo then makes an atlas of its own).
     std::vector<std::array<Vec2d, 3>> cornerUv;
     double mmPerUnit = 1;  ///< the file's unit, mm (outputs "as modelled" are in it)
+    /// Its size out of proportion for furniture and the units that would make it furniture-sized
+    /// ("it is 1.3 mm long; with --mesh-units m it would be 1300 mm"), "" when in proportion:
+    /// what a refusal of the part for its size adds.
+    std::string sizeNote;
 };
 
 }  // namespace xylo

@@ -40,6 +40,7 @@
 
 #include "xylo/core/error.h"
 #include "xylo/core/format.h"
+#include "xylo/core/option_name.h"
 #include "xylo/mesh/mesh_soup.h"
 
 namespace xylo {
@@ -55,6 +56,14 @@ using meshsoup::PolygonSoup;
 constexpr double kFlatRelative = 1e-6;        // thickness / diagonal below which a part is a sheet
 constexpr double kFlatVolumeRelative = 1e-9;  // |volume| / diagonal³ below which a closed part is flat
 constexpr double kLongMm = 5000, kThinMm = 1;
+// An open piece is a sheet, enclosing no volume, when its holes closed flat would be more than
+// this fraction of its surface: a fin, a lone triangle or an internal face closes onto itself
+// (the closure is about all of it), a solid with a missing face or an open end (a leg without its
+// cap: a few per cent; a box without one side: a fifth; a bowl: a half) much less.
+constexpr double kSheetClosureOfSurface = 0.5;
+// A part under this fraction of its file's largest part's volume is warned of as a sliver: a
+// screw is some 0.5 % of a chair leg, a repair's leftover of a broken file 0.001 %.
+constexpr double kSliverOfLargest = 1e-3;
 constexpr double kFurnitureMinMm = 100, kFurnitureMaxMm = 3000;
 // A rebuilt surface is remeshed where it crosses itself only if at most one face pair in this
 // many faces does: slivers at sharp edges, not a level set whose sign leaked.
@@ -269,6 +278,7 @@ struct Hole {
 // What the checks of step 4 find in one part.
 struct Findings {
     bool flat = false;
+    bool sheet = false;  // open, and its holes closed flat would be most of it (kSheetClosureOfSurface)
     double thicknessMm = 0;
     std::vector<Hole> holes;  // largest first
     std::vector<std::pair<Mesh::Face_index, Mesh::Face_index>> intersections;
@@ -302,6 +312,17 @@ Findings inspect(const Mesh& mesh) {
         f.holes.push_back(hole);
     }
     std::stable_sort(f.holes.begin(), f.holes.end(), [](const Hole& a, const Hole& b) { return a.edges > b.edges; });
+    if (!f.holes.empty()) {
+        double closure = 0;  // each hole's vector area: the least area a surface spanning it can have
+        for (const Hole& hole : f.holes) {
+            Vec3d sum{0, 0, 0};
+            Mesh::Halfedge_index g = hole.border;
+            for (size_t e = 0; e < hole.edges; ++e, g = mesh.next(g))
+                sum += cross(toVec(mesh.point(mesh.source(g))), toVec(mesh.point(mesh.target(g))));
+            closure += 0.5 * length(sum);
+        }
+        f.sheet = closure > kSheetClosureOfSurface * PMP::area(mesh);
+    }
     PMP::self_intersections(mesh, std::back_inserter(f.intersections));
     if (f.holes.empty() && f.intersections.empty()) f.boundsVolume = PMP::does_bound_a_volume(mesh);
     return f;
@@ -346,35 +367,49 @@ std::vector<std::string> describe(const Findings& f, const Mesh& mesh, const std
                                   const SourceIndex& source, bool afterRepair) {
     std::vector<std::string> out;
     const std::string still = afterRepair ? " still" : "";
-    const std::string fix = afterRepair ? "; --repair could not fix it: mend it in the modeller" : "";
+    const std::string fix =
+        afterRepair ? "; " + option("MeshIntakeOptions::repair") + " could not fix it: mend it in the modeller" : "";
     if (f.flat) {
         const TriangleMesh plain = toTriangleMesh(mesh);
         out.push_back(head + " is flat: the part is " + num(f.thicknessMm) + " mm thick (it spans " +
                       num(longestMm(bounds(plain))) + " mm), around " + source.vertexAt(plain.points.at(0)) +
-                      "; a sheet has no volume to cut and --repair cannot give it one: give it a thickness in the "
-                      "modeller (e.g. Solidify)");
+                      "; a sheet has no volume to cut: " + option("MeshIntakeOptions::repair") +
+                      " drops it, and a thickness given in the modeller (e.g. Solidify) makes it a part");
+        return out;
+    }
+    if (f.sheet && !afterRepair) {
+        const size_t faces = mesh.number_of_faces();
+        out.push_back(head + " is an open sheet of " + std::to_string(faces) + (faces == 1 ? " face" : " faces") +
+                      " around " + source.vertexAt(toVec(mesh.point(mesh.target(f.holes.front().border)))) +
+                      " (a fin, a lone triangle or an internal face: closed, its holes would be most of it): it "
+                      "encloses no volume; " +
+                      option("MeshIntakeOptions::repair") +
+                      " drops it, and a thickness given in the modeller (e.g. Solidify) makes it a part");
         return out;
     }
     if (!f.holes.empty()) {
         const Hole& h = f.holes.front();
         const std::string n = std::to_string(f.holes.size());
-        out.push_back(head + " is" + still + " not closed: " +
-                      (f.holes.size() == 1 ? "1 hole with " : n + " holes, the largest with ") +
+        out.push_back(head + " is" + still +
+                      " not closed: " + (f.holes.size() == 1 ? "1 hole with " : n + " holes, the largest with ") +
                       std::to_string(h.edges) + " border edges around " +
                       source.vertexAt(toVec(mesh.point(mesh.target(h.border)))) +
-                      (afterRepair ? fix : "; --repair fills " + std::string(f.holes.size() == 1 ? "it" : "them")));
+                      (afterRepair ? fix
+                                   : "; " + option("MeshIntakeOptions::repair") + " fills " +
+                                         std::string(f.holes.size() == 1 ? "it" : "them")));
     }
     if (!f.intersections.empty()) {
         const auto& [a, b] = f.intersections.front();
         out.push_back(head + still + " intersects itself: " + std::to_string(f.intersections.size()) +
                       (f.intersections.size() == 1 ? " pair" : " pairs") + " of faces cross, the first " +
                       faceName(mesh, a, source) + " and " + faceName(mesh, b, source) + " near " +
-                      mm(crossingPoint(mesh, a, b)) + (afterRepair ? fix : "; --repair resolves them"));
+                      mm(crossingPoint(mesh, a, b)) +
+                      (afterRepair ? fix : "; " + option("MeshIntakeOptions::repair") + " resolves them"));
     }
     if (!f.boundsVolume)
         out.push_back(head + still + " does not bound a volume (its surface is inside out in places) near " +
                       source.vertexAt(toVec(mesh.point(*mesh.vertices().begin()))) +
-                      (afterRepair ? fix : "; --repair rebuilds it"));
+                      (afterRepair ? fix : "; " + option("MeshIntakeOptions::repair") + " rebuilds it"));
     if (f.nested)
         out.push_back(head + " lies inside part " + f.nestedIn +
                       " (a cavity or a nested shell): xylo cuts solid parts; remove the inner shell in the modeller");
@@ -514,7 +549,8 @@ Mesh repair(PartWork& work, const Findings& found, const MeshIntakeOptions& opti
         if (!(std::abs(part.volumeBeforeRepairMm3) >= kMinVolumeOfBox * boxMm3))
             throw InputError(where + " encloses next to no volume (" + num(part.volumeBeforeRepairMm3) +
                              " mm³ with its holes closed flat, in a box of " + num(boxMm3) +
-                             " mm³): a sheet or a crumpled surface, from which --repair cannot rebuild a solid; "
+                             " mm³): a sheet or a crumpled surface, from which " + option("MeshIntakeOptions::repair") +
+                             " cannot rebuild a solid; "
                              "mend it in the modeller");
         double voxelMm = options.rebuildVoxelMm;
         if (!(voxelMm > 0)) {
@@ -553,11 +589,13 @@ std::string stemOf(const std::string& path) {
     return stem.empty() ? path : stem;
 }
 
-std::string sizeWarning(const MeshPart& part, const std::string& where, double mmPerUnit) {
+/// "is 1.3 mm long; with … m it would be 1300 mm" for a part out of proportion for furniture
+/// (the subject left to the caller); "" for one in proportion.
+std::string sizeNote(const MeshPart& part, double mmPerUnit) {
     const BoxMm box = bounds(part.mesh);
     const double longest = longestMm(box), thinnest = thicknessMm(part.mesh);
     if (longest <= kLongMm && thinnest >= kThinMm) return "";
-    std::string text = where + ": part " + part.name + " is " + num(longest) + " mm long";
+    std::string text = "is " + num(longest) + " mm long";
     if (thinnest < kThinMm) text += " and " + num(thinnest) + " mm thick";
     std::string advice;
     for (const char* units : {"mm", "cm", "m", "in"}) {
@@ -565,10 +603,12 @@ std::string sizeWarning(const MeshPart& part, const std::string& where, double m
         if (std::fabs(factor - 1) < 1e-12) continue;
         const double scaled = longest * factor;
         if (scaled >= kFurnitureMinMm && scaled <= kFurnitureMaxMm)
-            advice += std::string(advice.empty() ? "; with" : ", with") + " --mesh-units " + units + " it would be " +
-                      num(scaled) + " mm";
+            advice += std::string(advice.empty() ? "; with" : ", with") + " " + option("mmPerMeshUnit") + " " + units +
+                      " it would be " + num(scaled) + " mm";
     }
-    if (advice.empty()) advice = "; check the file's units (--mesh-units mm|cm|m|in, or --scale)";
+    if (advice.empty())
+        advice = "; check the file's units (" + option("mmPerMeshUnit") + " mm|cm|m|in, or " +
+                 option("MeshIntakeOptions::mmPerUnit") + ")";
     return text + advice;
 }
 
@@ -605,7 +645,8 @@ void requireNear(const PolygonSoup& soup, const SourceIndex& source, const std::
             const Vec3d& p = soup.points[v];
             if (!(std::fabs(p.x) <= kFarMm && std::fabs(p.y) <= kFarMm && std::fabs(p.z) <= kFarMm))
                 throw InputError(where + ": " + source.vertexName(v) + " is at (" + num(p.x) + ", " + num(p.y) + ", " +
-                                 num(p.z) + ") mm, beyond 10 km: check the file's units (--mesh-units) or that vertex");
+                                 num(p.z) + ") mm, beyond 10 km: check the file's units (" + option("mmPerMeshUnit") +
+                                 ") or that vertex");
         }
 }
 
@@ -635,6 +676,33 @@ std::vector<PartWork> splitParts(Mesh& whole, Cleaning& cleaning, const std::str
     }
 
     return work;
+}
+
+/// The pieces dropped for enclosing no volume, said in one line of `intake.cleaning`: how many,
+/// their faces, and where the largest are.
+void reportDropped(const std::vector<PartWork>& work, const std::vector<bool>& dropped, MeshIntake& intake) {
+    std::vector<std::pair<size_t, Vec3d>> pieces;  // faces, box centre
+    size_t faces = 0;
+    for (size_t i = 0; i < work.size(); ++i) {
+        if (!dropped[i]) continue;
+        const TriangleMesh plain = toTriangleMesh(work[i].mesh);
+        const BoxMm box = bounds(plain);
+        pieces.emplace_back(plain.triangles.size(), (box.lo + box.hi) * 0.5);
+        faces += plain.triangles.size();
+    }
+    if (pieces.empty()) return;
+    std::stable_sort(pieces.begin(), pieces.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+    const size_t n = pieces.size(), most = pieces.front().first, least = pieces.back().first;
+    std::string text = "dropped " + std::to_string(n) + (n == 1 ? " piece" : " pieces") +
+                       " enclosing no volume (open or flat sheets: fins, lone triangles, internal faces; " +
+                       (n == 1 ? std::to_string(faces) + (faces == 1 ? " face" : " faces")
+                               : (most == least ? std::to_string(most) : std::to_string(least) + "–" + std::to_string(most)) +
+                                     " faces each, " + std::to_string(faces) + " in all") +
+                       "), around ";
+    const size_t shown = std::min<size_t>(n, 3);
+    for (size_t k = 0; k < shown; ++k) text += (k == 0 ? "" : k + 1 == shown && n == shown ? " and " : ", ") + mm(pieces[k].second);
+    if (n > shown) text += " and " + std::to_string(n - shown) + " more";
+    intake.cleaning.push_back(text);
 }
 
 /// Nested shells: a closed part with a point inside another closed part (boxes first, as a filter).
@@ -674,10 +742,11 @@ std::optional<MeshPart> admitPart(PartWork& w, const Findings& f, const std::str
     if (nonManifold && !options.repair) {
         for (const Vec3d& p : w.nonManifoldVertices)
             refusals.push_back(head + " has a non-manifold " + source.vertexAt(p) +
-                               ": sheets of the surface meet only at that point; --repair splits it");
+                               ": sheets of the surface meet only at that point; " +
+                               option("MeshIntakeOptions::repair") + " splits it");
         for (const auto& e : w.nonManifoldEdges)
-            refusals.push_back(head + " has a non-manifold edge from " + source.vertexAt(e[0]) + " to " +
-                               mm(e[1]) + ": more than two faces share it; --repair splits it");
+            refusals.push_back(head + " has a non-manifold edge from " + source.vertexAt(e[0]) + " to " + mm(e[1]) +
+                               ": more than two faces share it; " + option("MeshIntakeOptions::repair") + " splits it");
     }
     if (f.flat || f.nested || (!f.ok() && !options.repair)) {
         for (std::string& line : describe(f, w.mesh, head, source, false)) refusals.push_back(std::move(line));
@@ -717,13 +786,20 @@ std::optional<MeshPart> admitPart(PartWork& w, const Findings& f, const std::str
     part.volumeMm3 = signedVolume(part.mesh);
     if (!(part.volumeMm3 > 0)) {  // what the checks cannot tell from a solid: the cut would be empty
         refusals.push_back(head + " encloses no volume (" + num(part.volumeMm3) + " mm³" +
-                           (repaired ? " after --repair" : "") + "): mend it in the modeller");
+                           (repaired ? " after " + option("MeshIntakeOptions::repair") : "") +
+                           "): mend it in the modeller");
         return std::nullopt;
     }
     if (!repaired) part.volumeBeforeRepairMm3 = part.volumeMm3;  // splitting moves nothing
     if (!part.repairs.empty()) {
-        part.repairs.push_back("volume " + num(part.volumeBeforeRepairMm3) + " -> " + num(part.volumeMm3) +
-                               " mm³, the surface moved by up to " + num(part.maxDisplacementMm) + " mm");
+        const double before = part.volumeBeforeRepairMm3, change = part.volumeMm3 - before;
+        const auto signedText = [](double v) { return (v > 0 ? "+" : "") + formatSignificant(v, 3); };
+        part.repairs.push_back(
+            "volume " + num(before) + " -> " + num(part.volumeMm3) + " mm³ (" +
+            (change == 0 ? std::string("unchanged")
+                         : signedText(change) + " mm³, " + signedText(100 * change / std::fabs(before)) + " %") +
+            "), the surface moved by up to " + num(part.maxDisplacementMm) +
+            " mm (the symmetric Hausdorff distance, sampled)");
     }
     return part;
 }
@@ -819,43 +895,80 @@ MeshIntake intakeCheckedSoup(PolygonSoup soup, const std::string& where, const M
     const std::string stem = stemOf(where);
     std::vector<PartWork> work = splitParts(whole, cleaning, stem);
 
-    std::vector<std::string> refusals;
     std::vector<Findings> findings(work.size());
     for (size_t i = 0; i < work.size(); ++i) findings[i] = inspect(work[i].mesh);
     findNested(work, findings);
 
-    // A flat or nested part is refused even with --repair, and the file with it: the other parts'
-    // repairs (seconds each, for a rebuild) are not attempted then, only named.
-    const bool refusedAnyway =
-        std::any_of(findings.begin(), findings.end(), [](const Findings& f) { return f.flat || f.nested; });
-    size_t repairsSkipped = 0;
+    // With repair, the pieces that enclose no volume (flat, or open sheets: fins, lone triangles,
+    // internal faces) are dropped: the shape is the same without them.
+    std::vector<bool> dropped(work.size(), false);
+    if (options.repair) {
+        for (size_t i = 0; i < work.size(); ++i) dropped[i] = findings[i].flat || findings[i].sheet;
+        if (std::all_of(dropped.begin(), dropped.end(), [](bool d) { return d; })) {
+            std::string text = where + ": nothing to cut: every piece of it encloses no volume, e.g.:";
+            for (std::string& line : describe(findings[0], work[0].mesh, where + ": part " + work[0].name, source, false))
+                text += "\n" + line;
+            throw InputError(text);
+        }
+        reportDropped(work, dropped, intake);
+    }
+
+    // A flat or nested part is refused even with repair, and the file with it: the other parts'
+    // repairs (seconds each, for a rebuild) are not attempted then, only named. Skipping the
+    // parts refused instead attempts every one.
+    bool refusedAnyway = false;
     for (size_t i = 0; i < work.size(); ++i)
-        if (std::optional<MeshPart> part = admitPart(work[i], findings[i], where, options, source, cleaning,
-                                                     refusedAnyway, refusals, repairsSkipped))
+        refusedAnyway |= !dropped[i] && (findings[i].flat || findings[i].nested) && !options.skipUnrepairable;
+    std::vector<std::string> refusals;
+    std::vector<std::string> unusedNames;  // the names of the pieces kept, in order: the parts take them
+    size_t repairsSkipped = 0;
+    for (size_t i = 0; i < work.size(); ++i) {
+        if (dropped[i]) continue;
+        std::vector<std::string> mine;
+        std::optional<MeshPart> part = admitPart(work[i], findings[i], where, options, source, cleaning,
+                                                 refusedAnyway, mine, repairsSkipped);
+        if (part && mine.empty()) {  // (a non-manifold part is refused without repair, yet returned)
             intake.parts.push_back(std::move(*part));
+            unusedNames.push_back(work[i].name);
+        } else if (options.skipUnrepairable && !mine.empty()) {
+            intake.skipped.push_back({work[i].name, std::move(mine)});
+        } else {
+            refusals.insert(refusals.end(), mine.begin(), mine.end());
+        }
+    }
     if (!refusals.empty()) {
         if (repairsSkipped)
             refusals.push_back(where + ": " + std::to_string(repairsSkipped) + " other part" +
-                               (repairsSkipped == 1 ? " needs" : "s need") +
-                               " --repair's fixes, not attempted: the file is refused for the above");
+                               (repairsSkipped == 1 ? " needs" : "s need") + " " + option("MeshIntakeOptions::repair") +
+                               "'s fixes, not attempted: the file is refused for the above");
         std::string text;
         for (const std::string& line : refusals) text += (text.empty() ? "" : "\n") + line;
         throw InputError(text);
     }
 
-    // The repaired volumes may reorder the parts: sorted and named again.
+    // The repaired volumes may reorder the parts: sorted, and named again with the names of the
+    // pieces they are (those of the pieces dropped or skipped are not given to another).
     std::stable_sort(intake.parts.begin(), intake.parts.end(),
                      [](const MeshPart& a, const MeshPart& b) { return a.volumeMm3 > b.volumeMm3; });
-    for (size_t i = 0; i < intake.parts.size(); ++i)
-        intake.parts[i].name = i == 0 ? stem : stem + "-" + std::to_string(i + 1);
+    for (size_t i = 0; i < intake.parts.size(); ++i) intake.parts[i].name = unusedNames[i];
 
     if (!uvsNotRead.empty())
         intake.warnings.push_back(where + ": its UVs are not read: " + uvsNotRead + "; xylo makes UVs of its own");
     if (!fileUvs.empty()) keepFileUvs(intake, fileUvs, filePolygons, soup.points, source, where);
     reportCleaning(intake, cleaning);
-    for (const MeshPart& part : intake.parts) {
-        std::string w = sizeWarning(part, where, options.mmPerUnit);
-        if (!w.empty()) intake.warnings.push_back(std::move(w));
+    for (size_t i = 1; i < intake.parts.size(); ++i) {
+        const MeshPart& a = intake.parts[0];
+        const MeshPart& b = intake.parts[i];
+        if (b.volumeMm3 < kSliverOfLargest * a.volumeMm3)
+            intake.warnings.push_back(where + ": part " + b.name + " is a sliver: " + num(b.volumeMm3) + " mm³, " +
+                                      formatNumber(100 * b.volumeMm3 / a.volumeMm3) + " % of part " + a.name + "'s " +
+                                      num(a.volumeMm3) + " mm³ (kept as it is)");
+    }
+    for (MeshPart& part : intake.parts) {
+        const std::string note = sizeNote(part, options.mmPerUnit);
+        if (note.empty()) continue;
+        intake.warnings.push_back(where + ": part " + part.name + " " + note);
+        part.sizeNote = "it " + note;
     }
     return intake;
 }

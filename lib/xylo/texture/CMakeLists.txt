@@ -1,6 +1,7 @@
 # Surface textures of a part: the UV atlas of its mesh and texels baked from the field over it,
 # written as glTF (.glb), OBJ + MTL + PNG and OpenEXR maps.
 add_library(xylo_texture STATIC
+  atlas.cpp
   surface_texture.cpp
   gltf_out.cpp
   obj_out.cpp)

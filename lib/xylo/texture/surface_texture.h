@@ -70,6 +70,9 @@ struct UvAtlas {
     /// Own UVs: texels whose centre lies strictly inside more than one triangle (overlapping UVs:
     /// each such texel holds the wood of the first triangle only).
     uint64_t overlappingTexels = 0;
+    /// makeAtlas: the charts that folded over themselves in their projection and were split into
+    /// one chart per triangle (the texels are as right, the seams more).
+    size_t foldedCharts = 0;
 };
 
 /// Makes the atlas of a mesh without UVs (mm, part frame; outward triangles).
