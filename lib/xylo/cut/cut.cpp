@@ -486,24 +486,25 @@ struct PartOutput {
 double ringsRadiusMm(const Rings& rings) { return (1 + rings.angularBound()) * rings.meanRadius(rings.years()); }
 
 /// For a part too big for the log: where the log's radius comes from and the setting that
-/// would fit the part alone, found by placing it in the logs that setting makes (the rings'
-/// own growth, taper and fluctuation included): the cap log.radius_mm lifted, or rings.years.
-std::string logThatFits(const LogConfig& config, const MeshPart& part, const PlacementRequest& request,
-                        const PackOptions& pack) {
+/// would fit it, found in the logs that setting makes (the rings' own growth, taper and waves):
+/// the cap log.radius_mm lifted, or the least rings.years whose bark, on every side of the log
+/// (the box's corners lie on several), holds the part's end-face box all along its length: a
+/// setting that fits, perhaps by a ring or two more than the least.
+std::string logThatFits(const LogConfig& config, const PartDoesNotFit& e) {
     const auto fits = [&](const LogConfig& c) {
-        try {
-            placeParts(WoodField(c, BoxMm{Vec3d{0, 0, 0}, Vec3d{0, 0, 0}}, 0), {part}, {request}, pack);
-            return true;
-        } catch (const InputError&) {
-            return false;
-        }
+        const WoodField f(c, BoxMm{Vec3d{0, 0, 0}, Vec3d{0, 0, 0}}, 0);
+        double least = 1e300;
+        for (int k = 0; k < 144; ++k)  // the placement's sides
+            for (double y : {e.heightMm() - e.halfLengthMm(), e.heightMm(), e.heightMm() + e.halfLengthMm()})
+                least = std::min(least, f.barkRadius(2.5 * k * M_PI / 180, y));
+        return least >= e.needMm();
     };
     const Rings& rings = WoodField(config, BoxMm{Vec3d{0, 0, 0}, Vec3d{0, 0, 0}}, 0).rings();
-    const double ringsMm = ringsRadiusMm(rings);
     const std::string where = "; the log's radius is its rings' (rings.years " + std::to_string(config.rings.years) +
                               (config.rings.widthsMm.empty() ? " × rings.width_mm " + formatNumber(config.rings.widthMm)
                                                              : " measured") +
-                              ", about " + formatDecimals(ringsMm, 1) + " mm at the most; log.radius_mm only caps it)";
+                              ", about " + formatDecimals(ringsRadiusMm(rings), 1) +
+                              " mm at the most; log.radius_mm only caps it)";
     if (config.log.radiusMm) {
         LogConfig uncapped = config;
         uncapped.log.radiusMm.reset();
@@ -654,7 +655,7 @@ CutResult cutParts(const LogConfig& config, const CutOptions& o, const Say& say)
     try {
         placed = placeParts(logField, parts, requests, pack);
     } catch (const PartDoesNotFit& e) {
-        throw InputError(std::string(e.what()) + logThatFits(config, parts[e.part()], requests[e.part()], pack));
+        throw InputError(std::string(e.what()) + logThatFits(config, e));
     }
     result.placeSeconds = seconds(placeStart);
     for (size_t i = 0; i < parts.size(); ++i) {

@@ -273,7 +273,7 @@ double leastPithDistance(Sawing s, double h1, double h2, const PackOptions& o) {
 /// anywhere refused with what it lacks.
 std::vector<double> candidateDistances(const WoodField& field, const PlacementRequest& q, const std::string& name,
                                        Sawing s, double h1, double h2, double dMin, double lengthMm,
-                                       const PackOptions& o, size_t partIndex) {
+                                       const PackOptions& o, size_t partIndex, double h0) {
     const Bark bark{field, o.barkMarginMm};
     std::vector<double> distances;
     const double dFar = field.maxRadius();
@@ -317,7 +317,8 @@ std::vector<double> candidateDistances(const WoodField& field, const PlacementRe
                              " × " + mm(2 * h2) + " mm end-face box reaches " + mm(least) + " mm from the pith" +
                              (q.pithDistanceMm ? " where asked" : " at the least") + ", the bark " +
                              mm(field.maxRadius()) + " mm at the most: it lacks " + mm(least - rOuter) +
-                             " mm of the log's radius (" + mm(o.barkMarginMm) + " mm kept under the bark)", partIndex);
+                             " mm of the log's radius (" + mm(o.barkMarginMm) + " mm kept under the bark)",
+                                 partIndex, least + o.barkMarginMm, q.heightMm.value_or(lengthMm / 2), h0);
         distances.erase(std::remove_if(distances.begin(), distances.end(),
                                        [&](double d) { return !q.pithDistanceMm && cornerRadius(s, d, h1, h2) > rOuter; }),
                         distances.end());
@@ -437,7 +438,7 @@ std::vector<PlacedPart> placeParts(const WoodField& field, const std::vector<Mes
         const std::string& name = parts[i].name;
         const std::vector<double> heights = candidateHeights(q, name, h0, lengthMm, o);
         const double dMin = leastPithDistance(s, h1, h2, o);
-        const std::vector<double> distances = candidateDistances(field, q, name, s, h1, h2, dMin, lengthMm, o, i);
+        const std::vector<double> distances = candidateDistances(field, q, name, s, h1, h2, dMin, lengthMm, o, i, h0);
         std::vector<double> angles;
         if (q.azimuthDeg) angles.push_back(*q.azimuthDeg);
         else
@@ -453,7 +454,8 @@ std::vector<PlacedPart> placeParts(const WoodField& field, const std::vector<Mes
             throw PartDoesNotFit("part " + name + " does not fit in the log: sawn " + sawingName(s) + ", its " + mm(2 * h1) +
                              " × " + mm(2 * h2) + " mm end-face box lacks " +
                              mm(found.leastExcess < 1e299 ? found.leastExcess : 0) + " mm of the log's radius" + asked,
-                             i);
+                             i, cornerRadius(s, q.pithDistanceMm.value_or(dMin), h1, h2) + o.barkMarginMm,
+                             q.heightMm.value_or(lengthMm / 2), h0);
         if (!found.found) {
             std::string beside;
             for (size_t j : fixed) beside += (beside.empty() ? "" : ", ") + parts[j].name;

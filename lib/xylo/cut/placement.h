@@ -63,11 +63,18 @@ struct PlacedPart {
 /// it and what it lacks; `part` indexes the parts given. The caller may add which log would fit.
 class PartDoesNotFit : public InputError {
 public:
-    PartDoesNotFit(const std::string& message, size_t part) : InputError(message), mPart(part) {}
+    PartDoesNotFit(const std::string& message, size_t part, double needMm, double heightMm, double halfLengthMm)
+        : InputError(message), mPart(part), mNeedMm(needMm), mHeightMm(heightMm), mHalfLengthMm(halfLengthMm) {}
     size_t part() const { return mPart; }
+    /// The bark radius its end-face box needs (its farthest corner at the least pith distance,
+    /// and the margin under the bark), along its length: heightMm ± halfLengthMm up the log.
+    double needMm() const { return mNeedMm; }
+    double heightMm() const { return mHeightMm; }
+    double halfLengthMm() const { return mHalfLengthMm; }
 
 private:
     size_t mPart;
+    double mNeedMm, mHeightMm, mHalfLengthMm;
 };
 
 /// Places every part in the log: explicit placements as given (refused, naming the part and the
