@@ -490,7 +490,8 @@ double ringsRadiusMm(const Rings& rings) { return (1 + rings.angularBound()) * r
 /// the cap log.radius_mm lifted, or the least rings.years whose bark, on every side of the log
 /// (the box's corners lie on several), holds the part's end-face box all along its length: a
 /// setting that fits, perhaps by a ring or two more than the least.
-std::string logThatFits(const LogConfig& config, const PartDoesNotFit& e) {
+std::string logThatFits(const WoodField& logField, const PartDoesNotFit& e) {
+    const LogConfig& config = logField.config();
     const auto fits = [&](const LogConfig& c) {
         const WoodField f(c, BoxMm{Vec3d{0, 0, 0}, Vec3d{0, 0, 0}}, 0);
         double least = 1e300;
@@ -499,11 +500,10 @@ std::string logThatFits(const LogConfig& config, const PartDoesNotFit& e) {
                 least = std::min(least, f.barkRadius(2.5 * k * M_PI / 180, y));
         return least >= e.needMm();
     };
-    const Rings& rings = WoodField(config, BoxMm{Vec3d{0, 0, 0}, Vec3d{0, 0, 0}}, 0).rings();
     const std::string where = "; the log's radius is its rings' (rings.years " + std::to_string(config.rings.years) +
                               (config.rings.widthsMm.empty() ? " × rings.width_mm " + formatNumber(config.rings.widthMm)
                                                              : " measured") +
-                              ", about " + formatDecimals(ringsRadiusMm(rings), 1) +
+                              ", about " + formatDecimals(ringsRadiusMm(logField.rings()), 1) +
                               " mm at the most; log.radius_mm only caps it)";
     if (config.log.radiusMm) {
         LogConfig uncapped = config;
@@ -655,7 +655,7 @@ CutResult cutParts(const LogConfig& config, const CutOptions& o, const Say& say)
     try {
         placed = placeParts(logField, parts, requests, pack);
     } catch (const PartDoesNotFit& e) {
-        throw InputError(std::string(e.what()) + logThatFits(config, e));
+        throw InputError(std::string(e.what()) + logThatFits(logField, e));
     }
     result.placeSeconds = seconds(placeStart);
     for (size_t i = 0; i < parts.size(); ++i) {
