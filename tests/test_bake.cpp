@@ -194,7 +194,7 @@ TEST(Bake, GridsCarryTheirTypesClassesAndMetadata) {
     EXPECT_EQ(r.metadata.metaValue<std::string>("xylo:version"), XYLO_VERSION);
     // The recorded config is the resolved one, including the options that made this bake.
     const LogConfig back = parseConfig(r.metadata.metaValue<std::string>("xylo:config"), "meta").config;
-    EXPECT_TRUE(back.bake.half);
+    EXPECT_EQ(back.bake.half, std::optional<bool>(true));
     EXPECT_EQ(back.rings.years, 12);
     // Vessel occupancy is sparse: only voxels with some vessel are active.
     const auto vessel = gridOf<openvdb::FloatGrid>(r, "vessel");

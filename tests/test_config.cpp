@@ -252,6 +252,7 @@ TEST(ConfigSchema, EqualityComparesEveryKey) {
         else if (m.optionalNumber) m.optionalNumber(c) = m.optionalNumber(c).value_or(0) + 1;
         else if (m.integer) m.integer(c) += 1;
         else if (m.boolean) m.boolean(c) = !m.boolean(c);
+        else if (m.optionalBoolean) m.optionalBoolean(c) = !m.optionalBoolean(c).value_or(false);
         else if (m.rgb) m.rgb(c)[1] += 1;
         else if (m.list) m.list(c).push_back(1);
         else if (m.text) m.text(c) += "x";

@@ -353,6 +353,54 @@ TEST(FeFrames, VtuReadsBackWithMeshioAndInpHasItsSections) {
     EXPECT_GT(files.layout.orientations, 1u);  // spiral and wavy grain: the frames vary
 }
 
+TEST(FeFrames, AnElementBudgetCoarsensTheMeshToItAndTheFramesAreTheSameOnAnyThreadCount) {
+    const LogConfig config = test::config(kTwistedLog);
+    const WoodField field(config);
+    const MeshPart part = partOf("rail", shapes::box({0, 0, 0}, {20, 80, 15}));
+    const PlacedPart placed = placeParts(field, {part}, {placeAt(60, 200, 10, 0, 0, 0)}, PackOptions{}).at(0);
+    TempDir dir("budget");
+    FeOptions o;
+    o.tet.tetSizeMm = 3;  // thousands of elements
+    const FeFiles fine = writeFeMesh(field, part, placed.placement, config, o, dir.file("a.vtu"), "");
+    ASSERT_GT(fine.elements, 1000u);
+    EXPECT_FALSE(fine.coarsened);
+    EXPECT_EQ(fine.tetSizeMm, 3);
+    o.maxElements = 300;
+    const FeFiles capped = writeFeMesh(field, part, placed.placement, config, o, dir.file("b.vtu"), "");
+    EXPECT_TRUE(capped.coarsened);
+    EXPECT_LE(capped.elements, 300u);
+    EXPECT_GT(capped.elements, 30u) << "coarsened far past the budget";
+    EXPECT_GT(capped.tetSizeMm, 3);
+    EXPECT_NEAR(capped.volumeMm3, 20.0 * 80 * 15, 1e-9 * 20 * 80 * 15);  // the same box, fewer elements
+    // The frames in parallel are those of one thread, bit for bit.
+    const TetMesh m = tetrahedralize(part.mesh, o.tet);
+    const ElementFrames one = elementFrames(field, m, placed.placement, 1);
+    const ElementFrames two = elementFrames(field, m, placed.placement, 2);
+    ASSERT_EQ(one.l.size(), m.tets.size());
+    for (size_t e = 0; e < m.tets.size(); ++e) {
+        ASSERT_EQ(one.l[e], two.l[e]) << e;
+        ASSERT_EQ(one.r[e], two.r[e]) << e;
+        ASSERT_EQ(one.densityGcm3[e], two.densityGcm3[e]) << e;
+    }
+    // The density is the mean over the element (4 quadrature points), not the centroid's alone:
+    // across elements spanning rings it varies less than the point samples at their centroids.
+    double spreadMean = 0, spreadPoint = 0, meanMean = 0, meanPoint = 0;
+    std::vector<double> point(m.tets.size());
+    for (size_t e = 0; e < m.tets.size(); ++e) {
+        const auto& q = m.tets[e];
+        const Vec3d c = (m.points[q[0]] + m.points[q[1]] + m.points[q[2]] + m.points[q[3]]) * 0.25;
+        point[e] = field.sample(placed.placement.toLog(c)).densityGcm3;
+        meanMean += one.densityGcm3[e] / m.tets.size();
+        meanPoint += point[e] / m.tets.size();
+    }
+    for (size_t e = 0; e < m.tets.size(); ++e) {
+        spreadMean += std::pow(one.densityGcm3[e] - meanMean, 2);
+        spreadPoint += std::pow(point[e] - meanPoint, 2);
+    }
+    EXPECT_NEAR(meanMean, meanPoint, 0.05 * meanPoint) << "the same wood on average (within 5 %)";
+    EXPECT_LT(spreadMean, spreadPoint);
+}
+
 TEST(FeFrames, ScaleWithDensityMakesMaterialsByDensity) {
     LogConfig config = test::config(std::string(kTwistedLog) + "[elastic]\nscale_with_density = true\n");
     const WoodField field(config);

@@ -123,6 +123,8 @@ std::string flagOf(const std::string& parameter) {
         {"SliceOptions::spp", "--spp"},
         {"TextureOptions::spp", "--spp"},
         {"UvAtlas::texelsPerMm", "--texels-per-mm"},
+        {"CutOptions::texelsPerMm", "--texels-per-mm"},
+        {"CutOptions::growLog", "--grow-log"},
         {"makeAtlas maxSizePx", "--max-texture-px"},
         {"PlaneRequest::height", "--height"},
         {"PlaneRequest::azimuthDeg", "--azimuth"},

@@ -93,6 +93,7 @@ int runBake(const BakeArgs& a) {
     } else {
         ResolvedBake r = resolveBake(*a.cfg);
         config = r.loaded.config;
+        config.bake.half = r.options.half;  // resolved: a bake's default is float
         options = r.options;
         omitted = r.omitted;
         sourceName = r.loaded.sourceName;

@@ -23,7 +23,7 @@ struct CutArgs : ConfigArgs {
     std::vector<std::string> meshes, parts;
     int64_t seed = -1;
     int threads = 0, maxTexturePx = CutOptions{}.maxTexturePx;
-    bool repair = false, skipUnrepairable = false, quiet = false, gridsGiven = false, tetLinear = false;
+    bool repair = false, skipUnrepairable = false, growLog = false, quiet = false, gridsGiven = false, tetLinear = false;
 };
 
 double positive(const std::string& text, const std::string& option, bool allowZero = false) {
@@ -62,6 +62,7 @@ int runCut(const CutArgs& a) {
         const std::vector<double> v = parseNumbers(a.place, 6, "--place", "x,y,z,rx,ry,rz (mm, degrees)");
         o.place.place = std::array<double, 6>{v[0], v[1], v[2], v[3], v[4], v[5]};
     }
+    o.growLog = a.growLog;
     if (!a.kerf.empty()) o.pack.kerfMm = positive(a.kerf, "--kerf", true), o.kerfGiven = true;
     {
         o.vdb = o.tet = o.glb = o.obj = o.exr = false;
@@ -86,19 +87,20 @@ int runCut(const CutArgs& a) {
                              "it; 1.414 by default), or 0 for none, got " + a.tetQuality);
         o.fe.tet.radiusEdgeRatio = q;
     }
-    if (!a.texels.empty()) o.texelsPerMm = positive(a.texels, "--texels-per-mm");
+    if (!a.texels.empty()) o.texelsPerMm = positive(a.texels, "--texels-per-mm"), o.texelsPerMmGiven = true;
     o.maxTexturePx = a.maxTexturePx;
     o.fe.quadratic = !a.tetLinear;
 
     const LoadedConfig loaded = loadConfig(sources);
     for (const std::string& w : loaded.warnings) std::cerr << "xylo: warning: " << w << "\n";
     BakeOptions bo = bakeOptionsFrom(loaded.config);
+    bo.grids = partDefaultGrids(loaded.config);
     bo.regionMm.reset();  // parts come from anywhere in the log, whatever bake.region_mm says
     for (const OmittedGrid& g : omitEmptyGrids(loaded.config, bo))
         if (!a.quiet) std::cout << omittedGridNote(g) << "\n";
     o.bake.voxelMm = bo.voxelMm;
     o.bake.grids = bo.grids;
-    o.bake.half = bo.half;
+    o.bake.half = loaded.config.bake.half.value_or(true);  // a chair's parts: half the disk
     o.bake.threads = a.threads;
     ProgressBar bar(!a.quiet && ProgressBar::stderrIsTerminal());
     o.bake.reporter = &bar;
@@ -150,6 +152,9 @@ Runner addCut(CLI::App& app) {
                     "then z axis (degrees)");
     cmd->add_option("--cutlist", a->cutlist, "a TOML cutting list: meshes and each part's placement");
     cmd->add_option("--kerf", a->kerf, "the least gap between two parts, mm (default 3)");
+    cmd->add_flag("--grow-log", a->growLog,
+                  "grow the log just enough to hold the parts (more rings.years for a part too wide, more "
+                  "log.length_mm for one too long or crowded out), said in the summary and cutlist.json");
     cmd->add_option("--layout", a->layout, "draw the cutting list: the end face and a side view (.png or .svg)");
     cmd->add_option("--outputs", a->outputs,
                     "what to write per part: vdb (the part grids), glb (its surface textured from the field), obj "
@@ -159,7 +164,8 @@ Runner addCut(CLI::App& app) {
     cmd->add_option("--texels-per-mm", a->texels, "the textures' resolution on the surface (default 4)");
     cmd->add_option("--max-texture-px", a->maxTexturePx,
                     "the largest width or height of a part's texture, texels (default 8192; a part that needs more "
-                    "is refused with the --texels-per-mm that fits)")
+                    "is made at the finest resolution that fits, with a warning; at a --texels-per-mm given, "
+                    "refused)")
         ->check(CLI::Range(16, 65536));
     cmd->add_option("--tet-size", a->tetSize, "the FE mesh's element size in mm (default: the part's least extent / 4)");
     cmd->add_option("--tet-quality", a->tetQuality,
@@ -168,7 +174,9 @@ Runner addCut(CLI::App& app) {
     cmd->add_flag("--tet-linear", a->tetLinear, "linear tetrahedra (C3D4) instead of quadratic (C3D10)");
     cmd->add_option("--report", a->report, "also write where the time went as JSON to this file");
     cmd->add_option("--voxel", a->voxel, "voxel size in mm (bake.voxel_mm)");
-    cmd->add_option("--grids", a->grids, "comma-separated grid names (bake.grids)")
+    cmd->add_option("--grids", a->grids,
+                    "comma-separated grid names (bake.grids; default: a bake's without age and reflectance, which a "
+                    "part's renders and analyses do not read)")
         ->each([a](const std::string&) { a->gridsGiven = true; });
     cmd->add_option("--units", a->units, "world units of the grids: m (default) or mm");
     cmd->add_option("--up", a->up,

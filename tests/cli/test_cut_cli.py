@@ -378,6 +378,88 @@ print(n)
         r = self.run_xylo("cut", self.log, "--mesh", table, "-o", self.tmp / "c", "--outputs", "vdb", "--voxel", "8",
                           "--set", f"rings.years={m.group(1)}")
         self.assertEqual(r.returncode, 0, r.stderr)
+        # --grow-log grows it to that setting itself, says so, and records the log it cut from.
+        r = self.run_xylo("cut", self.log, "--mesh", table, "-o", self.tmp / "d", "--outputs", "vdb", "--voxel", "8",
+                          "--grow-log")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn(f"grew the log to hold the parts: rings.years 70 -> {m.group(1)}", r.stdout)
+        listed = json.loads((self.tmp / "d" / "cutlist.json").read_text())
+        self.assertEqual(listed["log"]["rings_years"], int(m.group(1)))
+        self.assertIn("rings.years 70 -> ", listed["log"]["grown"])
+        grid = openvdb.readAll(str(self.tmp / "d" / "table.vdb"))[1]
+        self.assertIn(f"years = {m.group(1)}\n", grid["xylo:config"])
+
+    def test_a_part_sized_for_a_chair_by_default_half_grids_a_texture_under_the_cap(self):
+        # The default config's grids (bake.grids unset): a cut part's are a bake's without age and
+        # reflectance, saved as half floats; bake.half = false keeps them 32-bit.
+        default_log = self.tmp / "plain.toml"
+        default_log.write_text(LOG.replace("[bake]\n", "[bake]\n").replace("voxel_mm = 2", "voxel_mm = 4"))
+        rail = self.tmp / "rail.obj"
+        box_obj(rail, (0, 0, 0), (60, 300, 30))
+        r = self.run_xylo("cut", default_log, "--mesh", rail, "-o", self.tmp / "a", "--outputs", "vdb,exr",
+                          "--max-texture-px", "256")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        grids = openvdb.readAllGridMetadata(str(self.tmp / "a" / "rail.vdb"))
+        names = sorted(g.name for g in grids)
+        self.assertNotIn("age", names)
+        self.assertNotIn("reflectance", names)
+        self.assertIn("color", names)
+        self.assertTrue(all(g.saveFloatAsHalf for g in grids if g.name != "surface"), names)
+        # The texture would be over the cap at 4 texels per mm: made at the finest that fits, said.
+        m = re.search(r"its texture would be over the cap of 256 texels at --texels-per-mm 4: made at ([0-9.]+)",
+                      r.stderr)
+        self.assertTrue(m, r.stderr)
+        self.assertLess(float(m.group(1)), 4)
+        listed = json.loads((self.tmp / "a" / "cutlist.json").read_text())
+        self.assertTrue(any("over the cap of 256" in w for w in listed["warnings"]), listed["warnings"])
+        # Asked for a resolution, it is refused, with the one that fits.
+        r = self.run_xylo("cut", default_log, "--mesh", rail, "-o", self.tmp / "b", "--outputs", "exr",
+                          "--max-texture-px", "256", "--texels-per-mm", "4")
+        self.assertEqual(r.returncode, 2, r.stderr)
+        self.assertIn(f"--texels-per-mm {m.group(1)} would fit", r.stderr)
+        self.assertFalse((self.tmp / "b").exists())
+        # 32-bit when asked.
+        r = self.run_xylo("cut", default_log, "--mesh", rail, "-o", self.tmp / "c", "--outputs", "vdb",
+                          "--set", "bake.half=false")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        grids = openvdb.readAllGridMetadata(str(self.tmp / "c" / "rail.vdb"))
+        self.assertFalse(any(g.saveFloatAsHalf for g in grids))
+
+    def test_a_log_too_short_or_too_crowded_says_the_length_that_fits_and_grows_to_it(self):
+        # A 1200 mm rail in the 1000 mm log: the refusal names log.length_mm and a length that holds it.
+        rail = self.tmp / "rail.obj"
+        box_obj(rail, (0, 0, 0), (40, 1200, 40))
+        r = self.run_xylo("cut", self.log, "--mesh", rail, "-o", self.tmp / "a", "--outputs", "vdb")
+        self.assertEqual(r.returncode, 2, r.stderr)
+        self.assertIn("mm long, the log 1000 mm (log.length_mm, with 2 mm kept at each end): 204 mm short; "
+                      "log.length_mm = 1204 would hold it", r.stderr)
+        self.assertFalse((self.tmp / "a").exists())
+        # Six 800 mm planks, 200 × 80 mm: four fit around the log's girth, the rest are crowded out
+        # (each alone fits): refused naming a length.
+        planks = []
+        for k in range(6):
+            planks.append(self.tmp / f"plank{k}.obj")
+            box_obj(planks[-1], (0, 0, 0), (200, 800, 80))
+        meshes = [a for p in planks for a in ("--mesh", p)]
+        r = self.run_xylo("cut", self.log, *meshes, "-o", self.tmp / "b", "--outputs", "vdb", "--voxel", "8")
+        self.assertEqual(r.returncode, 2, r.stderr)
+        self.assertIn("does not fit in the log beside the parts placed before it", r.stderr)
+        self.assertRegex(r.stderr, r"a longer log \(log\.length_mm = \d+, say; or --grow-log\)")
+        # Grown: packed from the bottom end, the log just long enough for a second tier above the
+        # first (800 + 3 mm kerf + 800, 2 mm at each end; up to 10 mm more for the scan's steps of
+        # heights and 10 for the whole centimetres the log grows by), no more rings
+        # (every plank fits the girth alone); all cut.
+        r = self.run_xylo("cut", self.log, *meshes, "-o", self.tmp / "c", "--outputs", "vdb", "--voxel", "8",
+                          "--grow-log")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        listed = json.loads((self.tmp / "c" / "cutlist.json").read_text())
+        self.assertEqual(len(listed["parts"]), 6)
+        self.assertGreaterEqual(listed["log"]["length_mm"], 800 + 3 + 800 + 4)
+        self.assertLessEqual(listed["log"]["length_mm"], 800 + 3 + 800 + 4 + 20)
+        self.assertEqual(listed["log"]["rings_years"], 70)
+        self.assertIn("log.length_mm 1000 -> ", r.stdout)
+        heights = sorted(p["height_mm"] for p in listed["parts"])
+        self.assertGreaterEqual(heights[-1] - heights[0], 803, "the parts were not stacked along the grown log")
 
     def test_output_folders_as_people_name_them(self):
         mesh = self.tmp / "rail.obj"

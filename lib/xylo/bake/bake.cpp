@@ -49,7 +49,7 @@ BakeOptions bakeOptionsFrom(const LogConfig& c) {
         o.regionMm = BoxMm{Vec3d{r[0], r[1], r[2]}, Vec3d{r[3], r[4], r[5]}};
     }
     o.grids = c.bake.grids.empty() ? defaultAttributes(c) : c.bake.grids;
-    o.half = c.bake.half;
+    o.half = c.bake.half.value_or(false);
     return o;
 }
 

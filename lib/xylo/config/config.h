@@ -191,7 +191,9 @@ struct BakeParams {
     double voxelMm = 1.0;
     std::optional<std::array<double, 6>> regionMm;  ///< x0, y0, z0, x1, y1, z1 in the log frame
     std::vector<const Attribute*> grids;            ///< rows of attributeTable(); empty: every grid whose effect is on
-    bool half = false;                              ///< save float grids as half where their attribute allows it
+    /// Save float grids as half where their attribute allows it; unset: the command's default
+    /// (a bake's false, a cut's true).
+    std::optional<bool> half;
     int samples = 8;                                ///< subsamples per voxel for vessel and ray occupancy
 };
 

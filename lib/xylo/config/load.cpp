@@ -163,6 +163,9 @@ struct Schema {
                     r.integer(key, m.integer(c), static_cast<int64_t>(b.lo), static_cast<int64_t>(b.hi)));
                 break;
             case FieldType::Boolean: m.boolean(c) = r.boolean(key, m.boolean(c)); break;
+            case FieldType::OptionalBoolean:
+                if (r.has(key)) m.optionalBoolean(c) = r.boolean(key, false);
+                break;
             case FieldType::Rgb:
                 if (auto v = r.numbers<3>(key, b.lo, b.hi)) m.rgb(c) = *v;
                 break;

@@ -110,6 +110,9 @@ Row integer(const char* key, int& (*m)(LogConfig&), FieldBounds b) {
     return row(key, FieldType::Integer, &FieldMember::integer, m, b);
 }
 Row boolean(const char* key, bool& (*m)(LogConfig&)) { return row(key, FieldType::Boolean, &FieldMember::boolean, m, {}); }
+Row optionalBoolean(const char* key, std::optional<bool>& (*m)(LogConfig&)) {
+    return row(key, FieldType::OptionalBoolean, &FieldMember::optionalBoolean, m, {});
+}
 Row rgb(const char* key, Rgb& (*m)(LogConfig&), FieldBounds b) { return row(key, FieldType::Rgb, &FieldMember::rgb, m, b); }
 Row list(const char* key, std::vector<double>& (*m)(LogConfig&), FieldBounds b) {
     return row(key, FieldType::NumberList, &FieldMember::list, m, b);
@@ -491,7 +494,10 @@ Rows bakeRows() {
             .range("some of `density`, `color`, `reflectance`, `vessel`, `fiber`, `age`, `ray`; non-empty, no "
                    "repeats")
             .docs("—", "option: `vessel` needs vessels on, `ray` needs rays on"),
-        boolean("bake.half", MEMBER(bake.half)).docs("—", "option: save the float grids as half floats (never `age`)"),
+        optionalBoolean("bake.half", MEMBER(bake.half))
+            .defaults("unset: `false` for `xylo bake`, `true` for `xylo cut`")
+            .docs("—", "option: save the float grids as half floats (never `age`); a cut part's grids are half "
+                       "unless `false` (a chair's parts at 1 mm in half the disk)"),
         integer("bake.samples", MEMBER(bake.samples), {1, 256})
             .docs("—", "option: subsamples per voxel for the anti-aliased vessel and ray occupancy")
     };
@@ -521,6 +527,7 @@ bool sameField(const ConfigField& f, const LogConfig& a, const LogConfig& b) {
     if (m.optionalNumber) return valueOf(m.optionalNumber, a) == valueOf(m.optionalNumber, b);
     if (m.integer) return valueOf(m.integer, a) == valueOf(m.integer, b);
     if (m.boolean) return valueOf(m.boolean, a) == valueOf(m.boolean, b);
+    if (m.optionalBoolean) return valueOf(m.optionalBoolean, a) == valueOf(m.optionalBoolean, b);
     if (m.rgb) return valueOf(m.rgb, a) == valueOf(m.rgb, b);
     if (m.list) return valueOf(m.list, a) == valueOf(m.list, b);
     if (m.text) return valueOf(m.text, a) == valueOf(m.text, b);
@@ -551,6 +558,9 @@ void writeField(TomlWriter& w, const ConfigField& f, const LogConfig& c) {
         if (const auto& v = valueOf(m.optionalNumber, c)) w.number(name, *v);
     } else if (m.integer) w.integer(name, valueOf(m.integer, c));
     else if (m.boolean) w.boolean(name, valueOf(m.boolean, c));
+    else if (m.optionalBoolean) {
+        if (const auto& v = valueOf(m.optionalBoolean, c)) w.boolean(name, *v);
+    }
     else if (m.rgb) w.numbers(name, valueOf(m.rgb, c).data(), 3);
     else if (m.list) w.numbers(name, valueOf(m.list, c).data(), valueOf(m.list, c).size());
     else if (m.text) w.string(name, valueOf(m.text, c));
@@ -575,7 +585,8 @@ std::string docType(const ConfigField& f) {
         case FieldType::Number:
         case FieldType::OptionalNumber: return "number";
         case FieldType::Integer: return "integer";
-        case FieldType::Boolean: return "boolean";
+        case FieldType::Boolean:
+        case FieldType::OptionalBoolean: return "boolean";
         case FieldType::Rgb: return "[3 numbers]";
         case FieldType::NumberList: return "array of numbers";
         case FieldType::Text: return "string";

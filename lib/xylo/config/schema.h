@@ -21,6 +21,7 @@ enum class FieldType {
     OptionalNumber,  ///< a double that may be unset (written only when set)
     Integer,         ///< an int
     Boolean,
+    OptionalBoolean, ///< a bool that may be unset (each command's own default; written only when set)
     Rgb,             ///< an array of exactly 3 numbers
     NumberList,      ///< an array of numbers of any length
     Text,            ///< a string
@@ -39,6 +40,7 @@ struct FieldMember {
     std::optional<double>& (*optionalNumber)(LogConfig&) = nullptr;
     int& (*integer)(LogConfig&) = nullptr;
     bool& (*boolean)(LogConfig&) = nullptr;
+    std::optional<bool>& (*optionalBoolean)(LogConfig&) = nullptr;
     Rgb& (*rgb)(LogConfig&) = nullptr;
     std::vector<double>& (*list)(LogConfig&) = nullptr;
     std::string& (*text)(LogConfig&) = nullptr;

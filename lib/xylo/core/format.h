@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <vector>
 
 namespace xylo {
 
@@ -47,6 +48,13 @@ inline std::string formatSignificant(double value, int digits) {
     char buf[40];
     std::snprintf(buf, sizeof buf, "%.*g", digits, value);
     return buf;
+}
+
+/// The texts with `separator` between them ("a, b, c"; lines: "\n").
+inline std::string joined(const std::vector<std::string>& texts, const std::string& separator) {
+    std::string out;
+    for (size_t i = 0; i < texts.size(); ++i) out += (i ? separator : "") + texts[i];
+    return out;
 }
 
 }  // namespace xylo

@@ -5,6 +5,7 @@ add_library(xylo_cut STATIC
   placement.cpp
   part_bake.cpp
   layout.cpp
+  log_fit.cpp
   cut.cpp)
 target_link_libraries(xylo_cut PUBLIC xylo_mesh xylo_bake xylo_texture xylo_fe
                                PRIVATE xylo_plot PkgConfig::CAIRO tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)

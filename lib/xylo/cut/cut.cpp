@@ -2,6 +2,7 @@
 // made in a staging folder and moved into place together.
 #include "xylo/cut/cut.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -18,12 +19,14 @@
 #include <toml++/toml.h>
 
 #include "xylo/vdb/vdb_io.h"
+#include "xylo/bake/bake.h"
 #include "xylo/config/toml_reader.h"
 #include "xylo/core/atomic_file.h"
 #include "xylo/core/error.h"
 #include "xylo/core/format.h"
 #include "xylo/core/option_name.h"
 #include "xylo/cut/layout.h"
+#include "xylo/cut/log_fit.h"
 #include "xylo/field/wood_field.h"
 
 namespace xylo {
@@ -286,9 +289,7 @@ std::vector<MeshPart> readParts(const CutOptions& o, const Cutlist& list, std::v
         for (const std::string& n : o.only) {
             for (const auto& [path, s] : skipped) {
                 if (s.name != n) continue;
-                std::string text;
-                for (const std::string& r : s.reasons) text += (text.empty() ? "" : "\n") + r;
-                throw InputError(text);
+                throw InputError(joined(s.reasons, "\n"));
             }
             auto it = std::find_if(parts.begin(), parts.end(), [&](const MeshPart& p) { return p.name == n; });
             if (it == parts.end()) throw InputError::forParameter("CutOptions::only", noSuchPart(n, allNames));
@@ -356,34 +357,56 @@ std::vector<PlacementRequest> placementRequests(const std::vector<MeshPart>& par
     return requests;
 }
 
-/// A part's texture atlas: the mesh's own UVs (`own`), else xylo's charts; refusals name the part.
-UvAtlas atlasOf(const MeshPart& part, bool own, const CutOptions& o) {
-    try {
-        return own ? makeAtlasFromUvs(part.mesh, part.cornerUv, o.texelsPerMm, o.maxTexturePx, 4)
-                   : makeAtlas(part.mesh, o.texelsPerMm, o.maxTexturePx, 4);
-    } catch (const InputError& e) {
-        throw InputError(part.source + ": part " + part.name + ": " + e.what());
-    }
+/// How a part's textures are laid out: on its own UVs or xylo's charts, at what resolution.
+struct TextureChoice {
+    bool ownUvs = false;
+    double texelsPerMm = 0;
+};
+
+/// A part's texture atlas: the mesh's own UVs, else xylo's charts (the caller names the part).
+UvAtlas atlasOf(const MeshPart& part, const TextureChoice& c, const CutOptions& o) {
+    return c.ownUvs ? makeAtlasFromUvs(part.mesh, part.cornerUv, c.texelsPerMm, o.maxTexturePx, 4)
+                    : makeAtlas(part.mesh, c.texelsPerMm, o.maxTexturePx, 4);
 }
 
 /// Whether each part's textures follow its own UVs (where it has usable ones; a warning says why
-/// not otherwise), each atlas made once here to refuse one over the size cap before any work.
-std::vector<bool> chooseUvs(const std::vector<MeshPart>& parts, const CutOptions& o, CutResult& result, const Say& say) {
-    std::vector<bool> usesOwnUvs(parts.size(), false);
-    if (!(o.glb || o.obj || o.exr)) return usesOwnUvs;
+/// not otherwise), and at what resolution: a part whose atlas would be over the size cap at the
+/// default resolution gets the finest that fits, with a warning; at a resolution asked for, it is
+/// refused, before any work (each atlas is made once here).
+std::vector<TextureChoice> chooseTextures(const std::vector<MeshPart>& parts, const CutOptions& o, CutResult& result,
+                                          const Say& say) {
+    std::vector<TextureChoice> choices(parts.size(), TextureChoice{false, o.texelsPerMm});
+    if (!(o.glb || o.obj || o.exr)) return choices;
+    const auto warn = [&](const std::string& w) {
+        result.warnings.push_back(w);
+        say("warning: " + w);
+    };
     for (size_t i = 0; i < parts.size(); ++i) {
         const MeshPart& part = parts[i];
         const std::string uvWhy = part.cornerUv.empty() ? "" : uvProblem(part.mesh, part.cornerUv);
-        if (!uvWhy.empty()) {
-            const std::string w = part.source + ": part " + part.name + ": its own UVs are not used: " + uvWhy +
-                                  "; xylo makes UVs of its own";
-            result.warnings.push_back(w);
-            say("warning: " + w);
+        if (!uvWhy.empty())
+            warn(part.source + ": part " + part.name + ": its own UVs are not used: " + uvWhy +
+                 "; xylo makes UVs of its own");
+        choices[i].ownUvs = !part.cornerUv.empty() && uvWhy.empty();
+        try {
+            try {
+                atlasOf(part, choices[i], o);
+            } catch (const AtlasOverCap& e) {
+                if (o.texelsPerMmGiven) throw;
+                choices[i].texelsPerMm = e.fitTexelsPerMm();
+                atlasOf(part, choices[i], o);
+                warn(part.source + ": part " + part.name + ": its texture would be over the cap of " +
+                     std::to_string(o.maxTexturePx) + " texels at " + option("CutOptions::texelsPerMm") + " " +
+                     formatNumber(o.texelsPerMm) + ": made at " + formatNumber(choices[i].texelsPerMm) +
+                     " (texels of " + formatSignificant(1 / choices[i].texelsPerMm, 3) +
+                     " mm; raise the cap with " + option("makeAtlas maxSizePx") + ", or ask for a resolution with " +
+                     option("CutOptions::texelsPerMm") + ")");
+            }
+        } catch (const InputError& e) {
+            throw InputError(part.source + ": part " + part.name + ": " + e.what());
         }
-        usesOwnUvs[i] = !part.cornerUv.empty() && uvWhy.empty();
-        atlasOf(part, usesOwnUvs[i], o);
     }
-    return usesOwnUvs;
+    return choices;
 }
 
 /// The files of one part as they are made: in the staging folder, listed for the commit.
@@ -415,10 +438,10 @@ struct PartOutput {
             formatNumber(std::round(cp.massKg * 1000) / 1000) + " kg");
     }
 
-    void textures(CutPart& cp, bool ownUvs) {
+    void textures(CutPart& cp, const TextureChoice& choice) {
         const MeshPart& part = cp.part;
-        cp.ownUvs = ownUvs;
-        const UvAtlas atlas = atlasOf(part, cp.ownUvs, o);
+        cp.ownUvs = choice.ownUvs;
+        const UvAtlas atlas = atlasOf(part, choice, o);
         if (atlas.foldedCharts) {
             const std::string w = part.source + ": part " + part.name + ": " + std::to_string(atlas.foldedCharts) +
                                   " chart" + (atlas.foldedCharts == 1 ? "" : "s") +
@@ -442,7 +465,7 @@ struct PartOutput {
         throwIfInterrupted(o.bake.reporter);
         cp.textureSeconds = tex.seconds;
         const std::string texels = std::to_string(atlas.widthPx) + " × " + std::to_string(atlas.heightPx) + " texels" +
-                                   (cp.ownUvs ? " on the mesh's own UVs" : " of " + formatSignificant(1 / o.texelsPerMm, 3) + " mm");
+                                   (cp.ownUvs ? " on the mesh's own UVs" : " of " + formatSignificant(1 / choice.texelsPerMm, 3) + " mm");
         const RenderMesh surface = o.glb || o.obj ? renderMesh(part.mesh, atlas) : RenderMesh{};  // both files' vertices
         if (o.glb) {
             cp.glbFile = stemOf(part.name) + ".glb";
@@ -467,7 +490,11 @@ struct PartOutput {
 
     void feMesh(CutPart& cp) {
         FeOptions fe = o.fe;
-        if (!(fe.tet.tetSizeMm > 0)) fe.tet.tetSizeMm = 2 * cp.placed.box.halfMm[2] / 4;
+        if (!(fe.tet.tetSizeMm > 0)) {  // the default: the least extent / 4, within the element budget
+            fe.tet.tetSizeMm = 2 * cp.placed.box.halfMm[2] / 4;
+            fe.maxElements = o.maxFeElements;
+        }
+        fe.threads = o.bake.threads;
         cp.vtu = stemOf(cp.part.name) + ".vtu";
         cp.inp = stemOf(cp.part.name) + ".inp";
         Stage meshing(o.bake.reporter, "tetrahedralising " + cp.part.name, 0);
@@ -477,53 +504,15 @@ struct PartOutput {
         staged.push_back(cp.vtu);
         staged.push_back(cp.inp);
         say("wrote " + cp.vtu + " and " + cp.inp + ": " + std::to_string(cp.fe.elements) + " " +
-            (fe.quadratic ? "C3D10" : "C3D4") + " elements of " + mm(fe.tet.tetSizeMm) + " mm, " +
+            (fe.quadratic ? "C3D10" : "C3D4") + " elements of " + mm(cp.fe.tetSizeMm) + " mm" +
+            (cp.fe.coarsened ? " (coarser than the least extent / 4, " + mm(fe.tet.tetSizeMm) + " mm, for the budget of " +
+                                   std::to_string(o.maxFeElements) + " elements a part; " +
+                                   option("TetOptions::tetSizeMm") + " sets the size)"
+                             : "") +
+            ", " +
             std::to_string(cp.fe.nodes) + " nodes, " + std::to_string(cp.fe.layout.orientations) + " orientations");
     }
 };
-
-/// The radius the rings reach at the most, before log.radius_mm caps it (the field's bound).
-double ringsRadiusMm(const Rings& rings) { return (1 + rings.angularBound()) * rings.meanRadius(rings.years()); }
-
-/// For a part too big for the log: where the log's radius comes from and the setting that
-/// would fit it, found in the logs that setting makes (the rings' own growth, taper and waves):
-/// the cap log.radius_mm lifted, or the least rings.years whose bark, on every side of the log
-/// (the box's corners lie on several), holds the part's end-face box all along its length: a
-/// setting that fits, perhaps by a ring or two more than the least.
-std::string logThatFits(const WoodField& logField, const PartDoesNotFit& e) {
-    const LogConfig& config = logField.config();
-    const auto fits = [&](const LogConfig& c) {
-        const WoodField f(c, BoxMm{Vec3d{0, 0, 0}, Vec3d{0, 0, 0}}, 0);
-        double least = 1e300;
-        for (int k = 0; k < 144; ++k)  // the placement's sides
-            for (double y : {e.heightMm() - e.halfLengthMm(), e.heightMm(), e.heightMm() + e.halfLengthMm()})
-                least = std::min(least, f.barkRadius(2.5 * k * M_PI / 180, y));
-        return least >= e.needMm();
-    };
-    const std::string where = "; the log's radius is its rings' (rings.years " + std::to_string(config.rings.years) +
-                              (config.rings.widthsMm.empty() ? " × rings.width_mm " + formatNumber(config.rings.widthMm)
-                                                             : " measured") +
-                              ", about " + formatDecimals(ringsRadiusMm(logField.rings()), 1) +
-                              " mm at the most; log.radius_mm only caps it)";
-    if (config.log.radiusMm) {
-        LogConfig uncapped = config;
-        uncapped.log.radiusMm.reset();
-        if (fits(uncapped)) return where + ": without log.radius_mm = " + formatNumber(*config.log.radiusMm) + " it fits";
-    }
-    if (!config.rings.widthsMm.empty()) return where + ": a longer measured series, or a smaller part";
-    LogConfig bigger = config;
-    bigger.log.radiusMm.reset();
-    int lo = config.rings.years, hi = lo;  // fits(lo) is false; double hi until it fits, then bisect
-    for (bigger.rings.years = hi = std::max(lo + 1, lo * 5 / 4); hi <= 5000; bigger.rings.years = hi = hi * 2)
-        if (fits(bigger)) break;
-    if (hi > 5000) return where;
-    while (hi - lo > 1) {
-        bigger.rings.years = (lo + hi) / 2;
-        (fits(bigger) ? hi : lo) = bigger.rings.years;
-    }
-    return where + ": rings.years = " + std::to_string(hi) + (config.log.radiusMm ? " without log.radius_mm" : "") +
-           " would fit it";
-}
 
 /// cutlist.json: every part, its placement, volume, mass, repairs and files.
 nlohmann::json cutlistJson(const LogConfig& config, const CutOptions& o, const WoodField& logField, double kerfMm,
@@ -534,7 +523,10 @@ nlohmann::json cutlistJson(const LogConfig& config, const CutOptions& o, const W
     j["voxel_mm"] = o.bake.voxelMm;
     j["units"] = unitsName(o.bake.units);
     j["up"] = upName(o.bake.up);
-    j["log"] = {{"length_mm", config.log.lengthMm}, {"max_radius_mm", logField.maxRadius()}};
+    j["log"] = {{"length_mm", config.log.lengthMm},
+                {"max_radius_mm", logField.maxRadius()},
+                {"rings_years", config.rings.years}};
+    if (!result.logGrown.empty()) j["log"]["grown"] = result.logGrown;
     j["kerf_mm"] = kerfMm;
     j["cleaning"] = result.cleaning;
     j["warnings"] = result.warnings;
@@ -560,6 +552,8 @@ nlohmann::json cutlistJson(const LogConfig& config, const CutOptions& o, const W
                        {"inp", cp.inp},
                        {"element_type", cp.fe.nodes > cp.fe.corners ? "C3D10" : "C3D4"},
                        {"elements", cp.fe.elements},
+                       {"element_size_mm", cp.fe.tetSizeMm},
+                       {"coarsened_for_budget", cp.fe.coarsened},
                        {"nodes", cp.fe.nodes},
                        {"orientations", cp.fe.layout.orientations},
                        {"materials", cp.fe.layout.materials},
@@ -616,7 +610,18 @@ void writeCutReport(const std::string& path, const CutResult& result) {
 
 }  // namespace
 
-CutResult cutParts(const LogConfig& config, const CutOptions& o, const Say& say) {
+std::vector<const Attribute*> partDefaultGrids(const LogConfig& config) {
+    std::vector<const Attribute*> grids = bakeOptionsFrom(config).grids;
+    if (!config.bake.grids.empty()) return grids;
+    grids.erase(std::remove_if(grids.begin(), grids.end(),
+                               [](const Attribute* a) {
+                                   return std::string(a->name) == "age" || std::string(a->name) == "reflectance";
+                               }),
+                grids.end());
+    return grids;
+}
+
+CutResult cutParts(const LogConfig& asked, const CutOptions& o, const Say& say) {
     const auto start = std::chrono::steady_clock::now();
     CutResult result;
     if (o.outDir.empty()) throw InputError("cut: expected -o DIR (the folder for the part grids and cutlist.json)");
@@ -638,12 +643,12 @@ CutResult cutParts(const LogConfig& config, const CutOptions& o, const Say& say)
     const auto placeStart = std::chrono::steady_clock::now();
     PackOptions pack = o.pack;
     if (!o.kerfGiven && list.kerfMm) pack.kerfMm = *list.kerfMm;
-    const WoodField logField(config, BoxMm{Vec3d{0, 0, 0}, Vec3d{0, 0, 0}}, o.bake.voxelMm);
-    if (config.log.radiusMm) {  // a cap the rings never reach changes nothing: said, not silent
-        const Rings& rings = logField.rings();
+    if (asked.log.radiusMm) {  // a cap the rings never reach changes nothing: said, not silent
+        const WoodField askedLog(asked, BoxMm{Vec3d{0, 0, 0}, Vec3d{0, 0, 0}}, o.bake.voxelMm);
+        const Rings& rings = askedLog.rings();
         const double ringsMm = ringsRadiusMm(rings);
-        if (*config.log.radiusMm >= ringsMm) {
-            const std::string w = "log.radius_mm = " + formatNumber(*config.log.radiusMm) +
+        if (*asked.log.radiusMm >= ringsMm) {
+            const std::string w = "log.radius_mm = " + formatNumber(*asked.log.radiusMm) +
                                   " changes nothing: it only caps the radius, and the log's " +
                                   std::to_string(rings.years()) + " rings reach " + formatDecimals(ringsMm, 1) +
                                   " mm (rings.years × rings.width_mm, about); more rings.years make a bigger log";
@@ -651,11 +656,16 @@ CutResult cutParts(const LogConfig& config, const CutOptions& o, const Say& say)
             say("warning: " + w);
         }
     }
-    std::vector<PlacedPart> placed;
-    try {
-        placed = placeParts(logField, parts, requests, pack);
-    } catch (const PartDoesNotFit& e) {
-        throw InputError(std::string(e.what()) + logThatFits(logField, e));
+    LogConfig config = asked;
+    std::vector<std::string> grew;
+    const std::vector<PlacedPart> placed =
+        placeGrowing(config, o.growLog, parts, requests, pack, o.bake.voxelMm, grew);
+    const WoodField logField(config, BoxMm{Vec3d{0, 0, 0}, Vec3d{0, 0, 0}}, o.bake.voxelMm);
+    if (!grew.empty()) {
+        result.logGrown = "grew the log to hold the parts: " + joined(grew, ", ") + " (the bark at " +
+                          formatDecimals(logField.maxRadius(), 1) + " mm at the most, " +
+                          formatNumber(config.log.lengthMm) + " mm long)";
+        say(result.logGrown);
     }
     result.placeSeconds = seconds(placeStart);
     for (size_t i = 0; i < parts.size(); ++i) {
@@ -664,7 +674,7 @@ CutResult cutParts(const LogConfig& config, const CutOptions& o, const Say& say)
             ", " + mm(p.pithDistanceMm) + " mm from the pith at " + mm(p.azimuthDeg) + "°, centre " + mm(p.heightMm) +
             " mm up the log");
     }
-    const std::vector<bool> usesOwnUvs = chooseUvs(parts, o, result, say);
+    const std::vector<TextureChoice> textureChoices = chooseTextures(parts, o, result, say);
 
     // Each part's outputs, into the staging folder; the field over the part's place alone.
     folder.make();
@@ -687,7 +697,7 @@ CutResult cutParts(const LogConfig& config, const CutOptions& o, const Say& say)
         };
         try {
             if (o.vdb) out.grids(cp);
-            if (o.glb || o.obj || o.exr) out.textures(cp, usesOwnUvs[i]);
+            if (o.glb || o.obj || o.exr) out.textures(cp, textureChoices[i]);
             if (o.tet) out.feMesh(cp);
         } catch (const InputError& e) {
             throw InputError(named(e.what()));

@@ -53,6 +53,10 @@ struct CutOptions {
     std::string cutlist;              ///< --cutlist
     PackOptions pack;
     bool kerfGiven = false;
+    /// Grow the log just enough to hold the parts (more rings.years for a part too wide, more
+    /// log.length_mm for one too long or crowded out; CutResult::logGrown says how), instead of
+    /// refusing them; the parts' files record the grown log.
+    bool growLog = false;
     PartBakeOptions bake;
     /// --outputs: PART.vdb (the part grids) and PART.vtu + PART.inp (TetGen's tetrahedra with the
     /// wood's material axes per element, for FE analysis); both by default.
@@ -62,11 +66,16 @@ struct CutOptions {
     /// --outputs obj: PART.obj + .mtl + .png + -roughness.png, the same textured surface;
     /// --outputs exr: PART-maps.exr, the baked maps as data (obj_out.h).
     bool glb = true, obj = true, exr = true;
+    /// A part whose texture would be over maxTexturePx at the default texelsPerMm is made at the
+    /// finest resolution that fits, with a warning; at one asked for (texelsPerMmGiven), refused.
     double texelsPerMm = 4;
+    bool texelsPerMmGiven = false;
     int maxTexturePx = 8192;
     /// The FE meshes' options; fe.tet.tetSizeMm 0: each part's least box extent / 4 (four
-    /// quadratic elements across its thinnest side, enough for bending within a few per cent).
+    /// quadratic elements across its thinnest side, enough for bending within a few per cent),
+    /// coarser where that would make more than maxFeElements (a chair's parts solve on a desktop).
     FeOptions fe;
+    size_t maxFeElements = 100000;
     std::string outDir;               ///< -o: one PART.vdb per part and cutlist.json
     std::string layout;               ///< --layout PNG or SVG ("" none)
     std::string report;               ///< --report: where the time went, as JSON ("" none)
@@ -99,8 +108,15 @@ struct CutResult {
     std::vector<Skipped> skipped;
     std::vector<CutPart> parts;
     std::vector<std::string> files;     ///< every file written, outDir's cutlist.json last but the layout
+    std::string logGrown;               ///< CutOptions::growLog: how the log grew ("" when it did not)
     double intakeSeconds = 0, placeSeconds = 0, totalSeconds = 0;
 };
+
+/// The grids of a cut part when the config names none (bake.grids unset): a bake's default set
+/// without `age` and `reflectance` — colour, density, fibre and the occupancies are what renderers
+/// and analyses of a part read (the growth time of each FE element is in its .vtu); a chair's
+/// parts at 1 mm then take a third less disk. Named in bake.grids or --grids, any grid is made.
+std::vector<const Attribute*> partDefaultGrids(const LogConfig& config);
 
 /// Everything `xylo cut` does: intake of every mesh, placement (the cutting list's entries over
 /// the command line's), the part grids baked and written to outDir with cutlist.json and the

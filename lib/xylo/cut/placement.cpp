@@ -9,6 +9,7 @@
 
 #include "xylo/core/error.h"
 #include "xylo/core/format.h"
+#include "xylo/core/option_name.h"
 #include "xylo/field/wood_field.h"
 
 namespace xylo {
@@ -231,13 +232,16 @@ PlacedPart placeAsGiven(const WoodField& field, const std::vector<MeshPart>& par
 /// The heights a part's box centre may take: the asked one (refused if the part then leaves the
 /// log's ends), or mid-log, then 10 mm steps up and down alternately.
 std::vector<double> candidateHeights(const PlacementRequest& q, const std::string& name, double h0, double lengthMm,
-                                     const PackOptions& o) {
+                                     const PackOptions& o, size_t partIndex) {
     const double yLo = h0 + o.barkMarginMm, yHi = lengthMm - h0 - o.barkMarginMm;
     std::vector<double> heights;
     if (yLo > yHi)
-        throw InputError("part " + name + " does not fit in the log: it is " + mm(2 * h0) + " mm long, the log " +
-                         mm(lengthMm) + " mm (with " + mm(o.barkMarginMm) + " mm kept at each end): " +
-                         mm(yLo - yHi) + " mm short");
+        throw PartDoesNotFit("part " + name + " does not fit in the log: it is " + mm(2 * h0) + " mm long, the log " +
+                                 mm(lengthMm) + " mm (log.length_mm, with " + mm(o.barkMarginMm) +
+                                 " mm kept at each end): " + mm(yLo - yHi) + " mm short; log.length_mm = " +
+                                 mm(std::ceil(2 * h0 + 2 * o.barkMarginMm)) + " would hold it",
+                             partIndex, PartDoesNotFit::Lack::Length, std::ceil(2 * h0 + 2 * o.barkMarginMm),
+                             lengthMm / 2, h0);
     if (q.heightMm) {
         if (*q.heightMm < yLo - 1e-9 || *q.heightMm > yHi + 1e-9)
             throw InputError("part " + name + ": at height " + mm(*q.heightMm) + " mm its " + mm(2 * h0) +
@@ -245,6 +249,8 @@ std::vector<double> candidateHeights(const PlacementRequest& q, const std::strin
                              "which spans y in [0, " + mm(lengthMm) + "] mm: give a height in [" + mm(yLo) + ", " +
                              mm(yHi) + "] mm");
         heights.push_back(*q.heightMm);
+    } else if (o.fromBottom) {
+        for (double y = yLo; y <= yHi; y += 10.0) heights.push_back(y);
     } else {
         const double mid = std::clamp(lengthMm / 2, yLo, yHi);
         heights.push_back(mid);
@@ -318,7 +324,8 @@ std::vector<double> candidateDistances(const WoodField& field, const PlacementRe
                              (q.pithDistanceMm ? " where asked" : " at the least") + ", the bark " +
                              mm(field.maxRadius()) + " mm at the most: it lacks " + mm(least - rOuter) +
                              " mm of the log's radius (" + mm(o.barkMarginMm) + " mm kept under the bark)",
-                                 partIndex, least + o.barkMarginMm, q.heightMm.value_or(lengthMm / 2), h0);
+                                 partIndex, PartDoesNotFit::Lack::Radius, least + o.barkMarginMm,
+                                 q.heightMm.value_or(lengthMm / 2), h0);
         distances.erase(std::remove_if(distances.begin(), distances.end(),
                                        [&](double d) { return !q.pithDistanceMm && cornerRadius(s, d, h1, h2) > rOuter; }),
                         distances.end());
@@ -436,7 +443,7 @@ std::vector<PlacedPart> placeParts(const WoodField& field, const std::vector<Mes
         const Sawing s = q.sawing.value_or(Sawing::Flat);
         const double h0 = box.halfMm[0], h1 = box.halfMm[1], h2 = box.halfMm[2];
         const std::string& name = parts[i].name;
-        const std::vector<double> heights = candidateHeights(q, name, h0, lengthMm, o);
+        const std::vector<double> heights = candidateHeights(q, name, h0, lengthMm, o, i);
         const double dMin = leastPithDistance(s, h1, h2, o);
         const std::vector<double> distances = candidateDistances(field, q, name, s, h1, h2, dMin, lengthMm, o, i, h0);
         std::vector<double> angles;
@@ -454,14 +461,33 @@ std::vector<PlacedPart> placeParts(const WoodField& field, const std::vector<Mes
             throw PartDoesNotFit("part " + name + " does not fit in the log: sawn " + sawingName(s) + ", its " + mm(2 * h1) +
                              " × " + mm(2 * h2) + " mm end-face box lacks " +
                              mm(found.leastExcess < 1e299 ? found.leastExcess : 0) + " mm of the log's radius" + asked,
-                             i, cornerRadius(s, q.pithDistanceMm.value_or(dMin), h1, h2) + o.barkMarginMm,
+                             i, PartDoesNotFit::Lack::Radius,
+                             cornerRadius(s, q.pithDistanceMm.value_or(dMin), h1, h2) + o.barkMarginMm,
                              q.heightMm.value_or(lengthMm / 2), h0);
         if (!found.found) {
             std::string beside;
             for (size_t j : fixed) beside += (beside.empty() ? "" : ", ") + parts[j].name;
-            throw InputError("part " + name + " does not fit in the log beside the parts placed before it (" + beside +
-                             "): every place inside the bark" + asked + " comes within the kerf (" + mm(o.kerfMm) +
-                             " mm) of one of them (the first: " + found.blocker + "); a larger log, or fewer parts");
+            double longer = std::ceil(lengthMm + 2 * h0 + o.kerfMm);
+            if (o.fromBottom && !q.heightMm) {
+                // Above the highest corner of every part placed: the first height of the scan there.
+                double top = 0;
+                for (size_t j : fixed)
+                    for (int c = 0; c < 8; ++c) {
+                        const PartBox& b = placed[j].box;
+                        Vec3d p = b.centre;
+                        for (int k = 0; k < 3; ++k) p = p + b.axis[k] * (((c >> k) & 1 ? 1 : -1) * b.halfMm[k]);
+                        top = std::max(top, placed[j].placement.toLog(p).y);
+                    }
+                const double yLo = h0 + o.barkMarginMm;
+                const double y = yLo + 10.0 * std::ceil((top + o.kerfMm + h0 - yLo) / 10.0 + 1e-9);
+                longer = std::ceil(y + h0 + o.barkMarginMm);
+            }
+            throw PartDoesNotFit("part " + name + " does not fit in the log beside the parts placed before it (" +
+                                     beside + "): every place inside the bark" + asked + " comes within the kerf (" +
+                                     mm(o.kerfMm) + " mm) of one of them (the first: " + found.blocker +
+                                     "); a longer log (log.length_mm = " + mm(longer) + ", say; or " + option("CutOptions::growLog") +
+                                     "), or fewer parts",
+                                 i, PartDoesNotFit::Lack::Room, longer, q.heightMm.value_or(lengthMm / 2), h0);
         }
         describe(cand);
         placed[i] = cand;

@@ -46,6 +46,10 @@ struct PackOptions {
     double kerfMm = 3.0;         ///< the saw's cut: the least gap between two parts' boxes
     double pithMarginMm = 10.0;  ///< the least distance from the pith to a part's box (no boxed heart)
     double barkMarginMm = 2.0;   ///< between a part's box and the bark (and the log's ends)
+    /// Heights scanned from the log's bottom end up (a cutting list packed into as short a log as
+    /// it can be: where a part is put does not depend on the log's length), instead of from
+    /// mid-log outward (clear of the ends' checks).
+    bool fromBottom = false;
 };
 
 struct PlacedPart {
@@ -59,21 +63,33 @@ struct PlacedPart {
     double azimuthDeg = 0;        ///< θ of the box centre
 };
 
-/// A part too big for the log's radius anywhere (alone): what placeParts throws for it, naming
-/// it and what it lacks; `part` indexes the parts given. The caller may add which log would fit.
+/// A part the log has no room for: what placeParts throws for it, naming it and what it lacks;
+/// `part` indexes the parts given. The caller may add which log would fit, or grow the log.
 class PartDoesNotFit : public InputError {
 public:
-    PartDoesNotFit(const std::string& message, size_t part, double needMm, double heightMm, double halfLengthMm)
-        : InputError(message), mPart(part), mNeedMm(needMm), mHeightMm(heightMm), mHalfLengthMm(halfLengthMm) {}
+    enum class Lack {
+        Radius,  ///< too wide for the log's radius anywhere (alone)
+        Length,  ///< longer than the log (with the margins at its ends)
+        Room,    ///< fits alone, but not beside the parts placed before it
+    };
+    PartDoesNotFit(const std::string& message, size_t part, Lack lack, double needMm, double heightMm,
+                   double halfLengthMm)
+        : InputError(message), mPart(part), mLack(lack), mNeedMm(needMm), mHeightMm(heightMm),
+          mHalfLengthMm(halfLengthMm) {}
     size_t part() const { return mPart; }
-    /// The bark radius its end-face box needs (its farthest corner at the least pith distance,
-    /// and the margin under the bark), along its length: heightMm ± halfLengthMm up the log.
+    Lack lack() const { return mLack; }
+    /// Radius: the bark radius its end-face box needs (its farthest corner at the least pith
+    /// distance, and the margin under the bark), along its length: heightMm ± halfLengthMm up the
+    /// log. Length: the least log.length_mm that holds it. Room: a log.length_mm that has room for
+    /// it beside the others: packed fromBottom, the least that holds it above them all (the parts
+    /// before it are placed as they were); else a suggestion (the log, the part and a kerf long).
     double needMm() const { return mNeedMm; }
     double heightMm() const { return mHeightMm; }
     double halfLengthMm() const { return mHalfLengthMm; }
 
 private:
     size_t mPart;
+    Lack mLack;
     double mNeedMm, mHeightMm, mHalfLengthMm;
 };
 
@@ -83,7 +99,7 @@ private:
 /// asked sawing pattern, then the first free place scanning heights from mid-log outward,
 /// distances from the pith outward (from the least that keeps pithMarginMm clear) and the log's
 /// sides around. No two parts' boxes come within kerfMm. A part that fits nowhere is refused by
-/// name with what it lacks (length, or radius: PartDoesNotFit). Results are in the order of `parts`.
+/// name with what it lacks (PartDoesNotFit). Results are in the order of `parts`.
 std::vector<PlacedPart> placeParts(const WoodField& field, const std::vector<MeshPart>& parts,
                                    const std::vector<PlacementRequest>& requests, const PackOptions& options);
 

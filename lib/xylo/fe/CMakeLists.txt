@@ -4,5 +4,5 @@
 add_library(xylo_fe STATIC
   tet_mesh.cpp
   fe_mesh.cpp)
-target_link_libraries(xylo_fe PUBLIC xylo_mesh xylo_field)
+target_link_libraries(xylo_fe PUBLIC xylo_mesh xylo_field PRIVATE TBB::tbb)
 set_target_properties(xylo_fe PROPERTIES INTERPROCEDURAL_OPTIMIZATION OFF)

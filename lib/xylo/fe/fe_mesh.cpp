@@ -9,6 +9,10 @@
 #include <sstream>
 #include <unordered_map>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
 #include "xylo/core/atomic_file.h"
 #include "xylo/core/error.h"
 #include "xylo/core/format.h"
@@ -17,6 +21,9 @@
 namespace xylo {
 
 namespace {
+
+/// The largest side of the cube each quadrature point's density is sampled over (elementFrames).
+constexpr double kDensityFootprintMm = 1.0;
 
 double seconds(std::chrono::steady_clock::time_point since) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
@@ -41,7 +48,7 @@ Vec3d orthogonalTo(const Vec3d& l, const Vec3d& candidate) {
 
 }  // namespace
 
-ElementFrames elementFrames(const WoodField& field, const TetMesh& mesh, const Placement& placement) {
+ElementFrames elementFrames(const WoodField& field, const TetMesh& mesh, const Placement& placement, int threads) {
     ElementFrames f;
     const size_t n = mesh.tets.size();
     f.l.resize(n);
@@ -50,22 +57,34 @@ ElementFrames elementFrames(const WoodField& field, const TetMesh& mesh, const P
     f.ageYears.resize(n);
     f.densityGcm3.resize(n);
     f.radialFallback.assign(n, 0);
-    size_t outside = 0;
-    Vec3d firstOutside;
-    for (size_t e = 0; e < n; ++e) {
+    std::vector<uint8_t> outside(n, 0);
+    // The 4-point rule of a tetrahedron (exact to degree 2): barycentric (a, b, b, b) and its
+    // permutations, equal weights.
+    constexpr double kA = 0.5854101966249685, kB = 0.1381966011250105;
+    const auto frameOf = [&](size_t e) {
         const auto& tet = mesh.tets[e];
-        const Vec3d& a = mesh.points[tet[0]];
-        const Vec3d& b = mesh.points[tet[1]];
-        const Vec3d& c = mesh.points[tet[2]];
-        const Vec3d& d = mesh.points[tet[3]];
-        const Vec3d centroidPart = (a + b + c + d) * 0.25;
+        const Vec3d* corner[4] = {&mesh.points[tet[0]], &mesh.points[tet[1]], &mesh.points[tet[2]], &mesh.points[tet[3]]};
+        const Vec3d centroidPart = (*corner[0] + *corner[1] + *corner[2] + *corner[3]) * 0.25;
         const Vec3d pLog = placement.toLog(centroidPart);
-        const double h = 0.5 * std::cbrt(std::max(tetVolume(a, b, c, d), 0.0));
-        const Footprint footprint{{placement.dirToLog({h, 0, 0}), placement.dirToLog({0, h, 0}), placement.dirToLog({0, 0, h})}};
-        const WoodSample s = field.sample(pLog, footprint);
+        const WoodSample s = field.sample(pLog);
         if (!s.inside) {
-            if (outside++ == 0) firstOutside = centroidPart;
-            continue;
+            outside[e] = 1;
+            return;
+        }
+        // The density: the mean of the quadrature points', each sampled over a cube of a quarter
+        // of the element's volume, at most kDensityFootprintMm on a side (vessel occupancy is an
+        // average over many vessels by then, and the look-up stays as fast as a voxel's).
+        const double edge = std::min(std::cbrt(std::max(tetVolume(*corner[0], *corner[1], *corner[2], *corner[3]), 0.0) / 4),
+                                     kDensityFootprintMm);
+        const Footprint footprint{{placement.dirToLog({edge / 2, 0, 0}), placement.dirToLog({0, edge / 2, 0}),
+                                   placement.dirToLog({0, 0, edge / 2})}};
+        double density = 0;
+        int inside = 0;
+        for (int q = 0; q < 4; ++q) {
+            Vec3d pq{0, 0, 0};
+            for (int k = 0; k < 4; ++k) pq = pq + *corner[k] * (k == q ? kA : kB);
+            const WoodSample sq = field.sample(placement.toLog(pq), footprint);
+            if (sq.inside) density += sq.densityGcm3, ++inside;
         }
         const Vec3d l = normalize(s.fiber);
         const Vec3d g = s.gradAge;
@@ -76,19 +95,30 @@ ElementFrames elementFrames(const WoodField& field, const TetMesh& mesh, const P
         } else {
             r = orthogonalTo(l, Vec3d{pLog.x, 0, pLog.z});
             f.radialFallback[e] = 1;
-            ++f.fallbackCount;
         }
         const Vec3d t = cross(l, r);
         f.l[e] = placement.dirToPart(l);
         f.r[e] = placement.dirToPart(r);
         f.t[e] = placement.dirToPart(t);
         f.ageYears[e] = s.ageYears;
-        f.densityGcm3[e] = s.densityGcm3;
-    }
-    if (outside > 0)
-        throw InputError("fe mesh: " + std::to_string(outside) + " of " + std::to_string(n) +
-                         " elements have their centroid outside the log (the first at " + point(firstOutside) +
+        f.densityGcm3[e] = inside ? density / inside : s.densityGcm3;
+    };
+    tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
+    arena.execute([&] {
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 256), [&](const tbb::blocked_range<size_t>& range) {
+            for (size_t e = range.begin(); e != range.end(); ++e) frameOf(e);
+        });
+    });
+    f.fallbackCount = static_cast<size_t>(std::count(f.radialFallback.begin(), f.radialFallback.end(), 1));
+    const size_t outsideCount = static_cast<size_t>(std::count(outside.begin(), outside.end(), 1));
+    if (outsideCount > 0) {
+        const size_t first = static_cast<size_t>(std::find(outside.begin(), outside.end(), 1) - outside.begin());
+        const auto& q = mesh.tets[first];
+        const Vec3d c = (mesh.points[q[0]] + mesh.points[q[1]] + mesh.points[q[2]] + mesh.points[q[3]]) * 0.25;
+        throw InputError("fe mesh: " + std::to_string(outsideCount) + " of " + std::to_string(n) +
+                         " elements have their centroid outside the log (the first at " + point(c) +
                          " in the part's frame); place the part inside the log");
+    }
     return f;
 }
 
@@ -261,44 +291,52 @@ InpLayout writeInp(const std::string& path, const FeMesh& fe, const TetMesh& tet
 void writeVtu(const std::string& path, const FeMesh& fe, const ElementFrames& frames,
               const std::vector<uint32_t>& sectionOfElement) {
     const size_t n = fe.elementCount();
+    static_assert(sizeof(double) == 8 && sizeof(int64_t) == 8, "VTK's Float64 and Int64");
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ != __ORDER_LITTLE_ENDIAN__
+#error "writeVtu writes the host's bytes as byte_order=LittleEndian"
+#endif
+    // VTK's XML with the arrays appended raw (each a UInt64 byte count, then its little-endian
+    // values): a quarter of the ASCII's bytes, read by ParaView, VTK and meshio alike.
+    std::string data;
     std::ostringstream os;
+    const auto array = [&](const char* type, const char* name, int components, const void* bytes, size_t size) {
+        os << "<DataArray type=\"" << type << "\"" << (*name ? std::string(" Name=\"") + name + "\"" : "")
+           << " NumberOfComponents=\"" << components << "\" format=\"appended\" offset=\"" << data.size() << "\"/>\n";
+        const uint64_t count = size;
+        data.append(reinterpret_cast<const char*>(&count), sizeof count);
+        data.append(static_cast<const char*>(bytes), size);
+    };
+    const auto vectors = [&](const char* name, const std::vector<Vec3d>& v) {
+        static_assert(sizeof(Vec3d) == 3 * sizeof(double), "Vec3d is three packed doubles");
+        array("Float64", name, 3, v.data(), v.size() * sizeof(Vec3d));
+    };
     os << "<?xml version=\"1.0\"?>\n"
        << "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
        << "<!-- xylo finite-element mesh: mm, part frame; L, R, T unit material axes; age in years; density in g/cm^3 -->\n"
        << "<UnstructuredGrid>\n<Piece NumberOfPoints=\"" << fe.points.size() << "\" NumberOfCells=\"" << n << "\">\n"
-       << "<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
-    for (const Vec3d& p : fe.points) os << num(p.x, 15) << ' ' << num(p.y, 15) << ' ' << num(p.z, 15) << '\n';
-    os << "</DataArray>\n</Points>\n<Cells>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
-    for (size_t e = 0; e < n; ++e) {
-        for (int k = 0; k < fe.nodesPerElement; ++k) os << (k ? " " : "") << fe.nodes[e * size_t(fe.nodesPerElement) + size_t(k)];
-        os << '\n';
-    }
-    os << "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
-    for (size_t e = 0; e < n; ++e) os << (e + 1) * size_t(fe.nodesPerElement) << ((e + 1) % 16 == 0 || e + 1 == n ? "\n" : " ");
-    os << "</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
-    const int type = fe.nodesPerElement == 10 ? 24 : 10;  // VTK_QUADRATIC_TETRA, VTK_TETRA
-    for (size_t e = 0; e < n; ++e) os << type << ((e + 1) % 32 == 0 || e + 1 == n ? "\n" : " ");
-    os << "</DataArray>\n</Cells>\n<CellData Vectors=\"L\" Scalars=\"age\">\n";
-    auto vectors = [&](const char* name, const std::vector<Vec3d>& v) {
-        os << "<DataArray type=\"Float64\" Name=\"" << name << "\" NumberOfComponents=\"3\" format=\"ascii\">\n";
-        for (const Vec3d& d : v) os << num(d.x) << ' ' << num(d.y) << ' ' << num(d.z) << '\n';
-        os << "</DataArray>\n";
-    };
-    auto scalars = [&](const char* name, const std::vector<double>& v) {
-        os << "<DataArray type=\"Float64\" Name=\"" << name << "\" format=\"ascii\">\n";
-        for (size_t e = 0; e < v.size(); ++e) os << num(v[e]) << ((e + 1) % 8 == 0 || e + 1 == v.size() ? "\n" : " ");
-        os << "</DataArray>\n";
-    };
+       << "<Points>\n";
+    vectors("", fe.points);
+    os << "</Points>\n<Cells>\n";
+    std::vector<int64_t> connectivity(fe.nodes.begin(), fe.nodes.end()), offsets(n);
+    for (size_t e = 0; e < n; ++e) offsets[e] = static_cast<int64_t>((e + 1) * size_t(fe.nodesPerElement));
+    const std::vector<uint8_t> types(n, fe.nodesPerElement == 10 ? 24 : 10);  // VTK_QUADRATIC_TETRA, VTK_TETRA
+    array("Int64", "connectivity", 1, connectivity.data(), connectivity.size() * sizeof(int64_t));
+    array("Int64", "offsets", 1, offsets.data(), offsets.size() * sizeof(int64_t));
+    array("UInt8", "types", 1, types.data(), types.size());
+    os << "</Cells>\n<CellData Vectors=\"L\" Scalars=\"age\">\n";
     vectors("L", frames.l);
     vectors("R", frames.r);
     vectors("T", frames.t);
-    scalars("age", frames.ageYears);
-    scalars("density", frames.densityGcm3);
-    os << "<DataArray type=\"Int32\" Name=\"section\" format=\"ascii\">\n";
-    for (size_t e = 0; e < n; ++e)
-        os << (e < sectionOfElement.size() ? sectionOfElement[e] + 1 : 0) << ((e + 1) % 16 == 0 || e + 1 == n ? "\n" : " ");
-    os << "</DataArray>\n</CellData>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n";
-    writeFileAtomic(path, os.str());
+    array("Float64", "age", 1, frames.ageYears.data(), frames.ageYears.size() * sizeof(double));
+    array("Float64", "density", 1, frames.densityGcm3.data(), frames.densityGcm3.size() * sizeof(double));
+    std::vector<int32_t> section(n);
+    for (size_t e = 0; e < n; ++e) section[e] = e < sectionOfElement.size() ? static_cast<int32_t>(sectionOfElement[e] + 1) : 0;
+    array("Int32", "section", 1, section.data(), section.size() * sizeof(int32_t));
+    os << "</CellData>\n</Piece>\n</UnstructuredGrid>\n<AppendedData encoding=\"raw\">\n_";
+    std::string text = os.str();
+    text += data;
+    text += "\n</AppendedData>\n</VTKFile>\n";
+    writeFileAtomic(path, text);
 }
 
 FeFiles writeFeMesh(const WoodField& field, const MeshPart& part, const Placement& placement, const LogConfig& config,
@@ -306,13 +344,27 @@ FeFiles writeFeMesh(const WoodField& field, const MeshPart& part, const Placemen
     if (!vtuPath.empty()) checkWritable(vtuPath);
     if (!inpPath.empty()) checkWritable(inpPath);
     FeFiles out;
-    const TetMesh tets = tetrahedralize(part.mesh, options.tet);
+    TetOptions to = options.tet;
+    const double regular = 6 * std::sqrt(2.0);  // a regular tetrahedron's edge³ / volume
+    const auto budgetSize = [&](double volumeMm3, double elements) { return std::cbrt(regular * volumeMm3 / elements); };
+    if (options.maxElements > 0 && part.volumeMm3 > 0) {
+        const double least = budgetSize(3 * part.volumeMm3, static_cast<double>(options.maxElements));
+        if (to.tetSizeMm < least) to.tetSizeMm = least, out.coarsened = true;
+    }
+    TetMesh tets = tetrahedralize(part.mesh, to);
     out.tetgenSeconds = tets.tetgenSeconds;
+    for (int k = 0; options.maxElements > 0 && tets.tets.size() > options.maxElements && k < 8; ++k) {
+        to.tetSizeMm *= 1.02 * std::cbrt(static_cast<double>(tets.tets.size()) / static_cast<double>(options.maxElements));
+        out.coarsened = true;
+        tets = tetrahedralize(part.mesh, to);
+        out.tetgenSeconds += tets.tetgenSeconds;
+    }
+    out.tetSizeMm = to.tetSizeMm;
     out.corners = tets.points.size();
     out.elements = tets.tets.size();
     out.volumeMm3 = totalVolume(tets);
     auto start = std::chrono::steady_clock::now();
-    const ElementFrames frames = elementFrames(field, tets, placement);
+    const ElementFrames frames = elementFrames(field, tets, placement, options.threads);
     out.radialFallbacks = frames.fallbackCount;
     out.framesSeconds = seconds(start);
     start = std::chrono::steady_clock::now();

@@ -25,20 +25,23 @@ struct ElementFrames {
     std::vector<Vec3d> r;               ///< ∇t orthogonalised against L, pointing outward (growth)
     std::vector<Vec3d> t;               ///< L × R
     std::vector<double> ageYears;       ///< growth time t at the centroid
-    std::vector<double> densityGcm3;    ///< density averaged over the element's footprint
+    std::vector<double> densityGcm3;    ///< the mean density of the element's quadrature points
     std::vector<uint8_t> radialFallback;  ///< 1 where R came from the fallback below
     size_t fallbackCount = 0;
 };
 
 /// The frames of every element of `mesh` (part frame) placed in the log by `placement`. Each
-/// centroid is mapped with placement.toLog and sampled with a footprint of the log-frame cube of
-/// the element's volume (edge ∛V along the part's axes), so vessel occupancy in the density is an
-/// average over about the element. R: ∇t minus its L component, normalised. [xylo] Fallback where
+/// centroid is mapped with placement.toLog and point-sampled for L, R, T and t. The density is
+/// the mean over the tetrahedron's 4-point quadrature rule (exact for quadratics), each point
+/// sampled over a cube of a quarter of the element's volume but at most 1 mm on a side, so that
+/// it follows the rings across the element and averages the vessels near each point, at the cost
+/// of a voxel's look-up. R: ∇t minus its L component, normalised. [xylo] Fallback where
 /// that is degenerate (|∇t⊥| < 1e-3·|∇t| or < 1e-12 years/mm: at the pith, or where the fibre
 /// runs along ∇t): the radial direction from the pith (x, 0, z) orthogonalised against L; on the
-/// pith itself the log's x axis, then its z axis. Throws InputError naming how many centroids lie
+/// pith itself the log's x axis, then its z axis. Elements in parallel over `threads` (0: all
+/// cores); the same frames whatever the count. Throws InputError naming how many centroids lie
 /// outside the log (and the first).
-ElementFrames elementFrames(const WoodField& field, const TetMesh& mesh, const Placement& placement);
+ElementFrames elementFrames(const WoodField& field, const TetMesh& mesh, const Placement& placement, int threads = 0);
 
 /// The nodes and elements that are written: the tetrahedra as they are (C3D4, VTK_TETRA), or with
 /// a node at each edge's midpoint (C3D10, VTK_QUADRATIC_TETRA). Corner nodes come first, in the
@@ -62,6 +65,10 @@ struct FeOptions {
     double orientationToleranceDeg = 2.0;
     /// With elastic.scale_with_density: the step of the density factor between materials.
     double densityStep = 0.01;
+    int threads = 0;  ///< the material axes' evaluation: worker threads (0: all cores)
+    /// An element budget (0: none): writeFeMesh coarsens tet.tetSizeMm until the mesh has at most
+    /// this many elements (FeFiles::tetSizeMm and ::coarsened say so).
+    size_t maxElements = 0;
 };
 
 /// What writeInp grouped the elements into.
@@ -84,7 +91,8 @@ struct InpLayout {
 InpLayout writeInp(const std::string& path, const FeMesh& fe, const TetMesh& tets, const ElementFrames& frames,
                    const LogConfig& config, const FeOptions& options, const std::string& partName);
 
-/// The .vtu (VTK XML UnstructuredGrid, ASCII): points (mm, part frame), tetra or quadratic-tetra
+/// The .vtu (VTK XML UnstructuredGrid, its arrays appended raw, little-endian, UInt64 headers):
+/// points (mm, part frame), tetra or quadratic-tetra
 /// cells, cell data L, R, T (3 components), age (years), density (g/cm³), section (the .inp's
 /// section number, 1-based; 0 if none given). Written atomically.
 void writeVtu(const std::string& path, const FeMesh& fe, const ElementFrames& frames,
@@ -101,12 +109,17 @@ struct FeFiles {
     InpLayout layout;
     size_t radialFallbacks = 0;
     double volumeMm3 = 0;       ///< Σ element volumes
+    double tetSizeMm = 0;       ///< the element size meshed with (FeOptions::tet's, or coarser)
+    bool coarsened = false;     ///< tetSizeMm was made coarser for FeOptions::maxElements
     double tetgenSeconds = 0, framesSeconds = 0, writeSeconds = 0;
 };
 
 /// The one entry `xylo cut` calls: tetrahedralises the part's mesh (part frame), samples its
 /// frames in the log where `placement` puts it, and writes `vtuPath` and `inpPath` (either may be
-/// empty: not written). `field` must cover the part's place (as bakePart's).
+/// empty: not written). `field` must cover the part's place (as bakePart's). With an element
+/// budget, the size is first raised to what the part's volume needs at about three TetGen elements
+/// per regular tetrahedron of the size (TetGen's quality refinement makes them smaller than the
+/// bound), then by the cube root of the overshoot, until the mesh is within the budget.
 FeFiles writeFeMesh(const WoodField& field, const MeshPart& part, const Placement& placement, const LogConfig& config,
                     const FeOptions& options, const std::string& vtuPath, const std::string& inpPath);
 

@@ -10,6 +10,7 @@
 #include <mutex>
 #include <set>
 #include <thread>
+#include <vector>
 
 #include <ImfChannelList.h>
 #include <ImfDoubleAttribute.h>
@@ -22,6 +23,7 @@
 #include <ImfTestFile.h>
 #include <ImfThreading.h>
 #include <ImfVecAttribute.h>
+#include <Imath/half.h>
 #include <openexr.h>
 
 #include "xylo/core/atomic_file.h"
@@ -146,7 +148,7 @@ void requireAttributesFit(const std::string& path) {
 
 }  // namespace
 
-void writeExr(const std::string& path, const ImageF& image, const ImageAttributes& attributes) {
+void writeExr(const std::string& path, const ImageF& image, const ImageAttributes& attributes, ExrPixels pixels) {
     const int w = image.width(), h = image.height();
     if (w < 1 || h < 1)
         throw InputError(path + ": cannot write an empty image (" + std::to_string(w) + "x" + std::to_string(h) +
@@ -158,9 +160,18 @@ void writeExr(const std::string& path, const ImageF& image, const ImageAttribute
 
     std::set<std::string> channelNames;
     Imf::FrameBuffer frameBuffer;
+    std::vector<std::vector<Imath::half>> halves;  // HALF channels: the planes rounded (Imath's nearest)
+    if (pixels == ExrPixels::Half) halves.reserve(image.planes().size());
     for (const auto& [name, plane] : image.planes()) {
         if (name.empty()) throw InputError(path + ": a channel has an empty name");
         if (!channelNames.insert(name).second) throw InputError(path + ": channel '" + name + "' appears twice");
+        if (pixels == ExrPixels::Half) {
+            header.channels().insert(name, Imf::Channel(Imf::HALF));
+            halves.emplace_back(plane.begin(), plane.end());
+            frameBuffer.insert(name, Imf::Slice(Imf::HALF, reinterpret_cast<char*>(halves.back().data()),
+                                                sizeof(Imath::half), sizeof(Imath::half) * static_cast<size_t>(w)));
+            continue;
+        }
         header.channels().insert(name, Imf::Channel(Imf::FLOAT));
         // The slice only reads; OpenEXR's API takes a non-const pointer.
         frameBuffer.insert(name, Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(const_cast<float*>(plane.data())),

@@ -8,7 +8,11 @@
 
 namespace xylo {
 
-/// Writes every plane of `image` to `path` as a 32-bit FLOAT channel named exactly as the plane
+/// How writeExr stores the channels: 32-bit FLOAT, or 16-bit HALF (11 significant bits: 3 to 4
+/// decimal digits, ±65504; OpenEXR rounds each value to nearest).
+enum class ExrPixels { Float, Half };
+
+/// Writes every plane of `image` to `path` as a channel (`pixels`: FLOAT or HALF) named exactly as the plane
 /// ("R", "fiber.X": OpenEXR's `layer.channel` convention), one scanline file, ZIP compression,
 /// data and display window (0, 0)–(width−1, height−1), row 0 at the top (OpenEXR's y down).
 /// `attributes` go into the header under their own names ("xylo:plane:origin"): strings as
@@ -20,7 +24,8 @@ namespace xylo {
 /// Throws InputError for an empty image (width or height < 1), an empty or duplicate channel
 /// name, or an attribute name that is duplicated or is one of OpenEXR's own ("channels",
 /// "compression", ...); RuntimeError when the file cannot be written.
-void writeExr(const std::string& path, const ImageF& image, const ImageAttributes& attributes);
+void writeExr(const std::string& path, const ImageF& image, const ImageAttributes& attributes,
+              ExrPixels pixels = ExrPixels::Float);
 
 /// Reads every channel of the first part of the OpenEXR file at `path` as float (HALF and UINT
 /// channels are converted), at the size of its data window (row 0 = the window's top row).

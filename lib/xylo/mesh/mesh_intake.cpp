@@ -941,9 +941,7 @@ MeshIntake intakeCheckedSoup(PolygonSoup soup, const std::string& where, const M
             refusals.push_back(where + ": " + std::to_string(repairsSkipped) + " other part" +
                                (repairsSkipped == 1 ? " needs" : "s need") + " " + option("MeshIntakeOptions::repair") +
                                "'s fixes, not attempted: the file is refused for the above");
-        std::string text;
-        for (const std::string& line : refusals) text += (text.empty() ? "" : "\n") + line;
-        throw InputError(text);
+        throw InputError(joined(refusals, "\n"));
     }
 
     // The repaired volumes may reorder the parts: sorted, and named again with the names of the

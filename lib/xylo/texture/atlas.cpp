@@ -279,11 +279,12 @@ std::vector<size_t> layOutAtlas(const TriangleMesh& mesh, UvAtlas& atlas, double
             }
             fit *= 0.98;
         }
-        throw InputError("surface texture: the atlas needs " + std::to_string(p.widthPx) + " × " +
+        throw AtlasOverCap("surface texture: the atlas needs " + std::to_string(p.widthPx) + " × " +
                          std::to_string(p.heightPx) + " texels at " + option("UvAtlas::texelsPerMm") + " " +
                          formatNumber(texelsPerMm) + ", over the cap of " + std::to_string(maxSizePx) + " texels; " +
                          option("UvAtlas::texelsPerMm") + " " + formatNumber(fit) + " would fit (or raise the cap: " +
-                         option("makeAtlas maxSizePx") + ")");
+                         option("makeAtlas maxSizePx") + ")",
+                           fit);
     }
     atlas.widthPx = static_cast<int>(p.widthPx);
     atlas.heightPx = static_cast<int>(p.heightPx);
@@ -354,11 +355,12 @@ UvAtlas makeAtlasFromUvs(const TriangleMesh& mesh, const std::vector<std::array<
     const int64_t size = texelsFor(side, 1.0);
     if (size > maxSizePx) {
         const double fit = std::stod(formatSignificant(texelsPerMm * maxSizePx / side * 0.995, 3));
-        throw InputError("surface texture: the mesh's own UVs need " + std::to_string(size) + " × " +
+        throw AtlasOverCap("surface texture: the mesh's own UVs need " + std::to_string(size) + " × " +
                          std::to_string(size) + " texels at " + option("UvAtlas::texelsPerMm") + " " +
                          formatNumber(texelsPerMm) + ", over the cap of " + std::to_string(maxSizePx) + " texels; " +
                          option("UvAtlas::texelsPerMm") + " " + formatNumber(fit) + " would fit (or raise the cap: " +
-                         option("makeAtlas maxSizePx") + ")");
+                         option("makeAtlas maxSizePx") + ")",
+                           fit);
     }
     UvAtlas atlas;
     atlas.ownUvs = true;

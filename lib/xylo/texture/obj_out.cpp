@@ -86,7 +86,7 @@ void writeTextureMaps(const std::string& path, const std::string& name, const Uv
     a.strings.push_back({"xylo:uvs", atlas.ownUvs ? "own" : "xylo atlas"});
     a.strings.push_back({"xylo:version", XYLO_VERSION});
     a.numbers.push_back({"xylo:texelsPerMm", atlas.texelsPerMm});
-    writeExr(path, textures.image, a);
+    writeExr(path, textures.image, a, ExrPixels::Half);
 }
 
 }  // namespace xylo

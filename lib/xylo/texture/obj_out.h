@@ -25,8 +25,9 @@ ObjFiles writeObj(const std::string& objPath, const std::string& name, const Ren
 
 /// Writes every plane of the baked textures (surface_texture.h: color.RGB linear, fiber.XYZ in the
 /// part frame, anisotropy.U/V/strength, vessel.V, ray.V, dive.V in radians, inside.V) to `path`
-/// as OpenEXR, 32-bit float, with the atlas's layout in the header (xylo:texelsPerMm,
-/// xylo:part, xylo:uvs "own" or "xylo atlas"). Atomic.
+/// as OpenEXR, 16-bit half floats (the maps' data to 3 or 4 digits: colour and fibre components to
+/// 0.05 %, the dive angle to 0.001 rad; half the disk of 32-bit), with the atlas's layout in the
+/// header (xylo:texelsPerMm, xylo:part, xylo:uvs "own" or "xylo atlas"). Atomic.
 void writeTextureMaps(const std::string& path, const std::string& name, const UvAtlas& atlas,
                       const SurfaceTextures& textures);
 

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "xylo/core/error.h"
 #include "xylo/core/vec.h"
 #include "xylo/mesh/mesh.h"
 #include "xylo/core/part_placement.h"
@@ -75,6 +76,17 @@ struct UvAtlas {
     size_t foldedCharts = 0;
 };
 
+/// An atlas over its size cap (makeAtlas, makeAtlasFromUvs): the message names the size it
+/// needs; fitTexelsPerMm() is the resolution that fits (three significant digits).
+class AtlasOverCap : public InputError {
+public:
+    AtlasOverCap(const std::string& message, double fitTexelsPerMm) : InputError(message), mFit(fitTexelsPerMm) {}
+    double fitTexelsPerMm() const { return mFit; }
+
+private:
+    double mFit;
+};
+
 /// Makes the atlas of a mesh without UVs (mm, part frame; outward triangles).
 /// @param texelsPerMm texture resolution on the surface, texels per mm (> 0)
 /// @param maxSizePx the largest width or height the atlas may have, texels
@@ -84,8 +96,8 @@ struct UvAtlas {
 /// then by edge-connectivity within the group; ordered by group (+x, −x, +y, −y, +z, −z), then
 /// by their least triangle. Packing: deterministic shelves, tallest first (then widest, then
 /// chart order), on a shelf width of max(widest chart, √(total area)). Throws InputError for a
-/// texelsPerMm not > 0, a negative padding, or an atlas over maxSizePx (naming the size it needs
-/// and the texels per mm that would fit); RuntimeError if a chart's projection folds over itself
+/// texelsPerMm not > 0 or a negative padding, AtlasOverCap for an atlas over maxSizePx (naming the
+/// size it needs and the texels per mm that would fit); RuntimeError if a chart's projection folds over itself
 /// (two of its triangles cover one texel centre), which no mesh of xylo's shapes does.
 UvAtlas makeAtlas(const TriangleMesh& mesh, double texelsPerMm, int maxSizePx, int paddingPx);
 
