@@ -9,8 +9,9 @@ stored twice, open ends). Each chair is cut with every one of its meshes in one 
 
 with the default outputs (vdb, glb, obj, exr, tet), and timed with /usr/bin/time for its peak
 memory. The table (Markdown, as the README has it) gives per chair: the exit code, the parts
-cut and skipped (cutlist.json), the seconds, the peak resident memory and the disk of its
-folder; `--json` also writes the rows.
+cut and skipped (cutlist.json), the log it grew to, the seconds, the peak resident memory and
+the disk of its folder; `--json` also writes the rows, and OUT/<id>-report.json is each cut's
+--report (where the time went).
 
     scripts/cut_chairs.py --dataset ~/3d-chairs --chairs 2323,37108 --out /tmp/chairs-cut
 
@@ -51,7 +52,9 @@ def cut_chair(xylo: str, config: str, meshes, out: Path, extra):
     cmd = ["/usr/bin/time", "-v", xylo, "cut", config]
     for m in meshes:
         cmd += ["--mesh", str(m)]
-    cmd += ["--mesh-units", "m", "--repair", "--skip-unrepairable", "--grow-log", "-o", str(out), "-q"] + extra
+    report = out.parent / (out.name + "-report.json")
+    cmd += ["--mesh-units", "m", "--repair", "--skip-unrepairable", "--grow-log", "-o", str(out), "-q",
+            "--report", str(report)] + extra
     start = time.monotonic()
     r = subprocess.run(cmd, capture_output=True, text=True)
     seconds = time.monotonic() - start
@@ -67,8 +70,8 @@ def cut_chair(xylo: str, config: str, meshes, out: Path, extra):
         row["log"] = "%d rings, %g mm" % (j["log"]["rings_years"], j["log"]["length_mm"])
         row["disk_mb"] = round(du(out) / 1e6)
     else:
-        lines = [l for l in r.stderr.splitlines() if l.startswith("xylo:")]
-        row["error"] = lines[-1] if lines else r.stderr[-400:]
+        lines = [l for l in r.stderr.splitlines() if l.startswith("xylo") or "rror" in l]
+        row["error"] = lines[-1][:300] if lines else "no message (status %d)" % r.returncode
     return row
 
 

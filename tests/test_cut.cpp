@@ -4,6 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include <sys/stat.h>
 
 #include <openvdb/tools/Interpolation.h>
 
@@ -12,6 +16,7 @@
 #include "vdb_test_util.h"
 #include "xylo/vdb/vdb_io.h"
 #include "xylo/core/error.h"
+#include "xylo/cut/cut.h"
 #include "xylo/cut/part_bake.h"
 #include "xylo/cut/placement.h"
 #include "xylo/mesh/shapes.h"
@@ -435,6 +440,52 @@ TEST(Cut, UpZTurnsThePartsGridsAsBlenderTurnsItsGltf) {
         ASSERT_EQ(acc.getValue(it.getCoord()), openvdb::Vec3s(f.x(), -f.z(), f.y())) << it.getCoord();
     }
     EXPECT_GT(n, 5000u);
+}
+
+/// A cut whose TetGen fails on a part: tried again without the quality bound, and beside the
+/// part's other files, without its FE mesh and a warning; asked for the FE mesh alone, refused.
+TEST(Cut, ATetgenThatFailsOnAPartLeavesItsOtherFilesAndSaysWhy) {
+    test::TempDir dir;
+    std::ofstream(dir.file("rail.obj")) << "v 0 0 0\nv 30 0 0\nv 0 200 0\nv 30 200 0\nv 0 0 20\nv 30 0 20\nv 0 200 20\n"
+                                           "v 30 200 20\nf 1 3 4 2\nf 5 6 8 7\nf 1 2 6 5\nf 3 7 8 4\nf 1 5 7 3\nf 2 4 8 6\n";
+    const auto script = [&](const std::string& name, const std::string& body) {
+        const std::string path = dir.file(name);
+        std::ofstream(path) << "#!/bin/sh\n" << body << "\n";
+        chmod(path.c_str(), 0755);
+        return path;
+    };
+    const LogConfig config = test::config(kLog);
+    CutOptions o;
+    o.meshes = {dir.file("rail.obj")};
+    o.bake.voxelMm = 4;
+    o.bake.grids = {&attribute("density")};
+    o.glb = o.obj = o.exr = false;
+    const auto quiet = [](const std::string&) {};
+    // Crashes with the quality switch (as TetGen's fillcavity assertion), meshes without it.
+    o.fe.tet.program = script("q-aborts.sh", "case \"$1\" in *q*) kill -ABRT $$ ;; esac\nexec tetgen \"$@\"");
+    o.outDir = dir.file("a");
+    const CutResult a = cutParts(config, o, quiet);
+    ASSERT_EQ(a.parts.size(), 1u);
+    EXPECT_EQ(a.parts[0].vtu, "rail.vtu");
+    EXPECT_GT(a.parts[0].fe.elements, 10u);
+    ASSERT_EQ(a.warnings.size(), 1u);
+    EXPECT_THAT(a.warnings[0], HasSubstr("its FE mesh has no quality bound (tetgen: crashed"));
+    // Crashes whatever the switches: the part's grids are written, its FE mesh not, and why.
+    o.fe.tet.program = script("aborts.sh", "kill -ABRT $$");
+    o.outDir = dir.file("b");
+    const CutResult b = cutParts(config, o, quiet);
+    ASSERT_EQ(b.parts.size(), 1u);
+    EXPECT_TRUE(b.parts[0].vtu.empty());
+    EXPECT_THAT(b.parts[0].feSkipped, HasSubstr("tetgen: crashed on the surface (signal 6"));
+    EXPECT_TRUE(std::filesystem::exists(dir.file("b/rail.vdb")));
+    EXPECT_FALSE(std::filesystem::exists(dir.file("b/rail.vtu")));
+    ASSERT_FALSE(b.warnings.empty());
+    EXPECT_THAT(b.warnings.back(), HasSubstr("part rail: no FE mesh: tetgen: crashed"));
+    // The FE mesh alone asked for: nothing else to keep, so the cut is refused, and leaves nothing.
+    o.vdb = false;
+    o.outDir = dir.file("c");
+    EXPECT_THROW(cutParts(config, o, quiet), InputError);
+    EXPECT_FALSE(std::filesystem::exists(dir.file("c")));
 }
 
 }  // namespace

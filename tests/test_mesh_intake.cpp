@@ -490,6 +490,19 @@ TEST(MeshIntake, FlatPiecesAreRefusedAndDroppedWithRepair) {
     // A file of nothing else is refused even with repair: nothing would be left.
     EXPECT_THAT(intakeMeshError(square, "sheet", withRepair()),
                 StartsWith("sheet: nothing to cut: every piece of it encloses no volume, e.g.:\nsheet: part sheet is flat"));
+    // Asked to skip what cannot be cut, the file gives no part and says why (a chair's seat that
+    // is one surface: the chair without it).
+    {
+        MeshIntakeOptions skip = withRepair();
+        skip.skipUnrepairable = true;
+        const MeshIntake in = intakeMesh(square, "sheet", skip);
+        EXPECT_TRUE(in.parts.empty());
+        ASSERT_EQ(in.skipped.size(), 1u);
+        EXPECT_EQ(in.skipped[0].name, "sheet");
+        ASSERT_GE(in.skipped[0].reasons.size(), 2u);
+        EXPECT_EQ(in.skipped[0].reasons[0], "sheet: nothing to cut: every piece of it encloses no volume, e.g.:");
+        EXPECT_THAT(in.skipped[0].reasons[1], HasSubstr("is flat"));
+    }
     // A box of no height: its sides collapse and its top is the bottom's reversed twin.
     EXPECT_THAT(intakeMeshError(box({0, 0, 0}, {10, 10, 0}), "lid", withRepair()), HasSubstr("is flat"));
     // Beside an open box: without repair both are refused; with it the sheet is dropped and the

@@ -137,6 +137,7 @@ std::string flagOf(const std::string& parameter) {
         {"PlaneRequest::widthMm", "--size"},
         {"PlaneRequest::widthPx", "--px"},
         {"TetOptions::tetSizeMm", "--tet-size"},
+        {"TetOptions::radiusEdgeRatio", "--tet-quality"},
         {"PlanRequest::maxMemoryBytes", "--max-memory"},
         {"CutOptions::only", "--part"},
         {"CutOptions::place", "--place"},

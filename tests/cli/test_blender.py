@@ -169,6 +169,43 @@ class BlenderRender(unittest.TestCase):
         self.assertGreater(len(gap), 300)
         self.assertTrue(all(px[p][3] == 0 for p in gap), "wood between the boxes")
 
+    def test_a_parts_volume_renders_the_colour_of_its_surface(self):
+        # A 40 x 30 x 40 mm block cut to its .vdb and its .glb, each rendered by the script in the
+        # same light, looking down onto its top: the middle of the face has the same colour in
+        # both — relative luminance within 25 % (the volume's multiple scattering against the
+        # surface's diffuse and specular lobes; before the albedo was inverted the volume came out
+        # at 40 %) and hue within 10°. The .glb's base colour is the field's colour at the surface,
+        # the volume's albedo the one whose thick volume reflects that colour.
+        mesh = self.tmp / "block.obj"
+        with open(mesh, "w") as f:
+            for c in range(8):
+                f.write("v %g %g %g\n" % (40 if c & 1 else 0, 30 if c & 2 else 0, 40 if c & 4 else 0))
+            for q in ((0, 4, 6, 2), (1, 3, 7, 5), (0, 1, 5, 4), (2, 6, 7, 3), (0, 2, 3, 1), (4, 5, 7, 6)):
+                f.write("f %d %d %d %d\n" % tuple(i + 1 for i in q))
+        out = self.tmp / "block"
+        subprocess.run([xylo_binary(), "cut", str(ROOT / "configs" / "default.toml"), "--mesh", str(mesh), "-o", str(out),
+                        "--outputs", "vdb,glb", "--grids", "density,color", "--voxel", "0.5", "-q"], check=True)
+        from PIL import Image
+        means = {}
+        for part in ("block.vdb", "block.glb"):
+            png = self.tmp / (part + ".png")
+            r = subprocess.run(["blender", "-b", "--python", str(SCRIPT), "--", str(out / part), str(png), "--view", "end",
+                                "--samples", "16", "--size", "200,200"], capture_output=True, text=True, timeout=300)
+            self.assertEqual(r.returncode, 0, r.stdout[-2000:] + r.stderr[-2000:])
+            img = Image.open(png).convert("RGB")
+            px = [img.getpixel((i, j)) for i in range(80, 120) for j in range(80, 120)]  # inside the face
+            means[part] = [sum(p[k] for p in px) / len(px) / 255 for k in range(3)]
+
+        def luminance(srgb):
+            lin = [c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4 for c in srgb]
+            return 0.2126 * lin[0] + 0.7152 * lin[1] + 0.0722 * lin[2]
+        ratio = luminance(means["block.vdb"]) / luminance(means["block.glb"])
+        hues = [colorsys.rgb_to_hsv(*means[p])[0] * 360 for p in ("block.vdb", "block.glb")]
+        print("[ volume vs surface ] luminance ratio %.3f, hues %.1f° and %.1f°" % (ratio, *hues))
+        self.assertGreater(ratio, 0.75, means)
+        self.assertLess(ratio, 1.25, means)
+        self.assertLess(abs(hues[0] - hues[1]), 10, means)
+
     def test_bad_input_is_refused_with_a_message(self):
         r = subprocess.run(["blender", "-b", "--python", str(SCRIPT), "--", str(self.tmp / "missing.vdb"),
                             str(self.tmp / "x.png")], capture_output=True, text=True, timeout=120)

@@ -1,12 +1,14 @@
 """Renders a xylo bake (.vdb) with Blender as solid wood: headless from the shell, or as an add-on
 (File > Import > xylo wood (.vdb)) that sets the volume up for interactive work.
 
-  blender -b --python tools/blender/xylo_render.py -- IN.vdb [IN2.vdb ...] OUT.png
+  blender -b --python tools/blender/xylo_render.py -- IN.vdb [IN2.vdb|PART.glb ...] OUT.png
           [--look solid|fog|vessel|ray] [--view oblique|end|side] [--samples N] [--size W,H]
           [--transparent] [--camera-json FILE]
 
 The volume is imported with its grids (density, color, and vessel or ray where baked) and given a
-Principled Volume that reads `density` as its density and `color` as its albedo. For a solid look
+Principled Volume that reads `density` as its density and `color`, turned into the albedo whose
+thick volume reflects that colour (reflectance_to_albedo: the .glb of the same part, rendered by
+this script with the same light, has the same colour), as its albedo. For a solid look
 the density is scaled so that light scatters within the first voxel: a voxel of size v (the
 grid's, in the file's world units, metres or mm) and wood of density ρ ≈ 0.6 g/cm³ get a scale of
 k / (ρ v), k = 3 (a voxel's optical depth: 95 % of the light is scattered or absorbed in it), so
@@ -17,7 +19,9 @@ where those grids are, to show where the pores and rays run.
 The log's axis (+Y in xylo's frame) is stood upright (Blender's +Z), so the end face is on top;
 a bake made with `xylo bake --up z` already stands so and is left as it is. Several files are
 rendered together, each turned so: the parts `xylo cut` wrote for one piece of furniture (each
-in the furniture's frame) stand assembled, as Blender shows the parts' .glb files.
+in the furniture's frame) stand assembled, as Blender shows the parts' .glb files; a .glb among
+the inputs is imported as it is (its own material), so a part's surface and volume can be
+rendered in one light.
 The camera frames the object's box whatever its units: `oblique` from the front-right and
 above, `end` straight down onto the end face, `side` level from the front. Cycles on the CPU;
 Debian's build has no denoiser (denoising off). `--transparent` renders the background
@@ -66,6 +70,53 @@ def tree_axis_is_z(volume_obj):
     return abs(m[2][1]) > abs(m[1][1])
 
 
+def reflectance_to_albedo(nodes, links, colour):
+    """The single-scattering albedo a whose thick volume reflects the colour c as a surface does.
+
+    Light scattered many times in a thick medium comes back far darker than its single-scattering
+    albedo (an albedo of 0.6 looks about 0.2). The colour grid holds the wood's colour as its
+    surface shows it (the .glb's base colour is the same field), so each channel's albedo is the
+    inverse of that darkening for a path-traced isotropic medium, Chiang, Kutz and Burley's fit
+    (2016): a = 1 - (4.09712 + 4.20863 c - sqrt(9.59217 + 41.6808 c + 17.7126 c^2))^2.
+    """
+    def math(op, a, b=None):
+        n = nodes.new("ShaderNodeMath")
+        n.operation = op
+        for i, v in enumerate((a, b)):
+            if v is None:
+                continue
+            if isinstance(v, float):
+                n.inputs[i].default_value = v
+            else:
+                links.new(v, n.inputs[i])
+        return n.outputs["Value"]
+    split = nodes.new("ShaderNodeSeparateColor")
+    links.new(colour, split.inputs["Color"])
+    join = nodes.new("ShaderNodeCombineColor")
+    for k, channel in enumerate(("Red", "Green", "Blue")):
+        c = math("MINIMUM", math("MAXIMUM", split.outputs[channel], 0.0), 0.999)
+        root = math("SQRT", math("ADD", math("MULTIPLY", math("MULTIPLY", c, c), 17.7126),
+                                 math("ADD", math("MULTIPLY", c, 41.6808), 9.59217)))
+        inner = math("SUBTRACT", math("ADD", math("MULTIPLY", c, 4.20863), 4.09712), root)
+        links.new(math("SUBTRACT", 1.0, math("MULTIPLY", inner, inner)), join.inputs[k])
+    return join.outputs["Color"]
+
+
+def import_surface(path):
+    """Imports a part's .glb (xylo cut's textured surface) as it is, for a render beside its volume."""
+    if not os.path.exists(path):
+        raise FileNotFoundError(path + ": no such file")
+    import numpy
+    if not hasattr(numpy, "bool"):  # Blender 3.4's glTF importer still uses numpy.bool (numpy 1.24 removed it)
+        numpy.bool = bool
+    before = set(bpy.context.scene.objects)
+    bpy.ops.import_scene.gltf(filepath=path)
+    meshes = [o for o in bpy.context.scene.objects if o not in before and o.type == "MESH"]
+    if not meshes:
+        raise RuntimeError(path + ": no mesh in it")
+    return meshes[0]
+
+
 def import_wood(path, look="solid"):
     """Imports the .vdb as a volume object standing upright, with the wood material; returns it."""
     if look not in LOOKS:
@@ -108,6 +159,8 @@ def import_wood(path, look="solid"):
             links.new(occupancy.outputs["Fac"], mix.inputs["Fac"])
             links.new(albedo, mix.inputs["Color1"])
             albedo = mix.outputs["Color"]
+        if look != "fog":
+            albedo = reflectance_to_albedo(nodes, links, albedo)
         links.new(albedo, vol.inputs["Color"])
     links.new(vol.outputs["Volume"], out.inputs["Volume"])
     obj.data.materials.append(mat)
@@ -126,7 +179,7 @@ def render(paths, out, look="solid", view="oblique", samples=32, size=(640, 480)
     bpy.ops.wm.read_factory_settings(use_empty=True)
     if isinstance(paths, str):
         paths = [paths]
-    objs = [import_wood(p, look) for p in paths]
+    objs = [import_surface(p) if p.lower().endswith((".glb", ".gltf")) else import_wood(p, look) for p in paths]
     bpy.context.view_layer.update()
     boxes = [world_box(o) for o in objs]
     lo = Vector(map(min, *(b[0] for b in boxes))) if len(boxes) > 1 else boxes[0][0]
@@ -167,6 +220,10 @@ def render(paths, out, look="solid", view="oblique", samples=32, size=(640, 480)
     scene.cycles.use_denoising = False  # Debian's build has no OpenImageDenoise
     scene.cycles.volume_step_rate = 1.0  # a step per voxel
     scene.cycles.volume_max_steps = 4096
+    # Multiple scattering, as in the wood: Cycles scatters once by default (volume_bounces 0), which
+    # renders a thick volume far darker than its surface.
+    scene.cycles.volume_bounces = 64
+    scene.cycles.max_bounces = 64
     scene.render.resolution_x, scene.render.resolution_y = size
     scene.render.film_transparent = transparent
     scene.render.image_settings.color_mode = "RGBA" if transparent else "RGB"
@@ -175,7 +232,7 @@ def render(paths, out, look="solid", view="oblique", samples=32, size=(640, 480)
         with open(camera_json, "w") as f:
             json.dump({"location": list(cam.location), "lens_mm": cam_data.lens, "sensor_mm": cam_data.sensor_width,
                        "box_lo": list(lo), "box_hi": list(hi), "size": list(size),
-                       "density_scale": objs[0]["xylo_density_scale"]}, f)
+                       "density_scale": objs[0].get("xylo_density_scale", 0)}, f)
     scene.view_settings.view_transform = "Standard"
     scene.render.filepath = out
     bpy.ops.render.render(write_still=True)

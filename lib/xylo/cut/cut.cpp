@@ -361,6 +361,7 @@ std::vector<PlacementRequest> placementRequests(const std::vector<MeshPart>& par
 struct TextureChoice {
     bool ownUvs = false;
     double texelsPerMm = 0;
+    uint64_t texels = 0;  ///< the atlas's width × height
 };
 
 /// A part's texture atlas: the mesh's own UVs, else xylo's charts (the caller names the part).
@@ -389,12 +390,16 @@ std::vector<TextureChoice> chooseTextures(const std::vector<MeshPart>& parts, co
                  "; xylo makes UVs of its own");
         choices[i].ownUvs = !part.cornerUv.empty() && uvWhy.empty();
         try {
+            const auto make = [&] {
+                const UvAtlas atlas = atlasOf(part, choices[i], o);
+                choices[i].texels = static_cast<uint64_t>(atlas.widthPx) * static_cast<uint64_t>(atlas.heightPx);
+            };
             try {
-                atlasOf(part, choices[i], o);
+                make();
             } catch (const AtlasOverCap& e) {
                 if (o.texelsPerMmGiven) throw;
                 choices[i].texelsPerMm = e.fitTexelsPerMm();
-                atlasOf(part, choices[i], o);
+                make();
                 warn(part.source + ": part " + part.name + ": its texture would be over the cap of " +
                      std::to_string(o.maxTexturePx) + " texels at " + option("CutOptions::texelsPerMm") + " " +
                      formatNumber(o.texelsPerMm) + ": made at " + formatNumber(choices[i].texelsPerMm) +
@@ -407,6 +412,40 @@ std::vector<TextureChoice> chooseTextures(const std::vector<MeshPart>& parts, co
         }
     }
     return choices;
+}
+
+/// The work and the files ahead, before any is made: "cutting 19 parts: about 71.1 M voxels and
+/// 48.2 M texels, up to about 1.4 GB of files". The bytes are an estimate from what chairs cut
+/// from a log with vessels and rays took (a plainer log's files are smaller): the grids' values
+/// (half or float as saved) at 0.8 of their size after OpenVDB's Blosc, the textures at 9.5 bytes
+/// a texel (the half-float maps after ZIP, the PNGs and the .glb's), the FE meshes at 220 bytes
+/// for each of the elements their size makes (about three per regular tetrahedron of it), within
+/// their budget.
+std::string whatIsToWrite(const std::vector<MeshPart>& parts, const std::vector<PlacedPart>& placed,
+                          const std::vector<TextureChoice>& textures, const CutOptions& o) {
+    double voxels = 0, texels = 0, bytes = 0;
+    double perVoxel = 0;
+    for (const Attribute* a : o.bake.grids) perVoxel += a->components() * (o.bake.half && a->halfAllowed ? 2 : 4);
+    const double voxelMm3 = o.bake.voxelMm * o.bake.voxelMm * o.bake.voxelMm;
+    for (size_t i = 0; i < parts.size(); ++i) {
+        const double v = parts[i].volumeMm3 / voxelMm3;
+        if (o.vdb) voxels += v, bytes += 0.8 * perVoxel * v;
+        const double t = o.glb || o.obj || o.exr ? static_cast<double>(textures[i].texels) : 0;
+        texels += t;
+        bytes += t * ((o.exr ? 6.5 : 0) + (o.glb ? 1.5 : 0) + (o.obj ? 1.5 : 0));
+        if (o.tet) {
+            const double size = o.fe.tet.tetSizeMm > 0 ? o.fe.tet.tetSizeMm : 2 * placed[i].box.halfMm[2] / 4;
+            double elements = 3 * 6 * std::sqrt(2.0) * parts[i].volumeMm3 / (size * size * size);
+            if (!(o.fe.tet.tetSizeMm > 0)) elements = std::min(elements, static_cast<double>(o.maxFeElements));
+            bytes += 220 * elements;
+        }
+    }
+    const auto millions = [](double n) { return formatSignificant(n / 1e6, 3) + " M"; };
+    std::string what = "cutting " + std::to_string(parts.size()) + " part" + (parts.size() == 1 ? "" : "s") + ": about ";
+    if (o.vdb) what += millions(voxels) + " voxels" + (texels > 0 ? " and " : "");
+    if (texels > 0) what += millions(texels) + " texels";
+    if (!o.vdb && !(texels > 0)) what += "the FE meshes";
+    return what + ", up to about " + formatBytes(bytes) + " of files";
 }
 
 /// The files of one part as they are made: in the staging folder, listed for the commit.
@@ -495,10 +534,36 @@ struct PartOutput {
             fe.maxElements = o.maxFeElements;
         }
         fe.threads = o.bake.threads;
-        cp.vtu = stemOf(cp.part.name) + ".vtu";
-        cp.inp = stemOf(cp.part.name) + ".inp";
+        const std::string vtu = stemOf(cp.part.name) + ".vtu", inp = stemOf(cp.part.name) + ".inp";
         Stage meshing(o.bake.reporter, "tetrahedralising " + cp.part.name, 0);
-        cp.fe = writeFeMesh(field, cp.part, cp.placed.placement, config, fe, staging.path(cp.vtu), staging.path(cp.inp));
+        // TetGen may fail on a surface the checks passed (its quality refinement asserts on some
+        // rebuilt surfaces): tried again without it, and beside other outputs the part keeps them,
+        // with a warning, rather than the chair failing for one FE mesh.
+        try {
+            try {
+                cp.fe = writeFeMesh(field, cp.part, cp.placed.placement, config, fe, staging.path(vtu), staging.path(inp));
+            } catch (const InputError& e) {
+                if (std::string(e.what()).rfind("tetgen:", 0) != 0 || !(fe.tet.radiusEdgeRatio > 0)) throw;
+                const std::string first = e.what();
+                fe.tet.radiusEdgeRatio = 0;
+                cp.fe = writeFeMesh(field, cp.part, cp.placed.placement, config, fe, staging.path(vtu), staging.path(inp));
+                const std::string w = cp.part.source + ": part " + cp.part.name + ": its FE mesh has no quality bound (" +
+                                      first.substr(0, first.find('\n')) + "; meshed again without " +
+                                      option("TetOptions::radiusEdgeRatio") + ")";
+                result.warnings.push_back(w);
+                say("warning: " + w);
+            }
+        } catch (const InputError& e) {
+            if (std::string(e.what()).rfind("tetgen:", 0) != 0 || !(o.vdb || o.glb || o.obj || o.exr)) throw;
+            cp.feSkipped = std::string(e.what()).substr(0, std::string(e.what()).find('\n'));
+            const std::string w = cp.part.source + ": part " + cp.part.name + ": no FE mesh: " + cp.feSkipped +
+                                  " (its other files are written)";
+            result.warnings.push_back(w);
+            say("warning: " + w);
+            return;
+        }
+        cp.vtu = vtu;
+        cp.inp = inp;
         meshing.finish();
         throwIfInterrupted(o.bake.reporter);
         staged.push_back(cp.vtu);
@@ -559,6 +624,7 @@ nlohmann::json cutlistJson(const LogConfig& config, const CutOptions& o, const W
                        {"materials", cp.fe.layout.materials},
                        {"radial_fallbacks", cp.fe.radialFallbacks},
                        {"volume_mm3", cp.fe.volumeMm3}};
+        if (!cp.feSkipped.empty()) p["fe_skipped"] = cp.feSkipped;
         p["sawing"] = sawingName(cp.placed.sawing);
         p["placed_as_asked"] = cp.placed.explicitPlace;
         p["pith_distance_mm"] = cp.placed.pithDistanceMm;
@@ -675,6 +741,7 @@ CutResult cutParts(const LogConfig& asked, const CutOptions& o, const Say& say) 
             " mm up the log");
     }
     const std::vector<TextureChoice> textureChoices = chooseTextures(parts, o, result, say);
+    say(whatIsToWrite(parts, placed, textureChoices, o));
 
     // Each part's outputs, into the staging folder; the field over the part's place alone.
     folder.make();

@@ -86,6 +86,7 @@ struct CutPart {
     PlacedPart placed;
     std::string file;  ///< the .vdb, in outDir ("" when not asked for)
     std::string vtu, inp;  ///< the FE mesh's files, in outDir ("" when not asked for)
+    std::string feSkipped; ///< why TetGen made no FE mesh of it, beside its other files ("" when it did)
     std::string glbFile;   ///< the textured mesh, in outDir ("" when not asked for)
     GlbFiles glbInfo;
     ObjFiles objInfo;      ///< objInfo.obj "" when not asked for

@@ -67,17 +67,46 @@ void partColour(cairo_t* cr, size_t i, double alpha) {
     cairo_set_source_rgba(cr, 0.15 + 0.7 * r, 0.15 + 0.7 * g, 0.15 + 0.7 * b, alpha);
 }
 
-void label(cairo_t* cr, double x, double y, const std::string& text, double size) {
+struct Rect {
+    double x0, y0, x1, y1;
+    bool meets(const Rect& o) const { return x0 < o.x1 && o.x0 < x1 && y0 < o.y1 && o.y0 < y1; }
+};
+
+/// A label centred at (x, y) on a white box, moved down (then up) by its height until its box
+/// meets none of `taken`, and a leader line back to (x, y) when it moved; its box joins `taken`.
+void label(cairo_t* cr, double x, double y, const std::string& text, double size, std::vector<Rect>& taken) {
     cairo_set_font_size(cr, size);
     cairo_text_extents_t e;
     cairo_text_extents(cr, text.c_str(), &e);
-    const double tx = x - e.width / 2 - e.x_bearing, ty = y - e.height / 2 - e.y_bearing;
-    cairo_set_source_rgba(cr, 1, 1, 1, 0.75);
-    cairo_rectangle(cr, tx + e.x_bearing - 2, ty + e.y_bearing - 2, e.width + 4, e.height + 4);
+    const double w = e.width + 4, h = e.height + 4;
+    Rect r{x - w / 2, y - h / 2, x + w / 2, y + h / 2};
+    for (int k = 1; k <= 24; ++k) {
+        if (std::none_of(taken.begin(), taken.end(), [&](const Rect& t) { return t.meets(r); })) break;
+        const double dy = (k % 2 ? 1 : -1) * ((k + 1) / 2) * (h + 1);
+        r = Rect{x - w / 2, y - h / 2 + dy, x + w / 2, y + h / 2 + dy};
+    }
+    const double cyLabel = (r.y0 + r.y1) / 2;
+    if (cyLabel != y) {
+        cairo_set_source_rgba(cr, 0, 0, 0, 0.6);
+        cairo_set_line_width(cr, 0.8);
+        cairo_move_to(cr, x, y);
+        cairo_line_to(cr, x, cyLabel < y ? r.y1 : r.y0);
+        cairo_stroke(cr);
+    }
+    taken.push_back(r);
+    cairo_set_source_rgba(cr, 1, 1, 1, 0.8);
+    cairo_rectangle(cr, r.x0, r.y0, w, h);
     cairo_fill(cr);
     cairo_set_source_rgb(cr, 0, 0, 0);
-    cairo_move_to(cr, tx, ty);
+    cairo_move_to(cr, r.x0 + 2 - e.x_bearing, r.y0 + 2 - e.y_bearing);
     cairo_show_text(cr, text.c_str());
+}
+
+/// The legend's rows under the side view: columns of kLegendColumnPx, rows of kLegendRowPx.
+constexpr double kLegendColumnPx = 196, kLegendRowPx = 14;
+int legendRows(size_t parts, double width) {
+    const int columns = std::max(1, static_cast<int>(width / kLegendColumnPx));
+    return static_cast<int>((parts + static_cast<size_t>(columns) - 1) / static_cast<size_t>(columns));
 }
 
 /// Where the views lie on the page: the end face at the left (+x to the right, +z down: θ grows
@@ -140,11 +169,14 @@ void drawEndFace(cairo_t* cr, const WoodField& field, const Page& page) {
 }
 
 /// The side view, unrolled: a column per part (in the order of their sides of the log), each
-/// bar the part's span of heights against the log's length, labelled below.
+/// bar the part's span of heights against the log's length, numbered; under it the legend of the
+/// numbers (the part's name and sawing), which the end face's boxes carry too.
 void drawSideView(cairo_t* cr, const WoodField& field, const std::vector<LayoutPart>& parts, const Page& page) {
     const double lengthMm = field.config().log.lengthMm;
     const double sideLeft = Page::margin + page.faceSize + 110, sideWidth = kWidthPx - sideLeft - Page::margin;
-    const double sideTop = Page::top, sideBottom = Page::top + page.faceSize - 40;
+    const double sideTop = Page::top;
+    const double legendTop = kHeightPx - 16 - kLegendRowPx * std::max(3, legendRows(parts.size(), sideWidth));
+    const double sideBottom = legendTop - 26;
     const double yScale = (sideBottom - sideTop) / lengthMm;
     auto sideY = [&](double y) { return sideBottom - yScale * y; };
     cairo_set_source_rgb(cr, 0, 0, 0);
@@ -190,18 +222,40 @@ void drawSideView(cairo_t* cr, const WoodField& field, const std::vector<LayoutP
         partColour(cr, i, 1.0);
         cairo_set_line_width(cr, 1.5);
         cairo_stroke(cr);
-        // The name, turned, under the log.
-        cairo_save(cr);
-        cairo_move_to(cr, x0 + w / 2 + 4, sideY(0) + 8);
-        cairo_rotate(cr, kPi / 2);
+        // Its number over the bar.
         cairo_set_source_rgb(cr, 0, 0, 0);
         cairo_set_font_size(cr, 11);
-        cairo_show_text(cr, parts[i].name.c_str());
-        cairo_restore(cr);
+        const std::string n = std::to_string(i + 1);
+        cairo_text_extents_t e;
+        cairo_text_extents(cr, n.c_str(), &e);
+        cairo_move_to(cr, x0 + w / 2 - e.width / 2 - e.x_bearing, sideY(yHi) - 4);
+        cairo_show_text(cr, n.c_str());
+    }
+    // The legend: each number's part and sawing, in columns under the log.
+    const int legendColumns = std::max(1, static_cast<int>(sideWidth / kLegendColumnPx));
+    const int rows = legendRows(parts.size(), sideWidth);
+    cairo_set_font_size(cr, 11);
+    for (size_t i = 0; i < parts.size(); ++i) {
+        const int col = static_cast<int>(i) / rows, row = static_cast<int>(i) % rows;
+        if (col >= legendColumns) break;
+        const double x = sideLeft + kLegendColumnPx * col, y = legendTop + kLegendRowPx * (row + 1);
+        partColour(cr, i, 0.8);
+        cairo_rectangle(cr, x, y - 9, 9, 9);
+        cairo_fill(cr);
+        cairo_set_source_rgb(cr, 0, 0, 0);
+        std::string text = std::to_string(i + 1) + "  " + parts[i].name + " (" + sawingName(parts[i].placed.sawing) + ")";
+        cairo_text_extents_t e;
+        cairo_text_extents(cr, text.c_str(), &e);
+        while (text.size() > 4 && e.width > kLegendColumnPx - 18) {  // a long name shortened to its column
+            text = text.substr(0, text.size() - 2) + "…";
+            cairo_text_extents(cr, text.c_str(), &e);
+        }
+        cairo_move_to(cr, x + 13, y);
+        cairo_show_text(cr, text.c_str());
     }
 }
 
-/// Each part's box on the end face as seen from above, named, with its sawing.
+/// Each part's box on the end face as seen from above, numbered as in the legend.
 void drawPartsOnFace(cairo_t* cr, const std::vector<LayoutPart>& parts, const Page& page) {
     for (size_t i = 0; i < parts.size(); ++i) {
         std::vector<P2> endPts;
@@ -214,14 +268,13 @@ void drawPartsOnFace(cairo_t* cr, const std::vector<LayoutPart>& parts, const Pa
         partColour(cr, i, 1.0);
         cairo_set_line_width(cr, 1.5);
         cairo_stroke(cr);
+    }
+    // The numbers of the legend, after every box (none hidden under another's), kept apart.
+    std::vector<Rect> taken;
+    for (size_t i = 0; i < parts.size(); ++i) {
         const Vec3d m = parts[i].placed.placement.toLog(parts[i].placed.box.centre);
         const P2 e = page.face(m.x, m.z);
-        label(cr, e.x, e.y, parts[i].name, 12);
-        cairo_set_font_size(cr, 10);
-        cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
-        const std::string how = sawingName(parts[i].placed.sawing);
-        cairo_move_to(cr, e.x - 3.0 * how.size(), e.y + 16);
-        cairo_show_text(cr, how.c_str());
+        label(cr, e.x, e.y, std::to_string(i + 1), 12, taken);
     }
 }
 

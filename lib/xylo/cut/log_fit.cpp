@@ -69,10 +69,13 @@ std::vector<PlacedPart> placeGrowing(LogConfig& config, bool grow, const std::ve
                                      const std::vector<PlacementRequest>& requests, PackOptions pack,
                                      double voxelMm, std::vector<std::string>& grew) {
     pack.fromBottom = pack.fromBottom || grow;  // a part's place then does not depend on the length
+    const LogConfig asked = config;
+    std::vector<PlacedPart> placed;
     for (int round = 0;; ++round) {
         const WoodField logField(config, BoxMm{Vec3d{0, 0, 0}, Vec3d{0, 0, 0}}, voxelMm);
         try {
-            return placeParts(logField, parts, requests, pack);
+            placed = placeParts(logField, parts, requests, pack);
+            break;
         } catch (const PartDoesNotFit& e) {
             const bool radius = e.lack() == PartDoesNotFit::Lack::Radius;
             const std::string refusal = std::string(e.what()) + (radius ? logThatFits(logField, e) : "");
@@ -80,21 +83,44 @@ std::vector<PlacedPart> placeGrowing(LogConfig& config, bool grow, const std::ve
             if (round == 64) throw InputError(refusal + " (after growing the log 64 times)");
             if (radius) {
                 if (config.log.radiusMm) {
-                    grew.push_back("log.radius_mm " + formatNumber(*config.log.radiusMm) + " lifted");
                     config.log.radiusMm.reset();
                     if (barkHolds(config, e)) continue;
                 }
                 const int years = yearsThatFit(config, e);
-                if (!years) throw InputError(refusal + "; " + option("CutOptions::growLog") + " adds rings only to a log of rings.width_mm");
-                grew.push_back("rings.years " + std::to_string(config.rings.years) + " -> " + std::to_string(years));
+                if (!years)
+                    throw InputError(refusal + "; " + option("CutOptions::growLog") +
+                                     " adds rings only to a log of rings.width_mm");
                 config.rings.years = years;
             } else {
-                const double longer = std::ceil(e.needMm() / 10) * 10;  // whole centimetres
-                grew.push_back("log.length_mm " + formatNumber(config.log.lengthMm) + " -> " + formatNumber(longer));
-                config.log.lengthMm = longer;
+                config.log.lengthMm = std::ceil(e.needMm() / 10) * 10;  // whole centimetres
             }
         }
     }
+    if (config.log.lengthMm > asked.log.lengthMm) {
+        // Packed from the bottom, every place holds in any log that reaches the highest part: the
+        // length grown for one part crowded out may hold more than the parts need (a lower place
+        // came free beside a longer part), so the log ends where they do (its margin above).
+        double top = 0;
+        for (const PlacedPart& p : placed)
+            for (int c = 0; c < 8; ++c) {
+                Vec3d q = p.box.centre;
+                for (int k = 0; k < 3; ++k) q = q + p.box.axis[k] * (((c >> k) & 1 ? 1 : -1) * p.box.halfMm[k]);
+                top = std::max(top, p.placement.toLog(q).y);
+            }
+        const double trimmed = std::max(asked.log.lengthMm, std::ceil((top + pack.barkMarginMm) / 10) * 10);
+        if (trimmed < config.log.lengthMm) {
+            config.log.lengthMm = trimmed;
+            const WoodField logField(config, BoxMm{Vec3d{0, 0, 0}, Vec3d{0, 0, 0}}, voxelMm);
+            placed = placeParts(logField, parts, requests, pack);  // the same places, in the log as it is
+        }
+    }
+    if (asked.log.radiusMm && !config.log.radiusMm)
+        grew.push_back("log.radius_mm " + formatNumber(*asked.log.radiusMm) + " lifted");
+    if (config.rings.years != asked.rings.years)
+        grew.push_back("rings.years " + std::to_string(asked.rings.years) + " -> " + std::to_string(config.rings.years));
+    if (config.log.lengthMm != asked.log.lengthMm)
+        grew.push_back("log.length_mm " + formatNumber(asked.log.lengthMm) + " -> " + formatNumber(config.log.lengthMm));
+    return placed;
 }
 
 }  // namespace xylo

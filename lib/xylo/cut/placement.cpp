@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <unordered_map>
 #include <utility>
 
 #include "xylo/core/error.h"
@@ -106,32 +107,38 @@ double cornerRadius(Sawing s, double d, double h1, double h2) {
 struct Bark {
     const WoodField& field;
     double margin;
+    /// minAt's results by height: the packer asks for the same heights part after part.
+    mutable std::unordered_map<double, double> memo = {};
     double minAt(double y) const {
+        if (const auto it = memo.find(y); it != memo.end()) return it->second;
         double r = 1e300;
         for (int i = 0; i < 720; ++i) r = std::min(r, field.barkRadius(i * kTwoPi / 720, y));
-        return r - margin;
+        return memo[y] = r - margin;
     }
 };
 
 /// The box's end-face outline (its edges sampled every 2 mm or closer) at both ends: how far the
-/// worst of its points lies beyond the bark less the margin (≤ 0: inside).
+/// worst of its points lies beyond the bark less the margin (≤ 0: inside). The corners are tried
+/// first, and the outline is left as soon as the worst reaches `enough` (then at least that).
 double barkExcess(const WoodField& field, double margin, const Vec3d& centre, const Vec3d& a1, double h1,
-                  const Vec3d& a2, double h2, double yLo, double yHi) {
+                  const Vec3d& a2, double h2, double yLo, double yHi, double enough = 1e300) {
     double worst = -1e300;
     const int n1 = std::max(8, static_cast<int>(std::ceil(2 * h1 / 2.0))), n2 = std::max(8, static_cast<int>(std::ceil(2 * h2 / 2.0)));
     auto test = [&](const Vec3d& p) {
         const double r = std::hypot(p.x, p.z), theta = std::atan2(p.z, p.x);
         for (double y : {yLo, yHi}) worst = std::max(worst, r - (field.barkRadius(wrapTwoPi(theta), y) - margin));
+        return worst >= enough;
     };
+    for (int a = -1; a <= 1; a += 2)
+        for (int b = -1; b <= 1; b += 2)
+            if (test(centre + a1 * (a * h1) + a2 * (b * h2))) return worst;
     for (int i = 0; i <= n1; ++i) {
         const double t = -h1 + 2 * h1 * i / n1;
-        test(centre + a1 * t + a2 * h2);
-        test(centre + a1 * t - a2 * h2);
+        if (test(centre + a1 * t + a2 * h2) || test(centre + a1 * t - a2 * h2)) return worst;
     }
     for (int i = 0; i <= n2; ++i) {
         const double t = -h2 + 2 * h2 * i / n2;
-        test(centre + a2 * t + a1 * h1);
-        test(centre + a2 * t - a1 * h1);
+        if (test(centre + a2 * t + a1 * h1) || test(centre + a2 * t - a1 * h1)) return worst;
     }
     return worst;
 }
@@ -279,8 +286,7 @@ double leastPithDistance(Sawing s, double h1, double h2, const PackOptions& o) {
 /// anywhere refused with what it lacks.
 std::vector<double> candidateDistances(const WoodField& field, const PlacementRequest& q, const std::string& name,
                                        Sawing s, double h1, double h2, double dMin, double lengthMm,
-                                       const PackOptions& o, size_t partIndex, double h0) {
-    const Bark bark{field, o.barkMarginMm};
+                                       const PackOptions& o, size_t partIndex, double h0, const Bark& bark) {
     std::vector<double> distances;
     const double dFar = field.maxRadius();
     if (q.pithDistanceMm) {
@@ -346,11 +352,10 @@ struct PlaceSearch {
 PlaceSearch searchPlace(const WoodField& field, const std::vector<MeshPart>& parts, const std::vector<PlacedPart>& placed,
                         const std::vector<size_t>& fixed, const std::vector<double>& heights,
                         const std::vector<double>& distances, const std::vector<double>& angles, PlacedPart& cand,
-                        const PackOptions& o) {
+                        const PackOptions& o, const Bark& bark) {
     const PartBox& box = cand.box;
     const Sawing s = cand.sawing;
     const double h0 = box.halfMm[0], h1 = box.halfMm[1], h2 = box.halfMm[2];
-    const Bark bark{field, o.barkMarginMm};
     PlaceSearch r;
     // The placed parts' bounding spheres (centre, radius with half the kerf): most pairs are
     // told apart by them before the boxes' separating-axis test.
@@ -376,7 +381,9 @@ PlaceSearch searchPlace(const WoodField& field, const std::vector<MeshPart>& par
                         corner = std::max(corner, std::hypot(p.x, p.z));
                     }
                 if (corner > rInside) {
-                    const double excess = barkExcess(field, o.barkMarginMm, c, u1, h1, u2, h2, y - h0, y + h0);
+                    // Stopped once it is no less than the least excess so far: the least is exact.
+                    const double excess =
+                        barkExcess(field, o.barkMarginMm, c, u1, h1, u2, h2, y - h0, y + h0, std::max(r.leastExcess, 1e-300));
                     if (excess > 0) {
                         r.leastExcess = std::min(r.leastExcess, excess);
                         continue;
@@ -413,6 +420,7 @@ std::vector<PlacedPart> placeParts(const WoodField& field, const std::vector<Mes
     std::vector<PlacedPart> placed(parts.size());
     std::vector<bool> done(parts.size(), false);
     std::vector<size_t> fixed;  // indices placed so far, in placing order
+    const Bark bark{field, o.barkMarginMm};
 
     // Explicit placements first, as given.
     for (size_t i = 0; i < parts.size(); ++i) {
@@ -445,7 +453,7 @@ std::vector<PlacedPart> placeParts(const WoodField& field, const std::vector<Mes
         const std::string& name = parts[i].name;
         const std::vector<double> heights = candidateHeights(q, name, h0, lengthMm, o, i);
         const double dMin = leastPithDistance(s, h1, h2, o);
-        const std::vector<double> distances = candidateDistances(field, q, name, s, h1, h2, dMin, lengthMm, o, i, h0);
+        const std::vector<double> distances = candidateDistances(field, q, name, s, h1, h2, dMin, lengthMm, o, i, h0, bark);
         std::vector<double> angles;
         if (q.azimuthDeg) angles.push_back(*q.azimuthDeg);
         else
@@ -455,7 +463,7 @@ std::vector<PlacedPart> placeParts(const WoodField& field, const std::vector<Mes
         cand.part = i;
         cand.box = box;
         cand.sawing = s;
-        const PlaceSearch found = searchPlace(field, parts, placed, fixed, heights, distances, angles, cand, o);
+        const PlaceSearch found = searchPlace(field, parts, placed, fixed, heights, distances, angles, cand, o, bark);
         const std::string asked = q.heightMm || q.pithDistanceMm || q.azimuthDeg ? " where asked" : "";
         if (!found.found && !found.anyInside)
             throw PartDoesNotFit("part " + name + " does not fit in the log: sawn " + sawingName(s) + ", its " + mm(2 * h1) +

@@ -905,10 +905,13 @@ MeshIntake intakeCheckedSoup(PolygonSoup soup, const std::string& where, const M
     if (options.repair) {
         for (size_t i = 0; i < work.size(); ++i) dropped[i] = findings[i].flat || findings[i].sheet;
         if (std::all_of(dropped.begin(), dropped.end(), [](bool d) { return d; })) {
-            std::string text = where + ": nothing to cut: every piece of it encloses no volume, e.g.:";
+            // A file of sheets only (a seat modelled as one surface): nothing of it can be cut.
+            std::vector<std::string> why{where + ": nothing to cut: every piece of it encloses no volume, e.g.:"};
             for (std::string& line : describe(findings[0], work[0].mesh, where + ": part " + work[0].name, source, false))
-                text += "\n" + line;
-            throw InputError(text);
+                why.push_back(line);
+            if (!options.skipUnrepairable) throw InputError(joined(why, "\n"));
+            intake.skipped.push_back({work[0].name, std::move(why)});  // the file's part, with its reasons
+            return intake;
         }
         reportDropped(work, dropped, intake);
     }
