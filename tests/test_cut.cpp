@@ -299,6 +299,31 @@ TEST(Cut, PackedPartsNeverOverlapVoxelByVoxel) {
         for (size_t j = i + 1; j < placed.size(); ++j) EXPECT_FALSE(boxesOverlap(placed[i], placed[j], 2.9));
 }
 
+TEST(Cut, PackedFromTheBottomAPartsPlaceDoesNotDependOnTheLogsLength) {
+    // --grow-log grows a log above the parts placed and trims it to where they end: that holds
+    // only if a part packed from the bottom goes where it would in any longer log. A tapered log
+    // (20 mm of radius lost a metre) is narrower at the top of a longer one: the place must not
+    // follow the top.
+    std::vector<MeshPart> parts;
+    for (int i = 0; i < 5; ++i) parts.push_back(partOf("leg-" + std::to_string(i), shapes::box({0, 0, 0}, {50, 250, 50})));
+    const std::vector<PlacementRequest> requests(parts.size());
+    PackOptions pack;
+    pack.fromBottom = true;
+    std::vector<std::vector<PlacedPart>> runs;
+    for (const char* length : {"600", "1800"}) {
+        std::string text = kLog;
+        text.replace(text.find("length_mm = 600"), 15, std::string("length_mm = ") + length);
+        text.insert(text.find("width_mm = 3") + 12, "\ntaper_mm_per_m = 20");
+        const WoodField field(test::config(text));
+        runs.push_back(placeParts(field, parts, requests, pack));
+    }
+    for (size_t i = 0; i < parts.size(); ++i) {
+        EXPECT_DOUBLE_EQ(runs[0][i].heightMm, runs[1][i].heightMm) << parts[i].name;
+        EXPECT_DOUBLE_EQ(runs[0][i].pithDistanceMm, runs[1][i].pithDistanceMm) << parts[i].name;
+        EXPECT_DOUBLE_EQ(runs[0][i].azimuthDeg, runs[1][i].azimuthDeg) << parts[i].name;
+    }
+}
+
 TEST(Cut, APartTooBigForTheLogIsRefusedByName) {
     const LogConfig config = test::config(kLog);
     const WoodField field(config);

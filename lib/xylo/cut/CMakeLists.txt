@@ -6,6 +6,7 @@ add_library(xylo_cut STATIC
   part_bake.cpp
   layout.cpp
   log_fit.cpp
+  cutlist.cpp
   cut.cpp)
 target_link_libraries(xylo_cut PUBLIC xylo_mesh xylo_bake xylo_texture xylo_fe
                                PRIVATE xylo_plot PkgConfig::CAIRO tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)

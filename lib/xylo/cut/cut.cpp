@@ -16,11 +16,10 @@
 #include <cstring>
 
 #include <nlohmann/json.hpp>
-#include <toml++/toml.h>
 
 #include "xylo/vdb/vdb_io.h"
 #include "xylo/bake/bake.h"
-#include "xylo/config/toml_reader.h"
+#include "xylo/config/toml_reader.h"  // editDistance
 #include "xylo/core/atomic_file.h"
 #include "xylo/core/error.h"
 #include "xylo/core/format.h"
@@ -50,22 +49,6 @@ std::string nearest(const std::string& name, const std::vector<std::string>& nam
         if (d < bestD) bestD = d, best = n;
     }
     return bestD <= std::max<int>(2, static_cast<int>(name.size()) / 3) ? best : std::string();
-}
-
-PlacementRequest readRequest(TomlReader& r, const std::string& prefix) {
-    PlacementRequest q;
-    if (r.has(prefix + "sawing")) {
-        const std::string s = r.choice(prefix + "sawing", "flat", {"flat", "quarter", "rift"});
-        q.sawing = sawingFromName(s, prefix + "sawing");
-    }
-    q.pithDistanceMm = r.optionalNumber(prefix + "pith_distance_mm", 0, 1e6);
-    q.heightMm = r.optionalNumber(prefix + "height_mm", -1e6, 1e6);
-    q.azimuthDeg = r.optionalNumber(prefix + "azimuth_deg", -360, 360);
-    q.place = r.numbers<6>(prefix + "place", -1e6, 1e6);
-    if (q.place && (q.sawing || q.pithDistanceMm || q.heightMm || q.azimuthDeg))
-        r.error(prefix + "place", "place = [x, y, z, rx, ry, rz] says everything: leave out sawing, pith_distance_mm, "
-                                  "height_mm and azimuth_deg beside it");
-    return q;
 }
 
 /// The request of a part: the cutting list's entry, each unset field from the command line's.
@@ -152,61 +135,6 @@ std::string stemOf(const std::string& part) {
     return s;
 }
 std::string fileNameOf(const std::string& part) { return stemOf(part) + ".vdb"; }
-
-}  // namespace
-
-Cutlist readCutlist(const std::string& path) {
-    toml::table root;
-    try {
-        root = toml::parse_file(path);
-    } catch (const toml::parse_error& e) {
-        throw InputError(describeSource(e.source()) + ": " + std::string(e.description()));
-    } catch (const std::exception& e) {
-        throw InputError(path + ": cannot read the cutting list: " + e.what());
-    }
-    Cutlist list;
-    list.path = path;
-    TomlReader r(root, path);
-    const int64_t version = r.integer("xylo_cutlist", 1, 1, 1);
-    (void)version;
-    const fs::path folder = fs::path(path).parent_path();
-    if (auto meshes = r.strings("meshes"))
-        for (const std::string& m : *meshes) list.meshes.push_back(fs::path(m).is_absolute() ? m : (folder / m).string());
-    if (r.has("mesh_units")) list.meshUnits = r.choice("mesh_units", "mm", {"mm", "cm", "m", "in"});
-    list.kerfMm = r.optionalNumber("kerf_mm", 0, 100);
-    if (const toml::node* parts = r.find("part")) {
-        const toml::array* arr = parts->as_array();
-        if (!arr || !arr->is_array_of_tables()) {
-            r.error("part", "expected [[part]] tables, one per part");
-        } else {
-            for (size_t i = 0; i < arr->size(); ++i) {
-                const toml::table& t = *arr->get(i)->as_table();
-                TomlReader pr(t, path);
-                Cutlist::Entry e;
-                e.where = describeSource(t.source());
-                const toml::node* name = pr.find("name");
-                if (!name || !name->is_string()) {
-                    throw InputError(e.where + ": part: expected name = \"PART\" (a part's name: its mesh file's stem, or stem-2, stem-3, ...)");
-                }
-                e.name = name->as_string()->get();
-                e.request = readRequest(pr, "");
-                try {
-                    pr.finish();
-                } catch (const InputError& err) {
-                    throw InputError(std::string(err.what()) + " (in [[part]] " + e.name + ")");
-                }
-                list.entries.push_back(e);
-            }
-        }
-    }
-    r.finish();
-    std::set<std::string> seen;
-    for (const auto& e : list.entries)
-        if (!seen.insert(e.name).second) throw InputError(e.where + ": part " + e.name + " is listed twice");
-    return list;
-}
-
-namespace {
 
 using Say = std::function<void(const std::string&)>;
 
@@ -435,7 +363,7 @@ std::string whatIsToWrite(const std::vector<MeshPart>& parts, const std::vector<
         bytes += t * ((o.exr ? 6.5 : 0) + (o.glb ? 1.5 : 0) + (o.obj ? 1.5 : 0));
         if (o.tet) {
             const double size = o.fe.tet.tetSizeMm > 0 ? o.fe.tet.tetSizeMm : 2 * placed[i].box.halfMm[2] / 4;
-            double elements = 3 * 6 * std::sqrt(2.0) * parts[i].volumeMm3 / (size * size * size);
+            double elements = tetElementsAbout(parts[i].volumeMm3, size);
             if (!(o.fe.tet.tetSizeMm > 0)) elements = std::min(elements, static_cast<double>(o.maxFeElements));
             bytes += 220 * elements;
         }
@@ -506,14 +434,15 @@ struct PartOutput {
         const std::string texels = std::to_string(atlas.widthPx) + " × " + std::to_string(atlas.heightPx) + " texels" +
                                    (cp.ownUvs ? " on the mesh's own UVs" : " of " + formatSignificant(1 / choice.texelsPerMm, 3) + " mm");
         const RenderMesh surface = o.glb || o.obj ? renderMesh(part.mesh, atlas) : RenderMesh{};  // both files' vertices
+        const std::vector<uint8_t> colour = o.glb || o.obj ? colourPng(tex) : std::vector<uint8_t>{};  // both files' too
         if (o.glb) {
             cp.glbFile = stemOf(part.name) + ".glb";
-            cp.glbInfo = writeGlb(staging.path(cp.glbFile), part.name, surface, tex);
+            cp.glbInfo = writeGlb(staging.path(cp.glbFile), part.name, surface, tex, &colour);
             staged.push_back(cp.glbFile);
             say("wrote " + cp.glbFile + ": " + texels + ", " + std::to_string(cp.glbInfo.vertices) + " vertices");
         }
         if (o.obj) {
-            cp.objInfo = writeObj(staging.path(stemOf(part.name) + ".obj"), part.name, surface, part.mmPerUnit, tex);
+            cp.objInfo = writeObj(staging.path(stemOf(part.name) + ".obj"), part.name, surface, part.mmPerUnit, tex, &colour);
             for (const std::string* f : {&cp.objInfo.obj, &cp.objInfo.mtl, &cp.objInfo.colourPng, &cp.objInfo.roughnessPng})
                 staged.push_back(*f);
             say("wrote " + cp.objInfo.obj + ", " + cp.objInfo.mtl + ", " + cp.objInfo.colourPng + " and " +
@@ -681,7 +610,8 @@ std::vector<const Attribute*> partDefaultGrids(const LogConfig& config) {
     if (!config.bake.grids.empty()) return grids;
     grids.erase(std::remove_if(grids.begin(), grids.end(),
                                [](const Attribute* a) {
-                                   return std::string(a->name) == "age" || std::string(a->name) == "reflectance";
+                                   const std::string n = a->name;
+                                   return n == "age" || n == "reflectance" || n == "fiber";
                                }),
                 grids.end());
     return grids;

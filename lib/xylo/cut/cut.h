@@ -114,9 +114,12 @@ struct CutResult {
 };
 
 /// The grids of a cut part when the config names none (bake.grids unset): a bake's default set
-/// without `age` and `reflectance` — colour, density, fibre and the occupancies are what renderers
-/// and analyses of a part read (the growth time of each FE element is in its .vtu); a chair's
-/// parts at 1 mm then take a third less disk. Named in bake.grids or --grids, any grid is made.
+/// without `age`, `reflectance` and `fiber` — colour, density and the occupancies are what a
+/// volume renderer reads; a part's fibre directions are in its FE mesh (each element's L, R, T
+/// axes and growth time) and on its surface (the maps and the .glb's anisotropy). A chair's parts
+/// at 1 mm then take a third less disk than with the fibre (a half-float vector, 4-6 bytes a
+/// voxel in OpenVDB's compression, against about 9 for the rest). Named in bake.grids or --grids,
+/// any grid is made.
 std::vector<const Attribute*> partDefaultGrids(const LogConfig& config);
 
 /// Everything `xylo cut` does: intake of every mesh, placement (the cutting list's entries over

@@ -41,16 +41,6 @@ std::vector<P2> hull(std::vector<P2> pts) {
     return h;
 }
 
-std::vector<Vec3d> corners(const PlacedPart& p) {
-    std::vector<Vec3d> out;
-    for (int c = 0; c < 8; ++c) {
-        Vec3d q = p.box.centre;
-        for (int k = 0; k < 3; ++k) q += p.box.axis[k] * (((c >> k) & 1 ? 1.0 : -1.0) * p.box.halfMm[k]);
-        out.push_back(p.placement.toLog(q));
-    }
-    return out;
-}
-
 /// A colour per part: hues spread by the golden angle (distinct for neighbours in the list).
 void partColour(cairo_t* cr, size_t i, double alpha) {
     const double h = std::fmod(0.08 + 0.618034 * static_cast<double>(i), 1.0) * 6.0;
@@ -214,7 +204,7 @@ void drawSideView(cairo_t* cr, const WoodField& field, const std::vector<LayoutP
     for (size_t c = 0; c < columns.size(); ++c) {
         const size_t i = columns[c];
         double yLo = 1e300, yHi = -1e300;
-        for (const Vec3d& q : corners(parts[i].placed)) yLo = std::min(yLo, q.y), yHi = std::max(yHi, q.y);
+        for (const Vec3d& q : cornersInLog(parts[i].placed)) yLo = std::min(yLo, q.y), yHi = std::max(yHi, q.y);
         const double x0 = sideLeft + colWidth * (c + 0.2), w = colWidth * 0.6;
         cairo_rectangle(cr, x0, sideY(yHi), w, sideY(yLo) - sideY(yHi));
         partColour(cr, i, 0.45);
@@ -259,7 +249,7 @@ void drawSideView(cairo_t* cr, const WoodField& field, const std::vector<LayoutP
 void drawPartsOnFace(cairo_t* cr, const std::vector<LayoutPart>& parts, const Page& page) {
     for (size_t i = 0; i < parts.size(); ++i) {
         std::vector<P2> endPts;
-        for (const Vec3d& q : corners(parts[i].placed)) endPts.push_back(page.face(q.x, q.z));
+        for (const Vec3d& q : cornersInLog(parts[i].placed)) endPts.push_back(page.face(q.x, q.z));
         const std::vector<P2> h = hull(endPts);
         for (size_t k = 0; k < h.size(); ++k) k == 0 ? cairo_move_to(cr, h[k].x, h[k].y) : cairo_line_to(cr, h[k].x, h[k].y);
         cairo_close_path(cr);

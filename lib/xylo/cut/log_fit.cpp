@@ -91,8 +91,16 @@ std::vector<PlacedPart> placeGrowing(LogConfig& config, bool grow, const std::ve
                     throw InputError(refusal + "; " + option("CutOptions::growLog") +
                                      " adds rings only to a log of rings.width_mm");
                 config.rings.years = years;
+            } else if (e.lack() == PartDoesNotFit::Lack::Room) {
+                // Room above the others for every part, stacked end to end (kerfs between): one
+                // round more, not one a part crowded out (each a search of every place that
+                // fails); the log is trimmed below to where the parts end.
+                double stack = e.needMm();
+                for (size_t i = 0; i < parts.size(); ++i)
+                    if (!requests[i].place) stack += 2 * partBox(parts[i].mesh).halfMm[0] + pack.kerfMm;
+                config.log.lengthMm = std::ceil(stack / 10) * 10;  // whole centimetres
             } else {
-                config.log.lengthMm = std::ceil(e.needMm() / 10) * 10;  // whole centimetres
+                config.log.lengthMm = std::ceil(e.needMm() / 10) * 10;
             }
         }
     }
@@ -102,11 +110,7 @@ std::vector<PlacedPart> placeGrowing(LogConfig& config, bool grow, const std::ve
         // came free beside a longer part), so the log ends where they do (its margin above).
         double top = 0;
         for (const PlacedPart& p : placed)
-            for (int c = 0; c < 8; ++c) {
-                Vec3d q = p.box.centre;
-                for (int k = 0; k < 3; ++k) q = q + p.box.axis[k] * (((c >> k) & 1 ? 1 : -1) * p.box.halfMm[k]);
-                top = std::max(top, p.placement.toLog(q).y);
-            }
+            for (const Vec3d& q : cornersInLog(p)) top = std::max(top, q.y);
         const double trimmed = std::max(asked.log.lengthMm, std::ceil((top + pack.barkMarginMm) / 10) * 10);
         if (trimmed < config.log.lengthMm) {
             config.log.lengthMm = trimmed;

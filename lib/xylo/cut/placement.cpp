@@ -118,14 +118,23 @@ struct Bark {
 };
 
 /// The box's end-face outline (its edges sampled every 2 mm or closer) at both ends: how far the
-/// worst of its points lies beyond the bark less the margin (≤ 0: inside). The corners are tried
-/// first, and the outline is left as soon as the worst reaches `enough` (then at least that).
+/// worst of its points lies beyond the bark less the margin (> 0: that far out; ≤ 0: inside).
+/// The corners are tried first, and the outline is left as soon as the worst reaches `enough`
+/// (then at least that). `rInside`: the bark less the margin at both ends is nowhere nearer the
+/// pith (Bark::minAt): a point within it is inside without the bark's radius being evaluated
+/// (its excess is then bounded, not exact: the result is exact when positive).
 double barkExcess(const WoodField& field, double margin, const Vec3d& centre, const Vec3d& a1, double h1,
-                  const Vec3d& a2, double h2, double yLo, double yHi, double enough = 1e300) {
+                  const Vec3d& a2, double h2, double yLo, double yHi, double enough = 1e300,
+                  double rInside = 0) {
     double worst = -1e300;
     const int n1 = std::max(8, static_cast<int>(std::ceil(2 * h1 / 2.0))), n2 = std::max(8, static_cast<int>(std::ceil(2 * h2 / 2.0)));
     auto test = [&](const Vec3d& p) {
-        const double r = std::hypot(p.x, p.z), theta = std::atan2(p.z, p.x);
+        const double r = std::hypot(p.x, p.z);
+        if (r <= rInside) {
+            worst = std::max(worst, r - rInside);
+            return worst >= enough;
+        }
+        const double theta = std::atan2(p.z, p.x);
         for (double y : {yLo, yHi}) worst = std::max(worst, r - (field.barkRadius(wrapTwoPi(theta), y) - margin));
         return worst >= enough;
     };
@@ -300,8 +309,10 @@ std::vector<double> candidateDistances(const WoodField& field, const PlacementRe
         // the box inside the bark (at its narrowest): mature wood, clear of the juvenile core
         // and of the sapwood under the bark, where a flat-sawn board's rings curve least
         // across its face for the room there is; then alternately farther and nearer, 1 mm
-        // at a time.
-        const double rLeast = std::min(bark.minAt(0), bark.minAt(lengthMm));
+        // at a time. Packed from the bottom: the narrowest along its lowest place, so that where
+        // a part goes does not depend on how long the log is (a log grown or trimmed above it).
+        const double rLeast = o.fromBottom ? std::min(bark.minAt(0), bark.minAt(2 * (h0 + o.barkMarginMm)))
+                                           : std::min(bark.minAt(0), bark.minAt(lengthMm));
         double lo = dMin, hi = rLeast;
         double dMax = dMin;
         if (cornerRadius(s, dMin, h1, h2) <= rLeast) {
@@ -383,7 +394,8 @@ PlaceSearch searchPlace(const WoodField& field, const std::vector<MeshPart>& par
                 if (corner > rInside) {
                     // Stopped once it is no less than the least excess so far: the least is exact.
                     const double excess =
-                        barkExcess(field, o.barkMarginMm, c, u1, h1, u2, h2, y - h0, y + h0, std::max(r.leastExcess, 1e-300));
+                        barkExcess(field, o.barkMarginMm, c, u1, h1, u2, h2, y - h0, y + h0, std::max(r.leastExcess, 1e-300),
+                                   rInside);
                     if (excess > 0) {
                         r.leastExcess = std::min(r.leastExcess, excess);
                         continue;
@@ -412,6 +424,16 @@ PlaceSearch searchPlace(const WoodField& field, const std::vector<MeshPart>& par
 }
 
 }  // namespace
+
+std::array<Vec3d, 8> cornersInLog(const PlacedPart& p) {
+    std::array<Vec3d, 8> out;
+    for (int c = 0; c < 8; ++c) {
+        Vec3d q = p.box.centre;
+        for (int k = 0; k < 3; ++k) q += p.box.axis[k] * (((c >> k) & 1 ? 1.0 : -1.0) * p.box.halfMm[k]);
+        out[c] = p.placement.toLog(q);
+    }
+    return out;
+}
 
 std::vector<PlacedPart> placeParts(const WoodField& field, const std::vector<MeshPart>& parts,
                                    const std::vector<PlacementRequest>& requests, const PackOptions& o) {
@@ -480,12 +502,7 @@ std::vector<PlacedPart> placeParts(const WoodField& field, const std::vector<Mes
                 // Above the highest corner of every part placed: the first height of the scan there.
                 double top = 0;
                 for (size_t j : fixed)
-                    for (int c = 0; c < 8; ++c) {
-                        const PartBox& b = placed[j].box;
-                        Vec3d p = b.centre;
-                        for (int k = 0; k < 3; ++k) p = p + b.axis[k] * (((c >> k) & 1 ? 1 : -1) * b.halfMm[k]);
-                        top = std::max(top, placed[j].placement.toLog(p).y);
-                    }
+                    for (const Vec3d& p : cornersInLog(placed[j])) top = std::max(top, p.y);
                 const double yLo = h0 + o.barkMarginMm;
                 const double y = yLo + 10.0 * std::ceil((top + o.kerfMm + h0 - yLo) / 10.0 + 1e-9);
                 longer = std::ceil(y + h0 + o.barkMarginMm);

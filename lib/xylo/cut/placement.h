@@ -63,6 +63,9 @@ struct PlacedPart {
     double azimuthDeg = 0;        ///< θ of the box centre
 };
 
+/// The 8 corners of a placed part's box, in the log's frame (mm).
+std::array<Vec3d, 8> cornersInLog(const PlacedPart& p);
+
 /// A part the log has no room for: what placeParts throws for it, naming it and what it lacks;
 /// `part` indexes the parts given. The caller may add which log would fit, or grow the log.
 class PartDoesNotFit : public InputError {

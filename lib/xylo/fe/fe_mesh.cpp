@@ -339,16 +339,26 @@ void writeVtu(const std::string& path, const FeMesh& fe, const ElementFrames& fr
     writeFileAtomic(path, text);
 }
 
+namespace {
+constexpr double kElementsPerRegular = 3 * 6 * 1.4142135623730951;  // 3 × a regular tet's edge³ / volume
+}  // namespace
+
+double tetElementsAbout(double volumeMm3, double sizeMm) {
+    return kElementsPerRegular * volumeMm3 / (sizeMm * sizeMm * sizeMm);
+}
+
+double tetSizeForElements(double volumeMm3, double elements) {
+    return std::cbrt(kElementsPerRegular * volumeMm3 / elements);
+}
+
 FeFiles writeFeMesh(const WoodField& field, const MeshPart& part, const Placement& placement, const LogConfig& config,
                     const FeOptions& options, const std::string& vtuPath, const std::string& inpPath) {
     if (!vtuPath.empty()) checkWritable(vtuPath);
     if (!inpPath.empty()) checkWritable(inpPath);
     FeFiles out;
     TetOptions to = options.tet;
-    const double regular = 6 * std::sqrt(2.0);  // a regular tetrahedron's edge³ / volume
-    const auto budgetSize = [&](double volumeMm3, double elements) { return std::cbrt(regular * volumeMm3 / elements); };
     if (options.maxElements > 0 && part.volumeMm3 > 0) {
-        const double least = budgetSize(3 * part.volumeMm3, static_cast<double>(options.maxElements));
+        const double least = tetSizeForElements(part.volumeMm3, static_cast<double>(options.maxElements));
         if (to.tetSizeMm < least) to.tetSizeMm = least, out.coarsened = true;
     }
     TetMesh tets = tetrahedralize(part.mesh, to);

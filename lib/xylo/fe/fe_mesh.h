@@ -71,6 +71,13 @@ struct FeOptions {
     size_t maxElements = 0;
 };
 
+/// About how many elements TetGen makes of `volumeMm3` at tet.tetSizeMm `sizeMm`: three times
+/// the regular tetrahedra of that edge the volume would hold (edge³ / volume = 6√2: TetGen's
+/// elements under the radius-edge bound are smaller than the size asked); tetSizeForElements is
+/// its inverse, the size for a budget (writeFeMesh's first try; it coarsens on from there).
+double tetElementsAbout(double volumeMm3, double sizeMm);
+double tetSizeForElements(double volumeMm3, double elements);
+
 /// What writeInp grouped the elements into.
 struct InpLayout {
     size_t orientations = 0, materials = 0, sections = 0;

@@ -66,6 +66,10 @@ void writeRows(png_structp png, png_infop info, PngState* st) {
     else png_init_io(png, st->fp);
     png_set_IHDR(png, info, st->width, st->height, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
                  PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+    // zlib's fastest level with the Up filter: a part's 5903 x 8192 texture in 1.5 s and 34.5 MB,
+    // against 8.3 s and 32.4 MB at libpng's default (level 6, every filter tried on each row).
+    png_set_compression_level(png, 1);
+    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_UP);
     if (st->srgb) png_set_sRGB_gAMA_and_cHRM(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
     png_write_info(png, info);
     const size_t rowBytes = static_cast<size_t>(st->width) * 3;

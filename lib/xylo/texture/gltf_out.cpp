@@ -59,8 +59,14 @@ int addImage(tinygltf::Model& model, const std::vector<uint8_t>& png, const std:
 
 }  // namespace
 
+std::vector<uint8_t> colourPng(const SurfaceTextures& textures) {
+    const ImageF& img = textures.image;
+    const int w = img.width(), h = img.height();
+    return encodePng(w, h, toSrgb8(img.find("color.R"), img.find("color.G"), img.find("color.B"), w, h).data(), true);
+}
+
 GlbFiles writeGlb(const std::string& path, const std::string& name, const RenderMesh& r,
-                  const SurfaceTextures& textures) {
+                  const SurfaceTextures& textures, const std::vector<uint8_t>* colourPngMade) {
     const ImageF& img = textures.image;
     const int w = img.width(), h = img.height();
     const size_t nv = r.positions.size();
@@ -99,8 +105,7 @@ GlbFiles writeGlb(const std::string& path, const std::string& name, const Render
     sampler.minFilter = TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_LINEAR;
     sampler.wrapS = sampler.wrapT = TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE;
     model.samplers.push_back(sampler);
-    const std::vector<uint8_t> colour = toSrgb8(img.find("color.R"), img.find("color.G"), img.find("color.B"), w, h);
-    const int tColour = addImage(model, encodePng(w, h, colour.data(), true), name + " colour");
+    const int tColour = addImage(model, colourPngMade ? *colourPngMade : colourPng(textures), name + " colour");
     std::vector<uint8_t> aniso(static_cast<size_t>(w) * h * 3);
     const float *au = img.find("anisotropy.U"), *av = img.find("anisotropy.V"), *as = img.find("anisotropy.strength");
     auto byte = [](double v) { return static_cast<uint8_t>(std::lround(std::clamp(v, 0.0, 1.0) * 255.0)); };

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "xylo/texture/surface_texture.h"
 
@@ -26,7 +27,12 @@ struct GlbFiles {
 /// KHR_materials_anisotropy with anisotropyTexture (R, G: the fibre's tangent-space direction
 /// mapped from [−1, 1] to [0, 1]; B: its strength) and anisotropyStrength 1. Positions are
 /// mm × 0.001 (glTF is metres). RuntimeError if tinygltf cannot write.
+/// `colourPng`: colourPng(textures) when already made (the .obj's colour image is the same bytes).
 GlbFiles writeGlb(const std::string& path, const std::string& name, const RenderMesh& mesh,
-                  const SurfaceTextures& textures);
+                  const SurfaceTextures& textures, const std::vector<uint8_t>* colourPng = nullptr);
+
+/// The base colour of `textures` as PNG bytes: sRGB, 8 bits (the .glb's baseColorTexture, the
+/// .obj's map_Kd).
+std::vector<uint8_t> colourPng(const SurfaceTextures& textures);
 
 }  // namespace xylo

@@ -25,7 +25,7 @@ std::string number(double v) {
 }  // namespace
 
 ObjFiles writeObj(const std::string& objPath, const std::string& name, const RenderMesh& r, double mmPerUnit,
-                  const SurfaceTextures& textures) {
+                  const SurfaceTextures& textures, const std::vector<uint8_t>* colourPngMade) {
     namespace fs = std::filesystem;
     const fs::path path(objPath);
     const std::string stem = path.stem().string();
@@ -38,8 +38,9 @@ ObjFiles writeObj(const std::string& objPath, const std::string& name, const Ren
 
     const ImageF& img = textures.image;
     const int w = img.width(), h = img.height();
-    writePng((dir / files.colourPng).string(), w, h,
-             toSrgb8(img.find("color.R"), img.find("color.G"), img.find("color.B"), w, h).data());
+    const std::vector<uint8_t> colour = colourPngMade ? std::vector<uint8_t>{} : colourPng(textures);
+    const std::vector<uint8_t>& colourBytes = colourPngMade ? *colourPngMade : colour;
+    writeFileAtomic((dir / files.colourPng).string(), std::string(colourBytes.begin(), colourBytes.end()));
     std::vector<uint8_t> rough(static_cast<size_t>(w) * h * 3);
     const float* vessel = img.find("vessel.V");
     for (size_t i = 0; i < static_cast<size_t>(w) * h; ++i)

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "xylo/texture/surface_texture.h"
 
@@ -20,8 +21,9 @@ struct ObjFiles {
 /// mesh file's units as modelled (mm ÷ mmPerUnit; a comment says which), one material. The MTL:
 /// Kd 1 1 1 with map_Kd, and the PBR extension's Pr/Pm/map_Pr (Blender's and others' readers).
 /// RuntimeError on I/O.
+/// `colourPng`: colourPng(textures) when already made (gltf_out.h), else made here.
 ObjFiles writeObj(const std::string& objPath, const std::string& name, const RenderMesh& mesh, double mmPerUnit,
-                  const SurfaceTextures& textures);
+                  const SurfaceTextures& textures, const std::vector<uint8_t>* colourPng = nullptr);
 
 /// Writes every plane of the baked textures (surface_texture.h: color.RGB linear, fiber.XYZ in the
 /// part frame, anisotropy.U/V/strength, vessel.V, ray.V, dive.V in radians, inside.V) to `path`
