@@ -401,6 +401,29 @@ TEST(FeFrames, AnElementBudgetCoarsensTheMeshToItAndTheFramesAreTheSameOnAnyThre
     EXPECT_LT(spreadMean, spreadPoint);
 }
 
+TEST(FeFrames, ASurfaceFinerThanTheBudgetAllowsIsRemeshedForTetgen) {
+    // A part's surface of 48 000 triangles (a rebuilt one has as many), a budget of 20 000
+    // elements: TetGen keeps every triangle it is given, so the surface is first remeshed to at
+    // most a quarter of the budget, and the elements come within it. The solid is the torus's to
+    // the chords of the coarser edges: about 3 mm on the tube's 8 mm radius cut its section by
+    // e²/(4r²), 3.5 %; 5 % allowed.
+    const LogConfig config = test::config(kTwistedLog);
+    const WoodField field(config);
+    const MeshPart part = partOf("ring", shapes::torus({0, 0, 0}, 30, 8, 300, 80));
+    ASSERT_EQ(part.mesh.triangles.size(), 48000u);
+    const PlacedPart placed = placeParts(field, {part}, {placeAt(80, 200, 0, 90, 0, 0)}, PackOptions{}).at(0);
+    TempDir dir("remesh");
+    FeOptions o;
+    o.tet.tetSizeMm = 4;
+    o.maxElements = 20000;
+    const FeFiles fe = writeFeMesh(field, part, placed.placement, config, o, dir.file("a.vtu"), "");
+    EXPECT_TRUE(fe.surfaceRemeshed);
+    EXPECT_LE(fe.surfaceTriangles, 5000u);
+    EXPECT_GT(fe.surfaceTriangles, 500u) << "remeshed far coarser than asked";
+    EXPECT_LE(fe.elements, 20000u);
+    EXPECT_NEAR(fe.volumeMm3, 2 * M_PI * M_PI * 30 * 8 * 8, 0.05 * 2 * M_PI * M_PI * 30 * 8 * 8);
+}
+
 TEST(FeFrames, ScaleWithDensityMakesMaterialsByDensity) {
     LogConfig config = test::config(std::string(kTwistedLog) + "[elastic]\nscale_with_density = true\n");
     const WoodField field(config);

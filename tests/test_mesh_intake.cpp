@@ -522,6 +522,33 @@ TEST(MeshIntake, FlatPiecesAreRefusedAndDroppedWithRepair) {
         << joined(in.cleaning);
 }
 
+// A part the repair itself refuses is that part's refusal, listed beside the others', and with
+// skipUnrepairable skipped while the file's other parts are cut: a prism whose end faces are
+// bow-ties (two lobes turning opposite ways: it crosses itself and encloses nothing net, a
+// crumpled shell), open where a triangle is missing, beside a box.
+TEST(MeshIntake, APartItsRepairRefusesIsSkippedBesideTheOthers) {
+    TriangleMesh file = box({0, 0, 0}, {10, 10, 10});
+    Faces faces = {{0, 2, 1}, {0, 3, 2}, {4, 5, 6}, {4, 6, 7}};
+    for (size_t i = 0; i < 4; ++i) {
+        const size_t j = (i + 1) % 4;
+        faces.push_back({i, j, j + 4});
+        faces.push_back({i, j + 4, i + 4});
+    }
+    faces.pop_back();  // open: a side's triangle missing (a small hole: no sheet, and not closed)
+    append(file, toMesh({{20, 0, 0}, {30, 10, 0}, {30, 0, 0}, {20, 10, 0}, {20, 0, 10}, {30, 10, 10}, {30, 0, 10}, {20, 10, 10}},
+                        faces));
+    const std::string err = intakeMeshError(file, "stool", withRepair());
+    EXPECT_THAT(err, HasSubstr("encloses next to no volume"));
+    MeshIntakeOptions skip = withRepair();
+    skip.skipUnrepairable = true;
+    const MeshIntake in = intakeMesh(file, "stool", skip);
+    ASSERT_EQ(in.parts.size(), 1u);
+    EXPECT_NEAR(in.parts[0].volumeMm3, 1000, 1e-9) << "the box as it is";
+    ASSERT_EQ(in.skipped.size(), 1u) << joined(in.cleaning) << " | " << joined(in.warnings) << " | " << (in.parts.empty() ? "" : joined(in.parts[0].repairs));
+    ASSERT_FALSE(in.skipped[0].reasons.empty());
+    EXPECT_THAT(in.skipped[0].reasons[0], HasSubstr("part " + in.skipped[0].name + " encloses next to no volume"));
+}
+
 // Fins, lone triangles and internal faces that are not flat (bent, or crumpled) are open sheets:
 // their holes closed would be most of them. Dropping them keeps the solid exactly as it was.
 TEST(MeshIntake, OpenSheetsAreRefusedThenDroppedWithRepairKeepingTheShape) {

@@ -482,7 +482,8 @@ struct PartOutput {
                 result.warnings.push_back(w);
                 say("warning: " + w);
             }
-        } catch (const InputError& e) {
+        } catch (const std::runtime_error& e) {
+            // (TetGen refused or crashed: InputError; killed past its timeout: RuntimeError.)
             if (std::string(e.what()).rfind("tetgen:", 0) != 0 || !(o.vdb || o.glb || o.obj || o.exr)) throw;
             cp.feSkipped = std::string(e.what()).substr(0, std::string(e.what()).find('\n'));
             const std::string w = cp.part.source + ": part " + cp.part.name + ": no FE mesh: " + cp.feSkipped +
@@ -503,8 +504,10 @@ struct PartOutput {
                                    std::to_string(o.maxFeElements) + " elements a part; " +
                                    option("TetOptions::tetSizeMm") + " sets the size)"
                              : "") +
-            ", " +
-            std::to_string(cp.fe.nodes) + " nodes, " + std::to_string(cp.fe.layout.orientations) + " orientations");
+            (cp.fe.surfaceRemeshed ? ", its surface remeshed from " + std::to_string(cp.part.mesh.triangles.size()) + " to " +
+                                         std::to_string(cp.fe.surfaceTriangles) + " triangles at that size"
+                                   : "") +
+            ", " + std::to_string(cp.fe.nodes) + " nodes, " + std::to_string(cp.fe.layout.orientations) + " orientations");
     }
 };
 

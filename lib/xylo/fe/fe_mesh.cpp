@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <unordered_map>
 
@@ -16,7 +17,9 @@
 #include "xylo/core/atomic_file.h"
 #include "xylo/core/error.h"
 #include "xylo/core/format.h"
+#include "xylo/core/option_name.h"
 #include "xylo/field/wood_field.h"
+#include "xylo/mesh/mesh.h"
 
 namespace xylo {
 
@@ -341,6 +344,11 @@ void writeVtu(const std::string& path, const FeMesh& fe, const ElementFrames& fr
 
 namespace {
 constexpr double kElementsPerRegular = 3 * 6 * 1.4142135623730951;  // 3 × a regular tet's edge³ / volume
+// A surface is remeshed for TetGen when it has more than this many triangles and this many times
+// those of its area in equilateral triangles of the element size (a modelled part has hundreds
+// to thousands; a rebuilt one 10⁵ and more).
+constexpr size_t kTrianglesWorthCoarsening = 20000;
+constexpr double kFinerThanElements = 8;
 }  // namespace
 
 double tetElementsAbout(double volumeMm3, double sizeMm) {
@@ -361,13 +369,50 @@ FeFiles writeFeMesh(const WoodField& field, const MeshPart& part, const Placemen
         const double least = tetSizeForElements(part.volumeMm3, static_cast<double>(options.maxElements));
         if (to.tetSizeMm < least) to.tetSizeMm = least, out.coarsened = true;
     }
-    TetMesh tets = tetrahedralize(part.mesh, to);
+    // TetGen keeps every triangle it is given: a surface far finer than the elements (one
+    // --repair rebuilt, hundreds of thousands of triangles) is remeshed to the element size
+    // first, else it alone makes millions of elements and hours of TetGen.
+    // Within an element budget, the surface has at most a quarter of the budget's triangles (a
+    // thin part's elements are mostly at its surface): a finer one is remeshed to the edge that
+    // gives half that, and refused (no FE mesh) if it cannot be.
+    const TriangleMesh* surface = &part.mesh;
+    std::optional<TriangleMesh> coarse;
+    const size_t n = part.mesh.triangles.size();
+    out.surfaceTriangles = n;
+    const double area = surfaceArea(part.mesh);
+    const auto trianglesAt = [&](double edgeMm) { return area / (0.25 * std::sqrt(3.0) * edgeMm * edgeMm); };
+    double edge = 0;
+    if (to.tetSizeMm > 0 && n > kTrianglesWorthCoarsening && static_cast<double>(n) > kFinerThanElements * trianglesAt(to.tetSizeMm))
+        edge = to.tetSizeMm;
+    const size_t surfaceBudget = options.maxElements / 4;
+    const bool overBudget = options.maxElements > 0 && n > surfaceBudget;
+    if (overBudget) edge = std::max(edge, std::sqrt(area / (0.25 * std::sqrt(3.0) * 0.5 * static_cast<double>(surfaceBudget))));
+    if (edge > 0) {
+        const auto start = std::chrono::steady_clock::now();
+        coarse = coarsenedSurface(part.mesh, edge);
+        out.remeshSeconds = seconds(start);
+        if (coarse && coarse->triangles.size() < n && (!overBudget || coarse->triangles.size() <= surfaceBudget)) {
+            surface = &*coarse;
+            out.surfaceTriangles = coarse->triangles.size();
+            out.surfaceRemeshed = true;
+        } else if (overBudget) {
+            throw InputError("tetgen: not run: the surface's " + std::to_string(n) + " triangles are more than the element "
+                             "budget of " + std::to_string(options.maxElements) + " allows (" + std::to_string(surfaceBudget) +
+                             "), and remeshed to " + formatSignificant(edge, 3) + " mm edges it " +
+                             (coarse ? "still has " + std::to_string(coarse->triangles.size())
+                                     : "opens or crosses itself (the part is thinner than that somewhere)") +
+                             "; " + option("TetOptions::tetSizeMm") + " meshes it as it is, at the size given");
+        }
+    }
+    TetMesh tets = tetrahedralize(*surface, to);
     out.tetgenSeconds = tets.tetgenSeconds;
     for (int k = 0; options.maxElements > 0 && tets.tets.size() > options.maxElements && k < 8; ++k) {
+        const size_t before = tets.tets.size();
         to.tetSizeMm *= 1.02 * std::cbrt(static_cast<double>(tets.tets.size()) / static_cast<double>(options.maxElements));
         out.coarsened = true;
-        tets = tetrahedralize(part.mesh, to);
+        tets = tetrahedralize(*surface, to);
         out.tetgenSeconds += tets.tetgenSeconds;
+        if (tets.tets.size() > 0.9 * static_cast<double>(before)) break;  // the surface's triangles set the count: no use
     }
     out.tetSizeMm = to.tetSizeMm;
     out.corners = tets.points.size();

@@ -118,6 +118,11 @@ struct FeFiles {
     double volumeMm3 = 0;       ///< Σ element volumes
     double tetSizeMm = 0;       ///< the element size meshed with (FeOptions::tet's, or coarser)
     bool coarsened = false;     ///< tetSizeMm was made coarser for FeOptions::maxElements
+    /// The surface given to TetGen: the part's, or (surfaceRemeshed) the part's remeshed to the
+    /// element size (coarsenedSurface) when it was far finer; its triangles.
+    bool surfaceRemeshed = false;
+    size_t surfaceTriangles = 0;
+    double remeshSeconds = 0;
     double tetgenSeconds = 0, framesSeconds = 0, writeSeconds = 0;
 };
 

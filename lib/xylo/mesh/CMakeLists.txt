@@ -4,6 +4,7 @@
 # (CGAL 5.5's Polygon_mesh_processing).
 add_library(xylo_mesh STATIC
   mesh.cpp
+  mesh_coarsen.cpp
   mesh_intake.cpp
   mesh_read.cpp
   mesh_rebuild.cpp

@@ -1,10 +1,11 @@
 // Part meshes as xylo keeps them once read: triangles over shared points, millimetres, and what
 // was done to them on the way in. Plain types (no CGAL): the rest of xylo_cut and the command
-// line use these; only mesh_intake.cpp sees CGAL.
+// line use these; only mesh_intake.cpp, mesh_coarsen.cpp and obb.cpp see CGAL.
 #pragma once
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,13 @@ BoxMm bounds(const TriangleMesh& mesh);
 double signedVolume(const TriangleMesh& mesh);
 /// The total area of the triangles, mm².
 double surfaceArea(const TriangleMesh& mesh);
+
+/// `mesh` (closed, outward, manifold) remeshed isotropically towards edges of `edgeMm`, the edges
+/// where faces meet at more than `sharpDeg` kept as creases (remeshed along, not across); the
+/// shape moves by no more than the fine detail an edge of that length smooths over. For a mesh
+/// far finer than a use needs (an FE mesh's surface: TetGen keeps every triangle given). nullopt
+/// when the result would not be closed and free of crossings (the caller keeps the mesh as is).
+std::optional<TriangleMesh> coarsenedSurface(const TriangleMesh& mesh, double edgeMm, double sharpDeg = 60);
 
 /// One part: a connected component of a file (or the whole file) after intake.
 struct MeshPart {

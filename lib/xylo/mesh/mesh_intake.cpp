@@ -774,6 +774,11 @@ std::optional<MeshPart> admitPart(PartWork& w, const Findings& f, const std::str
             refusals.push_back(head + " cannot be repaired: CGAL stopped on it (" + e.message() +
                                (e.expression().empty() ? "" : ": " + e.expression()) + ")");
             return std::nullopt;
+        } catch (const InputError& e) {
+            // What the repair refuses (a crumpled sheet, a rebuild left with no surface) is this
+            // part's reason, beside the others' (and skipped with --skip-unrepairable).
+            refusals.push_back(e.what());
+            return std::nullopt;
         }
         const Findings after = inspect(w.mesh);
         if (!after.ok()) {
