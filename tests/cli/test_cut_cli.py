@@ -480,6 +480,17 @@ print(n)
         self.assertEqual(r.returncode, 2, r.stderr)
         self.assertIn("part veneer: no voxel centre lies inside it at 2 mm voxels", r.stderr)
         self.assertFalse(out.exists())
+        # Beside a leg, with --skip-unrepairable: the leg is cut, the veneer skipped with that reason.
+        leg = self.tmp / "leg.obj"
+        box_obj(leg, (0, 0, 0), (30, 300, 30))
+        r = self.run_xylo("cut", self.log, "--mesh", leg, "--mesh", veneer, "-o", out, "--skip-unrepairable")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        listed = json.loads((out / "cutlist.json").read_text())
+        self.assertEqual([p["name"] for p in listed["parts"]], ["leg"])
+        self.assertEqual([s["name"] for s in listed["skipped"]], ["veneer"])
+        self.assertIn("no voxel centre lies inside it", listed["skipped"][0]["reasons"][0])
+        self.assertFalse((out / "veneer.vdb").exists())
+        self.assertTrue((out / "leg.vdb").is_file())
 
     def test_parts_that_would_share_a_file_are_refused(self):
         for name in ("leg 1.obj", "leg_1.obj"):

@@ -402,7 +402,7 @@ struct PartOutput {
         cp.writeSeconds = seconds(writeStart);
         staged.push_back(cp.file);
         say("wrote " + cp.file + ": " + std::to_string(cp.activeVoxels) + " voxels, " +
-            formatNumber(std::round(cp.massKg * 1000) / 1000) + " kg");
+            (cp.massKg >= 1 ? formatNumber(std::round(cp.massKg * 1000) / 1000) : formatSignificant(cp.massKg, 3)) + " kg");
     }
 
     void textures(CutPart& cp, const TextureChoice& choice) {
@@ -456,11 +456,16 @@ struct PartOutput {
         }
     }
 
+    static constexpr double kBudgetedTetgenSeconds = 60;
+
     void feMesh(CutPart& cp) {
         FeOptions fe = o.fe;
         if (!(fe.tet.tetSizeMm > 0)) {  // the default: the least extent / 4, within the element budget
             fe.tet.tetSizeMm = 2 * cp.placed.box.halfMm[2] / 4;
             fe.maxElements = o.maxFeElements;
+            // Within the budget TetGen takes seconds: a minute is its quality refinement going on
+            // and on (on some rebuilt or sharp-angled surfaces); then it is run without.
+            fe.tet.timeoutSeconds = std::min(fe.tet.timeoutSeconds, kBudgetedTetgenSeconds);
         }
         fe.threads = o.bake.threads;
         const std::string vtu = stemOf(cp.part.name) + ".vtu", inp = stemOf(cp.part.name) + ".inp";
@@ -471,7 +476,9 @@ struct PartOutput {
         try {
             try {
                 cp.fe = writeFeMesh(field, cp.part, cp.placed.placement, config, fe, staging.path(vtu), staging.path(inp));
-            } catch (const InputError& e) {
+            } catch (const std::runtime_error& e) {
+                // (Refused or crashed: InputError; its quality refinement going on and on on some
+                // surfaces, past the timeout: RuntimeError.)
                 if (std::string(e.what()).rfind("tetgen:", 0) != 0 || !(fe.tet.radiusEdgeRatio > 0)) throw;
                 const std::string first = e.what();
                 fe.tet.radiusEdgeRatio = 0;
@@ -696,7 +703,19 @@ CutResult cutParts(const LogConfig& asked, const CutOptions& o, const Say& say) 
             return what.rfind(who, 0) == 0 || what.rfind("part " + cp.part.name + ":", 0) == 0 ? what : who + ": " + what;
         };
         try {
-            if (o.vdb) out.grids(cp);
+            if (o.vdb) {
+                try {
+                    out.grids(cp);
+                } catch (const PartHasNoVoxels& e) {
+                    // (A piece thinner than the voxel: its grids would be empty, and its mesh has
+                    // no solid for TetGen either.) Skipped as the intake skips, with its reason.
+                    if (!o.intake.skipUnrepairable) throw;
+                    const std::string why = named(e.what());
+                    say("skipped part " + cp.part.name + " of " + cp.part.source + ": " + why);
+                    result.skipped.push_back({cp.part.name, cp.part.source, {why}});
+                    continue;
+                }
+            }
             if (o.glb || o.obj || o.exr) out.textures(cp, textureChoices[i]);
             if (o.tet) out.feMesh(cp);
         } catch (const InputError& e) {

@@ -159,10 +159,9 @@ PartBakeResult bakePart(const WoodField& field, const MeshPart& part, const Plac
     result.partVoxels = mask->activeVoxelCount();
     result.maskSeconds = seconds(start);
     if (result.partVoxels == 0)
-        throw InputError("part " + part.name + ": no voxel centre lies inside it at " + formatNumber(s) +
-                         " mm voxels (its box is " + mm(2 * placed.box.halfMm[2]) + " mm thin): give " +
-                         option("PartBakeOptions::voxelMm") + " " +
-                         formatNumber(std::round(placed.box.halfMm[2] * 100) / 100) + " or less" +
+        throw PartHasNoVoxels("part " + part.name + ": no voxel centre lies inside it at " + formatNumber(s) +
+                         " mm voxels (its box is " + formatSignificant(2 * placed.box.halfMm[2], 3) + " mm thin): give " +
+                         option("PartBakeOptions::voxelMm") + " " + formatSignificant(placed.box.halfMm[2], 2) + " or less" +
                          (part.sizeNote.empty() ? "" : "; check the file's units: " + part.sizeNote));
     const VoxelFrame frame = partFrame(placed.placement, s);
     const LeafPlan plan = LeafPlan::fromMask(frame, mask);

@@ -44,9 +44,16 @@ struct PartBakeResult {
     double computeSeconds = 0;   ///< the field over the part's leaves
 };
 
+/// What bakePart throws for a part no voxel centre lies inside (thinner than the voxel, or a
+/// piece of a file in the wrong units): the cut skips it with --skip-unrepairable.
+class PartHasNoVoxels : public InputError {
+public:
+    using InputError::InputError;
+};
+
 /// Bakes one placed part. `field` must cover the part's place in the log (its domain, if any,
 /// holding the part's box). Throws InputError when some of the part's voxels lie outside the log
-/// (naming how many, and the first one's place), Interrupted.
+/// (naming how many, and the first one's place), PartHasNoVoxels, Interrupted.
 PartBakeResult bakePart(const WoodField& field, const MeshPart& part, const PlacedPart& placed,
                         const PartBakeOptions& options);
 
