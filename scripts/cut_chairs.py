@@ -7,7 +7,7 @@ stored twice, open ends). Each chair is cut with every one of its meshes in one 
 
     xylo cut CONFIG --mesh ... --mesh-units m --repair --skip-unrepairable --grow-log -o OUT/<id>
 
-with the default outputs (vdb, glb, obj, exr, tet), and timed with /usr/bin/time for its peak
+with the default outputs (vdb, glb, exr, tet), and timed with /usr/bin/time for its peak
 memory. The table (Markdown, as the README has it) gives per chair: the exit code, the parts
 cut and skipped (cutlist.json), the log it grew to, the seconds, the peak resident memory and
 the disk of its folder; `--json` also writes the rows, and OUT/<id>-report.json is each cut's

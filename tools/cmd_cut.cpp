@@ -19,7 +19,7 @@ namespace {
 
 struct CutArgs : ConfigArgs {
     std::string output, voxel, grids, units = "m", up = "y", meshUnits, scale, sawing, pithDistance, height, azimuth,
-        place, cutlist, layout, rebuildVoxel, kerf, report, outputs = "vdb,glb,obj,exr,tet", tetSize, tetQuality, texels;
+        place, cutlist, layout, rebuildVoxel, kerf, report, outputs = "vdb,glb,exr,tet", tetSize, tetQuality, texels;
     std::vector<std::string> meshes, parts;
     int64_t seed = -1;
     int threads = 0, maxTexturePx = CutOptions{}.maxTexturePx;
@@ -160,7 +160,7 @@ Runner addCut(CLI::App& app) {
                     "what to write per part: vdb (the part grids), glb (its surface textured from the field), obj "
                     "(the same as OBJ + MTL + PNG), exr (the baked maps as data: colour, fibre, anisotropy, vessel, "
                     "ray, dive angle), tet (TetGen's tetrahedra with the material axes, .vtu and CalculiX .inp); "
-                    "default vdb,glb,obj,exr,tet");
+                    "default vdb,glb,exr,tet (obj on request: its mesh and texture are the .glb's again)");
     cmd->add_option("--texels-per-mm", a->texels, "the textures' resolution on the surface (default 4)");
     cmd->add_option("--max-texture-px", a->maxTexturePx,
                     "the largest width or height of a part's texture, texels (default 8192; a part that needs more "

@@ -456,15 +456,16 @@ struct PartOutput {
         }
     }
 
-    static constexpr double kBudgetedTetgenSeconds = 60;
+    static constexpr double kBudgetedTetgenSeconds = 30;
 
     void feMesh(CutPart& cp) {
         FeOptions fe = o.fe;
         if (!(fe.tet.tetSizeMm > 0)) {  // the default: the least extent / 4, within the element budget
             fe.tet.tetSizeMm = 2 * cp.placed.box.halfMm[2] / 4;
             fe.maxElements = o.maxFeElements;
-            // Within the budget TetGen takes seconds: a minute is its quality refinement going on
-            // and on (on some rebuilt or sharp-angled surfaces); then it is run without.
+            // Within the budget TetGen takes seconds (100 000 elements in 1 to 5 s on 2 cores): half a
+            // minute is its refinement going on and on (on some rebuilt or sharp-angled surfaces);
+            // then it is run without the quality bound, and given as long again.
             fe.tet.timeoutSeconds = std::min(fe.tet.timeoutSeconds, kBudgetedTetgenSeconds);
         }
         fe.threads = o.bake.threads;

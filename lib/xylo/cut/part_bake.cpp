@@ -60,6 +60,7 @@ openvdb::FloatGrid::Ptr partSurface(const MeshPart& part, const PartBakeOptions&
         *bakeTransform(o.voxelMm, o.units), points, triangles, o.surfaceHalfWidthVoxels);
     surface->setTransform(bakeTransform(o.voxelMm, o.units, o.up)->copy());
     surface->setName("surface");
+    surface->setSaveFloatAsHalf(o.half);  // distances within 3 voxels: half keeps them to 0.1 % of a voxel
     surface->insertMeta("xylo:unit", openvdb::StringMetadata(unitsName(o.units)));
     return surface;
 }
