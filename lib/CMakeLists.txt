@@ -13,6 +13,7 @@
 #   xylo_slice    slice/    a plane of a config, a .vdb or a plan's shards into images            shard, image, shade
 #   xylo_plot     plot/     one cairo canvas written whole (PNG, SVG); the chart of a fit          core, cairo
 #   xylo_fit      fit/      grain parameters from profiles and face images, their reports         config, image, plot, Ceres
+#   xylo_block    block/    a log fitted to photographs of a block; faces scored; the picture     field, image, Ceres
 #   xylo_mesh     mesh/     meshes read, cleaned, checked, repaired; boxes (no wood)              core, CGAL, OpenVDB, tinygltf
 #   xylo_texture  texture/  a part's UV atlas and texels from the field; .glb, .obj, maps .exr    mesh, field, image
 #   xylo_fe       fe/       a part's tetrahedra (TetGen) with material axes; .vtu, .inp            mesh, field
@@ -33,6 +34,7 @@ add_subdirectory(xylo/image)
 add_subdirectory(xylo/slice)
 add_subdirectory(xylo/plot)
 add_subdirectory(xylo/fit)
+add_subdirectory(xylo/block)
 add_subdirectory(xylo/mesh)
 add_subdirectory(xylo/texture)
 add_subdirectory(xylo/fe)

@@ -136,3 +136,8 @@ target_link_libraries(xylo_texture_tests PRIVATE xylo_cut xylo_slice GTest::gmoc
 gtest_discover_tests(xylo_texture_tests DISCOVERY_TIMEOUT 60)
 target_compile_definitions(xylo_texture_tests PRIVATE XYLO_TESTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(xylo_texture_tests PRIVATE TinyGLTF::TinyGLTF)
+
+# A log fitted to a block's faces: synthetic blocks cut from known logs, their faces rendered.
+add_executable(xylo_block_tests test_block_fit.cpp)
+target_link_libraries(xylo_block_tests PRIVATE xylo_block GTest::gtest_main)
+gtest_discover_tests(xylo_block_tests DISCOVERY_TIMEOUT 60)

@@ -262,6 +262,8 @@ TEST(ConfigSchema, EqualityComparesEveryKey) {
         else if (key == "knots.branch") c.knots.branches.push_back(KnotBranchParams{});
         else if (key == "bake.region_mm") c.bake.regionMm = std::array<double, 6>{0, 0, 0, 1, 2, 3};
         else if (key == "bake.grids") c.bake.grids.pop_back();
+        else if (key == "block.size_mm") (*c.block.sizeMm)[1] += 1;
+        else if (key == "block.placement") (*c.block.placement)[7] += 1;
         else if (key == "species") {
             c.species = "another";
             EXPECT_TRUE(c == base) << "the species is not compared";

@@ -136,6 +136,8 @@ std::string flagOf(const std::string& parameter) {
         {"PlaneRequest::up", "--up"},
         {"PlaneRequest::widthMm", "--size"},
         {"PlaneRequest::widthPx", "--px"},
+        {"PlaneRequest::frame", "--frame"},
+        {"PlaneRequest::block", "--frame block"},
         {"TetOptions::tetSizeMm", "--tet-size"},
         {"TetOptions::radiusEdgeRatio", "--tet-quality"},
         {"PlanRequest::maxMemoryBytes", "--max-memory"},
@@ -163,6 +165,8 @@ std::string flagOf(const std::string& parameter) {
         {"FitOptions::outlierSigma", "--outlier-sigma"},
         {"FaceImageOptions::axis", "--axis"},
         {"FaceImageOptions::face", "--face"},
+        {"BlockFitOptions::sizeMm", "--size-mm"},
+        {"BlockFitOptions::rings", "--rings"},
         {"FaceImageOptions::pixelMm", "--pixel-mm"},
         {"FaceImageOptions::channel", "--channel"},
     };

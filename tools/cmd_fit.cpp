@@ -9,6 +9,8 @@
 #include "xylo/core/atomic_file.h"  // checkWritable
 #include "xylo/core/error.h"
 #include "progress_bar.h"
+#include "xylo/block/block_fit.h"
+#include "xylo/block/block_score.h"
 #include "xylo/fit/fit.h"
 #include "xylo/fit/image_profile.h"
 #include "xylo/plot/chart.h"
@@ -19,6 +21,10 @@ namespace xylo::cli {
 namespace {
 
 struct FitArgs {
+    std::string block, sizeMm, report, rings = "auto", faces = "ABCDEF", species;
+    bool null = false;
+    uint64_t seed = 1;
+    int threads = 0;
     std::string profile, image, output, plot, saveProfile, model = "auto", loss = "huber", axis, channel, face;
     std::optional<double> ringWidth, pixelMm, smoothingPx;
     std::optional<int> bandPx;
@@ -36,8 +42,67 @@ void quietCeres() {
     google::InitGoogleLogging("xylo");
 }
 
+/// `xylo fit --block DIR --size-mm S|W,H,D -o FIT.toml`.
+int runBlockFit(const FitArgs& a) {
+    if (!a.profile.empty() || !a.image.empty())
+        throw InputError("fit: --block fits a folder of face photos; give no profile CSV or --image with it");
+    if (a.sizeMm.empty()) throw InputError("--block: needs --size-mm S or W,H,D (the block's edges in mm)");
+    const size_t commas = std::count(a.sizeMm.begin(), a.sizeMm.end(), ',');
+    std::vector<double> s = parseNumbers(a.sizeMm, commas == 0 ? 1 : 3, "--size-mm", "S or W,H,D in mm");
+    if (s.size() == 1) s = {s[0], s[0], s[0]};
+    BlockFitOptions o;
+    o.sizeMm = {s[0], s[1], s[2]};
+    if (a.rings == "auto") o.rings = BlockRings::Auto;
+    else if (a.rings == "maps") o.rings = BlockRings::Maps;
+    else if (a.rings == "detect") o.rings = BlockRings::Detect;
+    else throw InputError("--rings: expected auto, maps or detect, got " + a.rings);
+    for (const char c : a.faces)
+        if (c < 'A' || c > 'F') throw InputError("--faces: expected some of the letters ABCDEF, got " + a.faces);
+    o.fitFaces = a.faces;
+    o.species = a.species;
+    o.seed = a.seed;
+    o.threads = a.threads;
+    if (a.output.empty() && a.report.empty() && a.plot.empty())
+        throw InputError("fit --block: expected an output: -o FIT.toml, --report FIT.json or --plot FIT.png");
+    if (!a.output.empty()) requireExtension(a.output, ".toml", "-o", "the fitted config");
+    if (!a.report.empty()) requireExtension(a.report, ".json", "--report", "the fit's report");
+    if (!a.plot.empty()) requireExtension(a.plot, ".png", "--plot", "a PNG picture of each face and its fit");
+    for (const std::string* out : {&a.output, &a.report, &a.plot})
+        if (!out->empty()) checkWritable(*out);
+    const std::vector<BlockFace> faces = readBlockFaces(a.block);
+    ProgressBar bar(!a.quiet && ProgressBar::stderrIsTerminal());
+    o.reporter = &bar;
+    const BlockFit fit = a.null ? fitBlockNull(faces, o) : fitBlock(faces, o);
+    if (!a.output.empty())
+        writeFileAtomic(a.output, "# fitted by xylo fit --block " + a.block + (a.null ? " (the null model)" : "") +
+                                      " to faces " + a.faces + "\n" + fit.toml);
+    if (!a.report.empty()) writeFileAtomic(a.report, blockFitJson(fit, faces));
+    if (!a.plot.empty()) writeBlockFitPicture(a.plot, fit.config, faces, a.threads);
+    if (!a.quiet) {
+        const BlockRingModel& m = fit.rings;
+        char line[512];
+        std::snprintf(line, sizeof line,
+                      "fitted %s: pith through (%.1f, 0, %.1f) mm ± (%.2g, %.2g), tilted %.2f° toward x, %.2f° toward z; "
+                      "%zu rings seen, %.3g mm wide on average; %.1f s",
+                      a.block.c_str(), m.pithPoint.x, m.pithPoint.z, fit.pithSeMm[0], fit.pithSeMm[1],
+                      std::atan(m.pithDir.x / m.pithDir.y) * 180 / kPi, std::atan(m.pithDir.z / m.pithDir.y) * 180 / kPi,
+                      m.boundaryMm.size() - 1, m.meanWidthMm(), fit.seconds);
+        std::cout << line << "\n";
+        for (const FaceScore& sc : fit.scores) {
+            std::snprintf(line, sizeof line, "  face %c%s: rings %.3g mm RMS (%.3g rings), colour ΔE %.3g", sc.face,
+                          sc.fitted ? "" : " (predicted)", sc.rmsMm, sc.rmsRings, sc.deltaE);
+            std::cout << line << "\n";
+        }
+        for (const std::string& n : fit.notes) std::cout << "  note: " << n << "\n";
+    }
+    return 0;
+}
+
 int runFit(const FitArgs& a) {
     quietCeres();
+    if (!a.block.empty()) return runBlockFit(a);
+    if (!a.sizeMm.empty() || !a.report.empty() || a.null || a.rings != "auto" || a.faces != "ABCDEF")
+        throw InputError("fit: --size-mm, --report, --rings, --faces and --null go with --block DIR");
     if (a.profile.empty() == a.image.empty())
         throw InputError("fit: expected a profile CSV or --image FACE.(png|exr), not both and not neither");
     if (!a.profile.empty() &&
@@ -132,6 +197,16 @@ Runner addFit(CLI::App& app) {
     cmd->add_option("--band-px", a->bandPx, "pixels along the tree axis averaged into one profile point (default 1)");
     cmd->add_option("--save-profile", a->saveProfile,
                     "also write the slope profile measured in the image as CSV (y_mm, angle_deg, weight)");
+    cmd->add_option("--block", a->block, "a folder of a block's face photos (A_col.png … F_col.png, optional "
+                    "A_arl-unet.png … ring maps, X_knot.png): fit a log to them");
+    cmd->add_option("--size-mm", a->sizeMm, "--block: the block's edges, S (a cube) or W,H,D along its x, y, z (mm)");
+    cmd->add_option("--report", a->report, "--block: the fit's report as JSON (pith, rings, each face's ring distance and ΔE)");
+    cmd->add_option("--rings", a->rings, "--block: where the ring boundaries come from: auto (maps where there are), maps, detect");
+    cmd->add_option("--faces", a->faces, "--block: the faces the fit uses (default ABCDEF); the others are predicted and scored");
+    cmd->add_option("--species", a->species, "--block: the preset whose wood (vessels, rays, density) the fitted log has");
+    cmd->add_option("--seed", a->seed, "--block: the fitted config's seed");
+    cmd->add_option("--threads", a->threads, "--block: worker threads (default: all cores)");
+    cmd->add_flag("--null", a->null, "--block: fit the null model instead (concentric even rings, pith along y)");
     cmd->add_flag("-q,--quiet", a->quiet, "no summary");
     return [a] { return runFit(*a); };
 }

@@ -23,7 +23,7 @@ namespace {
 
 struct SliceArgs : ConfigArgs {
     std::string output, png, lic, preset, channels, report;
-    std::string origin, normal, up, size, light, view, sweep;
+    std::string origin, normal, up, size, light, view, sweep, frame = "log";
     std::optional<double> height, azimuth, distance, angle;
     int px = 1024, spp = 4, threads = 0, delay = 8, licLength = 20;
     std::optional<double> kd, ks, shininess, eta, fiberWeight, fiberWidthDeg;
@@ -61,6 +61,8 @@ int runSlice(const SliceArgs& a) {
     request.azimuthDeg = a.azimuth;
     request.distanceMm = a.distance;
     request.angleDeg = a.angle;
+    if (a.frame == "block") request.frame = PlaneRequest::Frame::Block;
+    else if (a.frame != "log") throw InputError("--frame: expected log or block, got " + a.frame);
 
     const OpenedSource opened = openSliceSource(a.config, a.patches, a.sets, request, a.species);
     for (const std::string& w : opened.warnings) std::cerr << "xylo: warning: " << w << "\n";
@@ -183,7 +185,10 @@ Runner addSlice(CLI::App& app) {
     cmd->add_option("-o,--output", a->output, "the EXR to write (FLOAT data channels, ZIP)");
     cmd->add_option("--png", a->png, "an 8-bit sRGB preview of the shaded colour");
     cmd->add_option("--lic", a->lic, "a line-integral-convolution picture of the fibre flow");
-    cmd->add_option("--preset", a->preset, "end | radial | tangential | rift (the woodworker's faces)");
+    cmd->add_option("--preset", a->preset, "end | radial | tangential | rift (the woodworker's faces); with --frame "
+                    "block, the block's face A … F");
+    cmd->add_option("--frame", a->frame, "log (default) or block: --origin, --normal, --up in the frame of the config's "
+                    "[block] (mm, centred; xylo fit --block writes it)");
     cmd->add_option("--height", a->height, "end face: its y; others: the centre's y (mm)");
     cmd->add_option("--azimuth", a->azimuth, "radial, tangential, rift: direction from the pith (degrees)");
     cmd->add_option("--distance", a->distance, "tangential, rift: distance of the face from the pith (mm)");

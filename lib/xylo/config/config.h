@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "xylo/core/part_placement.h"
+
 namespace xylo {
 
 inline constexpr int kSchemaVersion = 1;
@@ -197,6 +199,18 @@ struct BakeParams {
     int samples = 8;                                ///< subsamples per voxel for vessel and ray occupancy
 };
 
+/// A block of wood the config's log holds (a photographed cube, `xylo fit --block`): its size
+/// and where it lies in the log. The block's frame is in mm, centred on the block, its axes
+/// along its edges (docs/model.md "Blocks"); `xylo slice --frame block` and `xylo bake --frame
+/// block` take coordinates in it.
+struct BlockParams {
+    std::optional<std::array<double, 3>> sizeMm;     ///< W, H, D along the block's x, y, z
+    /// The 4×4 map from the block's frame to the log's, row-major (cutlist.json's placements'
+    /// form): a proper rotation and a translation, last row 0 0 0 1.
+    std::optional<std::array<double, 16>> placement;
+    bool on() const { return sizeMm.has_value(); }
+};
+
 struct LogConfig {
     int schema = kSchemaVersion;
     uint64_t seed = 1;
@@ -212,6 +226,7 @@ struct LogConfig {
     ElasticParams elastic;
     KnotParams knots;
     BakeParams bake;
+    BlockParams block;
 
     bool raysOn() const { return rays.densityPerMm2 > 0; }
     bool vesselsOn() const { return vessels.kind != VesselKind::None; }
@@ -222,6 +237,9 @@ struct LogConfig {
 /// species a config was grown from is where its keys came from, not a key: it is not compared.
 bool operator==(const LogConfig& a, const LogConfig& b);
 inline bool operator!=(const LogConfig& a, const LogConfig& b) { return !(a == b); }
+
+/// The block's placement (block frame → log frame), or nullopt without a block.
+std::optional<Placement> blockPlacement(const LogConfig& config);
 
 const char* vesselKindName(VesselKind kind);
 const char* knotPlacementName(KnotPlacement placement);

@@ -122,6 +122,8 @@ struct Schema {
             {"knots.branch", &Schema::readBranches},
             {"bake.region_mm", &Schema::readRegion},
             {"bake.grids", &Schema::readGrids},
+            {"block.size_mm", &Schema::readBlock},
+            {"block.placement", &Schema::readNothing},
         };
         static const std::map<std::string_view, Step> rulesAfter = {
             {"rings.eccentricity_azimuth_deg", &Schema::checkEveryRingGrows},
@@ -431,6 +433,41 @@ struct Schema {
             c.knots.branches.push_back(b);
         }
     }
+
+    /// [block]: the size and the placement, both or neither; the placement a rigid map.
+    void readBlock(LogConfig& c) {
+        const auto size = r.numbers<3>("block.size_mm", 0, 1e5);
+        const auto m = r.numbers<16>("block.placement", -1e7, 1e7);
+        if (size && !((*size)[0] > 0 && (*size)[1] > 0 && (*size)[2] > 0)) {
+            r.error("block.size_mm", "expected [W, H, D] in mm, each > 0");
+            return;
+        }
+        if (size.has_value() != m.has_value()) {
+            if (size) r.requireError("block.placement", "is required with block.size_mm (where the block lies in the log)");
+            else r.error("block.placement", "needs block.size_mm (the block's size)");
+            return;
+        }
+        if (!m) return;
+        const auto& a = *m;
+        // The rotation's rows orthonormal, its determinant +1, the last row 0 0 0 1.
+        double worst = 0;
+        for (int i = 0; i < 3; ++i)
+            for (int j = 0; j < 3; ++j) {
+                double d = 0;
+                for (int k = 0; k < 3; ++k) d += a[4 * i + k] * a[4 * j + k];
+                worst = std::max(worst, std::fabs(d - (i == j ? 1.0 : 0.0)));
+            }
+        const double det = a[0] * (a[5] * a[10] - a[6] * a[9]) - a[1] * (a[4] * a[10] - a[6] * a[8]) +
+                           a[2] * (a[4] * a[9] - a[5] * a[8]);
+        if (!(worst < 1e-6) || !(det > 0) || a[12] != 0 || a[13] != 0 || a[14] != 0 || a[15] != 1) {
+            r.error("block.placement", "expected a rigid map, row-major: a rotation (orthonormal rows, determinant "
+                                       "+1) and a translation, last row 0, 0, 0, 1");
+            return;
+        }
+        c.block.sizeMm = *size;
+        c.block.placement = a;
+    }
+    void readNothing(LogConfig&) {}  ///< read with the row before it
 
     void readRegion(LogConfig& c) {
         if (auto region = r.numbers<6>("bake.region_mm", -1e7, 1e7)) {

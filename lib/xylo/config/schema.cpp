@@ -503,9 +503,34 @@ Rows bakeRows() {
     };
 }
 
+void writeBlockSize(TomlWriter& w, const LogConfig& c) {
+    if (c.block.sizeMm) w.numbers("size_mm", c.block.sizeMm->data(), 3);
+}
+bool sameBlockSize(const LogConfig& a, const LogConfig& b) { return a.block.sizeMm == b.block.sizeMm; }
+void writeBlockPlacement(TomlWriter& w, const LogConfig& c) {
+    if (c.block.placement) w.numbers("placement", c.block.placement->data(), 16);
+}
+bool sameBlockPlacement(const LogConfig& a, const LogConfig& b) { return a.block.placement == b.block.placement; }
+
+/// The rows of [block].
+Rows blockRows() {
+    return {
+        other("block.size_mm").byHand().io(writeBlockSize, sameBlockSize).typed("[3 numbers]")
+            .defaults("unset: no block").range("each in (0, 1e5]; with `placement`")
+            .docs("mm", "option: a block the log holds (a photographed cube: `xylo fit --block` writes it), its "
+                        "edges `[W, H, D]` along the block frame's x, y, z; the block frame is centred on it"),
+        other("block.placement").byHand().io(writeBlockPlacement, sameBlockPlacement).typed("[16 numbers]")
+            .defaults("none: required with `size_mm`")
+            .range("a rigid map: a rotation (orthonormal to 1e-6, determinant +1), last row `0, 0, 0, 1`")
+            .docs("—", "the 4×4 map, row-major, from the block's frame (mm) to the log's, as cutlist.json "
+                       "writes placements: `xylo slice --frame block` and `xylo bake --frame block` take "
+                       "coordinates in the block's frame")
+    };
+}
+
 Rows makeTable() {
     Rows table;
-    for (Rows (*part)() : {topRows, ringRows, grainRows, vesselAndRayRows, materialRows, knotRows, bakeRows}) {
+    for (Rows (*part)() : {topRows, ringRows, grainRows, vesselAndRayRows, materialRows, knotRows, bakeRows, blockRows}) {
         const Rows rows = part();
         table.insert(table.end(), rows.begin(), rows.end());
     }

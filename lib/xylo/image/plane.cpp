@@ -128,7 +128,81 @@ std::optional<SlicePlane> planeFromAttributes(const ImageAttributes& attrs, int 
 }
 
 
-SlicePlane makePlane(const PlaneRequest& q, const BoxMm& log) {
+namespace {
+/// makePlane in the log frame.
+SlicePlane makeLogPlane(const PlaneRequest& q, const BoxMm& log);
+}  // namespace
+
+bool isBlockFace(const std::string& name) { return name.size() == 1 && name[0] >= 'A' && name[0] <= 'F'; }
+
+SlicePlane blockFacePlane(char face, const Vec3d& size, int widthPx) {
+    // Normal (outward) and up per face; right = up × normal.
+    struct Face {
+        Vec3d normal, up;
+        double widthMm, heightMm;
+    };
+    Face f;
+    switch (face) {
+        case 'A': f = {{0, 0, 1}, {0, 1, 0}, size.x, size.y}; break;
+        case 'B': f = {{0, 1, 0}, {0, 0, -1}, size.x, size.z}; break;
+        case 'C': f = {{-1, 0, 0}, {0, 1, 0}, size.z, size.y}; break;
+        case 'D': f = {{0, -1, 0}, {0, 0, 1}, size.x, size.z}; break;
+        case 'E': f = {{1, 0, 0}, {0, 1, 0}, size.z, size.y}; break;
+        case 'F': f = {{0, 0, -1}, {0, 1, 0}, size.x, size.y}; break;
+        default:
+            throw InputError::forParameter("PlaneRequest::preset", std::string("expected a block face A to F, got \"") +
+                                                                       face + "\"");
+    }
+    if (widthPx < 1 || widthPx > 65536)
+        throw InputError::forParameter("PlaneRequest::widthPx", "expected a width in pixels in [1, 65536], got " + std::to_string(widthPx));
+    SlicePlane p;
+    p.normal = f.normal;
+    p.up = f.up;
+    p.right = cross(f.up, f.normal);
+    const Vec3d half{0.5 * size.x, 0.5 * size.y, 0.5 * size.z};
+    p.origin = {f.normal.x * half.x, f.normal.y * half.y, f.normal.z * half.z};
+    p.widthPx = widthPx;
+    p.pixelMm = f.widthMm / widthPx;
+    p.heightPx = std::max(1, static_cast<int>(std::lround(f.heightMm / p.pixelMm)));
+    p.face = "custom";
+    return p;
+}
+
+SlicePlane planeToLog(const SlicePlane& p, const Placement& toLog) {
+    SlicePlane q = p;
+    q.origin = toLog.toLog(p.origin);
+    q.normal = toLog.dirToLog(p.normal);
+    q.up = toLog.dirToLog(p.up);
+    q.right = toLog.dirToLog(p.right);
+    return q;
+}
+
+SlicePlane makePlane(const PlaneRequest& request, const BoxMm& log) {
+    if (!request.block) return makeLogPlane(request, log);
+    // In the block's frame: its faces, or a custom plane about its centre; then into the log.
+    const PlaneRequest::Block& b = *request.block;
+    if (request.height || request.azimuthDeg || request.distanceMm || request.angleDeg)
+        throw InputError::forParameter("PlaneRequest::block", "takes a block face (A to F) or origin, normal and up, "
+                                                              "not the log's height, azimuth, distance or angle");
+    if (isBlockFace(request.preset)) {
+        if (request.origin || request.normal || request.up || request.widthMm)
+            throw InputError::forParameter("PlaneRequest::preset", "a block face (" + request.preset +
+                                                                       ") is the whole face: give no origin, normal, up or size");
+        return planeToLog(blockFacePlane(request.preset[0], b.sizeMm, request.widthPx), b.toLog);
+    }
+    if (!request.preset.empty())
+        throw InputError::forParameter("PlaneRequest::preset", "in a block's frame, expected a face A to F, got " +
+                                                                   request.preset);
+    PlaneRequest q = request;
+    q.block.reset();
+    if (!q.origin) q.origin = Vec3d{0, 0, 0};
+    if (!q.widthMm) q.widthMm = std::max({b.sizeMm.x, b.sizeMm.y, b.sizeMm.z});
+    const Vec3d h = b.sizeMm * 0.5;
+    return planeToLog(makeLogPlane(q, {Vec3d{-h.x, -h.y, -h.z}, h}), b.toLog);
+}
+
+namespace {
+SlicePlane makeLogPlane(const PlaneRequest& q, const BoxMm& log) {
     SlicePlane p;
     // Numbers first: a NaN height or azimuth would make a plane of NaNs that no check below sees.
     auto finite = [](const std::optional<double>& v, const char* option, const char* expected) {
@@ -225,5 +299,7 @@ SlicePlane makePlane(const PlaneRequest& q, const BoxMm& log) {
                                                    " pixels is over 1e9; use fewer pixels or a smaller size");
     return p;
 }
+
+}  // namespace
 
 }  // namespace xylo

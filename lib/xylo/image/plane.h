@@ -6,6 +6,7 @@
 #include <optional>
 #include <string>
 
+#include "xylo/core/part_placement.h"
 #include "xylo/core/vec.h"
 #include "xylo/image/image.h"
 
@@ -40,7 +41,32 @@ struct PlaneRequest {
     std::optional<double> azimuthDeg; ///< radial, tangential, rift: the direction from the pith
     std::optional<double> distanceMm; ///< tangential, rift: the face's distance from the pith
     std::optional<double> angleDeg;   ///< rift: 0 = radial, 90 = tangential
+    /// The frame origin, normal and up are given in: unset, the log's; set, a block's (size in mm,
+    /// placement into the log): the presets are then the block's faces A–F (blockFacePlane), the
+    /// default origin its centre and size its width, and the plane is carried into the log frame.
+    struct Block {
+        Vec3d sizeMm;
+        Placement toLog;
+    };
+    std::optional<Block> block;
+    /// What a front end asks: the log's frame, or the block of the source's config (the source's
+    /// opener fills `block` from it, or refuses a source without one).
+    enum class Frame { Log, Block };
+    Frame frame = Frame::Log;
 };
+
+/// A face of a block (a cube photographed on its six sides), A to F, in the block's frame (mm,
+/// centred, y along the grain), each seen from outside, unmirrored (docs/model.md "Blocks"):
+///   A z = +D/2, image right +x, up +y;   B y = +H/2, right +x, up −z;   C x = −W/2, right +z, up +y;
+///   D y = −H/2, right +x, up +z;         E x = +W/2, right −z, up +y;   F z = −D/2, right −x, up +y.
+/// `sizeMm` is the block's W, H, D; the face's width (across, in mm) takes `widthPx` pixels.
+/// Throws InputError::forParameter("PlaneRequest::preset") for a face other than A–F.
+SlicePlane blockFacePlane(char face, const Vec3d& sizeMm, int widthPx);
+/// Whether `name` is a block face, "A" to "F".
+bool isBlockFace(const std::string& name);
+
+/// The plane `p`, given in a frame `toLog` maps into the log frame, in the log frame.
+SlicePlane planeToLog(const SlicePlane& p, const Placement& toLog);
 
 /// Whether the plane's rectangle meets the box (separating-axis test).
 bool intersects(const SlicePlane& plane, const BoxMm& box);

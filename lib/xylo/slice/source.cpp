@@ -313,6 +313,9 @@ OpenedSource openSliceSource(const std::string& path, const std::vector<std::str
                              const std::string& species) {
     const std::string ext = std::filesystem::path(path).extension().string();
     OpenedSource out;
+    if (request.frame == PlaneRequest::Frame::Block && ext != ".toml" && !path.empty())
+        throw InputError::forParameter("PlaneRequest::frame", "block: needs a config with a [block] table (.toml, as a "
+                                                              "block fit writes), not " + path);
     if (ext == ".vdb") {
         out = openVdb(path, patches, sets, species);
         out.plane = makePlane(request, out.source->bounds());
@@ -327,7 +330,16 @@ OpenedSource openSliceSource(const std::string& path, const std::vector<std::str
     } else if (ext == ".toml" || path.empty()) {  // empty: the embedded default config
         LoadedConfig loaded = loadConfig(configSources(path, sets, patches, species));
         out.warnings = std::move(loaded.warnings);
-        out.plane = makePlane(request, WoodField::logBounds(Rings(loaded.config.rings, loaded.config.seed), loaded.config));
+        PlaneRequest q = request;
+        if (q.frame == PlaneRequest::Frame::Block) {
+            const std::optional<Placement> toLog = blockPlacement(loaded.config);
+            if (!toLog)
+                throw InputError::forParameter("PlaneRequest::frame", "block: " + (path.empty() ? std::string("the default config") : path) +
+                                                                          " has no [block] table (block.size_mm, block.placement)");
+            const auto& s = *loaded.config.block.sizeMm;
+            q.block = PlaneRequest::Block{{s[0], s[1], s[2]}, *toLog};
+        }
+        out.plane = makePlane(q, WoodField::logBounds(Rings(loaded.config.rings, loaded.config.seed), loaded.config));
         // The vessel tables need only the plane's box (padded by a pixel).
         const BoxMm box = planeBounds(out.plane);
         const Vec3d pad{out.plane.pixelMm, out.plane.pixelMm, out.plane.pixelMm};

@@ -1,0 +1,646 @@
+// The fit of a log to a block's faces (docs/model.md "Blocks"): ring-boundary points, a search over pith positions for the start, the
+// Ceres solve alternating with the points' assignment to rings, the config, the colours.
+#include "xylo/block/block_fit.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <complex>
+#include <memory>
+
+#include <ceres/ceres.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include "xylo/block/block_score.h"
+#include "xylo/config/load.h"
+#include "xylo/core/error.h"
+#include "xylo/core/format.h"
+#include "xylo/core/option_name.h"
+#include "xylo/field/wood_field.h"
+
+namespace xylo {
+
+const char* blockRingsName(BlockRings r) {
+    switch (r) {
+        case BlockRings::Auto: return "auto";
+        case BlockRings::Maps: return "maps";
+        case BlockRings::Detect: return "detect";
+    }
+    return "?";
+}
+
+namespace {
+
+constexpr double kDegree = kPi / 180.0;
+constexpr int kMaxPointsPerFace = 4000;  ///< boundary points a face gives the fit (evenly thinned)
+
+/// The pith line's parameters: where it crosses y = 0 (px, pz) and its slopes (tx, tz): the
+/// direction is (tx, 1, tz) normalised.
+struct Pith {
+    double v[4] = {0, 0, 0, 0};
+};
+
+/// The radial distance of a block point from the pith line, in any scalar type.
+template <typename T>
+T radiusOf(const T* pith, const Vec3d& p) {
+    const T dx = pith[2], dz = pith[3];
+    const T n2 = dx * dx + T(1) + dz * dz;
+    const T vx = T(p.x) - pith[0], vy = T(p.y), vz = T(p.z) - pith[1];
+    const T h = vx * dx + vy + vz * dz;  // (v · (tx, 1, tz)), unnormalised
+    const T perp2 = vx * vx + vy * vy + vz * vz - h * h / n2;
+    return sqrt(perp2 + T(1e-18));
+}
+
+double radiusOf(const Pith& p, const Vec3d& q) { return radiusOf<double>(p.v, q); }
+
+/// The in-face gradient's length of the radius at p on a face of normal n: the radial distance
+/// to a ring over it is the distance within the face (to first order).
+template <typename T>
+T inFaceGradient(const T* pith, const Vec3d& p, const Vec3d& n) {
+    const T dx = pith[2], dz = pith[3];
+    const T n2 = dx * dx + T(1) + dz * dz;
+    const T vx = T(p.x) - pith[0], vy = T(p.y), vz = T(p.z) - pith[1];
+    const T h = (vx * dx + vy + vz * dz) / n2;
+    const T ux = vx - h * dx, uy = vy - h, uz = vz - h * dz;  // the radial vector
+    const T u2 = ux * ux + uy * uy + uz * uz + T(1e-18);
+    const T un = ux * n.x + uy * n.y + uz * n.z;
+    return sqrt(T(1) - un * un / u2 + T(0.01));  // bounded below: a face tangent to a ring
+}
+
+/// A boundary point's distance, in its face, to the ring it is assigned to.
+struct RingPointCost {
+    Vec3d p, n;
+    template <typename T>
+    bool operator()(const T* pith, const T* rho, T* residual) const {
+        residual[0] = (radiusOf<T>(pith, p) - rho[0]) / inFaceGradient<T>(pith, p, n);
+        return true;
+    }
+};
+
+/// The rings' widths vary smoothly: a weak second difference (rings without points follow
+/// their neighbours instead of collapsing).
+struct SmoothWidthCost {
+    double weight;
+    template <typename T>
+    bool operator()(const T* a, const T* b, const T* c, T* residual) const {
+        residual[0] = T(weight) * (c[0] - T(2) * b[0] + a[0]);
+        return true;
+    }
+};
+
+/// The null model's point: its radial distance to ring k of even rings ρ_0 + k·w.
+struct EvenRingCost {
+    Vec3d p, n;
+    double k;
+    template <typename T>
+    bool operator()(const T* pith, const T* fw, T* residual) const {
+        residual[0] = (radiusOf<T>(pith, p) - (fw[0] + T(k) * fw[1])) / inFaceGradient<T>(pith, p, n);
+        return true;
+    }
+};
+
+/// The block was cut along the grain: its pith's tilt is held near zero by a prior.
+struct TiltPrior {
+    double weight;
+    template <typename T>
+    bool operator()(const T* pith, T* residual) const {
+        residual[0] = T(weight) * pith[2];
+        residual[1] = T(weight) * pith[3];
+        return true;
+    }
+};
+
+/// Evenly thinned boundary points of every face that has them.
+std::vector<RingPixel> boundaryPoints(const std::vector<BlockFace>& faces, const Vec3d& size, int& facesUsed) {
+    std::vector<RingPixel> points;
+    facesUsed = 0;
+    for (const BlockFace& f : faces) {
+        if (!f.hasRings()) continue;
+        const std::vector<RingPixel> ridge = ringRidges(f, f.rings, size);
+        if (ridge.size() < 20) continue;
+        ++facesUsed;
+        const size_t step = std::max<size_t>(1, (ridge.size() + kMaxPointsPerFace - 1) / kMaxPointsPerFace);
+        for (size_t i = 0; i < ridge.size(); i += step) points.push_back(ridge[i]);
+    }
+    return points;
+}
+
+/// How periodic the points' radii are about a pith: the largest |mean of exp(2πi r / λ)| over
+/// ring widths λ, with that λ and its phase (boundaries at r ≡ phase·λ/2π mod λ).
+struct Periodicity {
+    double score = 0, lambda = 0, phase = 0;
+};
+
+Periodicity periodicity(const std::vector<double>& r, double lambdaLo, double lambdaHi) {
+    Periodicity best;
+    if (r.empty()) return best;
+    const auto [lo, hi] = std::minmax_element(r.begin(), r.end());
+    const double bin = lambdaLo / 8;
+    const int bins = std::min(20000, static_cast<int>((*hi - *lo) / bin) + 1);
+    std::vector<double> h(bins, 0.0);
+    for (double x : r) h[std::min(bins - 1, static_cast<int>((x - *lo) / bin))] += 1;
+    const int steps = 48;
+    std::vector<Periodicity> all(steps);
+    double top = 0;
+    for (int s = 0; s < steps; ++s) {
+        const double lambda = lambdaLo * std::pow(lambdaHi / lambdaLo, s / (steps - 1.0));
+        double re = 0, im = 0;
+        const double k = kTwoPi * bin / lambda;
+        for (int j = 0; j < bins; ++j) {
+            if (h[j] == 0) continue;
+            const double a = k * (j + 0.5);
+            re += h[j] * std::cos(a);
+            im += h[j] * std::sin(a);
+        }
+        all[s] = {std::hypot(re, im) / r.size(), lambda, std::atan2(im, re) + kTwoPi * *lo / lambda};
+        top = std::max(top, all[s].score);
+    }
+    // Thin boundary lines are a comb: λ/2, λ/3 … score as high as the ring width λ itself (2λ
+    // cancels). The widest λ within 70 % of the best score is the rings' width.
+    for (int s = steps - 1; s >= 0; --s)
+        if (all[s].score >= 0.7 * top) {
+            best = all[s];
+            // Its score as the candidate's: the best one's (the comb's harmonics are as good).
+            best.score = top;
+            break;
+        }
+    return best;
+}
+
+struct Candidate {
+    Pith pith;
+    Periodicity per;
+};
+
+/// The start: pith lines parallel to the block's y axis on a polar grid about the block (from
+/// its centre out to 40 block sides), each scored by the periodicity of the boundary radii.
+std::vector<Candidate> searchStarts(const std::vector<RingPixel>& points, const Vec3d& size, double pixelMm, int count) {
+    const double side = std::max(size.x, size.z);
+    std::vector<Pith> grid;
+    grid.push_back(Pith{});
+    const int rings = 44, angles = 144;
+    for (int i = 0; i < rings; ++i) {
+        const double d = 0.04 * side * std::pow(1000.0, i / (rings - 1.0));
+        for (int a = 0; a < angles; ++a) {
+            const double th = kTwoPi * a / angles;
+            Pith p;
+            p.v[0] = d * std::cos(th);
+            p.v[1] = d * std::sin(th);
+            grid.push_back(p);
+        }
+    }
+    // The end faces' boundaries point to the pith across them: their lines' least-squares
+    // meeting point, and points along the mean direction from there (a far pith is poorly placed
+    // along it), are starts too.
+    {
+        double a11 = 0, a12 = 0, a22 = 0, b1 = 0, b2 = 0, mx = 0, mz = 0;
+        int n = 0;
+        for (const RingPixel& q : points) {
+            if (std::fabs(q.normalBlock.y) < 0.9) continue;
+            const double tx = -q.acrossBlock.z, tz = q.acrossBlock.x;  // along the line, in x-z
+            a11 += tx * tx, a12 += tx * tz, a22 += tz * tz;
+            const double d = tx * q.pBlock.x + tz * q.pBlock.z;
+            b1 += tx * d, b2 += tz * d;
+            const double sgn = (mx * q.acrossBlock.x + mz * q.acrossBlock.z) < 0 ? -1 : 1;
+            mx += sgn * q.acrossBlock.x, mz += sgn * q.acrossBlock.z;
+            ++n;
+        }
+        const double det = a11 * a22 - a12 * a12;
+        if (n > 50 && std::fabs(det) > 1e-12 * (a11 + a22) * (a11 + a22)) {
+            const double px = (a22 * b1 - a12 * b2) / det, pz = (a11 * b2 - a12 * b1) / det;
+            const double ml = std::hypot(mx, mz);
+            for (int k = -12; k <= 12; ++k) {
+                const double s = k == 0 ? 0 : (k > 0 ? 1 : -1) * 0.05 * side * std::pow(2.0, std::abs(k) - 1);
+                Pith p;
+                p.v[0] = px + (ml > 0 ? s * mx / ml : 0);
+                p.v[1] = pz + (ml > 0 ? s * mz / ml : 0);
+                if (std::hypot(p.v[0], p.v[1]) < 1e3 * side) grid.push_back(p);
+            }
+        }
+    }
+    // At most 3000 points for the search (every k-th).
+    std::vector<Vec3d> pts;
+    const size_t step = std::max<size_t>(1, points.size() / 3000);
+    for (size_t i = 0; i < points.size(); i += step) pts.push_back(points[i].pBlock);
+    const double lambdaLo = std::max(3 * pixelMm, side / 200), lambdaHi = side / 1.5;
+    std::vector<Candidate> all(grid.size());
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, grid.size()), [&](const tbb::blocked_range<size_t>& range) {
+        std::vector<double> r(pts.size());
+        for (size_t g = range.begin(); g != range.end(); ++g) {
+            for (size_t i = 0; i < pts.size(); ++i) r[i] = radiusOf(grid[g], pts[i]);
+            all[g] = {grid[g], periodicity(r, lambdaLo, lambdaHi)};
+        }
+    });
+    // The best, each at least a tenth of its distance from the pith of a better one.
+    std::vector<size_t> order(all.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return all[a].per.score > all[b].per.score; });
+    std::vector<Candidate> out;
+    for (size_t i : order) {
+        const Candidate& c = all[i];
+        bool near = false;
+        for (const Candidate& o : out) {
+            const double d = std::hypot(c.pith.v[0] - o.pith.v[0], c.pith.v[1] - o.pith.v[1]);
+            if (d < 0.1 * std::max(std::hypot(o.pith.v[0], o.pith.v[1]), side)) near = true;
+        }
+        if (!near) out.push_back(c);
+        if (static_cast<int>(out.size()) == count) break;
+    }
+    return out;
+}
+
+/// One refined solution.
+struct Solution {
+    Pith pith;
+    std::vector<double> rho;
+    double rmsMm = 0, rmsRings = 1e9;
+    int iterations = 0;
+    bool converged = false;
+};
+
+int nearestRing(const std::vector<double>& rho, double r) {
+    const auto it = std::lower_bound(rho.begin(), rho.end(), r);
+    if (it == rho.begin()) return 0;
+    if (it == rho.end()) return static_cast<int>(rho.size()) - 1;
+    const int k = static_cast<int>(it - rho.begin());
+    return (r - rho[k - 1] < rho[k] - r) ? k - 1 : k;
+}
+
+/// ICP: assign each point to its nearest ring, solve pith and radii with Ceres (Huber loss),
+/// repeat until no assignment changes. `fixTilt` keeps the pith parallel to y; `evenRings`
+/// ties every radius to one width (the null model: ρ_k = ρ_0 + k·w).
+Solution refine(const std::vector<RingPixel>& points, const Candidate& start, bool fixTilt, bool evenRings) {
+    Solution s;
+    s.pith = start.pith;
+    const double lambda = start.per.lambda;
+    std::vector<double> r(points.size());
+    for (size_t i = 0; i < points.size(); ++i) r[i] = radiusOf(s.pith, points[i].pBlock);
+    const auto [lo, hi] = std::minmax_element(r.begin(), r.end());
+    const double r0 = start.per.phase * lambda / kTwoPi;
+    const double kLo = std::floor((*lo - r0) / lambda) - 1, kHi = std::ceil((*hi - r0) / lambda) + 1;
+    for (double k = kLo; k <= kHi; ++k) s.rho.push_back(r0 + k * lambda);
+    double first = s.rho.front(), width = lambda;  // the null model's two parameters
+
+    std::vector<int> assign(points.size(), -1);
+    for (int iter = 0; iter < 30; ++iter) {
+        if (evenRings)
+            for (size_t k = 0; k < s.rho.size(); ++k) s.rho[k] = first + k * width;
+        for (size_t i = 0; i < points.size(); ++i) r[i] = radiusOf(s.pith, points[i].pBlock);
+        // Assign; drop end rings without points (interior ones stay, held by their neighbours).
+        std::vector<int> next(points.size());
+        std::vector<int> counts(s.rho.size(), 0);
+        for (size_t i = 0; i < points.size(); ++i) ++counts[next[i] = nearestRing(s.rho, r[i])];
+        int a = 0, b = static_cast<int>(s.rho.size()) - 1;
+        while (a < b && counts[a] < 3) ++a;
+        while (b > a && counts[b] < 3) --b;
+        if (a > 0 || b + 1 < static_cast<int>(s.rho.size())) {
+            s.rho = std::vector<double>(s.rho.begin() + a, s.rho.begin() + b + 1);
+            first = s.rho.front();
+            for (size_t i = 0; i < points.size(); ++i) next[i] = nearestRing(s.rho, r[i]);
+        }
+        if (next == assign) {
+            s.converged = true;
+            break;
+        }
+        assign = next;
+        s.iterations = iter + 1;
+
+        ceres::Problem::Options po;
+        po.loss_function_ownership = ceres::TAKE_OWNERSHIP;
+        ceres::Problem problem(po);
+        const double delta = 0.15 * (s.rho.size() > 1 ? (s.rho.back() - s.rho.front()) / (s.rho.size() - 1) : lambda);
+        double even[2] = {first, width};
+        for (size_t i = 0; i < points.size(); ++i) {
+            if (evenRings) {
+                problem.AddResidualBlock(new ceres::AutoDiffCostFunction<EvenRingCost, 1, 4, 2>(new EvenRingCost{points[i].pBlock, points[i].normalBlock, double(assign[i])}),
+                                         new ceres::HuberLoss(delta), s.pith.v, even);
+            } else {
+                problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RingPointCost, 1, 4, 1>(new RingPointCost{points[i].pBlock, points[i].normalBlock}),
+                                         new ceres::HuberLoss(delta), s.pith.v, &s.rho[assign[i]]);
+            }
+        }
+        if (!evenRings)
+            for (size_t k = 1; k + 1 < s.rho.size(); ++k)
+                problem.AddResidualBlock(new ceres::AutoDiffCostFunction<SmoothWidthCost, 1, 1, 1, 1>(new SmoothWidthCost{1.0}),
+                                         nullptr, &s.rho[k - 1], &s.rho[k], &s.rho[k + 1]);
+        if (fixTilt) problem.SetManifold(s.pith.v, new ceres::SubsetManifold(4, {2, 3}));
+        else {
+            // The block was cut along the grain: a tilt of 0.2 (11°) costs as much as every point
+            // a Huber scale off its ring (a prior, not a bound: the data can pay for a real tilt).
+            problem.AddResidualBlock(new ceres::AutoDiffCostFunction<TiltPrior, 2, 4>(
+                                         new TiltPrior{std::sqrt(double(points.size())) * delta / 0.2}),
+                                     nullptr, s.pith.v);
+        }
+        ceres::Solver::Options so;
+        so.linear_solver_type = ceres::DENSE_QR;
+        so.max_num_iterations = 50;
+        so.num_threads = 1;
+        so.logging_type = ceres::SILENT;
+        ceres::Solver::Summary summary;
+        ceres::Solve(so, &problem, &summary);
+        if (evenRings) {
+            first = even[0];
+            width = even[1];
+        }
+        std::sort(s.rho.begin(), s.rho.end());
+    }
+    if (evenRings)
+        for (size_t k = 0; k < s.rho.size(); ++k) s.rho[k] = first + k * width;
+    // The residuals, within half a ring of their ring (the others are another ring's or noise).
+    double ss = 0;
+    int n = 0;
+    const double w = s.rho.size() > 1 ? (s.rho.back() - s.rho.front()) / (s.rho.size() - 1) : lambda;
+    for (size_t i = 0; i < points.size(); ++i) {
+        const double rr = radiusOf(s.pith, points[i].pBlock);
+        const double d = rr - s.rho[nearestRing(s.rho, rr)];
+        ss += d * d;
+        ++n;
+    }
+    s.rmsMm = std::sqrt(ss / std::max(1, n));
+    s.rmsRings = s.rmsMm / w;
+    return s;
+}
+
+/// The symmetric RMS distance, in pixels, between the maps' boundary lines and the solution's
+/// on every face with a map (the ring index is the number of boundaries below the radius).
+double chamferOf(const Solution& s, const std::vector<BlockFace>& faces, const Vec3d& size) {
+    if (s.rho.size() < 2) return 1e300;
+    double ss = 0;
+    size_t n = 0;
+    for (const BlockFace& f : faces) {
+        if (!f.hasRings()) continue;
+        const SlicePlane plane = facePlane(f, size);
+        const int w = f.width, h = f.height;
+        std::vector<int> ring(static_cast<size_t>(w) * h);
+        for (int r = 0; r < h; ++r)
+            for (int c = 0; c < w; ++c) {
+                const double rr = radiusOf(s.pith, plane.at(c + 0.5, r + 0.5));
+                ring[static_cast<size_t>(r) * w + c] = static_cast<int>(std::upper_bound(s.rho.begin(), s.rho.end(), rr) - s.rho.begin());
+            }
+        std::vector<uint8_t> model(ring.size(), 0), data(ring.size(), 0);
+        for (int r = 0; r < h; ++r)
+            for (int c = 0; c < w; ++c) {
+                const size_t i = static_cast<size_t>(r) * w + c;
+                if ((c + 1 < w && ring[i + 1] != ring[i]) || (r + 1 < h && ring[i + w] != ring[i])) model[i] = 1;
+            }
+        for (const RingPixel& p : ringRidges(f, f.rings, size)) data[static_cast<size_t>(p.row) * w + p.col] = 1;
+        const std::vector<double> toModel = distanceSquared(model, w, h), toData = distanceSquared(data, w, h);
+        const double cap = double(w) * w + double(h) * h;
+        for (size_t i = 0; i < data.size(); ++i) {
+            if (data[i]) ss += std::min(cap, toModel[i]), ++n;
+            if (model[i]) ss += std::min(cap, toData[i]), ++n;
+        }
+    }
+    return n ? std::sqrt(ss / n) : 1e300;
+}
+
+/// The standard errors of the pith's four parameters (Ceres' covariance, scaled by the
+/// residuals' variance).
+void pithErrors(const std::vector<RingPixel>& points, Solution s, double se[4]) {
+    for (int i = 0; i < 4; ++i) se[i] = 0;
+    ceres::Problem problem;
+    for (const RingPixel& q : points) {
+        const double rr = radiusOf(s.pith, q.pBlock);
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RingPointCost, 1, 4, 1>(new RingPointCost{q.pBlock, q.normalBlock}), nullptr,
+                                 s.pith.v, &s.rho[nearestRing(s.rho, rr)]);
+    }
+    ceres::Covariance::Options co;
+    co.algorithm_type = ceres::DENSE_SVD;
+    co.null_space_rank = -1;
+    ceres::Covariance cov(co);
+    std::vector<std::pair<const double*, const double*>> blocks{{s.pith.v, s.pith.v}};
+    if (!cov.Compute(blocks, &problem)) return;
+    double c[16];
+    cov.GetCovarianceBlock(s.pith.v, s.pith.v, c);
+    const double var = s.rmsMm * s.rmsMm;
+    for (int i = 0; i < 4; ++i) se[i] = std::sqrt(std::max(0.0, c[5 * i] * var));
+}
+
+/// The rotation and translation from the block's frame to the log's: the pith the log's y
+/// axis, the block's centre at azimuth 0 (+x), half way up a log long enough for the block.
+Placement placementOf(const BlockRingModel& m, const Vec3d& size, double& logLengthMm) {
+    const Vec3d d = normalize(m.pithDir);
+    const Vec3d toCentre = Vec3d{0, 0, 0} - m.pithPoint;
+    const double h0 = dot(toCentre, d);
+    Vec3d e = toCentre - d * h0;
+    Vec3d xHat = length(e) > 1e-9 ? normalize(e) : normalize(cross(d, std::fabs(d.z) < 0.9 ? Vec3d{0, 0, 1} : Vec3d{1, 0, 0}));
+    xHat = normalize(xHat - d * dot(xHat, d));
+    const Vec3d zHat = cross(xHat, d);
+    // The block's corners' heights along the pith, about its centre.
+    double reach = 0;
+    for (int c = 0; c < 8; ++c) {
+        const Vec3d corner{(c & 1 ? 0.5 : -0.5) * size.x, (c & 2 ? 0.5 : -0.5) * size.y, (c & 4 ? 0.5 : -0.5) * size.z};
+        reach = std::max(reach, std::fabs(dot(corner, d)));
+    }
+    logLengthMm = std::ceil(2 * reach + 20);
+    const double yCentre = 0.5 * logLengthMm;
+    Placement p;
+    const Vec3d rows[3] = {xHat, d, zHat};
+    for (int i = 0; i < 3; ++i) {
+        p.r[i][0] = rows[i].x;
+        p.r[i][1] = rows[i].y;
+        p.r[i][2] = rows[i].z;
+    }
+    // pLog = R·(pBlock − P0) + (0, yCentre − h0, 0).
+    const Vec3d rp = p.dirToLog(m.pithPoint);
+    p.tMm = Vec3d{0, yCentre - h0, 0} - rp;
+    return p;
+}
+
+/// The config of the fitted rings: the base config's wood, the measured widths, the block.
+LogConfig configOf(const BlockRingModel& m, const Vec3d& size, const BlockFitOptions& o) {
+    ConfigSources src;
+    src.species = o.species;
+    LogConfig c = loadConfig(src).config;
+    c.seed = o.seed;
+    const std::vector<double>& rho = m.boundaryMm;
+    const double w = m.meanWidthMm();
+    // Inner rings: the pith to the first boundary in rings of the mean width.
+    const int inner = std::max(1, static_cast<int>(std::lround(rho.front() / w)));
+    std::vector<double> widths(inner, rho.front() / inner);
+    for (size_t k = 1; k < rho.size(); ++k) widths.push_back(rho[k] - rho[k - 1]);
+    // Outer rings: past the block's farthest corner and the sapwood, in rings of the mean width.
+    double rMax = 0;
+    Pith p;
+    p.v[0] = m.pithPoint.x;
+    p.v[1] = m.pithPoint.z;
+    p.v[2] = m.pithDir.x / m.pithDir.y;
+    p.v[3] = m.pithDir.z / m.pithDir.y;
+    for (int k = 0; k < 8; ++k) {
+        const Vec3d corner{(k & 1 ? 0.5 : -0.5) * size.x, (k & 2 ? 0.5 : -0.5) * size.y, (k & 4 ? 0.5 : -0.5) * size.z};
+        rMax = std::max(rMax, radiusOf(p, corner));
+    }
+    const int outer = static_cast<int>(std::ceil(std::max(0.0, rMax - rho.back()) / w)) + 2 + c.rings.sapwoodYears;
+    for (int k = 0; k < outer; ++k) widths.push_back(w);
+    c.rings.widthsMm = widths;
+    c.rings.latewoodFractions.clear();
+    c.rings.years = static_cast<int>(widths.size());
+    double sum = 0;
+    for (double x : widths) sum += x;
+    c.rings.widthMm = sum / widths.size();
+    c.rings.widthJitter = 0;
+    c.rings.juvenile = 0;
+    c.rings.juvenileYears = 0;
+    c.rings.fluctuation = 0;
+    c.rings.eccentricity = 0;
+    c.rings.taperMmPerM = 0;
+    c.rings.firstYear = 0;
+    c.rings.seriesSource = "fitted to a block's faces";
+    c.log.radiusMm.reset();
+    c.knots = KnotParams{};  // no knot the photos do not show
+    c.color.heartwoodRgb = {1, 1, 1};
+    double length = 0;
+    const Placement place = placementOf(m, size, length);
+    c.log.lengthMm = length;
+    c.block.sizeMm = std::array<double, 3>{size.x, size.y, size.z};
+    c.block.placement = place.matrix();
+    return c;
+}
+
+/// The earlywood and latewood colours and the latewood fraction that match the photos best
+/// (least squares on linear RGB at each pixel's ring phase).
+void fitColours(LogConfig& c, const std::vector<BlockFace>& faces, std::vector<std::string>& notes) {
+    double bestSse = -1;
+    Rgb bestE{}, bestL{};
+    double bestF = c.rings.latewoodFraction;
+    for (double f = 0.1; f <= 0.701; f += 0.05) {
+        LogConfig probe = c;
+        probe.rings.latewoodFraction = f;
+        probe.rings.transition = std::min(probe.rings.transition, 0.5 * std::min(f, 1 - f));
+        probe.vessels = VesselParams{};
+        probe.rays = RayParams{};
+        probe.fiber = FiberParams{};
+        probe.color.earlywoodRgb = {0, 0, 0};
+        probe.color.latewoodRgb = {1, 1, 1};
+        probe.color.heartwoodRgb = {1, 1, 1};
+        // Sums for y = E + (L − E)·s per channel.
+        double n = 0, ss = 0, s1 = 0;
+        double sy[3] = {0, 0, 0}, sys[3] = {0, 0, 0}, syy[3] = {0, 0, 0};
+        for (const BlockFace& face : faces) {
+            const FaceRender r = renderFace(probe, face);
+            for (int row = 0; row < face.height; row += 2)
+                for (int col = 0; col < face.width; col += 2) {
+                    const size_t i = static_cast<size_t>(row) * face.width + col;
+                    if (!std::isfinite(r.age[i])) continue;
+                    if (!face.knot.empty() && face.knot[i] > 0.5f) continue;
+                    const double s = r.color[i].x;
+                    const Vec3d y = linearRgb(face, i);
+                    n += 1, s1 += s, ss += s * s;
+                    for (int k = 0; k < 3; ++k) sy[k] += y[k], sys[k] += y[k] * s, syy[k] += y[k] * y[k];
+                }
+        }
+        const double det = n * ss - s1 * s1;
+        if (!(n > 10) || !(det > 1e-9 * n * n)) continue;
+        double sse = 0;
+        Rgb e{}, l{};
+        for (int k = 0; k < 3; ++k) {
+            const double slope = (n * sys[k] - s1 * sy[k]) / det, icpt = (sy[k] - slope * s1) / n;
+            e[k] = icpt;
+            l[k] = icpt + slope;
+            sse += syy[k] - icpt * sy[k] - slope * sys[k];
+        }
+        if (bestSse < 0 || sse < bestSse) bestSse = sse, bestE = e, bestL = l, bestF = f;
+    }
+    if (bestSse < 0) {
+        notes.push_back("colour: the photos' pixels do not vary with the ring phase; the base config's colours kept");
+        return;
+    }
+    for (int k = 0; k < 3; ++k) {
+        c.color.earlywoodRgb[k] = std::clamp(bestE[k], 0.0, 1.0);
+        c.color.latewoodRgb[k] = std::clamp(bestL[k], 0.0, 1.0);
+    }
+    c.rings.latewoodFraction = bestF;
+    c.rings.transition = std::min(c.rings.transition, 0.5 * std::min(bestF, 1 - bestF));
+}
+
+BlockFit fitBlockWith(const std::vector<BlockFace>& faces, const BlockFitOptions& o, bool nullModel) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const Vec3d size = o.sizeMm;
+    if (!(size.x > 0 && size.y > 0 && size.z > 0 && size.x < 1e5 && size.y < 1e5 && size.z < 1e5))
+        throw InputError::forParameter("BlockFitOptions::sizeMm", "expected W,H,D in mm, each in (0, 1e5], got " +
+                                                                     formatNumber(size.x) + "," + formatNumber(size.y) + "," + formatNumber(size.z));
+    checkFaceShapes(faces, size);
+    if (o.rings == BlockRings::Detect)
+        throw InputError::forParameter("BlockFitOptions::rings", "detect: finding the rings in the photos themselves is "
+                                                                 "not built yet; give ring maps (X_arl-unet.png or X_rings.png)");
+    tbb::task_arena arena(o.threads > 0 ? o.threads : tbb::task_arena::automatic);
+    std::vector<BlockFace> used;
+    for (const BlockFace& f : faces)
+        if (o.fitFaces.find(f.name) != std::string::npos) used.push_back(f);
+    BlockFit fit;
+    arena.execute([&] {
+        Stage stage(o.reporter, nullModel ? "fitting the null model" : "fitting the block", 4);
+        int facesUsed = 0;
+        const std::vector<RingPixel> points = boundaryPoints(used, size, facesUsed);
+        if (facesUsed < 2 && !(facesUsed == 1 && points.size() > 200)) {
+            std::string which;
+            for (const BlockFace& f : used) which += f.hasRings() ? std::string(1, f.name) : "";
+            throw InputError::forParameter("BlockFitOptions::rings", "expected ring-boundary maps on at least two faces "
+                                                                     "(faces with maps: " + (which.empty() ? "none" : which) +
+                                                                     ")");
+        }
+        double pixelMm = 1e9;
+        for (const BlockFace& f : faces) pixelMm = std::min(pixelMm, facePlane(f, size).pixelMm);
+        const std::vector<Candidate> starts = searchStarts(points, size, pixelMm, 12);
+        stage.add();
+        if (o.reporter && o.reporter->interrupted()) throw Interrupted();
+        std::vector<Solution> solutions(starts.size());
+        tbb::parallel_for(size_t(0), starts.size(), [&](size_t i) {
+            solutions[i] = refine(points, starts[i], nullModel, nullModel);
+        });
+        // The solution whose boundaries lie nearest the maps' within the faces, both ways.
+        std::vector<double> chamfer(solutions.size());
+        tbb::parallel_for(size_t(0), solutions.size(), [&](size_t i) { chamfer[i] = chamferOf(solutions[i], used, size); });
+        size_t best = 0;
+        for (size_t i = 1; i < solutions.size(); ++i)
+            if (chamfer[i] < chamfer[best]) best = i;
+        if (solutions.empty() || solutions[best].rho.size() < 2)
+            throw InputError(faces.front().photoPath + ": the ring boundaries of the faces fit no pith position "
+                                                       "(fewer than two rings found)");
+        Solution s = solutions[best];
+        stage.add();
+        if (o.reporter && o.reporter->interrupted()) throw Interrupted();
+        double se[4];
+        pithErrors(points, s, se);
+        fit.rings.pithPoint = {s.pith.v[0], 0, s.pith.v[1]};
+        fit.rings.pithDir = normalize(Vec3d{s.pith.v[2], 1, s.pith.v[3]});
+        fit.rings.boundaryMm = s.rho;
+        fit.pithSeMm[0] = se[0];
+        fit.pithSeMm[1] = se[1];
+        fit.tiltSeDeg[0] = se[2] / kDegree;
+        fit.tiltSeDeg[1] = se[3] / kDegree;
+        fit.residualRmsMm = s.rmsMm;
+        fit.boundaryPixels = static_cast<int>(points.size());
+        fit.starts = static_cast<int>(starts.size());
+        fit.iterations = s.iterations;
+        if (!s.converged) fit.notes.push_back("the rings' assignment still changed after 30 rounds");
+        LogConfig c = configOf(fit.rings, size, o);
+        fitColours(c, used, fit.notes);
+        stage.add();
+        fit.toml = toToml(c);
+        fit.config = parseConfig(fit.toml, "the fitted block").config;  // what FIT.toml reads back as
+        const double w = fit.rings.meanWidthMm();
+        for (const BlockFace& f : faces) {
+            FaceScore sc = scoreFace(fit.config, f, w);
+            sc.fitted = o.fitFaces.find(f.name) != std::string::npos;
+            fit.scores.push_back(sc);
+        }
+        stage.add();
+    });
+    fit.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return fit;
+}
+
+}  // namespace
+
+BlockFit fitBlock(const std::vector<BlockFace>& faces, const BlockFitOptions& options) {
+    return fitBlockWith(faces, options, false);
+}
+
+BlockFit fitBlockNull(const std::vector<BlockFace>& faces, const BlockFitOptions& options) {
+    return fitBlockWith(faces, options, true);
+}
+
+}  // namespace xylo

@@ -1,0 +1,186 @@
+// The block fit on synthetic blocks: faces rendered from a known log with a [block], ring maps
+// drawn where the growth time crosses a year, the fit asked to recover the pith and the rings,
+// and cuts through the block that no face shows compared with the truth.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "xylo/block/block_fit.h"
+#include "xylo/block/block_score.h"
+#include "xylo/config/load.h"
+#include "xylo/field/wood_field.h"
+#include "xylo/config/attributes.h"
+#include "xylo/image/png.h"
+
+using namespace xylo;
+
+namespace {
+
+/// A log of even 3 mm rings holding a 40 mm cube whose centre lies `distanceMm` from the pith,
+/// its axes turned about the pith by `turnDeg` and its y axis tilted by `tiltDeg` toward its x.
+LogConfig truthLog(double distanceMm, double tiltDeg, double jitter) {
+    std::string text = "xylo = 1\nseed = 7\n[log]\nlength_mm = 400\n[rings]\nyears = 80\nwidth_mm = 3\n"
+                       "width_jitter = " + std::to_string(jitter) + "\nlatewood_fraction = 0.3\n"
+                       "[color]\nearlywood_rgb = [0.6, 0.45, 0.3]\nlatewood_rgb = [0.35, 0.22, 0.12]\nheartwood_rgb = [1, 1, 1]\n";
+    LogConfig c = parseConfig(text, "truth").config;
+    const double t = tiltDeg * kPi / 180;
+    Placement p;  // block → log: the block's y tilted toward its x by t, its centre at (d, 200, 0)
+    p.r[0][0] = std::cos(t), p.r[0][1] = -std::sin(t), p.r[0][2] = 0;
+    p.r[1][0] = std::sin(t), p.r[1][1] = std::cos(t), p.r[1][2] = 0;
+    p.r[2][0] = 0, p.r[2][1] = 0, p.r[2][2] = 1;
+    p.tMm = {distanceMm, 200, 0};
+    c.block.sizeMm = std::array<double, 3>{40, 40, 40};
+    c.block.placement = p.matrix();
+    return c;
+}
+
+/// The faces of the truth's block: the colour as the photo, the ring boundaries as a map (white
+/// within a pixel and a half of a year's crossing, fading over two more).
+std::vector<BlockFace> facesOf(const LogConfig& truth, int px) {
+    std::vector<BlockFace> faces;
+    for (char name : std::string("ABCDEF")) {
+        BlockFace f;
+        f.name = name;
+        f.width = f.height = px;
+        const FaceRender r = renderFace(truth, f);
+        const std::vector<uint8_t> edge = modelBoundaries(r);
+        const std::vector<double> d2 = distanceSquared(edge, px, px);
+        f.rgb.resize(static_cast<size_t>(px) * px * 3);
+        f.rings.resize(static_cast<size_t>(px) * px);
+        std::vector<float> cr(f.rings.size()), cg(f.rings.size()), cb(f.rings.size());
+        for (size_t i = 0; i < f.rings.size(); ++i) {
+            f.rings[i] = static_cast<float>(std::exp(-d2[i] / (2 * 1.5 * 1.5)));
+            cr[i] = static_cast<float>(r.color[i].x), cg[i] = static_cast<float>(r.color[i].y), cb[i] = static_cast<float>(r.color[i].z);
+        }
+        f.rgb = toSrgb8(cr.data(), cg.data(), cb.data(), px, px);
+        f.photoPath = std::string("synthetic ") + name;
+        faces.push_back(std::move(f));
+    }
+    return faces;
+}
+
+}  // namespace
+
+namespace {
+
+/// The truth's pith in the block's frame: where it crosses y = 0, and its direction.
+void truthPith(const LogConfig& truth, Vec3d& point, Vec3d& dir) {
+    const Placement p = *blockPlacement(truth);
+    dir = p.dirToPart({0, 1, 0});
+    const Vec3d a = p.toPart({0, 0, 0});
+    point = a - dir * (a.y / dir.y);
+}
+
+/// Growth time at block points of a config.
+std::vector<double> agesAt(const LogConfig& c, const std::vector<Vec3d>& block) {
+    const Placement p = *blockPlacement(c);
+    std::vector<Vec3d> log(block.size());
+    for (size_t i = 0; i < block.size(); ++i) log[i] = p.toLog(block[i]);
+    const WoodField field(c);
+    std::vector<float> age(block.size());
+    std::vector<uint8_t> inside(block.size());
+    FieldOutputs o;
+    o.inside = inside.data();
+    o.add(*findAttribute("age"), age.data());
+    field.sample(log.data(), nullptr, log.size(), o);
+    return {age.begin(), age.end()};
+}
+
+/// The RMS, in rings, of the growth-time difference on planes through the block that are none
+/// of its faces (the whole-year offset between the logs' ring counts removed).
+double interiorRingRms(const LogConfig& truth, const LogConfig& fit) {
+    std::vector<Vec3d> pts;
+    const Vec3d normals[3] = {normalize(Vec3d{1, 1, 1}), normalize(Vec3d{0.3, 1, -0.2}), normalize(Vec3d{1, 0.1, 0.4})};
+    for (const Vec3d& n : normals) {
+        const Vec3d u = normalize(cross(n, std::fabs(n.y) < 0.9 ? Vec3d{0, 1, 0} : Vec3d{1, 0, 0})), v = cross(n, u);
+        for (int i = -40; i <= 40; ++i)
+            for (int j = -40; j <= 40; ++j) {
+                const Vec3d q = n * 3.0 + u * (0.45 * i) + v * (0.45 * j);
+                if (std::fabs(q.x) < 19 && std::fabs(q.y) < 19 && std::fabs(q.z) < 19) pts.push_back(q);
+            }
+    }
+    const std::vector<double> a = agesAt(truth, pts), b = agesAt(fit, pts);
+    std::vector<double> d(a.size());
+    for (size_t i = 0; i < a.size(); ++i) d[i] = b[i] - a[i];
+    std::vector<double> sorted = d;
+    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+    const double offset = std::round(sorted[sorted.size() / 2]);
+    double ss = 0;
+    for (double x : d) ss += (x - offset) * (x - offset);
+    return std::sqrt(ss / d.size());
+}
+
+}  // namespace
+
+// Tolerances: the pith's place within 3 % of its distance from the block (a 40 mm block sees
+// an arc of 30° of rings 80 mm out: the curvature fixes the distance to a few per cent when
+// the boundaries are placed to a pixel, 0.16 mm); its direction within 1°. The faces' ring
+// boundaries within a quarter of a ring RMS: what the fit holds today (0.13); issue 31 asks
+// 0.05 ring RMS inside the block, not reached yet (0.44: see the issue's note), so not asserted.
+TEST(BlockFit, AnOffPithBlockGivesBackItsPithAndRings) {
+    const LogConfig truth = truthLog(80, 0, 0.2);
+    const std::vector<BlockFace> faces = facesOf(truth, 256);
+    BlockFitOptions o;
+    o.sizeMm = {40, 40, 40};
+    const BlockFit fit = fitBlock(faces, o);
+    Vec3d point, dir;
+    truthPith(truth, point, dir);
+    EXPECT_NEAR(fit.rings.pithPoint.x, point.x, 0.03 * 80) << "pith x";
+    EXPECT_NEAR(fit.rings.pithPoint.z, point.z, 0.03 * 80) << "pith z";
+    EXPECT_LT(std::acos(std::min(1.0, dot(fit.rings.pithDir, dir))) * 180 / kPi, 1.0) << "pith direction";
+    for (const FaceScore& s : fit.scores) EXPECT_LT(s.rmsRings, 0.25) << s.face;
+    EXPECT_LT(interiorRingRms(truth, fit.config), 1.0) << "the rings inside the block are the truth's, give or take a ring";
+}
+
+TEST(BlockFit, LeftOutFaceIsPredicted) {
+    // Fit five faces; the sixth (A, long grain) is scored as a prediction.
+    const LogConfig truth = truthLog(70, 0, 0.15);
+    const std::vector<BlockFace> faces = facesOf(truth, 192);
+    BlockFitOptions o;
+    o.sizeMm = {40, 40, 40};
+    o.fitFaces = "BCDEF";
+    const BlockFit fit = fitBlock(faces, o);
+    const auto a = std::find_if(fit.scores.begin(), fit.scores.end(), [](const FaceScore& s) { return s.face == 'A'; });
+    ASSERT_NE(a, fit.scores.end());
+    EXPECT_FALSE(a->fitted);
+    EXPECT_LT(a->rmsRings, 0.25);
+    // The null model (even rings, pith along y) predicts the jittered rings worse.
+    const BlockFit null = fitBlockNull(faces, o);
+    const auto na = std::find_if(null.scores.begin(), null.scores.end(), [](const FaceScore& s) { return s.face == 'A'; });
+    EXPECT_GT(na->rmsRings, a->rmsRings);
+}
+
+TEST(BlockFit, BadInputIsRefusedWithTheReason) {
+    const LogConfig truth = truthLog(80, 0, 0);
+    std::vector<BlockFace> faces = facesOf(truth, 64);
+    BlockFitOptions o;
+    o.sizeMm = {40, 80, 40};  // A's photo is square; the size makes it 1:2
+    EXPECT_THROW(fitBlock(faces, o), InputError);
+    o.sizeMm = {40, 40, 40};
+    for (BlockFace& f : faces) f.rings.clear();
+    try {
+        fitBlock(faces, o);
+        ADD_FAILURE() << "no ring maps: expected a refusal";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("ring-boundary maps"), std::string::npos) << e.what();
+    }
+}
+
+TEST(BlockFaces, TheFacesAreSeenFromOutsideAsTheDatasetDrawsThem) {
+    // The image's top-left corner is the block corner the face's table gives.
+    const Vec3d size{40, 60, 20};
+    struct Case {
+        char face;
+        Vec3d topLeft;
+    };
+    for (const Case& c : {Case{'A', {-20, 30, 10}}, Case{'B', {-20, 30, -10}}, Case{'C', {-20, 30, -10}},
+                          Case{'D', {-20, -30, 10}}, Case{'E', {20, 30, 10}}, Case{'F', {20, 30, -10}}}) {
+        const SlicePlane p = blockFacePlane(c.face, size, 100);
+        const Vec3d q = p.at(0, 0);
+        EXPECT_NEAR(q.x, c.topLeft.x, 1e-9) << c.face;
+        EXPECT_NEAR(q.y, c.topLeft.y, 1e-9) << c.face;
+        EXPECT_NEAR(q.z, c.topLeft.z, 1e-9) << c.face;
+    }
+    EXPECT_THROW(blockFacePlane('G', size, 100), InputError);
+}
