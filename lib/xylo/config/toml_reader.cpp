@@ -295,7 +295,10 @@ void TomlReader::collectUnknown(const toml::table& table, const std::string& pre
                 candidates.insert(known.substr(0, dot));
         for (const std::string& known : candidates) {
             const std::string knownLeaf = known.substr(known.rfind('.') + 1);
-            const int d = std::min(editDistance(key, known), editDistance(leaf, knownLeaf) + 1);
+            // A leaf of the key's own table is nearer than the same leaf of another table.
+            const size_t kd = key.rfind('.'), nd = known.rfind('.');
+            const bool sameTable = kd != std::string::npos && nd != std::string::npos && key.compare(0, kd, known, 0, nd) == 0 && kd == nd;
+            const int d = std::min(editDistance(key, known), editDistance(leaf, knownLeaf) + (sameTable ? 1 : 2));
             if (d < bestDistance) { bestDistance = d; best = known; }
         }
         if (!best.empty() && bestDistance <= std::max<int>(3, static_cast<int>(leaf.size()) / 2))
