@@ -12,6 +12,7 @@
 #include "xylo/field/wood_field.h"
 #include "xylo/config/attributes.h"
 #include "xylo/image/png.h"
+#include <iostream>
 
 using namespace xylo;
 
@@ -115,9 +116,10 @@ double interiorRingRms(const LogConfig& truth, const LogConfig& fit) {
 
 // Tolerances: the pith's place within 3 % of its distance from the block (a 40 mm block sees
 // an arc of 30° of rings 80 mm out: the curvature fixes the distance to a few per cent when
-// the boundaries are placed to a pixel, 0.16 mm); its direction within 1°. The faces' ring
-// boundaries within a quarter of a ring RMS: what the fit holds today (0.13); issue 31 asks
-// 0.05 ring RMS inside the block, not reached yet (0.44: see the issue's note), so not asserted.
+// the boundaries are placed to a pixel, 0.16 mm; measured 2.4 %); its direction within 1°; the
+// rings on planes inside the block no face shows within 0.05 ring RMS (the issue's criterion;
+// measured 0.025); each face's ring boundaries within 0.15 ring RMS (measured 0.01–0.13: face E,
+// which the rings meet at a glancing angle, the worst).
 TEST(BlockFit, AnOffPithBlockGivesBackItsPithAndRings) {
     const LogConfig truth = truthLog(80, 0, 0.2);
     const std::vector<BlockFace> faces = facesOf(truth, 256);
@@ -129,8 +131,42 @@ TEST(BlockFit, AnOffPithBlockGivesBackItsPithAndRings) {
     EXPECT_NEAR(fit.rings.pithPoint.x, point.x, 0.03 * 80) << "pith x";
     EXPECT_NEAR(fit.rings.pithPoint.z, point.z, 0.03 * 80) << "pith z";
     EXPECT_LT(std::acos(std::min(1.0, dot(fit.rings.pithDir, dir))) * 180 / kPi, 1.0) << "pith direction";
-    for (const FaceScore& s : fit.scores) EXPECT_LT(s.rmsRings, 0.25) << s.face;
-    EXPECT_LT(interiorRingRms(truth, fit.config), 1.0) << "the rings inside the block are the truth's, give or take a ring";
+    for (const FaceScore& s : fit.scores) EXPECT_LT(s.rmsRings, 0.15) << s.face;
+    EXPECT_LT(interiorRingRms(truth, fit.config), 0.05);
+}
+
+// A pith tilted 6° in the block: found from the two end faces' meeting points, then solved.
+TEST(BlockFit, ATiltedPithIsFoundTilted) {
+    const LogConfig truth = truthLog(60, 6, 0.1);
+    const std::vector<BlockFace> faces = facesOf(truth, 192);
+    BlockFitOptions o;
+    o.sizeMm = {40, 40, 40};
+    const BlockFit fit = fitBlock(faces, o);
+    Vec3d point, dir;
+    truthPith(truth, point, dir);
+    EXPECT_NEAR(fit.rings.pithPoint.x, point.x, 0.03 * 60);
+    EXPECT_NEAR(fit.rings.pithPoint.z, point.z, 0.03 * 60);
+    EXPECT_LT(std::acos(std::min(1.0, dot(fit.rings.pithDir, dir))) * 180 / kPi, 1.0);
+    EXPECT_LT(interiorRingRms(truth, fit.config), 0.05);
+}
+
+// Wavy layers: a deformation D(θ, y) of 1.5 mm across the block, which the fit finds and
+// writes as rings.deformation_*; the rings inside the block then within 0.05 ring RMS.
+TEST(BlockFit, DeformedLayersAreFoundAndWritten) {
+    LogConfig truth = truthLog(80, 0, 0.1);
+    truth.rings.deformationColumns = 5;
+    truth.rings.deformationThetaDeg = {-20, 20};
+    truth.rings.deformationYMm = {170, 230};
+    truth.rings.deformationMm = {0, 1.5, -1.5, 1.5, 0, 0, 1.2, -1.2, 1.2, 0, 0, 0.8, -0.8, 0.8, 0};
+    truth = parseConfig(toToml(truth), "truth").config;
+    const std::vector<BlockFace> faces = facesOf(truth, 192);
+    BlockFitOptions o;
+    o.sizeMm = {40, 40, 40};
+    const BlockFit fit = fitBlock(faces, o);
+    for (const std::string& n : fit.notes) std::cerr << "note: " << n << "\n";
+    for (const FaceScore& f : fit.scores) std::cerr << f.face << " " << f.rmsRings << "\n";
+    EXPECT_TRUE(fit.config.rings.deformed());
+    EXPECT_LT(interiorRingRms(truth, fit.config), 0.05);
 }
 
 TEST(BlockFit, LeftOutFaceIsPredicted) {
@@ -144,7 +180,7 @@ TEST(BlockFit, LeftOutFaceIsPredicted) {
     const auto a = std::find_if(fit.scores.begin(), fit.scores.end(), [](const FaceScore& s) { return s.face == 'A'; });
     ASSERT_NE(a, fit.scores.end());
     EXPECT_FALSE(a->fitted);
-    EXPECT_LT(a->rmsRings, 0.25);
+    EXPECT_LT(a->rmsRings, 0.15);
     // The null model (even rings, pith along y) predicts the jittered rings worse.
     const BlockFit null = fitBlockNull(faces, o);
     const auto na = std::find_if(null.scores.begin(), null.scores.end(), [](const FaceScore& s) { return s.face == 'A'; });

@@ -263,6 +263,8 @@ TEST(ConfigSchema, EqualityComparesEveryKey) {
         else if (key == "bake.region_mm") c.bake.regionMm = std::array<double, 6>{0, 0, 0, 1, 2, 3};
         else if (key == "bake.grids") c.bake.grids.pop_back();
         else if (key == "block.size_mm") (*c.block.sizeMm)[1] += 1;
+        else if (key == "rings.deformation_theta_deg") c.rings.deformationThetaDeg[1] += 1;
+        else if (key == "rings.deformation_y_mm") c.rings.deformationYMm[1] += 1;
         else if (key == "block.placement") (*c.block.placement)[7] += 1;
         else if (key == "species") {
             c.species = "another";

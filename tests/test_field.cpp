@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include "test_util.h"
+#include "xylo/config/load.h"
 #include "xylo/field/wood_field.h"
+#include "xylo/model/layer_shift.h"
 
 namespace xylo {
 namespace {
@@ -296,6 +298,56 @@ TEST(Field, OutsideTheLogIsOutside) {
     EXPECT_FALSE(field.sample({0, 300.01, 0}).inside);
     EXPECT_TRUE(field.sample({0, 300, 0}).inside);
     EXPECT_FALSE(field.sample({field.maxRadius() + 0.01, 10, 0}).inside);
+}
+
+}  // namespace
+}  // namespace xylo
+
+namespace xylo {
+namespace {
+
+// Deformed layers (docs/model.md "Deformed layers"): the layer of time t passes through
+// r = R(t, θ) − τy + D(θ, y), exactly (to the search's 1e-10 mm), and ∇t is the derivative of
+// the growth time (central differences of ±1e-4 mm agree to 1e-5 of |∇t|: the differences'
+// truncation error, ~h²·|∂³t|, is far below it).
+TEST(Field, DeformedLayersAreWhereTheShiftPutsThem) {
+    LogConfig c = parseConfig("xylo = 1\n[log]\nlength_mm = 300\n[rings]\nyears = 40\nwidth_mm = 3\n"
+                              "taper_mm_per_m = 4\nfluctuation = 0.1\nfluctuation_years = 5\n"
+                              "deformation_mm = [0, 1.5, -1.5, 1.5, 0, 0, 1.2, -1.2, 1.2, 0, 0, 0.8, -0.8, 0.8, 0]\n"
+                              "deformation_columns = 5\ndeformation_theta_deg = [-20, 20]\n"
+                              "deformation_y_mm = [100, 200]\n[grain]\nspiral = 0.05\n",
+                              "deformed")
+                      .config;
+    const WoodField f(c);
+    const Rings& rings = f.rings();
+    const LayerShift shift(c.rings);
+    ASSERT_TRUE(shift.on());
+    for (double thetaDeg : {-25.0, -12.0, 0.0, 7.5, 19.0}) {
+        for (double y : {90.0, 130.0, 160.0, 210.0}) {
+            for (double t : {8.3, 20.0, 31.7}) {
+                const double th = thetaDeg * kPi / 180;
+                const double r = rings.radius(t, rings.angle(th)) - rings.taper() * y + shift.at(th, y).dMm;
+                const Vec3d p{r * std::cos(th), y, r * std::sin(th)};
+                const WoodSample s = f.sample(p);
+                EXPECT_NEAR(s.ageYears, t, 1e-7) << thetaDeg << "° y " << y;
+                const double h = 1e-4;
+                Vec3d g;
+                for (int k = 0; k < 3; ++k) {
+                    Vec3d d{};
+                    d[k] = h;
+                    g[k] = (f.sample(p + d).ageYears - f.sample(p - d).ageYears) / (2 * h);
+                }
+                EXPECT_LT(length(g - s.gradAge), 1e-5 * length(g) + 1e-9) << thetaDeg << "° y " << y << " t " << t;
+            }
+        }
+    }
+    // Off, nothing moves: the same config without the deformation gives the layers of R alone.
+    LogConfig flat = c;
+    flat.rings.deformationMm.clear();
+    const WoodField g(flat);
+    const double th = 0.1, y = 150, t = 12;
+    const double r = rings.radius(t, rings.angle(th)) - rings.taper() * y;
+    EXPECT_NEAR(g.sample({r * std::cos(th), y, r * std::sin(th)}).ageYears, t, 1e-7);
 }
 
 }  // namespace

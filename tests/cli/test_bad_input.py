@@ -192,6 +192,14 @@ class BadInput(unittest.TestCase):
         flipped[len(good) // 2] ^= 0x10
         (base / "flipped.vdb").write_bytes(bytes(flipped))
         (base / "truncated.png").write_bytes((base / "face.png").read_bytes()[:100])
+        # Block photos (fit --block): square faces without ring maps, one face, a map of another size.
+        for d in ("cube-one", "cube-two", "cube-badmap"):
+            (base / d).mkdir()
+        run("slice", "good.toml", "--preset", "tangential", "--size", "8,8", "--px", "32", "--png", "cube-two/A_col.png", "-q")
+        square = (base / "cube-two" / "A_col.png").read_bytes()
+        for f in ("cube-two/B_col.png", "cube-one/A_col.png", "cube-badmap/A_col.png", "cube-badmap/B_col.png"):
+            (base / f).write_bytes(square)
+        (base / "cube-badmap" / "A_rings.png").write_bytes((base / "face.png").read_bytes())
         import pyopenvdb as openvdb  # another tool's file: no xylo hash
         grid = openvdb.FloatGrid()
         grid.name = "density"

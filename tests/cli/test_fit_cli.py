@@ -289,3 +289,46 @@ class BadInput(FitCase):
 
 if __name__ == "__main__":
     unittest.main()
+
+
+MOKUME = Path(__file__).resolve().parents[1] / "data" / "mokume"
+
+
+class BlockFitCli(FitCase):
+    """`xylo fit --block` on a real photographed cube (H11, three of its faces to keep it quick):
+    the config it writes is complete and slices in the block's frame; the faces it did not use
+    are scored as predictions; the report and picture are what they say."""
+
+    def test_a_real_cube_fits_and_its_config_slices_in_the_block_frame(self):
+        r = self.run_xylo("fit", "--block", MOKUME / "H11", "--size-mm", "50", "--faces", "BDE", "-o", "fit.toml",
+                          "--report", "fit.json", "--plot", "fit.png", "--threads", "2")
+        self.assertIn("face A (predicted)", r.stdout)
+        report = json.loads((self.dir / "fit.json").read_text())
+        self.assertEqual([f["face"] for f in report["faces"]], list("ABCDEF"))
+        self.assertEqual([f["fitted"] for f in report["faces"]], [c in "BDE" for c in "ABCDEF"])
+        for f in report["faces"]:
+            self.assertTrue(math.isfinite(f["ring_rms_mm"]) and f["ring_rms_mm"] > 0, f)
+            self.assertTrue(math.isfinite(f["color_delta_e"]), f)
+        self.assertGreater(report["rings_seen"], 5)
+        d = report["pith_direction"]
+        self.assertAlmostEqual(d[0] ** 2 + d[1] ** 2 + d[2] ** 2, 1.0, places=9)
+        # The picture: six columns of 256 px and three rows.
+        w, h = png_size(self.dir / "fit.png")
+        self.assertEqual((w, h), (6 * 256 + 5 * 4, 3 * 256 + 2 * 4))
+        # The config is complete: it reads back and slices each face of the block.
+        cfg = tomllib.loads((self.dir / "fit.toml").read_text())
+        self.assertEqual(cfg["block"]["size_mm"], [50.0, 50.0, 50.0])
+        self.assertEqual(len(cfg["block"]["placement"]), 16)
+        self.assertEqual(len(cfg["rings"]["widths_mm"]), cfg["rings"]["years"])
+        for face in "AB":
+            self.run_xylo("slice", "fit.toml", "--frame", "block", "--preset", face, "--px", "64", "--png", f"{face}.png", "-q")
+            self.assertEqual(png_size(self.dir / f"{face}.png"), (64, 64))
+        # A plane through the block's inside, given in its frame.
+        self.run_xylo("slice", "fit.toml", "--frame", "block", "--origin", "0,5,0", "--normal", "0.3,1,0", "--size", "40,40",
+                      "--px", "32", "--png", "inside.png", "-q")
+        # The null model fits too, and says so.
+        n = self.run_xylo("fit", "--block", MOKUME / "H11", "--size-mm", "50", "--faces", "BDE", "--null",
+                          "--report", "null.json", "-q")
+        self.assertEqual(n.returncode, 0)
+        null = json.loads((self.dir / "null.json").read_text())
+        self.assertEqual(len(null["faces"]), 6)

@@ -6,6 +6,8 @@
 #include <chrono>
 #include <cmath>
 #include <complex>
+#include <cstdio>
+#include <cstdlib>
 #include <memory>
 
 #include <ceres/ceres.h>
@@ -13,6 +15,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include "xylo/block/block_geometry.h"
 #include "xylo/block/block_score.h"
 #include "xylo/config/load.h"
 #include "xylo/core/error.h"
@@ -31,50 +34,23 @@ const char* blockRingsName(BlockRings r) {
     return "?";
 }
 
+using namespace block;
+
 namespace {
 
 constexpr double kDegree = kPi / 180.0;
+constexpr int kMaxInnerRings = 2000;  ///< rings the config puts between the pith and the first boundary seen
 constexpr int kMaxPointsPerFace = 4000;  ///< boundary points a face gives the fit (evenly thinned)
 
-/// The pith line's parameters: where it crosses y = 0 (px, pz) and its slopes (tx, tz): the
-/// direction is (tx, 1, tz) normalised.
-struct Pith {
-    double v[4] = {0, 0, 0, 0};
-};
 
-/// The radial distance of a block point from the pith line, in any scalar type.
-template <typename T>
-T radiusOf(const T* pith, const Vec3d& p) {
-    const T dx = pith[2], dz = pith[3];
-    const T n2 = dx * dx + T(1) + dz * dz;
-    const T vx = T(p.x) - pith[0], vy = T(p.y), vz = T(p.z) - pith[1];
-    const T h = vx * dx + vy + vz * dz;  // (v · (tx, 1, tz)), unnormalised
-    const T perp2 = vx * vx + vy * vy + vz * vz - h * h / n2;
-    return sqrt(perp2 + T(1e-18));
-}
-
-double radiusOf(const Pith& p, const Vec3d& q) { return radiusOf<double>(p.v, q); }
-
-/// The in-face gradient's length of the radius at p on a face of normal n: the radial distance
-/// to a ring over it is the distance within the face (to first order).
-template <typename T>
-T inFaceGradient(const T* pith, const Vec3d& p, const Vec3d& n) {
-    const T dx = pith[2], dz = pith[3];
-    const T n2 = dx * dx + T(1) + dz * dz;
-    const T vx = T(p.x) - pith[0], vy = T(p.y), vz = T(p.z) - pith[1];
-    const T h = (vx * dx + vy + vz * dz) / n2;
-    const T ux = vx - h * dx, uy = vy - h, uz = vz - h * dz;  // the radial vector
-    const T u2 = ux * ux + uy * uy + uz * uz + T(1e-18);
-    const T un = ux * n.x + uy * n.y + uz * n.z;
-    return sqrt(T(1) - un * un / u2 + T(0.01));  // bounded below: a face tangent to a ring
-}
 
 /// A boundary point's distance, in its face, to the ring it is assigned to.
 struct RingPointCost {
     Vec3d p, n;
+    double shift = 0;  ///< the layers' deformation at p, held fixed
     template <typename T>
     bool operator()(const T* pith, const T* rho, T* residual) const {
-        residual[0] = (radiusOf<T>(pith, p) - rho[0]) / inFaceGradient<T>(pith, p, n);
+        residual[0] = (radiusOf<T>(pith, p) - T(shift) - rho[0]) / inFaceGradient<T>(pith, p, n);
         return true;
     }
 };
@@ -133,17 +109,21 @@ struct Periodicity {
     double score = 0, lambda = 0, phase = 0;
 };
 
-Periodicity periodicity(const std::vector<double>& r, double lambdaLo, double lambdaHi) {
+Periodicity periodicity(const std::vector<double>& r, const std::vector<double>& weight, double lambdaLo,
+                        double lambdaHi) {
     Periodicity best;
     if (r.empty()) return best;
     const auto [lo, hi] = std::minmax_element(r.begin(), r.end());
     const double bin = lambdaLo / 8;
     const int bins = std::min(20000, static_cast<int>((*hi - *lo) / bin) + 1);
     std::vector<double> h(bins, 0.0);
-    for (double x : r) h[std::min(bins - 1, static_cast<int>((x - *lo) / bin))] += 1;
+    double total = 0;
+    for (double x : weight) total += x;
+    for (size_t i = 0; i < r.size(); ++i) h[std::min(bins - 1, static_cast<int>((r[i] - *lo) / bin))] += weight[i];
     const int steps = 48;
     std::vector<Periodicity> all(steps);
     double top = 0;
+    lambdaHi = std::max(lambdaLo, std::min(lambdaHi, (*hi - *lo) / 3));  // three rings at least
     for (int s = 0; s < steps; ++s) {
         const double lambda = lambdaLo * std::pow(lambdaHi / lambdaLo, s / (steps - 1.0));
         double re = 0, im = 0;
@@ -154,7 +134,11 @@ Periodicity periodicity(const std::vector<double>& r, double lambdaLo, double la
             re += h[j] * std::cos(a);
             im += h[j] * std::sin(a);
         }
-        all[s] = {std::hypot(re, im) / r.size(), lambda, std::atan2(im, re) + kTwoPi * *lo / lambda};
+        // Less what radii spread evenly over the range would score (|sinc|: a λ near the range
+        // scores high for any data).
+        const double x = kPi * (*hi - *lo) / lambda;
+        const double even = x > 1e-9 ? std::fabs(std::sin(x) / x) : 1.0;
+        all[s] = {(std::hypot(re, im) - even * total) / r.size(), lambda, std::atan2(im, re) + kTwoPi * *lo / lambda};
         top = std::max(top, all[s].score);
     }
     // Thin boundary lines are a comb: λ/2, λ/3 … score as high as the ring width λ itself (2λ
@@ -192,45 +176,79 @@ std::vector<Candidate> searchStarts(const std::vector<RingPixel>& points, const 
         }
     }
     // The end faces' boundaries point to the pith across them: their lines' least-squares
-    // meeting point, and points along the mean direction from there (a far pith is poorly placed
-    // along it), are starts too.
-    {
-        double a11 = 0, a12 = 0, a22 = 0, b1 = 0, b2 = 0, mx = 0, mz = 0;
+    // meeting point (both end faces pooled, and each alone: two give the pith's tilt), and
+    // points along the mean direction from there (a far pith is poorly placed along it), are
+    // starts too.
+    struct Meeting {
+        bool ok = false;
+        double x = 0, z = 0, y = 0, mx = 0, mz = 0;
+    };
+    const auto meeting = [&](int which) {  // 0: both end faces, +1: the +y face, −1: the −y face
+        double a11 = 0, a12 = 0, a22 = 0, b1 = 0, b2 = 0, mx = 0, mz = 0, sy = 0;
         int n = 0;
         for (const RingPixel& q : points) {
             if (std::fabs(q.normalBlock.y) < 0.9) continue;
+            if (which != 0 && (q.normalBlock.y > 0) != (which > 0)) continue;
             const double tx = -q.acrossBlock.z, tz = q.acrossBlock.x;  // along the line, in x-z
             a11 += tx * tx, a12 += tx * tz, a22 += tz * tz;
             const double d = tx * q.pBlock.x + tz * q.pBlock.z;
             b1 += tx * d, b2 += tz * d;
             const double sgn = (mx * q.acrossBlock.x + mz * q.acrossBlock.z) < 0 ? -1 : 1;
             mx += sgn * q.acrossBlock.x, mz += sgn * q.acrossBlock.z;
+            sy += q.pBlock.y;
             ++n;
         }
+        Meeting m;
         const double det = a11 * a22 - a12 * a12;
         if (n > 50 && std::fabs(det) > 1e-12 * (a11 + a22) * (a11 + a22)) {
-            const double px = (a22 * b1 - a12 * b2) / det, pz = (a11 * b2 - a12 * b1) / det;
+            m.ok = true;
+            m.x = (a22 * b1 - a12 * b2) / det, m.z = (a11 * b2 - a12 * b1) / det, m.y = sy / n;
             const double ml = std::hypot(mx, mz);
+            m.mx = ml > 0 ? mx / ml : 0, m.mz = ml > 0 ? mz / ml : 0;
+        }
+        return m;
+    };
+    const Meeting both = meeting(0), top = meeting(1), bottom = meeting(-1);
+    if (both.ok) {
+        double tx = 0, tz = 0;
+        const bool tilted = top.ok && bottom.ok && std::fabs(top.y - bottom.y) > 1e-9;
+        if (tilted) {
+            tx = (top.x - bottom.x) / (top.y - bottom.y), tz = (top.z - bottom.z) / (top.y - bottom.y);
+            if (!(std::hypot(tx, tz) < 0.5)) tx = tz = 0;  // a far pith's meeting points are too uncertain
+        }
+        for (int tiltOn = 0; tiltOn <= (tx != 0 || tz != 0 ? 1 : 0); ++tiltOn)
             for (int k = -12; k <= 12; ++k) {
                 const double s = k == 0 ? 0 : (k > 0 ? 1 : -1) * 0.05 * side * std::pow(2.0, std::abs(k) - 1);
                 Pith p;
-                p.v[0] = px + (ml > 0 ? s * mx / ml : 0);
-                p.v[1] = pz + (ml > 0 ? s * mz / ml : 0);
+                p.v[0] = both.x + s * both.mx - (tiltOn ? tx * both.y : 0);
+                p.v[1] = both.z + s * both.mz - (tiltOn ? tz * both.y : 0);
+                p.v[2] = tiltOn ? tx : 0;
+                p.v[3] = tiltOn ? tz : 0;
                 if (std::hypot(p.v[0], p.v[1]) < 1e3 * side) grid.push_back(p);
             }
-        }
     }
     // At most 3000 points for the search (every k-th).
-    std::vector<Vec3d> pts;
+    std::vector<RingPixel> pts;
     const size_t step = std::max<size_t>(1, points.size() / 3000);
-    for (size_t i = 0; i < points.size(); i += step) pts.push_back(points[i].pBlock);
+    for (size_t i = 0; i < points.size(); i += step) pts.push_back(points[i]);
     const double lambdaLo = std::max(3 * pixelMm, side / 200), lambdaHi = side / 1.5;
     std::vector<Candidate> all(grid.size());
     tbb::parallel_for(tbb::blocked_range<size_t>(0, grid.size()), [&](const tbb::blocked_range<size_t>& range) {
-        std::vector<double> r(pts.size());
+        std::vector<double> r(pts.size()), w(pts.size());
         for (size_t g = range.begin(); g != range.end(); ++g) {
-            for (size_t i = 0; i < pts.size(); ++i) r[i] = radiusOf(grid[g], pts[i]);
-            all[g] = {grid[g], periodicity(r, lambdaLo, lambdaHi)};
+            // Each point counts as far as its line runs across the candidate's radius (its
+            // normal along the radial direction): a face parallel to the rings' layers, whose
+            // points all lie at one radius, and a candidate the lines do not point to, count little.
+            const Pith& c = grid[g];
+            for (size_t i = 0; i < pts.size(); ++i) {
+                r[i] = radiusOf(c, pts[i].pBlock);
+                const Vec3d d = normalize(Vec3d{c.v[2], 1, c.v[3]});
+                const Vec3d v = pts[i].pBlock - Vec3d{c.v[0], 0, c.v[1]};
+                const Vec3d u = v - d * dot(v, d);
+                const double a = dot(pts[i].acrossBlock, u) / std::max(1e-12, length(u));
+                w[i] = a * a;
+            }
+            all[g] = {grid[g], periodicity(r, w, lambdaLo, lambdaHi)};
         }
     });
     // The best, each at least a tenth of its distance from the pith of a better one.
@@ -251,22 +269,53 @@ std::vector<Candidate> searchStarts(const std::vector<RingPixel>& points, const 
     return out;
 }
 
-/// One refined solution.
-struct Solution {
-    Pith pith;
-    std::vector<double> rho;
-    double rmsMm = 0, rmsRings = 1e9;
-    int iterations = 0;
-    bool converged = false;
-};
 
-int nearestRing(const std::vector<double>& rho, double r) {
-    const auto it = std::lower_bound(rho.begin(), rho.end(), r);
-    if (it == rho.begin()) return 0;
-    if (it == rho.end()) return static_cast<int>(rho.size()) - 1;
-    const int k = static_cast<int>(it - rho.begin());
-    return (r - rho[k - 1] < rho[k] - r) ? k - 1 : k;
+/// The ring boundaries the radii show: the peaks of their histogram (bins of λ/12, smoothed
+/// by a Gaussian of λ/10), at least 0.4 λ apart, each at least a fifth as tall as the typical
+/// peak; refined to the mean radius within 0.25 λ. Empty when fewer than two are found.
+std::vector<double> histogramPeaks(const std::vector<double>& r, double lambda) {
+    if (r.size() < 10 || !(lambda > 0)) return {};
+    const auto [lo, hi] = std::minmax_element(r.begin(), r.end());
+    const double bin = lambda / 12, r0 = *lo - lambda;
+    const int bins = static_cast<int>((*hi - r0 + lambda) / bin) + 1;
+    if (bins > 200000) return {};
+    std::vector<double> h(bins, 0.0), g(bins, 0.0);
+    for (double x : r) h[static_cast<int>((x - r0) / bin)] += 1;
+    const double sigma = 1.2;  // bins: λ/10
+    const int reach = 4;
+    for (int j = 0; j < bins; ++j)
+        for (int k = -reach; k <= reach; ++k)
+            if (j + k >= 0 && j + k < bins) g[j] += h[j + k] * std::exp(-0.5 * k * k / (sigma * sigma));
+    std::vector<int> peaks;
+    for (int j = 1; j + 1 < bins; ++j)
+        if (g[j] > 0 && g[j] >= g[j - 1] && g[j] > g[j + 1]) peaks.push_back(j);
+    if (peaks.size() < 2) return {};
+    std::vector<double> heights;
+    for (int j : peaks) heights.push_back(g[j]);
+    std::nth_element(heights.begin(), heights.begin() + heights.size() / 2, heights.end());
+    const double typical = heights[heights.size() / 2];
+    // Tallest first, each kept if no kept peak lies within 0.4 λ.
+    std::vector<int> order = peaks;
+    std::sort(order.begin(), order.end(), [&](int a, int b) { return g[a] > g[b] || (g[a] == g[b] && a < b); });
+    std::vector<double> kept;
+    for (int j : order) {
+        if (g[j] < 0.2 * typical) break;
+        const double at = r0 + (j + 0.5) * bin;
+        bool near = false;
+        for (double k : kept) near = near || std::fabs(k - at) < 0.4 * lambda;
+        if (!near) kept.push_back(at);
+    }
+    std::sort(kept.begin(), kept.end());
+    for (double& k : kept) {
+        double sum = 0;
+        int n = 0;
+        for (double x : r)
+            if (std::fabs(x - k) < 0.25 * lambda) sum += x, ++n;
+        if (n) k = sum / n;
+    }
+    return kept.size() >= 2 ? kept : std::vector<double>{};
 }
+
 
 /// ICP: assign each point to its nearest ring, solve pith and radii with Ceres (Huber loss),
 /// repeat until no assignment changes. `fixTilt` keeps the pith parallel to y; `evenRings`
@@ -281,6 +330,10 @@ Solution refine(const std::vector<RingPixel>& points, const Candidate& start, bo
     const double r0 = start.per.phase * lambda / kTwoPi;
     const double kLo = std::floor((*lo - r0) / lambda) - 1, kHi = std::ceil((*hi - r0) / lambda) + 1;
     for (double k = kLo; k <= kHi; ++k) s.rho.push_back(r0 + k * lambda);
+    // Uneven rings drift from an even comb by a ring over a dozen: the histogram's peaks are
+    // the rings (the even comb stays the null model's start).
+    if (!evenRings)
+        if (std::vector<double> peaks = histogramPeaks(r, lambda); !peaks.empty()) s.rho = peaks;
     double first = s.rho.front(), width = lambda;  // the null model's two parameters
 
     std::vector<int> assign(points.size(), -1);
@@ -288,6 +341,11 @@ Solution refine(const std::vector<RingPixel>& points, const Candidate& start, bo
         if (evenRings)
             for (size_t k = 0; k < s.rho.size(); ++k) s.rho[k] = first + k * width;
         for (size_t i = 0; i < points.size(); ++i) r[i] = radiusOf(s.pith, points[i].pBlock);
+        // The first rounds move the pith most: the rings are found again about the new pith.
+        if (!evenRings && iter > 0 && iter <= 3) {
+            const double w = s.rho.size() > 1 ? (s.rho.back() - s.rho.front()) / (s.rho.size() - 1) : lambda;
+            if (std::vector<double> peaks = histogramPeaks(r, w); !peaks.empty()) s.rho = peaks;
+        }
         // Assign; drop end rings without points (interior ones stay, held by their neighbours).
         std::vector<int> next(points.size());
         std::vector<int> counts(s.rho.size(), 0);
@@ -327,10 +385,10 @@ Solution refine(const std::vector<RingPixel>& points, const Candidate& start, bo
                                          nullptr, &s.rho[k - 1], &s.rho[k], &s.rho[k + 1]);
         if (fixTilt) problem.SetManifold(s.pith.v, new ceres::SubsetManifold(4, {2, 3}));
         else {
-            // The block was cut along the grain: a tilt of 0.2 (11°) costs as much as every point
+            // The block was cut along the grain: a tilt of 0.5 (27°) costs as much as every point
             // a Huber scale off its ring (a prior, not a bound: the data can pay for a real tilt).
             problem.AddResidualBlock(new ceres::AutoDiffCostFunction<TiltPrior, 2, 4>(
-                                         new TiltPrior{std::sqrt(double(points.size())) * delta / 0.2}),
+                                         new TiltPrior{std::sqrt(double(points.size())) * delta / 0.5}),
                                      nullptr, s.pith.v);
         }
         ceres::Solver::Options so;
@@ -363,38 +421,6 @@ Solution refine(const std::vector<RingPixel>& points, const Candidate& start, bo
     return s;
 }
 
-/// The symmetric RMS distance, in pixels, between the maps' boundary lines and the solution's
-/// on every face with a map (the ring index is the number of boundaries below the radius).
-double chamferOf(const Solution& s, const std::vector<BlockFace>& faces, const Vec3d& size) {
-    if (s.rho.size() < 2) return 1e300;
-    double ss = 0;
-    size_t n = 0;
-    for (const BlockFace& f : faces) {
-        if (!f.hasRings()) continue;
-        const SlicePlane plane = facePlane(f, size);
-        const int w = f.width, h = f.height;
-        std::vector<int> ring(static_cast<size_t>(w) * h);
-        for (int r = 0; r < h; ++r)
-            for (int c = 0; c < w; ++c) {
-                const double rr = radiusOf(s.pith, plane.at(c + 0.5, r + 0.5));
-                ring[static_cast<size_t>(r) * w + c] = static_cast<int>(std::upper_bound(s.rho.begin(), s.rho.end(), rr) - s.rho.begin());
-            }
-        std::vector<uint8_t> model(ring.size(), 0), data(ring.size(), 0);
-        for (int r = 0; r < h; ++r)
-            for (int c = 0; c < w; ++c) {
-                const size_t i = static_cast<size_t>(r) * w + c;
-                if ((c + 1 < w && ring[i + 1] != ring[i]) || (r + 1 < h && ring[i + w] != ring[i])) model[i] = 1;
-            }
-        for (const RingPixel& p : ringRidges(f, f.rings, size)) data[static_cast<size_t>(p.row) * w + p.col] = 1;
-        const std::vector<double> toModel = distanceSquared(model, w, h), toData = distanceSquared(data, w, h);
-        const double cap = double(w) * w + double(h) * h;
-        for (size_t i = 0; i < data.size(); ++i) {
-            if (data[i]) ss += std::min(cap, toModel[i]), ++n;
-            if (model[i]) ss += std::min(cap, toData[i]), ++n;
-        }
-    }
-    return n ? std::sqrt(ss / n) : 1e300;
-}
 
 /// The standard errors of the pith's four parameters (Ceres' covariance, scaled by the
 /// residuals' variance).
@@ -402,8 +428,8 @@ void pithErrors(const std::vector<RingPixel>& points, Solution s, double se[4]) 
     for (int i = 0; i < 4; ++i) se[i] = 0;
     ceres::Problem problem;
     for (const RingPixel& q : points) {
-        const double rr = radiusOf(s.pith, q.pBlock);
-        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RingPointCost, 1, 4, 1>(new RingPointCost{q.pBlock, q.normalBlock}), nullptr,
+        const double rr = ringRadius(s, q.pBlock), shift = radiusOf(s.pith, q.pBlock) - rr;
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RingPointCost, 1, 4, 1>(new RingPointCost{q.pBlock, q.normalBlock, shift}), nullptr,
                                  s.pith.v, &s.rho[nearestRing(s.rho, rr)]);
     }
     ceres::Covariance::Options co;
@@ -450,7 +476,7 @@ Placement placementOf(const BlockRingModel& m, const Vec3d& size, double& logLen
 }
 
 /// The config of the fitted rings: the base config's wood, the measured widths, the block.
-LogConfig configOf(const BlockRingModel& m, const Vec3d& size, const BlockFitOptions& o) {
+LogConfig configOf(const BlockRingModel& m, const Vec3d& size, const BlockFitOptions& o, std::vector<std::string>& notes) {
     ConfigSources src;
     src.species = o.species;
     LogConfig c = loadConfig(src).config;
@@ -458,8 +484,14 @@ LogConfig configOf(const BlockRingModel& m, const Vec3d& size, const BlockFitOpt
     const std::vector<double>& rho = m.boundaryMm;
     const double w = m.meanWidthMm();
     // Inner rings: the pith to the first boundary in rings of the mean width.
-    const int inner = std::max(1, static_cast<int>(std::lround(rho.front() / w)));
+    // A far pith (the rings nearly planes across the block) would need a ring count no tree has:
+    // at most 2000 rings inside the first boundary, wider than those seen where need be.
+    const int inner = std::clamp(static_cast<int>(std::lround(rho.front() / w)), 1, kMaxInnerRings);
     std::vector<double> widths(inner, rho.front() / inner);
+    if (inner == kMaxInnerRings && rho.front() / inner > 1.5 * w)
+        notes.push_back("the pith lies " + std::to_string(std::lround(rho.front())) + " mm inside the first ring seen: "
+                        "the config's " + std::to_string(inner) + " rings there are " +
+                        std::to_string(std::lround(rho.front() / inner)) + " mm wide (none is seen)");
     for (size_t k = 1; k < rho.size(); ++k) widths.push_back(rho[k] - rho[k - 1]);
     // Outer rings: past the block's farthest corner and the sapwood, in rings of the mean width.
     double rMax = 0;
@@ -490,10 +522,23 @@ LogConfig configOf(const BlockRingModel& m, const Vec3d& size, const BlockFitOpt
     c.rings.seriesSource = "fitted to a block's faces";
     c.log.radiusMm.reset();
     c.knots = KnotParams{};  // no knot the photos do not show
+    if (o.species.empty()) {
+        // No species named: the photos' rings and colours only (the default config's pores and
+        // rays are an oak's, which the photos need not show).
+        c.vessels = VesselParams{};
+        c.rays = RayParams{};
+        c.fiber = FiberParams{};
+    }
     c.color.heartwoodRgb = {1, 1, 1};
     double length = 0;
     const Placement place = placementOf(m, size, length);
     c.log.lengthMm = length;
+    if (!m.shiftMm.empty()) {
+        c.rings.deformationMm = m.shiftMm;
+        c.rings.deformationColumns = m.shiftColumns;
+        c.rings.deformationThetaDeg = {m.thetaRad[0] / kDegree, m.thetaRad[1] / kDegree};
+        c.rings.deformationYMm = {0.5 * length + m.heightMm[0], 0.5 * length + m.heightMm[1]};  // the centre at half length
+    }
     c.block.sizeMm = std::array<double, 3>{size.x, size.y, size.z};
     c.block.placement = place.matrix();
     return c;
@@ -602,11 +647,46 @@ BlockFit fitBlockWith(const std::vector<BlockFace>& faces, const BlockFitOptions
         Solution s = solutions[best];
         stage.add();
         if (o.reporter && o.reporter->interrupted()) throw Interrupted();
+        {
+            // Nearly planar rings put the pith anywhere far off: past 100 block sides it is
+            // brought in to 100 sides along its perpendicular (the rings' radii with it), which
+            // bends them across the block by at most side²/800 (0.06 mm at 5 m for a 50 mm block).
+            const double side = std::max({size.x, size.y, size.z}), limit = 100 * side;
+            const Vec3d p0{s.pith.v[0], 0, s.pith.v[1]}, d = normalize(Vec3d{s.pith.v[2], 1, s.pith.v[3]});
+            const Vec3d toCentre = Vec3d{} - p0, e = toCentre - d * dot(toCentre, d);
+            const double far = length(e);
+            if (far > limit) {
+                const Vec3d moved = p0 + e * ((far - limit) / far);
+                const Vec3d back = moved - d * (moved.y / d.y);  // on the y = 0 plane
+                s.pith.v[0] = back.x, s.pith.v[1] = back.z;
+                for (double& r : s.rho) r -= far - limit;
+                fit.notes.push_back("the rings are nearly planes: the pith, " + std::to_string(std::lround(far)) +
+                                    " mm off, was brought in to " + std::to_string(std::lround(limit)) + " mm");
+            }
+        }
+        if (!nullModel) {
+            // The layers' deformation, kept where it brings the boundaries nearer the maps'.
+            Solution deformed = deformLayers(points, s, size);
+            if (!deformed.shift.empty()) {
+                const double before = chamferOf(s, used, size), after = chamferOf(deformed, used, size);
+                if (std::getenv("XYLO_DEBUG_BLOCK")) std::fprintf(stderr, "deform: %g -> %g px, rms %g -> %g mm\n", before, after, s.rmsMm, deformed.rmsMm);
+                if (after < 0.95 * before) {
+                    fit.notes.push_back("the layers are deformed (rings.deformation_mm): the boundaries " +
+                                        formatNumber(std::round(before * 100) / 100) + " px → " +
+                                        formatNumber(std::round(after * 100) / 100) + " px from the maps'");
+                    s = deformed;
+                }
+            }
+        }
         double se[4];
         pithErrors(points, s, se);
         fit.rings.pithPoint = {s.pith.v[0], 0, s.pith.v[1]};
         fit.rings.pithDir = normalize(Vec3d{s.pith.v[2], 1, s.pith.v[3]});
         fit.rings.boundaryMm = s.rho;
+        fit.rings.shiftMm = s.shift;
+        fit.rings.shiftColumns = s.shiftColumns;
+        fit.rings.thetaRad[0] = s.theta0, fit.rings.thetaRad[1] = s.theta1;
+        fit.rings.heightMm[0] = s.h0, fit.rings.heightMm[1] = s.h1;
         fit.pithSeMm[0] = se[0];
         fit.pithSeMm[1] = se[1];
         fit.tiltSeDeg[0] = se[2] / kDegree;
@@ -616,7 +696,7 @@ BlockFit fitBlockWith(const std::vector<BlockFace>& faces, const BlockFitOptions
         fit.starts = static_cast<int>(starts.size());
         fit.iterations = s.iterations;
         if (!s.converged) fit.notes.push_back("the rings' assignment still changed after 30 rounds");
-        LogConfig c = configOf(fit.rings, size, o);
+        LogConfig c = configOf(fit.rings, size, o, fit.notes);
         fitColours(c, used, fit.notes);
         stage.add();
         fit.toml = toToml(c);
@@ -634,6 +714,39 @@ BlockFit fitBlockWith(const std::vector<BlockFace>& faces, const BlockFitOptions
 }
 
 }  // namespace
+
+/// The symmetric RMS distance, in pixels, between the maps' boundary lines and the solution's
+/// on every face with a map (the ring index is the number of boundaries below the radius).
+double block::chamferOf(const Solution& s, const std::vector<BlockFace>& faces, const Vec3d& size) {
+    if (s.rho.size() < 2) return 1e300;
+    double ss = 0;
+    size_t n = 0;
+    for (const BlockFace& f : faces) {
+        if (!f.hasRings()) continue;
+        const SlicePlane plane = facePlane(f, size);
+        const int w = f.width, h = f.height;
+        std::vector<int> ring(static_cast<size_t>(w) * h);
+        for (int r = 0; r < h; ++r)
+            for (int c = 0; c < w; ++c) {
+                const double rr = ringRadius(s, plane.at(c + 0.5, r + 0.5));
+                ring[static_cast<size_t>(r) * w + c] = static_cast<int>(std::upper_bound(s.rho.begin(), s.rho.end(), rr) - s.rho.begin());
+            }
+        std::vector<uint8_t> model(ring.size(), 0), data(ring.size(), 0);
+        for (int r = 0; r < h; ++r)
+            for (int c = 0; c < w; ++c) {
+                const size_t i = static_cast<size_t>(r) * w + c;
+                if ((c + 1 < w && ring[i + 1] != ring[i]) || (r + 1 < h && ring[i + w] != ring[i])) model[i] = 1;
+            }
+        for (const RingPixel& p : ringRidges(f, f.rings, size)) data[static_cast<size_t>(p.row) * w + p.col] = 1;
+        const std::vector<double> toModel = distanceSquared(model, w, h), toData = distanceSquared(data, w, h);
+        const double cap = double(w) * w + double(h) * h;
+        for (size_t i = 0; i < data.size(); ++i) {
+            if (data[i]) ss += std::min(cap, toModel[i]), ++n;
+            if (model[i]) ss += std::min(cap, toData[i]), ++n;
+        }
+    }
+    return n ? std::sqrt(ss / n) : 1e300;
+}
 
 BlockFit fitBlock(const std::vector<BlockFace>& faces, const BlockFitOptions& options) {
     return fitBlockWith(faces, options, false);

@@ -51,6 +51,15 @@ struct RingsParams {
     std::vector<double> latewoodFractions;
     int firstYear = 0;                   ///< the calendar year of the first ring (for messages)
     std::string seriesSource;            ///< where the widths came from (file, core, years)
+    /// The growth layers' smooth deformation D(θ, y) (docs/model.md "Deformed layers"): every
+    /// layer lies D farther out. Control values of a uniform cubic B-spline, row-major
+    /// [y][θ], `deformationColumns` per row, spanning θ ∈ deformationThetaDeg and y ∈
+    /// deformationYMm (clamped beyond). Empty: no deformation.
+    std::vector<double> deformationMm;
+    int deformationColumns = 0;
+    std::array<double, 2> deformationThetaDeg{0, 0};
+    std::array<double, 2> deformationYMm{0, 0};
+    bool deformed() const { return !deformationMm.empty(); }
 };
 
 struct WavyParams {

@@ -123,6 +123,10 @@ struct Schema {
             {"bake.region_mm", &Schema::readRegion},
             {"bake.grids", &Schema::readGrids},
             {"block.size_mm", &Schema::readBlock},
+            {"rings.deformation_mm", &Schema::readDeformation},
+            {"rings.deformation_columns", &Schema::readNothing},
+            {"rings.deformation_theta_deg", &Schema::readNothing},
+            {"rings.deformation_y_mm", &Schema::readNothing},
             {"block.placement", &Schema::readNothing},
         };
         static const std::map<std::string_view, Step> rulesAfter = {
@@ -468,6 +472,37 @@ struct Schema {
         c.block.placement = a;
     }
     void readNothing(LogConfig&) {}  ///< read with the row before it
+
+    /// The layers' deformation: the controls, their columns, the θ and y spans, all or none.
+    void readDeformation(LogConfig& c) {
+        RingsParams& p = c.rings;
+        const auto values = r.numberList("rings.deformation_mm", -1e5, 1e5);
+        const bool any = r.has("rings.deformation_columns") || r.has("rings.deformation_theta_deg") ||
+                         r.has("rings.deformation_y_mm");
+        if (!values) {
+            if (any) r.error(r.has("rings.deformation_columns") ? "rings.deformation_columns"
+                             : r.has("rings.deformation_theta_deg") ? "rings.deformation_theta_deg" : "rings.deformation_y_mm",
+                             "needs rings.deformation_mm (the deformation's control values)");
+            return;
+        }
+        const int cols = static_cast<int>(r.integer("rings.deformation_columns", 0, 0, 10000));
+        const auto theta = r.numbers<2>("rings.deformation_theta_deg", -180, 180);
+        const auto y = r.numbers<2>("rings.deformation_y_mm", -1e7, 1e7);
+        for (const char* key : {"rings.deformation_columns", "rings.deformation_theta_deg", "rings.deformation_y_mm"})
+            if (!r.has(key)) r.requireError(key, "is required with rings.deformation_mm");
+        if (!theta || !y || cols == 0) return;
+        if (cols < 2 || values->size() % cols != 0 || values->size() / cols < 2) {
+            r.error("rings.deformation_mm", "expected a whole number (at least 2) of rows of rings.deformation_columns = " +
+                                                std::to_string(cols) + " values, got " + std::to_string(values->size()));
+            return;
+        }
+        if (!((*theta)[0] < (*theta)[1])) r.error("rings.deformation_theta_deg", "expected [θ0, θ1] with θ0 < θ1");
+        if (!((*y)[0] < (*y)[1])) r.error("rings.deformation_y_mm", "expected [y0, y1] with y0 < y1");
+        p.deformationMm = *values;
+        p.deformationColumns = cols;
+        p.deformationThetaDeg = *theta;
+        p.deformationYMm = *y;
+    }
 
     void readRegion(LogConfig& c) {
         if (auto region = r.numbers<6>("bake.region_mm", -1e7, 1e7)) {

@@ -125,6 +125,18 @@ Row companionNumber(const char* key, double& (*m)(LogConfig&), const char* effec
     return number(key, m, {0, hi, true}).companion(effect).defaults("none");
 }
 
+bool deformedLayers(const LogConfig& c) { return c.rings.deformed(); }
+void writeDeformationTheta(TomlWriter& w, const LogConfig& c) {
+    if (c.rings.deformed()) w.numbers("deformation_theta_deg", c.rings.deformationThetaDeg.data(), 2);
+}
+bool sameDeformationTheta(const LogConfig& a, const LogConfig& b) {
+    return a.rings.deformationThetaDeg == b.rings.deformationThetaDeg;
+}
+void writeDeformationY(TomlWriter& w, const LogConfig& c) {
+    if (c.rings.deformed()) w.numbers("deformation_y_mm", c.rings.deformationYMm.data(), 2);
+}
+bool sameDeformationY(const LogConfig& a, const LogConfig& b) { return a.rings.deformationYMm == b.rings.deformationYMm; }
+
 bool generatedRings(const LogConfig& c) { return c.rings.widthsMm.empty(); }
 bool measuredRings(const LogConfig& c) { return !c.rings.widthsMm.empty(); }
 bool vesselsOn(const LogConfig& c) { return c.vesselsOn(); }
@@ -257,6 +269,23 @@ Rows ringRows() {
             .when([](const LogConfig& c) { return measuredRings(c) && !c.rings.seriesSource.empty(); })
             .defaults("none")
             .docs("—", "with `widths_mm`: where the widths came from (`xylo info` shows it as `xylo:rings`)"),
+        list("rings.deformation_mm", MEMBER(rings.deformationMm), {-1e5, 1e5}).byHand().when(deformedLayers)
+            .defaults("none: no deformation").range("each in [−1e5, 1e5]; a whole number of rows of `deformation_columns`")
+            .docs("mm", "effect: the growth layers' smooth deformation D(θ, y): every layer lies D farther out "
+                        "(docs/model.md \"Deformed layers\"); control values of a uniform cubic B-spline, row-major "
+                        "(rows along y, `deformation_columns` values of θ each), at least 2 × 2; `xylo fit --block` "
+                        "fits one"),
+        integer("rings.deformation_columns", MEMBER(rings.deformationColumns), {2, 10000}).byHand().when(deformedLayers)
+            .defaults("none: required with `deformation_mm`")
+            .docs("—", "companion of `deformation_mm`: control values per row (along θ)"),
+        other("rings.deformation_theta_deg").byHand().io(writeDeformationTheta, sameDeformationTheta)
+            .typed("[2 numbers]").defaults("none: required with `deformation_mm`").range("θ0 < θ1, within (−180, 180]")
+            .docs("degrees", "companion of `deformation_mm`: the θ the first and last columns lie at (from +x "
+                             "toward +z); D is constant beyond"),
+        other("rings.deformation_y_mm").byHand().io(writeDeformationY, sameDeformationY).typed("[2 numbers]")
+            .defaults("none: required with `deformation_mm`").range("y0 < y1")
+            .docs("mm", "companion of `deformation_mm`: the heights of the first and last rows; D is constant "
+                        "beyond"),
         number("rings.fluctuation", MEMBER(rings.fluctuation), {0, 1, false, true})
             .docs("—", "effect: ε_max, bound of the direction-dependent growth (paper §4.4); companion "
                        "`fluctuation_years`"),

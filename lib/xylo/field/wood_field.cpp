@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "xylo/model/fiber_cells.h"
+#include "xylo/model/layer_shift.h"
 #include "xylo/model/profile.h"
 #include "xylo/model/rays.h"
 
@@ -109,6 +110,7 @@ public:
 
     LogConfig mConfig;
     Rings mRings;
+    LayerShift mShift;
     Grain mGrain;
     FiberCells mCells;
     RingProfile mProfile;
@@ -229,6 +231,7 @@ struct WoodField::Impl::Scratch {
 WoodField::Impl::Impl(const LogConfig& config, std::optional<BoxMm> domain, double footprintMm)
     : mConfig(config),
       mRings(config.rings, config.seed),
+      mShift(config.rings),
       mGrain(config.grain, config.rings.widthMm, mRings.tMax(), config.log.lengthMm, config.seed),
       mCells(config.fiber, config.seed),
       mProfile(config.rings, config.color, config.density),
@@ -238,7 +241,7 @@ WoodField::Impl::Impl(const LogConfig& config, std::optional<BoxMm> domain, doub
       mId(nextId()) {
     if (!config.rings.latewoodFractions.empty())
         mProfile.setRingLatewood(mRings.latewoodStarts(config.rings.latewoodFractions));
-    mMaxRadius = (1 + mRings.angularBound()) * mRings.meanRadius(mRings.years());
+    mMaxRadius = (1 + mRings.angularBound()) * mRings.meanRadius(mRings.years()) + mShift.bound();
     if (config.log.radiusMm) mMaxRadius = std::min(mMaxRadius, *config.log.radiusMm);
     if (config.knotsOn()) {
         // A branch is born at the pith, in the year the stem's pith at its height grew
@@ -257,7 +260,7 @@ uint64_t WoodField::Impl::nextId() {
 }
 
 BoxMm WoodField::logBounds(const Rings& rings, const LogConfig& config) {
-    const double r = (1 + rings.angularBound()) * rings.meanRadius(rings.years());
+    const double r = (1 + rings.angularBound()) * rings.meanRadius(rings.years()) + LayerShift(config.rings).bound();
     const double cap = config.log.radiusMm ? std::min(r, *config.log.radiusMm) : r;
     return {Vec3d{-cap, 0, -cap}, Vec3d{cap, config.log.lengthMm, cap}};
 }
@@ -265,9 +268,11 @@ BoxMm WoodField::logBounds(const Rings& rings, const LogConfig& config) {
 std::pair<double, double> WoodField::ageRange(const Rings& rings, const LogConfig& config, const BoxMm& d) {
     // Nearest and farthest distances of the box's xz rectangle from the pith line.
     const double nx = std::clamp(0.0, d.lo.x, d.hi.x), nz = std::clamp(0.0, d.lo.z, d.hi.z);
-    const double rMin = std::hypot(nx, nz);
+    // A deformation moves the layers by at most its bound.
+    const double shift = config.rings.deformed() ? LayerShift(config.rings).bound() : 0.0;
+    const double rMin = std::max(0.0, std::hypot(nx, nz) - shift);
     const double rMax = std::hypot(std::max(std::fabs(d.lo.x), std::fabs(d.hi.x)),
-                                   std::max(std::fabs(d.lo.z), std::fabs(d.hi.z)));
+                                   std::max(std::fabs(d.lo.z), std::fabs(d.hi.z))) + shift;
     const double tau = rings.taper();
     const double yLo = std::clamp(d.lo.y, 0.0, config.log.lengthMm), yHi = std::clamp(d.hi.y, 0.0, config.log.lengthMm);
     const double b = rings.angularBound();
@@ -279,7 +284,7 @@ std::pair<double, double> WoodField::ageRange(const Rings& rings, const LogConfi
 
 double WoodField::Impl::barkRadius(double thetaRad, double yMm) const {
     const Rings::Angle a = mRings.angle(thetaRad);
-    double r = mRings.radius(mRings.years(), a);
+    double r = mRings.radius(mRings.years(), a) + (mShift.on() ? mShift.at(thetaRad, yMm).dMm : 0.0);
     if (mConfig.log.radiusMm) r = std::min(r, *mConfig.log.radiusMm + mRings.taper() * yMm);
     return r - mRings.taper() * yMm;
 }
@@ -341,18 +346,21 @@ void WoodField::Impl::locate(Column& c, double y, const Grain::Axial& axial, boo
 
 void WoodField::Impl::locateStem(Column& c, double y, const Grain::Axial& axial, bool wantGradients, PointState& p) const {
     const double tau = mRings.taper();
-    double bark = c.barkNoTaperMm;
+    // The layers' deformation (docs/model.md "Deformed layers"): every layer D farther out.
+    const LayerShift::Value shift = mShift.on() ? mShift.at(c.theta, y) : LayerShift::Value{};
+    double bark = c.barkNoTaperMm + shift.dMm;
     if (mConfig.log.radiusMm) bark = std::min(bark, *mConfig.log.radiusMm + tau * y);
     p.y = y;
     p.inside = y >= 0 && y <= mConfig.log.lengthMm && c.r <= bark - tau * y;
     if (!p.inside) return;
 
-    // Growth time: R(t, θ) − τy = r (docs/model.md eq. 11), by the monotone search.
-    const double t = mRings.growthTime(c.r + tau * y, c.angle, c.cache);
+    // Growth time: R(t, θ) − τy + D(θ, y) = r (docs/model.md eq. 11, "Deformed layers"), by the monotone search.
+    const double t = mRings.growthTime(mShift.on() ? std::max(0.0, c.r + tau * y - shift.dMm) : c.r + tau * y, c.angle,
+                                       c.cache);
     p.t = t;
     const Rings::Mean mean = mRings.meanRadiusAndWidth(t);
     p.meanR = mean.radiusMm;
-    p.rbY = p.meanR - tau * y;  // R̄(t, y)
+    p.rbY = p.meanR - tau * y + shift.dMm;  // R̄(t, y), the layer's mean radius here
     p.phase = mGrain.phase(t, y, axial);
     p.pith = c.pith || p.rbY < kPithMm;
     // eq. 3 with the layer's mean radius at this height.
@@ -362,11 +370,12 @@ void WoodField::Impl::locateStem(Column& c, double y, const Grain::Axial& axial,
     if (!wantGradients || p.pith) return;
     const Rings::Layer L = mRings.layer(t, c.angle, c.cache);
     const double inv = 1.0 / L.dRdt;
-    p.gradT = c.rHat * inv + c.thetaHat * (-L.dRdTheta * inv * c.invR) + Vec3d{0, tau * inv, 0};
+    p.gradT = c.rHat * inv + c.thetaHat * (-(L.dRdTheta + shift.dTheta) * inv * c.invR) +
+              Vec3d{0, (tau - shift.dY) * inv, 0};
     const double phiOverRb2 = p.phase.phiMm * invRb * invRb;
     const double dTheta0dt = -p.phase.dPhiDt * invRb + phiOverRb2 * mean.widthMm;
-    const double dTheta0dy = -p.phase.dPhiDy * invRb - phiOverRb2 * tau;
-    p.gradTheta0 = c.thetaHat * c.invR + p.gradT * dTheta0dt + Vec3d{0, dTheta0dy, 0};
+    const double dTheta0dy = -p.phase.dPhiDy * invRb - phiOverRb2 * (tau - shift.dY);
+    p.gradTheta0 = c.thetaHat * (c.invR * (1 + phiOverRb2 * shift.dTheta)) + p.gradT * dTheta0dt + Vec3d{0, dTheta0dy, 0};
 }
 
 void WoodField::Impl::window(const PointState* points, int count, double thetaRef,

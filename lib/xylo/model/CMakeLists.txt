@@ -6,5 +6,6 @@ add_library(xylo_model STATIC
   random.cpp
   vessels.cpp
   rays.cpp
-  knots.cpp)
+  knots.cpp
+  layer_shift.cpp)
 target_link_libraries(xylo_model PUBLIC xylo_config)

@@ -1,0 +1,80 @@
+// The block fit's shared geometry (internal to block/): the pith line's parameters, a point's
+// radius and in-face gradient about it, a refined solution and its rings.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "xylo/block/block_faces.h"
+#include "xylo/core/vec.h"
+
+namespace xylo::block {
+
+/// The pith line's parameters: where it crosses y = 0 (px, pz) and its slopes (tx, tz): the
+/// direction is (tx, 1, tz) normalised.
+struct Pith {
+    double v[4] = {0, 0, 0, 0};
+};
+
+/// The radial distance of a block point from the pith line, in any scalar type.
+template <typename T>
+T radiusOf(const T* pith, const Vec3d& p) {
+    const T dx = pith[2], dz = pith[3];
+    const T n2 = dx * dx + T(1) + dz * dz;
+    const T vx = T(p.x) - pith[0], vy = T(p.y), vz = T(p.z) - pith[1];
+    const T h = vx * dx + vy + vz * dz;  // (v · (tx, 1, tz)), unnormalised
+    const T perp2 = vx * vx + vy * vy + vz * vz - h * h / n2;
+    return sqrt(perp2 + T(1e-18));
+}
+
+inline double radiusOf(const Pith& p, const Vec3d& q) { return radiusOf<double>(p.v, q); }
+
+/// The in-face gradient's length of the radius at p on a face of normal n: the radial distance
+/// to a ring over it is the distance within the face (to first order).
+template <typename T>
+T inFaceGradient(const T* pith, const Vec3d& p, const Vec3d& n) {
+    const T dx = pith[2], dz = pith[3];
+    const T n2 = dx * dx + T(1) + dz * dz;
+    const T vx = T(p.x) - pith[0], vy = T(p.y), vz = T(p.z) - pith[1];
+    const T h = (vx * dx + vy + vz * dz) / n2;
+    const T ux = vx - h * dx, uy = vy - h, uz = vz - h * dz;  // the radial vector
+    const T u2 = ux * ux + uy * uy + uz * uz + T(1e-18);
+    const T un = ux * n.x + uy * n.y + uz * n.z;
+    return sqrt(T(1) - un * un / u2 + T(0.01));  // bounded below: a face tangent to a ring
+}
+
+/// One refined solution.
+struct Solution {
+    Pith pith;
+    std::vector<double> rho;
+    double rmsMm = 0, rmsRings = 1e9;
+    int iterations = 0;
+    bool converged = false;
+    /// The layers' deformation (block_layers.cpp): controls over the block's (θ, height).
+    std::vector<double> shift;
+    int shiftColumns = 0;
+    double theta0 = 0, theta1 = 0, h0 = 0, h1 = 0;  ///< the controls' span: radians about the block, mm about its centre
+};
+
+inline int nearestRing(const std::vector<double>& rho, double r) {
+    const auto it = std::lower_bound(rho.begin(), rho.end(), r);
+    if (it == rho.begin()) return 0;
+    if (it == rho.end()) return static_cast<int>(rho.size()) - 1;
+    const int k = static_cast<int>(it - rho.begin());
+    return (r - rho[k - 1] < rho[k] - r) ? k - 1 : k;
+}
+
+/// The symmetric RMS distance, in pixels, between the maps' boundary lines and the solution's
+/// on every face with a map (block_fit.cpp).
+double chamferOf(const Solution& s, const std::vector<BlockFace>& faces, const Vec3d& size);
+
+/// The solution's radius at a point less its deformation there (the radius its rings see).
+double ringRadius(const Solution& s, const Vec3d& p);
+
+/// Fits the layers' deformation to the boundary points about the solution's pith (Ceres, a
+/// cubic B-spline over the block's span of θ and height, smooth, of zero mean), the rings'
+/// radii with it; returns the deformed solution (block_layers.cpp).
+Solution deformLayers(const std::vector<RingPixel>& points, const Solution& s, const Vec3d& size);
+
+}  // namespace xylo::block
