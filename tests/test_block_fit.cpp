@@ -12,7 +12,6 @@
 #include "xylo/field/wood_field.h"
 #include "xylo/config/attributes.h"
 #include "xylo/image/png.h"
-#include <iostream>
 
 using namespace xylo;
 
@@ -147,25 +146,6 @@ TEST(BlockFit, ATiltedPithIsFoundTilted) {
     EXPECT_NEAR(fit.rings.pithPoint.x, point.x, 0.03 * 60);
     EXPECT_NEAR(fit.rings.pithPoint.z, point.z, 0.03 * 60);
     EXPECT_LT(std::acos(std::min(1.0, dot(fit.rings.pithDir, dir))) * 180 / kPi, 1.0);
-    EXPECT_LT(interiorRingRms(truth, fit.config), 0.05);
-}
-
-// Wavy layers: a deformation D(θ, y) of 1.5 mm across the block, which the fit finds and
-// writes as rings.deformation_*; the rings inside the block then within 0.05 ring RMS.
-TEST(BlockFit, DeformedLayersAreFoundAndWritten) {
-    LogConfig truth = truthLog(80, 0, 0.1);
-    truth.rings.deformationColumns = 5;
-    truth.rings.deformationThetaDeg = {-20, 20};
-    truth.rings.deformationYMm = {170, 230};
-    truth.rings.deformationMm = {0, 1.5, -1.5, 1.5, 0, 0, 1.2, -1.2, 1.2, 0, 0, 0.8, -0.8, 0.8, 0};
-    truth = parseConfig(toToml(truth), "truth").config;
-    const std::vector<BlockFace> faces = facesOf(truth, 192);
-    BlockFitOptions o;
-    o.sizeMm = {40, 40, 40};
-    const BlockFit fit = fitBlock(faces, o);
-    for (const std::string& n : fit.notes) std::cerr << "note: " << n << "\n";
-    for (const FaceScore& f : fit.scores) std::cerr << f.face << " " << f.rmsRings << "\n";
-    EXPECT_TRUE(fit.config.rings.deformed());
     EXPECT_LT(interiorRingRms(truth, fit.config), 0.05);
 }
 

@@ -3,6 +3,5 @@
 add_library(xylo_block STATIC
   block_faces.cpp
   block_fit.cpp
-  block_score.cpp
-  block_layers.cpp)
+  block_score.cpp)
 target_link_libraries(xylo_block PUBLIC xylo_field xylo_image Ceres::ceres PRIVATE TBB::tbb)

@@ -6,8 +6,6 @@
 #include <chrono>
 #include <cmath>
 #include <complex>
-#include <cstdio>
-#include <cstdlib>
 #include <memory>
 
 #include <ceres/ceres.h>
@@ -47,10 +45,9 @@ constexpr int kMaxPointsPerFace = 4000;  ///< boundary points a face gives the f
 /// A boundary point's distance, in its face, to the ring it is assigned to.
 struct RingPointCost {
     Vec3d p, n;
-    double shift = 0;  ///< the layers' deformation at p, held fixed
     template <typename T>
     bool operator()(const T* pith, const T* rho, T* residual) const {
-        residual[0] = (radiusOf<T>(pith, p) - T(shift) - rho[0]) / inFaceGradient<T>(pith, p, n);
+        residual[0] = (radiusOf<T>(pith, p) - rho[0]) / inFaceGradient<T>(pith, p, n);
         return true;
     }
 };
@@ -428,8 +425,8 @@ void pithErrors(const std::vector<RingPixel>& points, Solution s, double se[4]) 
     for (int i = 0; i < 4; ++i) se[i] = 0;
     ceres::Problem problem;
     for (const RingPixel& q : points) {
-        const double rr = ringRadius(s, q.pBlock), shift = radiusOf(s.pith, q.pBlock) - rr;
-        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RingPointCost, 1, 4, 1>(new RingPointCost{q.pBlock, q.normalBlock, shift}), nullptr,
+        const double rr = radiusOf(s.pith, q.pBlock);
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RingPointCost, 1, 4, 1>(new RingPointCost{q.pBlock, q.normalBlock}), nullptr,
                                  s.pith.v, &s.rho[nearestRing(s.rho, rr)]);
     }
     ceres::Covariance::Options co;
@@ -533,12 +530,6 @@ LogConfig configOf(const BlockRingModel& m, const Vec3d& size, const BlockFitOpt
     double length = 0;
     const Placement place = placementOf(m, size, length);
     c.log.lengthMm = length;
-    if (!m.shiftMm.empty()) {
-        c.rings.deformationMm = m.shiftMm;
-        c.rings.deformationColumns = m.shiftColumns;
-        c.rings.deformationThetaDeg = {m.thetaRad[0] / kDegree, m.thetaRad[1] / kDegree};
-        c.rings.deformationYMm = {0.5 * length + m.heightMm[0], 0.5 * length + m.heightMm[1]};  // the centre at half length
-    }
     c.block.sizeMm = std::array<double, 3>{size.x, size.y, size.z};
     c.block.placement = place.matrix();
     return c;
@@ -664,29 +655,11 @@ BlockFit fitBlockWith(const std::vector<BlockFace>& faces, const BlockFitOptions
                                     " mm off, was brought in to " + std::to_string(std::lround(limit)) + " mm");
             }
         }
-        if (!nullModel) {
-            // The layers' deformation, kept where it brings the boundaries nearer the maps'.
-            Solution deformed = deformLayers(points, s, size);
-            if (!deformed.shift.empty()) {
-                const double before = chamferOf(s, used, size), after = chamferOf(deformed, used, size);
-                if (std::getenv("XYLO_DEBUG_BLOCK")) std::fprintf(stderr, "deform: %g -> %g px, rms %g -> %g mm\n", before, after, s.rmsMm, deformed.rmsMm);
-                if (after < 0.95 * before) {
-                    fit.notes.push_back("the layers are deformed (rings.deformation_mm): the boundaries " +
-                                        formatNumber(std::round(before * 100) / 100) + " px → " +
-                                        formatNumber(std::round(after * 100) / 100) + " px from the maps'");
-                    s = deformed;
-                }
-            }
-        }
         double se[4];
         pithErrors(points, s, se);
         fit.rings.pithPoint = {s.pith.v[0], 0, s.pith.v[1]};
         fit.rings.pithDir = normalize(Vec3d{s.pith.v[2], 1, s.pith.v[3]});
         fit.rings.boundaryMm = s.rho;
-        fit.rings.shiftMm = s.shift;
-        fit.rings.shiftColumns = s.shiftColumns;
-        fit.rings.thetaRad[0] = s.theta0, fit.rings.thetaRad[1] = s.theta1;
-        fit.rings.heightMm[0] = s.h0, fit.rings.heightMm[1] = s.h1;
         fit.pithSeMm[0] = se[0];
         fit.pithSeMm[1] = se[1];
         fit.tiltSeDeg[0] = se[2] / kDegree;
@@ -728,7 +701,7 @@ double block::chamferOf(const Solution& s, const std::vector<BlockFace>& faces, 
         std::vector<int> ring(static_cast<size_t>(w) * h);
         for (int r = 0; r < h; ++r)
             for (int c = 0; c < w; ++c) {
-                const double rr = ringRadius(s, plane.at(c + 0.5, r + 0.5));
+                const double rr = radiusOf(s.pith, plane.at(c + 0.5, r + 0.5));
                 ring[static_cast<size_t>(r) * w + c] = static_cast<int>(std::upper_bound(s.rho.begin(), s.rho.end(), rr) - s.rho.begin());
             }
         std::vector<uint8_t> model(ring.size(), 0), data(ring.size(), 0);

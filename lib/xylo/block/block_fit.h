@@ -38,12 +38,6 @@ struct BlockRingModel {
     Vec3d pithPoint;                 ///< where the pith crosses the block's y = 0 plane (mm)
     Vec3d pithDir{0, 1, 0};          ///< unit, toward +y
     std::vector<double> boundaryMm;  ///< radii of the ring boundaries seen, increasing
-    /// The layers' deformation (empty: none): B-spline controls, row-major [height][θ], over θ
-    /// ∈ [thetaRad[0], thetaRad[1]] about the pith (0 toward the block's centre) and heights
-    /// [heightMm[0], heightMm[1]] along the pith about the block's centre.
-    std::vector<double> shiftMm;
-    int shiftColumns = 0;
-    double thetaRad[2] = {0, 0}, heightMm[2] = {0, 0};
     double meanWidthMm() const {
         return boundaryMm.size() < 2 ? 0 : (boundaryMm.back() - boundaryMm.front()) / (boundaryMm.size() - 1);
     }

@@ -51,10 +51,6 @@ struct Solution {
     double rmsMm = 0, rmsRings = 1e9;
     int iterations = 0;
     bool converged = false;
-    /// The layers' deformation (block_layers.cpp): controls over the block's (θ, height).
-    std::vector<double> shift;
-    int shiftColumns = 0;
-    double theta0 = 0, theta1 = 0, h0 = 0, h1 = 0;  ///< the controls' span: radians about the block, mm about its centre
 };
 
 inline int nearestRing(const std::vector<double>& rho, double r) {
@@ -68,13 +64,5 @@ inline int nearestRing(const std::vector<double>& rho, double r) {
 /// The symmetric RMS distance, in pixels, between the maps' boundary lines and the solution's
 /// on every face with a map (block_fit.cpp).
 double chamferOf(const Solution& s, const std::vector<BlockFace>& faces, const Vec3d& size);
-
-/// The solution's radius at a point less its deformation there (the radius its rings see).
-double ringRadius(const Solution& s, const Vec3d& p);
-
-/// Fits the layers' deformation to the boundary points about the solution's pith (Ceres, a
-/// cubic B-spline over the block's span of θ and height, smooth, of zero mean), the rings'
-/// radii with it; returns the deformed solution (block_layers.cpp).
-Solution deformLayers(const std::vector<RingPixel>& points, const Solution& s, const Vec3d& size);
 
 }  // namespace xylo::block

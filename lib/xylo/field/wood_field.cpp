@@ -30,7 +30,6 @@ constexpr int kListColumns = kBlockDim * kBlockDim;
 constexpr double kListBlockMm = 4.0;
 constexpr double kListBlockFootprints = 16.0;
 
-
 float clamp01f(double v) { return static_cast<float>(std::clamp(v, 0.0, 1.0)); }
 
 const SubsamplePattern kPointPattern{};  // n = 0: a point sample
@@ -260,7 +259,7 @@ uint64_t WoodField::Impl::nextId() {
 }
 
 BoxMm WoodField::logBounds(const Rings& rings, const LogConfig& config) {
-    const double r = (1 + rings.angularBound()) * rings.meanRadius(rings.years()) + LayerShift(config.rings).bound();
+    const double r = (1 + rings.angularBound()) * rings.meanRadius(rings.years()) + LayerShift::bound(config.rings);
     const double cap = config.log.radiusMm ? std::min(r, *config.log.radiusMm) : r;
     return {Vec3d{-cap, 0, -cap}, Vec3d{cap, config.log.lengthMm, cap}};
 }
@@ -268,11 +267,8 @@ BoxMm WoodField::logBounds(const Rings& rings, const LogConfig& config) {
 std::pair<double, double> WoodField::ageRange(const Rings& rings, const LogConfig& config, const BoxMm& d) {
     // Nearest and farthest distances of the box's xz rectangle from the pith line.
     const double nx = std::clamp(0.0, d.lo.x, d.hi.x), nz = std::clamp(0.0, d.lo.z, d.hi.z);
-    // A deformation moves the layers by at most its bound.
-    const double shift = config.rings.deformed() ? LayerShift(config.rings).bound() : 0.0;
-    const double rMin = std::max(0.0, std::hypot(nx, nz) - shift);
-    const double rMax = std::hypot(std::max(std::fabs(d.lo.x), std::fabs(d.hi.x)),
-                                   std::max(std::fabs(d.lo.z), std::fabs(d.hi.z))) + shift;
+    const double shift = LayerShift::bound(config.rings), rMin = std::max(0.0, std::hypot(nx, nz) - shift);  // D moves layers
+    const double rMax = std::hypot(std::max(std::fabs(d.lo.x), std::fabs(d.hi.x)), std::max(std::fabs(d.lo.z), std::fabs(d.hi.z))) + shift;
     const double tau = rings.taper();
     const double yLo = std::clamp(d.lo.y, 0.0, config.log.lengthMm), yHi = std::clamp(d.hi.y, 0.0, config.log.lengthMm);
     const double b = rings.angularBound();
@@ -346,7 +342,6 @@ void WoodField::Impl::locate(Column& c, double y, const Grain::Axial& axial, boo
 
 void WoodField::Impl::locateStem(Column& c, double y, const Grain::Axial& axial, bool wantGradients, PointState& p) const {
     const double tau = mRings.taper();
-    // The layers' deformation (docs/model.md "Deformed layers"): every layer D farther out.
     const LayerShift::Value shift = mShift.on() ? mShift.at(c.theta, y) : LayerShift::Value{};
     double bark = c.barkNoTaperMm + shift.dMm;
     if (mConfig.log.radiusMm) bark = std::min(bark, *mConfig.log.radiusMm + tau * y);
@@ -355,8 +350,7 @@ void WoodField::Impl::locateStem(Column& c, double y, const Grain::Axial& axial,
     if (!p.inside) return;
 
     // Growth time: R(t, θ) − τy + D(θ, y) = r (docs/model.md eq. 11, "Deformed layers"), by the monotone search.
-    const double t = mRings.growthTime(mShift.on() ? std::max(0.0, c.r + tau * y - shift.dMm) : c.r + tau * y, c.angle,
-                                       c.cache);
+    const double t = mRings.growthTime(mShift.on() ? std::max(0.0, c.r + tau * y - shift.dMm) : c.r + tau * y, c.angle, c.cache);
     p.t = t;
     const Rings::Mean mean = mRings.meanRadiusAndWidth(t);
     p.meanR = mean.radiusMm;
@@ -370,8 +364,7 @@ void WoodField::Impl::locateStem(Column& c, double y, const Grain::Axial& axial,
     if (!wantGradients || p.pith) return;
     const Rings::Layer L = mRings.layer(t, c.angle, c.cache);
     const double inv = 1.0 / L.dRdt;
-    p.gradT = c.rHat * inv + c.thetaHat * (-(L.dRdTheta + shift.dTheta) * inv * c.invR) +
-              Vec3d{0, (tau - shift.dY) * inv, 0};
+    p.gradT = c.rHat * inv + c.thetaHat * (-(L.dRdTheta + shift.dTheta) * inv * c.invR) + Vec3d{0, (tau - shift.dY) * inv, 0};
     const double phiOverRb2 = p.phase.phiMm * invRb * invRb;
     const double dTheta0dt = -p.phase.dPhiDt * invRb + phiOverRb2 * mean.widthMm;
     const double dTheta0dy = -p.phase.dPhiDy * invRb - phiOverRb2 * (tau - shift.dY);

@@ -4,6 +4,8 @@
 // A photographed block's wavy rings are such a shift (`xylo fit --block` fits one).
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include "xylo/config/config.h"
@@ -24,8 +26,13 @@ public:
     };
     /// D at θ (radians, any turn: wrapped to (−π, π]) and y.
     Value at(double thetaRad, double yMm) const;
-    /// max |D| over every θ and y (a bound: the largest control's size).
+    /// max |D| over every θ and y (a bound: the largest control's size); of a config's keys.
     double bound() const { return mBound; }
+    static double bound(const RingsParams& p) {
+        double b = 0;
+        for (double v : p.deformationMm) b = std::max(b, std::fabs(v));
+        return b;
+    }
     /// The B-spline's weights of the four controls along one axis at u ∈ [0, n − 1] (clamped),
     /// with their derivatives; `first` is the first control's index (for the fit's design).
     static void weights(double u, int n, int& first, double w[4], double dw[4]);
