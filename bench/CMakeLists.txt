@@ -29,10 +29,13 @@ if(XYLO_BUILD_TESTS)
   add_test(NAME bench.texture COMMAND texture_speed ${PROJECT_SOURCE_DIR}/configs/default.toml 1 1 1 leg)
   add_test(NAME bench.hash COMMAND ${XYLO_BENCH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/bench_hash.py
                                    --build ${CMAKE_BINARY_DIR} --quick)
+  # A block fit of six real 256² faces (H11, the rings found in its photos).
+  add_test(NAME bench.block COMMAND ${XYLO_BENCH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/bench_block_fit.py
+                                    --build ${CMAKE_BINARY_DIR} --quick)
   # A private Slurm cluster, 1 and 2 shards.
   add_test(NAME bench.slurm COMMAND ${XYLO_BENCH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/bench_slurm.py
                                     --build ${CMAKE_BINARY_DIR} --quick)
-  foreach(name_cost bake:16 fit:1 cut:3 field:1 texture:1 hash:1 slurm:35)
+  foreach(name_cost bake:16 fit:1 cut:3 field:1 texture:1 hash:1 block:10 slurm:35)
     string(REPLACE ":" ";" nc "${name_cost}")
     list(GET nc 0 name)
     list(GET nc 1 cost)

@@ -6,6 +6,9 @@ fit's JSON report, the picture of the six-face fit and that of the fit without t
 --out.
 
   scripts/block_loo.py --xylo build/tools/xylo --block DIR --size-mm 50 --out OUT [--faces ABCDEF]
+                       [--rings auto|maps|detect]
+
+With --rings detect the fits read the lines found in the photos (the maps only score them).
 """
 import argparse
 import json
@@ -14,8 +17,8 @@ import subprocess
 import sys
 
 
-def fit(xylo, block, size, faces, report, null=False, plot=None):
-    cmd = [xylo, "fit", "--block", block, "--size-mm", size, "--faces", faces, "--report", report, "-q"]
+def fit(xylo, block, size, faces, report, rings, null=False, plot=None):
+    cmd = [xylo, "fit", "--block", block, "--size-mm", size, "--faces", faces, "--rings", rings, "--report", report, "-q"]
     if null:
         cmd.append("--null")
     if plot:
@@ -32,20 +35,22 @@ def main():
     ap.add_argument("--size-mm", default="50")
     ap.add_argument("--out", required=True)
     ap.add_argument("--faces", default="ABCDEF")
+    ap.add_argument("--rings", default="auto", choices=("auto", "maps", "detect"))
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
     name = os.path.basename(os.path.normpath(a.block))
     # Rings are counted in the all-face fit's mean ring width (each fit's own width would flatter a
     # fit that doubled the rings).
-    whole = fit(a.xylo, a.block, a.size_mm, a.faces, os.path.join(a.out, f"{name}-all.json"),
+    whole = fit(a.xylo, a.block, a.size_mm, a.faces, os.path.join(a.out, f"{name}-all.json"), a.rings,
                 plot=os.path.join(a.out, f"{name}-all.png"))
     width = whole["mean_ring_width_mm"]
     rows = []
     for x in a.faces:
         rest = "".join(f for f in a.faces if f != x)
-        r = fit(a.xylo, a.block, a.size_mm, rest, os.path.join(a.out, f"{name}-without-{x}.json"),
+        r = fit(a.xylo, a.block, a.size_mm, rest, os.path.join(a.out, f"{name}-without-{x}.json"), a.rings,
                 plot=os.path.join(a.out, f"{name}-without-{x}.png") if x == a.faces[0] else None)
-        n = fit(a.xylo, a.block, a.size_mm, rest, os.path.join(a.out, f"{name}-without-{x}-null.json"), null=True)
+        n = fit(a.xylo, a.block, a.size_mm, rest, os.path.join(a.out, f"{name}-without-{x}-null.json"), a.rings,
+                null=True)
         s = next(f for f in r["faces"] if f["face"] == x)
         t = next(f for f in n["faces"] if f["face"] == x)
         rows.append((x, s, t, r["seconds"]))

@@ -5,12 +5,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 
 #include "xylo/block/block_fit.h"
 #include "xylo/block/block_score.h"
 #include "xylo/config/load.h"
 #include "xylo/field/wood_field.h"
 #include "xylo/config/attributes.h"
+#include "xylo/block/ring_detect.h"
+#include "xylo/image/filter.h"
 #include "xylo/image/png.h"
 
 using namespace xylo;
@@ -35,9 +38,17 @@ LogConfig truthLog(double distanceMm, double tiltDeg, double jitter) {
     return c;
 }
 
-/// The faces of the truth's block: the colour as the photo, the ring boundaries as a map (white
-/// within a pixel and a half of a year's crossing, fading over two more).
-std::vector<BlockFace> facesOf(const LogConfig& truth, int px) {
+/// A photo's imperfections: a Gaussian blur of `blurPx` and Gaussian noise of `noise` (of the
+/// 8-bit range) on each channel, seeded.
+struct Camera {
+    double blurPx = 0, noise = 0;
+    uint32_t seed = 1;
+};
+
+/// The faces of the truth's block: the colour as the photo (through the camera), the ring
+/// boundaries as a map (white within a pixel and a half of a year's crossing, fading over two
+/// more), or no map.
+std::vector<BlockFace> facesOf(const LogConfig& truth, int px, const Camera& camera = {}, bool maps = true) {
     std::vector<BlockFace> faces;
     for (char name : std::string("ABCDEF")) {
         BlockFace f;
@@ -54,6 +65,18 @@ std::vector<BlockFace> facesOf(const LogConfig& truth, int px) {
             cr[i] = static_cast<float>(r.color[i].x), cg[i] = static_cast<float>(r.color[i].y), cb[i] = static_cast<float>(r.color[i].z);
         }
         f.rgb = toSrgb8(cr.data(), cg.data(), cb.data(), px, px);
+        if (camera.blurPx > 0 || camera.noise > 0) {
+            std::mt19937 rng(camera.seed + static_cast<uint32_t>(name));
+            std::normal_distribution<double> noise(0, camera.noise);
+            for (int ch = 0; ch < 3; ++ch) {
+                std::vector<float> plane(static_cast<size_t>(px) * px);
+                for (size_t i = 0; i < plane.size(); ++i) plane[i] = f.rgb[3 * i + ch];
+                plane = gaussianBlur(plane, px, px, camera.blurPx);
+                for (size_t i = 0; i < plane.size(); ++i)
+                    f.rgb[3 * i + ch] = static_cast<uint8_t>(std::clamp(std::lround(plane[i] + noise(rng)), 0L, 255L));
+            }
+        }
+        if (!maps) f.rings.clear();
         f.photoPath = std::string("synthetic ") + name;
         faces.push_back(std::move(f));
     }
@@ -167,6 +190,65 @@ TEST(BlockFit, LeftOutFaceIsPredicted) {
     EXPECT_GT(na->rmsRings, a->rmsRings);
 }
 
+// Without ring maps (a user's photos), blurred and noisy: the rings found in the photos give
+// the pith and the rings. Tolerances as for the maps' test above (pith 3 %, direction 1°, the
+// block's inside 0.05 ring RMS; measured 0.5 %, 0.02°, 0.032): the lines found are the latewood
+// bands' middles, about 0.15 of a ring inside the boundaries, and the colours' phase must bring
+// them back to within a few hundredths of a ring for the inside to hold.
+TEST(BlockFit, RingsFoundInBlurredNoisyPhotosGiveThePithAndRings) {
+    const LogConfig truth = truthLog(80, 0, 0.2);
+    Camera camera;
+    camera.blurPx = 1.2;
+    camera.noise = 6;
+    const std::vector<BlockFace> faces = facesOf(truth, 256, camera, false);
+    BlockFitOptions o;
+    o.sizeMm = {40, 40, 40};
+    const BlockFit fit = fitBlock(faces, o);  // Auto: no maps, so the photos' lines
+    Vec3d point, dir;
+    truthPith(truth, point, dir);
+    EXPECT_NEAR(fit.rings.pithPoint.x, point.x, 0.03 * 80) << "pith x";
+    EXPECT_NEAR(fit.rings.pithPoint.z, point.z, 0.03 * 80) << "pith z";
+    EXPECT_LT(std::acos(std::min(1.0, dot(fit.rings.pithDir, dir))) * 180 / kPi, 1.0) << "pith direction";
+    EXPECT_NEAR(fit.rings.meanWidthMm(), 3.0, 0.15) << "mean ring width";
+    const double inside = interiorRingRms(truth, fit.config);
+    EXPECT_LT(inside, 0.05);
+    // The colours: the truth's within 0.06 (linear RGB; measured 0.037 at most): the blur of
+    // 1.2 px over latewood bands 6 px wide mixes earlywood into their edges, which the
+    // regression takes partly as a paler latewood and partly as a wider one (0.35 for 0.3).
+    for (int ch = 0; ch < 3; ++ch) {
+        EXPECT_NEAR(fit.config.color.earlywoodRgb[ch], truth.color.earlywoodRgb[ch], 0.06) << ch;
+        EXPECT_NEAR(fit.config.color.latewoodRgb[ch], truth.color.latewoodRgb[ch], 0.06) << ch;
+    }
+}
+
+// The lines found on one face lie in the truth's latewood bands: each found pixel's growth time
+// within 0.1 of a ring of the band's middle (phase 0.85: latewood from 0.7 to the boundary; a
+// face cut nearly along the rings stretches a band over tens of pixels, so the tolerance is in
+// rings, not pixels), and most of the bands' middle lines have a line found within 8 pixels.
+TEST(RingLines, TheLinesFoundAreTheLatewoodBands) {
+    const LogConfig truth = truthLog(80, 0, 0.2);
+    Camera camera;
+    camera.blurPx = 1.2;
+    camera.noise = 6;
+    for (const BlockFace& face : facesOf(truth, 256, camera, false)) {
+        const RingLines lines = findRingLines(face);
+        FaceRender r = renderFace(truth, face);
+        for (double& a : r.age) a += 0.15;  // whole where the truth's bands have their middle
+        const std::vector<uint8_t> middles = modelBoundaries(r);
+        std::vector<uint8_t> found(lines.map.size());
+        for (size_t i = 0; i < found.size(); ++i) found[i] = lines.map[i] > 0.99f;
+        const std::vector<double> toFound = distanceSquared(found, face.width, face.height);
+        double off = 0, missed = 0, n = 0, m = 0;
+        for (size_t i = 0; i < found.size(); ++i) {
+            if (found[i]) off += std::fabs(r.age[i] - std::round(r.age[i])) > 0.1, ++n;
+            if (middles[i]) missed += toFound[i] > 8 * 8, ++m;
+        }
+        ASSERT_GT(n, 0) << face.name;
+        EXPECT_LT(off / n, 0.05) << face.name << ": found pixels off the bands";
+        EXPECT_LT(missed / m, 0.15) << face.name << ": band pixels with no line found";
+    }
+}
+
 TEST(BlockFit, BadInputIsRefusedWithTheReason) {
     const LogConfig truth = truthLog(80, 0, 0);
     std::vector<BlockFace> faces = facesOf(truth, 64);
@@ -175,12 +257,18 @@ TEST(BlockFit, BadInputIsRefusedWithTheReason) {
     EXPECT_THROW(fitBlock(faces, o), InputError);
     o.sizeMm = {40, 40, 40};
     for (BlockFace& f : faces) f.rings.clear();
+    o.rings = BlockRings::Maps;  // maps only, and none given
     try {
         fitBlock(faces, o);
         ADD_FAILURE() << "no ring maps: expected a refusal";
     } catch (const InputError& e) {
-        EXPECT_NE(std::string(e.what()).find("ring-boundary maps"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("ring lines"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("faces with ring maps: none"), std::string::npos) << e.what();
     }
+    // Photos that show no rings at all (one flat colour): nothing to find, refused the same way.
+    o.rings = BlockRings::Detect;
+    for (BlockFace& f : faces) std::fill(f.rgb.begin(), f.rgb.end(), uint8_t(128));
+    EXPECT_THROW(fitBlock(faces, o), InputError);
 }
 
 TEST(BlockFaces, TheFacesAreSeenFromOutsideAsTheDatasetDrawsThem) {

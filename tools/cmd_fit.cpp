@@ -11,6 +11,7 @@
 #include "progress_bar.h"
 #include "xylo/block/block_fit.h"
 #include "xylo/block/block_score.h"
+#include "xylo/block/ring_detect.h"
 #include "xylo/fit/fit.h"
 #include "xylo/fit/image_profile.h"
 #include "xylo/plot/chart.h"
@@ -77,7 +78,7 @@ int runBlockFit(const FitArgs& a) {
         writeFileAtomic(a.output, "# fitted by xylo fit --block " + a.block + (a.null ? " (the null model)" : "") +
                                       " to faces " + a.faces + "\n" + fit.toml);
     if (!a.report.empty()) writeFileAtomic(a.report, blockFitJson(fit, faces));
-    if (!a.plot.empty()) writeBlockFitPicture(a.plot, fit.config, faces, a.threads);
+    if (!a.plot.empty()) writeBlockFitPicture(a.plot, fit.config, withRingLines(faces, o.rings), a.threads);
     if (!a.quiet) {
         const BlockRingModel& m = fit.rings;
         char line[512];

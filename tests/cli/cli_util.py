@@ -1,4 +1,4 @@
-"""Helpers shared by the CLI suites: the binary under test, a run of it and a PNG's size."""
+"""Helpers shared by the CLI suites: the binary under test, a run of it, a PNG's size and a flat PNG."""
 
 import os
 import struct
@@ -55,3 +55,12 @@ def png_size(path):
     (crc,) = struct.unpack(">I", data[16 + length:20 + length])
     assert zlib.crc32(kind + body) == crc
     return struct.unpack(">II", body[:8])
+
+
+def png_rgb(width, height, rgb):
+    """A PNG of one colour (8-bit RGB), as bytes."""
+    def chunk(kind, body):
+        return struct.pack(">I", len(body)) + kind + body + struct.pack(">I", zlib.crc32(kind + body))
+    row = b"\x00" + bytes(rgb) * width
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)) +
+            chunk(b"IDAT", zlib.compress(row * height)) + chunk(b"IEND", b""))

@@ -20,7 +20,7 @@ import tempfile
 import unittest
 from pathlib import Path
 
-from cli_util import xylo_binary
+from cli_util import png_rgb, xylo_binary
 
 DOC = Path(__file__).resolve().parents[2] / "docs" / "bad-input.md"
 
@@ -193,13 +193,16 @@ class BadInput(unittest.TestCase):
         (base / "flipped.vdb").write_bytes(bytes(flipped))
         (base / "truncated.png").write_bytes((base / "face.png").read_bytes()[:100])
         # Block photos (fit --block): square faces without ring maps, one face, a map of another size.
-        for d in ("cube-one", "cube-two", "cube-badmap"):
+        for d in ("cube-one", "cube-two", "cube-flat", "cube-badmap"):
             (base / d).mkdir()
         run("slice", "good.toml", "--preset", "tangential", "--size", "8,8", "--px", "32", "--png", "cube-two/A_col.png", "-q")
         square = (base / "cube-two" / "A_col.png").read_bytes()
         for f in ("cube-two/B_col.png", "cube-one/A_col.png", "cube-badmap/A_col.png", "cube-badmap/B_col.png"):
             (base / f).write_bytes(square)
         (base / "cube-badmap" / "A_rings.png").write_bytes((base / "face.png").read_bytes())
+        flat = png_rgb(32, 32, (150, 110, 80))
+        for f in ("cube-flat/A_col.png", "cube-flat/B_col.png"):
+            (base / f).write_bytes(flat)
         import pyopenvdb as openvdb  # another tool's file: no xylo hash
         grid = openvdb.FloatGrid()
         grid.name = "density"

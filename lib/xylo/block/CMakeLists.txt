@@ -3,5 +3,7 @@
 add_library(xylo_block STATIC
   block_faces.cpp
   block_fit.cpp
-  block_score.cpp)
+  block_score.cpp
+  block_colour.cpp
+  ring_detect.cpp)
 target_link_libraries(xylo_block PUBLIC xylo_field xylo_image Ceres::ceres PRIVATE TBB::tbb)

@@ -12,6 +12,10 @@
 
 namespace xylo {
 
+/// Where a face's ring lines come from: its ring map (Maps; a face without one gives colour
+/// only), its photo (Detect), or its map where it has one and its photo where not (Auto).
+enum class BlockRings { Auto, Maps, Detect };
+
 /// One photographed face (docs/model.md "Blocks": A–F, each seen from outside).
 struct BlockFace {
     char name = 'A';
@@ -20,6 +24,7 @@ struct BlockFace {
     std::vector<float> rings;   ///< the ring-boundary map in [0, 1] (white on boundaries), or empty
     std::vector<float> knot;    ///< the knot mask in [0, 1], or empty
     std::string photoPath, ringsPath, knotPath;
+    bool ringsFound = false;    ///< `rings` are the lines found in the photo (ring_detect.h), not a map
     bool hasRings() const { return !rings.empty(); }
 };
 

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <complex>
+#include <cstdio>
 #include <memory>
 
 #include <ceres/ceres.h>
@@ -13,8 +14,10 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include "xylo/block/block_colour.h"
 #include "xylo/block/block_geometry.h"
 #include "xylo/block/block_score.h"
+#include "xylo/block/ring_detect.h"
 #include "xylo/config/load.h"
 #include "xylo/core/error.h"
 #include "xylo/core/format.h"
@@ -22,15 +25,6 @@
 #include "xylo/field/wood_field.h"
 
 namespace xylo {
-
-const char* blockRingsName(BlockRings r) {
-    switch (r) {
-        case BlockRings::Auto: return "auto";
-        case BlockRings::Maps: return "maps";
-        case BlockRings::Detect: return "detect";
-    }
-    return "?";
-}
 
 using namespace block;
 
@@ -535,62 +529,6 @@ LogConfig configOf(const BlockRingModel& m, const Vec3d& size, const BlockFitOpt
     return c;
 }
 
-/// The earlywood and latewood colours and the latewood fraction that match the photos best
-/// (least squares on linear RGB at each pixel's ring phase).
-void fitColours(LogConfig& c, const std::vector<BlockFace>& faces, std::vector<std::string>& notes) {
-    double bestSse = -1;
-    Rgb bestE{}, bestL{};
-    double bestF = c.rings.latewoodFraction;
-    for (double f = 0.1; f <= 0.701; f += 0.05) {
-        LogConfig probe = c;
-        probe.rings.latewoodFraction = f;
-        probe.rings.transition = std::min(probe.rings.transition, 0.5 * std::min(f, 1 - f));
-        probe.vessels = VesselParams{};
-        probe.rays = RayParams{};
-        probe.fiber = FiberParams{};
-        probe.color.earlywoodRgb = {0, 0, 0};
-        probe.color.latewoodRgb = {1, 1, 1};
-        probe.color.heartwoodRgb = {1, 1, 1};
-        // Sums for y = E + (L − E)·s per channel.
-        double n = 0, ss = 0, s1 = 0;
-        double sy[3] = {0, 0, 0}, sys[3] = {0, 0, 0}, syy[3] = {0, 0, 0};
-        for (const BlockFace& face : faces) {
-            const FaceRender r = renderFace(probe, face);
-            for (int row = 0; row < face.height; row += 2)
-                for (int col = 0; col < face.width; col += 2) {
-                    const size_t i = static_cast<size_t>(row) * face.width + col;
-                    if (!std::isfinite(r.age[i])) continue;
-                    if (!face.knot.empty() && face.knot[i] > 0.5f) continue;
-                    const double s = r.color[i].x;
-                    const Vec3d y = linearRgb(face, i);
-                    n += 1, s1 += s, ss += s * s;
-                    for (int k = 0; k < 3; ++k) sy[k] += y[k], sys[k] += y[k] * s, syy[k] += y[k] * y[k];
-                }
-        }
-        const double det = n * ss - s1 * s1;
-        if (!(n > 10) || !(det > 1e-9 * n * n)) continue;
-        double sse = 0;
-        Rgb e{}, l{};
-        for (int k = 0; k < 3; ++k) {
-            const double slope = (n * sys[k] - s1 * sy[k]) / det, icpt = (sy[k] - slope * s1) / n;
-            e[k] = icpt;
-            l[k] = icpt + slope;
-            sse += syy[k] - icpt * sy[k] - slope * sys[k];
-        }
-        if (bestSse < 0 || sse < bestSse) bestSse = sse, bestE = e, bestL = l, bestF = f;
-    }
-    if (bestSse < 0) {
-        notes.push_back("colour: the photos' pixels do not vary with the ring phase; the base config's colours kept");
-        return;
-    }
-    for (int k = 0; k < 3; ++k) {
-        c.color.earlywoodRgb[k] = std::clamp(bestE[k], 0.0, 1.0);
-        c.color.latewoodRgb[k] = std::clamp(bestL[k], 0.0, 1.0);
-    }
-    c.rings.latewoodFraction = bestF;
-    c.rings.transition = std::min(c.rings.transition, 0.5 * std::min(bestF, 1 - bestF));
-}
-
 BlockFit fitBlockWith(const std::vector<BlockFace>& faces, const BlockFitOptions& o, bool nullModel) {
     const auto t0 = std::chrono::steady_clock::now();
     const Vec3d size = o.sizeMm;
@@ -598,24 +536,27 @@ BlockFit fitBlockWith(const std::vector<BlockFace>& faces, const BlockFitOptions
         throw InputError::forParameter("BlockFitOptions::sizeMm", "expected W,H,D in mm, each in (0, 1e5], got " +
                                                                      formatNumber(size.x) + "," + formatNumber(size.y) + "," + formatNumber(size.z));
     checkFaceShapes(faces, size);
-    if (o.rings == BlockRings::Detect)
-        throw InputError::forParameter("BlockFitOptions::rings", "detect: finding the rings in the photos themselves is "
-                                                                 "not built yet; give ring maps (X_arl-unet.png or X_rings.png)");
     tbb::task_arena arena(o.threads > 0 ? o.threads : tbb::task_arena::automatic);
     std::vector<BlockFace> used;
     for (const BlockFace& f : faces)
         if (o.fitFaces.find(f.name) != std::string::npos) used.push_back(f);
+    used = withRingLines(used, o.rings);
+    const bool found = std::any_of(used.begin(), used.end(), [](const BlockFace& f) { return f.ringsFound; });
     BlockFit fit;
     arena.execute([&] {
         Stage stage(o.reporter, nullModel ? "fitting the null model" : "fitting the block", 4);
         int facesUsed = 0;
         const std::vector<RingPixel> points = boundaryPoints(used, size, facesUsed);
-        if (facesUsed < 2 && !(facesUsed == 1 && points.size() > 200)) {
-            std::string which;
-            for (const BlockFace& f : used) which += f.hasRings() ? std::string(1, f.name) : "";
-            throw InputError::forParameter("BlockFitOptions::rings", "expected ring-boundary maps on at least two faces "
-                                                                     "(faces with maps: " + (which.empty() ? "none" : which) +
-                                                                     ")");
+        if (facesUsed < 2) {
+            // One face's lines alone leave the pith's distance along that face's normal free.
+            std::string maps, found;
+            for (const BlockFace& f : used)
+                if (f.hasRings()) (f.ringsFound ? found : maps) += f.name;
+            throw InputError::forParameter(
+                "BlockFitOptions::rings",
+                "expected ring lines (20 pixels or more) on at least two faces, found them on " + std::to_string(facesUsed) +
+                    " (faces with ring maps: " + (maps.empty() ? std::string("none") : maps) +
+                    "; faces whose photos were searched: " + (found.empty() ? std::string("none") : found) + ")");
         }
         double pixelMm = 1e9;
         for (const BlockFace& f : faces) pixelMm = std::min(pixelMm, facePlane(f, size).pixelMm);
@@ -670,12 +611,27 @@ BlockFit fitBlockWith(const std::vector<BlockFace>& faces, const BlockFitOptions
         fit.iterations = s.iterations;
         if (!s.converged) fit.notes.push_back("the rings' assignment still changed after 30 rounds");
         LogConfig c = configOf(fit.rings, size, o, fit.notes);
-        fitColours(c, used, fit.notes);
+        const double phase = fitColours(c, used, found, fit.notes);
+        if (phase > 0) {
+            // The lines found in the photos are dark bands inside the rings: the colours' phase
+            // puts the boundaries where the latewood ends.
+            fit.rings.boundaryMm = shiftBoundaries(fit.rings.boundaryMm, phase);
+            std::vector<std::string> again;
+            LogConfig shifted = configOf(fit.rings, size, o, again);
+            shifted.color = c.color;
+            shifted.rings.latewoodFraction = c.rings.latewoodFraction;
+            shifted.rings.transition = c.rings.transition;
+            c = shifted;
+            char line[160];
+            std::snprintf(line, sizeof line, "rings found in the photos: the lines found lie at %.2f of their ring "
+                                             "(0 and 1 its boundaries; from the colours)", phase);
+            fit.notes.push_back(line);
+        }
         stage.add();
         fit.toml = toToml(c);
         fit.config = parseConfig(fit.toml, "the fitted block").config;  // what FIT.toml reads back as
         const double w = fit.rings.meanWidthMm();
-        for (const BlockFace& f : faces) {
+        for (const BlockFace& f : withRingLines(faces, BlockRings::Auto)) {
             FaceScore sc = scoreFace(fit.config, f, w);
             sc.fitted = o.fitFaces.find(f.name) != std::string::npos;
             fit.scores.push_back(sc);

@@ -16,9 +16,6 @@
 
 namespace xylo {
 
-enum class BlockRings { Auto, Maps, Detect };
-const char* blockRingsName(BlockRings r);  ///< "auto", "maps", "detect"
-
 struct BlockFitOptions {
     Vec3d sizeMm;                       ///< the block's W, H, D along its x, y, z (mm)
     /// Where the ring boundaries come from: the faces' ring maps (Maps; a face without one is

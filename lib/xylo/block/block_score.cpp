@@ -212,9 +212,11 @@ void writeBlockFitPicture(const std::string& path, const LogConfig& config, cons
                 const uint8_t* ph = &f.rgb[3 * i];
                 put(x0 + x, y, ph[0], ph[1], ph[2]);
                 put(x0 + x, ch + gap + y, fit[3 * i], fit[3 * i + 1], fit[3 * i + 2]);
-                // Over the photo, dimmed: the map's lines cyan, the model's magenta, both white.
+                // Over the photo, dimmed: the map's lines cyan (the lines found in the photo
+                // yellow), the model's magenta, both white.
                 uint8_t c[3] = {static_cast<uint8_t>(ph[0] / 2), static_cast<uint8_t>(ph[1] / 2), static_cast<uint8_t>(ph[2] / 2)};
                 if (data[i] && model[i]) c[0] = c[1] = c[2] = 255;
+                else if (data[i] && f.ringsFound) c[0] = 255, c[1] = 255, c[2] = 0;
                 else if (data[i]) c[0] = 0, c[1] = 255, c[2] = 255;
                 else if (model[i]) c[0] = 255, c[1] = 0, c[2] = 255;
                 put(x0 + x, 2 * (ch + gap) + y, c[0], c[1], c[2]);

@@ -31,7 +31,8 @@ std::vector<double> distanceSquared(const std::vector<uint8_t>& set, int width, 
 std::vector<uint8_t> modelBoundaries(const FaceRender& render);
 
 /// The picture of a fit: per face a column of the photo, the fit's colour, and the photo with the
-/// map's boundaries (cyan) and the model's (magenta) drawn over it; written as PNG.
+/// map's boundaries (cyan; lines found in the photo yellow) and the model's (magenta) drawn over
+/// it; written as PNG.
 void writeBlockFitPicture(const std::string& path, const LogConfig& config, const std::vector<BlockFace>& faces,
                           int threads = 0);
 

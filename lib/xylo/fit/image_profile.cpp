@@ -17,6 +17,7 @@
 #include "xylo/core/progress.h"
 #include "xylo/core/vec.h"
 #include "xylo/image/exr.h"
+#include "xylo/image/filter.h"
 #include "xylo/image/png.h"
 #include "xylo/image/plane.h"
 
@@ -166,67 +167,6 @@ struct Bands {
         return std::clamp(b, 0, count - 1);
     }
 };
-
-// --- Separable filters (rows in parallel; each output value is a fixed-order sum) --------------
-
-std::vector<double> gaussianKernel(double sigma, int radius) {
-    std::vector<double> k(2 * radius + 1);
-    double sum = 0;
-    for (int m = -radius; m <= radius; ++m) sum += k[m + radius] = sigma > 0 ? std::exp(-0.5 * m * m / (sigma * sigma)) : 1;
-    for (double& w : k) w /= sum;
-    return k;
-}
-
-/// Correlation kernel of the derivative: Σ_m f(x + m)·k[m] = d/dx of the Gaussian-smoothed f.
-std::vector<double> gaussianDerivativeKernel(double sigma, int radius) {
-    std::vector<double> k = gaussianKernel(sigma, radius);
-    for (int m = -radius; m <= radius; ++m) k[m + radius] *= m / (sigma * sigma);
-    return k;
-}
-
-/// out(col) = Σ_m in(col + m)·k[m], indices clamped to the image (edge values are discarded later).
-void filterRows(const std::vector<float>& in, std::vector<float>& out, int w, int h, const std::vector<double>& k) {
-    const int r = static_cast<int>(k.size() / 2);
-    tbb::parallel_for(tbb::blocked_range<int>(0, h), [&](const tbb::blocked_range<int>& rows) {
-        for (int row = rows.begin(); row != rows.end(); ++row) {
-            const float* src = in.data() + static_cast<size_t>(row) * w;
-            float* dst = out.data() + static_cast<size_t>(row) * w;
-            // Clamped indices near the ends only; the same sum, in the same order, inside.
-            auto at = [&](int c) {
-                double s = 0;
-                for (int m = -r; m <= r; ++m) s += k[m + r] * src[std::clamp(c + m, 0, w - 1)];
-                return static_cast<float>(s);
-            };
-            const int lo = std::min(r, w), hi = std::max(lo, w - r);
-            for (int c = 0; c < lo; ++c) dst[c] = at(c);
-            for (int c = lo; c < hi; ++c) {
-                const float* x = src + c - r;
-                double s = 0;
-                for (int m = 0; m <= 2 * r; ++m) s += k[m] * x[m];
-                dst[c] = static_cast<float>(s);
-            }
-            for (int c = hi; c < w; ++c) dst[c] = at(c);
-        }
-    });
-}
-
-/// out(row) = Σ_m in(row + m)·k[m], clamped.
-void filterCols(const std::vector<float>& in, std::vector<float>& out, int w, int h, const std::vector<double>& k) {
-    const int r = static_cast<int>(k.size() / 2);
-    tbb::parallel_for(tbb::blocked_range<int>(0, h), [&](const tbb::blocked_range<int>& rows) {
-        std::vector<double> acc(w);
-        for (int row = rows.begin(); row != rows.end(); ++row) {
-            std::fill(acc.begin(), acc.end(), 0.0);
-            for (int m = -r; m <= r; ++m) {
-                const float* src = in.data() + static_cast<size_t>(std::clamp(row + m, 0, h - 1)) * w;
-                const double km = k[m + r];
-                for (int c = 0; c < w; ++c) acc[c] += km * src[c];
-            }
-            float* dst = out.data() + static_cast<size_t>(row) * w;
-            for (int c = 0; c < w; ++c) dst[c] = static_cast<float>(acc[c]);
-        }
-    });
-}
 
 /// Pixels inside whose whole (2·radius + 1)² window lies inside the image and the mask.
 std::vector<uint8_t> erode(const std::vector<uint8_t>& inside, int w, int h, int radius) {
