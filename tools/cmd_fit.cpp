@@ -12,6 +12,7 @@
 #include "xylo/block/block_fit.h"
 #include "xylo/block/block_score.h"
 #include "xylo/block/ring_detect.h"
+#include "xylo/fit/face_survey.h"
 #include "xylo/fit/fit.h"
 #include "xylo/fit/image_profile.h"
 #include "xylo/plot/chart.h"
@@ -131,6 +132,8 @@ int runFit(const FitArgs& a) {
 
     Profile profile;
     std::string method;
+    FaceSurvey survey;
+    bool surveyed = false;
     if (!a.profile.empty()) {
         profile = readProfileCsv(a.profile, a.ringWidth);
         method = "profile";
@@ -148,6 +151,8 @@ int runFit(const FitArgs& a) {
         profile = face.profile;
         method = face.face + " face, " + face.method;
         for (const std::string& w : face.warnings) std::cerr << "xylo: warning: " << w << "\n";
+        survey = face.survey;
+        surveyed = face.method != "dive.V";
     }
     FitOptions o;
     o.model = *model;
@@ -155,7 +160,18 @@ int runFit(const FitArgs& a) {
     if (!loss) throw InputError("--loss: expected huber, cauchy or none, got " + a.loss);
     o.loss = *loss;
     o.outlierSigma = a.outlierSigma;
-    const FitReport r = fitProfile(profile, o);
+    FitReport r = fitProfile(profile, o);
+    if (surveyed && !survey.grainReadable()) {
+        // A face that shows more than fibre streaks: no model is decisive from it.
+        std::cerr << "xylo: warning: " << a.image << ": the face shows " << survey.shows()
+                  << ": a slope fit reads those lines as grain (bands as wavy grain); the grain fitted is not "
+                     "the fibres' alone\n";
+        for (std::string& note : r.notes) {
+            const size_t at = note.find("(a difference above ~10 is decisive");
+            if (at != std::string::npos)
+                note = note.substr(0, at) + "(not decisive: the face shows " + survey.shows() + ")";
+        }
+    }
 
     // Written once the fit stands and its fragment is one a config accepts (fitToToml refuses a
     // value out of a key's range): a refusal writes nothing.
@@ -167,6 +183,15 @@ int runFit(const FitArgs& a) {
     if (!a.quiet) {
         if (!a.image.empty())
             std::cout << "measured " << profile.points.size() << " bands of " << a.image << " (" << method << ")\n";
+        if (surveyed) {
+            char line[200];
+            std::snprintf(line, sizeof line,
+                          "  (fine detail %.0f %%; coarse lines leaning %.0f° from the axis, %.0f° from the fine streaks; "
+                          "streaks over 45° %.0f %%; knot index %.2f)",
+                          100 * survey.fineShare, survey.coarseLeanDeg, survey.crossDeg, 100 * survey.steepFraction,
+                          survey.knotIndex);
+            std::cout << "the face shows " << survey.shows() << "\n" << line << "\n";
+        }
         for (const std::string& line : fitSummary(r)) std::cout << line << "\n";
     }
     return 0;

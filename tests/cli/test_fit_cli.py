@@ -332,3 +332,48 @@ class BlockFitCli(FitCase):
         self.assertEqual(n.returncode, 0)
         null = json.loads((self.dir / "null.json").read_text())
         self.assertEqual(len(null["faces"]), 6)
+
+    def test_rings_found_in_the_photos_without_maps(self):
+        # H11's photos alone (no ring maps copied): the rings are found in them, the picture
+        # draws what was found, the report scores the faces against those lines.
+        photos = self.dir / "photos"
+        photos.mkdir()
+        for face in "BDE":
+            (photos / f"{face}_col.png").write_bytes((MOKUME / "H11" / f"{face}_col.png").read_bytes())
+        r = self.run_xylo("fit", "--block", photos, "--size-mm", "50", "--report", "found.json", "--plot", "found.png",
+                          "-o", "found.toml")
+        self.assertIn("rings found in the photos", r.stdout)
+        report = json.loads((self.dir / "found.json").read_text())
+        self.assertGreater(report["rings_seen"], 5)
+        for f in report["faces"]:
+            self.assertTrue(math.isfinite(f["ring_rms_mm"]), f)
+        self.assertEqual(png_size(self.dir / "found.png"), (3 * 256 + 2 * 4, 3 * 256 + 2 * 4))
+
+
+class FaceSurveyCli(FitCase):
+    """`xylo fit --image` on the real faces of tests/data/mokume says what each shows, and is
+    decisive only where the face shows fibre streaks (a ring figure, end grain or a knot's rings
+    are lines a slope fit would take for grain)."""
+
+    CASES = {
+        ("CN03", "A"): "bands of rings", ("CN03", "F"): "bands of rings",   # ring figure
+        ("H11", "A"): "bands of rings",
+        ("CN03", "B"): "end grain", ("H11", "D"): "end grain",              # end faces
+        ("H11", "C"): "a knot near",                                          # a knot's rings
+        ("CN03", "C"): "fibre streaks", ("H11", "E"): "fibre streaks",      # long grain
+    }
+
+    def test_each_face_says_what_it_shows(self):
+        for (cube, face), shows in self.CASES.items():
+            with self.subTest(cube=cube, face=face):
+                r = self.run_xylo("fit", "--image", MOKUME / cube / f"{face}_col.png", "--pixel-mm", "0.1953")
+                line = next(l for l in r.stdout.splitlines() if l.startswith("the face shows"))
+                self.assertIn(shows, line)
+                chose = next(l for l in r.stdout.splitlines() if l.startswith("auto chose"))
+                if shows == "fibre streaks":
+                    self.assertIn("decisive;", chose)
+                    self.assertNotIn("warning", r.stderr)
+                else:
+                    self.assertIn("not decisive: the face shows", chose)
+                    self.assertNotIn("is decisive", chose)
+                    self.assertIn("warning", r.stderr)

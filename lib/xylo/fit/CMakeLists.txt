@@ -5,5 +5,6 @@ add_library(xylo_fit STATIC
   stats.cpp
   fit.cpp
   report.cpp
-  image_profile.cpp)
+  image_profile.cpp
+  face_survey.cpp)
 target_link_libraries(xylo_fit PUBLIC xylo_config xylo_image xylo_plot Ceres::ceres PRIVATE TBB::tbb)

@@ -539,8 +539,10 @@ FaceProfile profileFromImage(const std::string& path, const FaceImageOptions& o)
         result.texture = texture;
         result.method = "structure tensor of " + texture;
         progress.add();
+        const std::vector<float> seen = grey;
         result.profile.points =
             structureTensorProfile(g, std::move(grey), inside, w, h, o, progress, result.steepFraction);
+        result.survey = surveyFace(seen, inside, w, h, g.axisUnit.u, g.axisUnit.v, result.steepFraction);
         progress.finish();
     }
     if (result.profile.points.empty()) {

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "xylo/core/progress.h"
+#include "xylo/fit/face_survey.h"
 #include "xylo/fit/profile.h"
 
 namespace xylo {
@@ -50,6 +51,8 @@ struct FaceProfile {
     /// What the caller should tell the user (a steep fraction over a half: "is the tree axis
     /// (--axis) right?"), each naming the file.
     std::vector<std::string> warnings;
+    /// Structure tensor: what the face shows (fibre streaks, ring bands, end grain, a knot).
+    FaceSurvey survey;
 };
 
 /// The slope of grain G along the tree axis from a face image; `path` ends in .png or .exr
