@@ -249,6 +249,31 @@ TEST(RingLines, TheLinesFoundAreTheLatewoodBands) {
     }
 }
 
+// Deformed layers (rings.deformation_*: every ring waved alike across θ, by up to 1.2 mm, the
+// wave weaker up the block's height): the fit's own deformation brings the block's inside within
+// 0.05 ring RMS of the truth (measured 0.033), where concentric layers about the best pith cannot
+// (0.061: the pith goes 19 % too far to mimic the wave's mean curvature). The pith is then held:
+// what the faces say of the wave it keeps.
+TEST(BlockFit, DeformedLayersAreFitted) {
+    LogConfig truth = truthLog(80, 0, 0.1);
+    truth.rings.deformationColumns = 7;
+    truth.rings.deformationMm = {0.0, 1.2, -0.9, 1.0, -0.8, 0.9, 0.0,  //
+                                 0.0, 0.6, -0.4, 0.5, -0.4, 0.4, 0.0};
+    truth.rings.deformationThetaDeg = {-20, 20};
+    truth.rings.deformationYMm = {180, 220};
+    const std::vector<BlockFace> faces = facesOf(truth, 256);
+    BlockFitOptions o;
+    o.sizeMm = {40, 40, 40};
+    o.deformLayers = false;
+    const BlockFit plain = fitBlock(faces, o);
+    o.deformLayers = true;
+    const BlockFit fit = fitBlock(faces, o);
+    const double plainInside = interiorRingRms(truth, plain.config), inside = interiorRingRms(truth, fit.config);
+    EXPECT_TRUE(fit.config.rings.deformed());
+    EXPECT_LT(inside, 0.05);
+    EXPECT_LT(inside, 0.7 * plainInside);
+}
+
 TEST(BlockFit, BadInputIsRefusedWithTheReason) {
     const LogConfig truth = truthLog(80, 0, 0);
     std::vector<BlockFace> faces = facesOf(truth, 64);
@@ -288,3 +313,4 @@ TEST(BlockFaces, TheFacesAreSeenFromOutsideAsTheDatasetDrawsThem) {
     }
     EXPECT_THROW(blockFacePlane('G', size, 100), InputError);
 }
+

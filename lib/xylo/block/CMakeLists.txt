@@ -5,5 +5,6 @@ add_library(xylo_block STATIC
   block_fit.cpp
   block_score.cpp
   block_colour.cpp
+  block_layers.cpp
   ring_detect.cpp)
 target_link_libraries(xylo_block PUBLIC xylo_field xylo_image Ceres::ceres PRIVATE TBB::tbb)

@@ -117,6 +117,28 @@ std::vector<RingPixel> ringRidges(const BlockFace& face, const std::vector<float
             p.col = c, p.row = r;
             out.push_back(p);
         }
+    // The lines: 8-connected ridge pixels, numbered in the order their first pixel comes.
+    std::vector<int> index(static_cast<size_t>(w) * h, -1);
+    for (size_t i = 0; i < out.size(); ++i) index[static_cast<size_t>(out[i].row) * w + out[i].col] = static_cast<int>(i);
+    int lines = 0;
+    std::vector<size_t> stack;
+    for (size_t seed = 0; seed < out.size(); ++seed) {
+        if (out[seed].line >= 0) continue;
+        const int id = (static_cast<int>(face.name) << 20) + lines++;
+        out[seed].line = id;
+        stack.assign(1, seed);
+        while (!stack.empty()) {
+            const RingPixel& q = out[stack.back()];
+            stack.pop_back();
+            for (int dr = -1; dr <= 1; ++dr)
+                for (int dc = -1; dc <= 1; ++dc) {
+                    const int rr = q.row + dr, cc = q.col + dc;
+                    if (rr < 0 || cc < 0 || rr >= h || cc >= w) continue;
+                    const int j = index[static_cast<size_t>(rr) * w + cc];
+                    if (j >= 0 && out[j].line < 0) out[j].line = id, stack.push_back(static_cast<size_t>(j));
+                }
+        }
+    }
     return out;
 }
 

@@ -48,10 +48,14 @@ struct RingPixel {
     Vec3d normalBlock;   ///< the face's outward normal
     Vec3d acrossBlock;   ///< unit, in the face, across the boundary line
     int col = 0, row = 0;
+    /// The line it lies on: ridge pixels 8-connected in the face share one number (a line drawn
+    /// without a break is one ring's boundary), distinct between faces (face letter · 2^20 + k).
+    int line = -1;
 };
 /// The centre lines of a ring map's boundaries: pixels over 0.5 that are the largest of their
 /// neighbours across the line (the direction of the map's strongest negative curvature, from its
-/// Hessian), so a boundary drawn several pixels wide gives one line of pixels.
+/// Hessian), so a boundary drawn several pixels wide gives one line of pixels; each labelled
+/// with its 8-connected line.
 std::vector<RingPixel> ringRidges(const BlockFace& face, const std::vector<float>& map, const Vec3d& sizeMm);
 
 /// The photo's linear RGB (sRGB decoded) of pixel i.

@@ -30,6 +30,9 @@ using namespace block;
 
 namespace {
 
+/// The layers' deformation's controls: across the block's θ and along its height.
+constexpr int kLayerColumns = 8, kLayerRows = 4;
+
 constexpr double kDegree = kPi / 180.0;
 constexpr int kMaxInnerRings = 2000;  ///< rings the config puts between the pith and the first boundary seen
 constexpr int kMaxPointsPerFace = 4000;  ///< boundary points a face gives the fit (evenly thinned)
@@ -529,6 +532,49 @@ LogConfig configOf(const BlockRingModel& m, const Vec3d& size, const BlockFitOpt
     return c;
 }
 
+/// The layers' deformation (fitLayers) on top of the fitted rings, kept in `c` (and the rings'
+/// radii in `fit`) only if the config's own growth time is then nearer whole years at the
+/// boundary points (by 5 % or more).
+void deformLayers(LogConfig& c, BlockFit& fit, const std::vector<RingPixel>& points, const Pith& pith,
+                  const BlockFitOptions& o) {
+    const LayerFit lf = fitLayers(points, pith, fit.rings.boundaryMm, o.sizeMm, kLayerColumns, kLayerRows);
+    if (!lf.ok) return;
+    if (!(lf.rmsMm < 0.95 * lf.plainRmsMm)) {
+        char line[160];
+        std::snprintf(line, sizeof line, "the layers' deformation lowered the boundaries' RMS little (%.2f → %.2f mm): left out",
+                      lf.plainRmsMm, lf.rmsMm);
+        fit.notes.push_back(line);
+        return;
+    }
+    BlockRingModel m = fit.rings;
+    m.boundaryMm = lf.rho;
+    std::vector<std::string> notes;
+    LogConfig d = configOf(m, o.sizeMm, o, notes);
+    // The config's y is the height along the pith from the block's centre, plus half the log.
+    const double yCentre = 0.5 * d.log.lengthMm;
+    d.rings.deformationMm = lf.controlsMm;
+    d.rings.deformationColumns = lf.columns;
+    d.rings.deformationThetaDeg = {lf.theta0Deg, lf.theta1Deg};
+    d.rings.deformationYMm = {lf.h0Mm + yCentre, lf.h1Mm + yCentre};
+    std::vector<Vec3d> at(points.size());
+    for (size_t i = 0; i < points.size(); ++i) at[i] = points[i].pBlock;
+    const double before = ringAgeRms(c, at), after = ringAgeRms(d, at);
+    char line[200];
+    if (!(after < 0.95 * before)) {
+        std::snprintf(line, sizeof line, "the layers' deformation brought the boundaries no nearer (%.3f → %.3f ring RMS): "
+                                         "left out", before, after);
+        fit.notes.push_back(line);
+        return;
+    }
+    double largest = 0;
+    for (double v : lf.controlsMm) largest = std::max(largest, std::fabs(v));
+    std::snprintf(line, sizeof line, "the layers deformed by up to %.2f mm (%d × %d controls): the boundaries %.3f → %.3f ring RMS",
+                  largest, kLayerColumns, kLayerRows, before, after);
+    fit.notes.push_back(line);
+    fit.rings = m;
+    c = d;
+}
+
 BlockFit fitBlockWith(const std::vector<BlockFace>& faces, const BlockFitOptions& o, bool nullModel) {
     const auto t0 = std::chrono::steady_clock::now();
     const Vec3d size = o.sizeMm;
@@ -611,6 +657,7 @@ BlockFit fitBlockWith(const std::vector<BlockFace>& faces, const BlockFitOptions
         fit.iterations = s.iterations;
         if (!s.converged) fit.notes.push_back("the rings' assignment still changed after 30 rounds");
         LogConfig c = configOf(fit.rings, size, o, fit.notes);
+        if (!nullModel && o.deformLayers) deformLayers(c, fit, points, s.pith, o);
         const double phase = fitColours(c, used, found, fit.notes);
         if (phase > 0) {
             // The lines found in the photos are dark bands inside the rings: the colours' phase

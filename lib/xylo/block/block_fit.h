@@ -25,6 +25,9 @@ struct BlockFitOptions {
     /// the fit is predicted.
     std::string fitFaces = "ABCDEF";
     std::string species;                ///< the preset beneath the fitted keys ("" : the default config's wood)
+    /// Fit the growth layers' deformation (rings.deformation_*) on top of the rings, kept where
+    /// it brings the faces' rings nearer; off: concentric layers about the fitted pith.
+    bool deformLayers = true;
     uint64_t seed = 1;
     int threads = 0;
     Reporter* reporter = nullptr;

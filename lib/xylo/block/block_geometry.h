@@ -65,4 +65,25 @@ inline int nearestRing(const std::vector<double>& rho, double r) {
 /// on every face with a map (block_fit.cpp).
 double chamferOf(const Solution& s, const std::vector<BlockFace>& faces, const Vec3d& size);
 
+/// The growth layers' deformation fitted to the boundary points about the pith, with the rings'
+/// radii (block_layers.cpp): D(θ, h), θ about the pith from the direction toward the block's
+/// centre, h the height along the pith from the block's centre (the config's θ, and its y less
+/// half the log's length: block_fit.cpp placementOf).
+struct LayerFit {
+    std::vector<double> controlsMm;   ///< row-major, rows along h
+    int columns = 0;
+    double theta0Deg = 0, theta1Deg = 0, h0Mm = 0, h1Mm = 0;
+    std::vector<double> rho;          ///< the boundaries' radii with the deformation
+    double rmsMm = 0, plainRmsMm = 0; ///< the points' radial RMS with it and before
+    bool ok = false;
+};
+
+/// With the pith held, the rings' radii and the deformation D(θ, h) that put the points
+/// nearest their rings, r − D(θ, h) = ρ_k, by Ceres (Huber loss), points reassigned to their
+/// nearest ring between solves. D is a cubic B-spline of `columns` × `rows` controls over the
+/// block's θ and h (10 % wider), smooth (far stiffer along h than across θ) and near zero where
+/// no point sees it. Not ok for a pith by or in the block, or too few rings or points.
+LayerFit fitLayers(const std::vector<RingPixel>& points, const Pith& pith, const std::vector<double>& rho,
+                   const Vec3d& size, int columns, int rows);
+
 }  // namespace xylo::block

@@ -132,6 +132,33 @@ FaceRender renderFace(const LogConfig& config, const BlockFace& face, int thread
     return out;
 }
 
+double ringAgeRms(const LogConfig& config, const std::vector<Vec3d>& blockPoints) {
+    const std::optional<Placement> toLog = blockPlacement(config);
+    if (!toLog) throw InputError::forParameter("BlockFitOptions::rings", "the config has no [block] to sample");
+    if (blockPoints.empty()) return 0;
+    std::vector<Vec3d> log(blockPoints.size());
+    BoxMm box{toLog->toLog(blockPoints[0]), toLog->toLog(blockPoints[0])};
+    for (size_t i = 0; i < log.size(); ++i) {
+        log[i] = toLog->toLog(blockPoints[i]);
+        box.lo = {std::min(box.lo.x, log[i].x), std::min(box.lo.y, log[i].y), std::min(box.lo.z, log[i].z)};
+        box.hi = {std::max(box.hi.x, log[i].x), std::max(box.hi.y, log[i].y), std::max(box.hi.z, log[i].z)};
+    }
+    const Vec3d pad{1, 1, 1};
+    const WoodField field(config, BoxMm{box.lo - pad, box.hi + pad}, 0.1);
+    std::vector<float> age(log.size());
+    std::vector<uint8_t> inside(log.size());
+    FieldOutputs o;
+    o.inside = inside.data();
+    o.add(*findAttribute("age"), age.data());
+    field.sample(log.data(), nullptr, log.size(), o);
+    double ss = 0;
+    for (size_t i = 0; i < log.size(); ++i) {
+        const double d = inside[i] ? age[i] - std::round(age[i]) : 0.5;
+        ss += d * d;
+    }
+    return std::sqrt(ss / log.size());
+}
+
 std::vector<uint8_t> modelBoundaries(const FaceRender& r) {
     std::vector<uint8_t> b(r.age.size(), 0);
     const auto ring = [&](size_t i) { return std::floor(r.age[i]); };

@@ -27,6 +27,11 @@ FaceScore scoreFace(const FaceRender& render, const BlockFace& face, double pixe
 /// pixels to the nearest set pixel (infinite when none is).
 std::vector<double> distanceSquared(const std::vector<uint8_t>& set, int width, int height);
 
+/// The RMS distance, in rings, of the config's growth time at points of the block's frame to
+/// the nearest whole year (at ring-boundary points: how far the config's boundaries are from
+/// them); a point outside the log counts half a ring.
+double ringAgeRms(const LogConfig& config, const std::vector<Vec3d>& blockPoints);
+
 /// The pixels where the render's growth time crosses a whole year (a ring boundary).
 std::vector<uint8_t> modelBoundaries(const FaceRender& render);
 
