@@ -121,6 +121,24 @@ TEST(Fit, StartedAnywhereTheFrequencyComesFromThePeriodogram) {
     }
 }
 
+TEST(Fit, ATrendDoesNotHideAWaveOfAFewPeriods) {
+    // A wave of 20 mm over a 49 mm record on a slope that drifts by 0.3 over it (a real face's:
+    // CN03 E): the periodogram reads the profile less its straight line, so the longest period
+    // does not win (without that, 98 mm and the fit refused as longer than the record). The
+    // trend is not in the model and its least-squares share lengthens the period: held to 15 %
+    // (measured 10 %).
+    Truth truth;
+    truth.l = 20;
+    truth.a = 0.12;
+    const double kTrend = 0.3;
+    Profile p = slopeProfile(truth, 250, 49, 0.02, 0.0, false, 11);
+    for (ProfilePoint& q : p.points) q.value += kTrend * (q.yMm / 49 - 0.5);
+    FitOptions o;
+    o.model = FitModel::WavySpiral;
+    const FitReport r = fitProfile(p, o);
+    EXPECT_NEAR(r.l, 20, 3.0);
+}
+
 TEST(Fit, OffsetProfileOfATracedFibre) {
     const Truth truth;
     const Profile p = offsetProfile(truth, 600, 150, 0.01, 3);

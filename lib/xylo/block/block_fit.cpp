@@ -539,10 +539,15 @@ void deformLayers(LogConfig& c, BlockFit& fit, const std::vector<RingPixel>& poi
                   const BlockFitOptions& o) {
     const LayerFit lf = fitLayers(points, pith, fit.rings.boundaryMm, o.sizeMm, kLayerColumns, kLayerRows);
     if (!lf.ok) return;
-    if (!(lf.rmsMm < 0.95 * lf.plainRmsMm)) {
-        char line[160];
-        std::snprintf(line, sizeof line, "the layers' deformation lowered the boundaries' RMS little (%.2f → %.2f mm): left out",
-                      lf.plainRmsMm, lf.rmsMm);
+    // Worth its controls? Akaike's criterion with the lines as the independent data (a line's
+    // pixels move together: counting them would buy any deformation): the points' squared
+    // error must fall by more than exp(−2k / lines).
+    const double k = static_cast<double>(lf.controlsMm.size()), nEff = std::max(1, lf.lines);
+    if (!(nEff * 2 * std::log(lf.rmsMm / lf.plainRmsMm) + 2 * k < 0)) {
+        char line[200];
+        std::snprintf(line, sizeof line, "the layers' deformation lowered the boundaries' RMS too little for its %d controls "
+                                         "(%.2f → %.2f mm over %d lines): left out",
+                      static_cast<int>(k), lf.plainRmsMm, lf.rmsMm, lf.lines);
         fit.notes.push_back(line);
         return;
     }

@@ -75,6 +75,7 @@ struct LayerFit {
     double theta0Deg = 0, theta1Deg = 0, h0Mm = 0, h1Mm = 0;
     std::vector<double> rho;          ///< the boundaries' radii with the deformation
     double rmsMm = 0, plainRmsMm = 0; ///< the points' radial RMS with it and before
+    int lines = 0;                    ///< the map lines the points lie on
     bool ok = false;
 };
 

@@ -146,6 +146,7 @@ LayerFit fitLayers(const std::vector<RingPixel>& points, const Pith& pith, const
     std::map<int, std::vector<size_t>> lines;
     for (size_t i = 0; i < n; ++i)
         if (points[i].line >= 0) lines[points[i].line].push_back(i);
+    out.lines = static_cast<int>(lines.size());
     std::vector<int> nearest;
     for (int round = 0; round < 15; ++round) {
         std::vector<int> next(n);

@@ -148,8 +148,16 @@ void initialise(const Problem& pr, int terms, Blocks& b, bool& tooShort, double&
     if (terms & kWavy) {
         // Periods from half the sampling's Nyquist limit... to twice the record: a best period
         // beyond the record means the record is too short to tell.
+        // The search reads the rest less its straight line in y: a trend over the record (a
+        // face's grain turning slowly, perspective) would otherwise win as the longest period and
+        // hide a wave of a few periods (CN03 E: 20 mm over 49 mm).
+        std::vector<double> flat = rest;
+        if (n >= 3) {
+            const auto line = fit::linearFit({std::vector<double>(n, 1.0), pr.y}, rest, pr.w);
+            for (size_t i = 0; i < n; ++i) flat[i] -= line[0] + line[1] * pr.y[i];
+        }
         const PeriodogramPeak peak =
-            lombScargle(pr.y, rest, pr.w, 0.5 / pr.record, 1.0 / pr.nyquistPeriod, 8);
+            lombScargle(pr.y, flat, pr.w, 0.5 / pr.record, 1.0 / pr.nyquistPeriod, 8);
         const double f = peak.frequency > 0 ? peak.frequency : 1.0 / pr.record;
         tooShort = tooShort || peak.atLowEdge || 1.0 / f > 0.9 * pr.record;
         falseAlarm = peak.falseAlarm;
