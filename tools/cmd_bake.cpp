@@ -1,4 +1,5 @@
 // `xylo bake CONFIG -o OUT.vdb`: load and resolve the config, estimate, bake, write atomically.
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -12,6 +13,9 @@
 #include "progress_bar.h"
 #include "xylo/bake/bake.h"
 #include "xylo/bake/estimate.h"
+#include "xylo/cut/part_bake.h"
+#include "xylo/field/wood_field.h"
+#include "xylo/mesh/obb.h"
 #include "xylo/shard/shard.h"
 #include "xylo/vdb/vdb_io.h"  // checkWritable
 #include "xylo/config/load.h"
@@ -24,7 +28,7 @@ namespace {
 
 struct BakeArgs {
     std::shared_ptr<BakeConfigArgs> cfg = std::make_shared<BakeConfigArgs>();
-    std::string output, report, shard, manifest;
+    std::string output, report, shard, manifest, frame = "log";
     int threads = 0;
     bool dryRun = false, quiet = false, nanovdb = false;
 };
@@ -49,7 +53,78 @@ std::pair<int, int> parseShard(const std::string& text, bool withManifest) {
     return {k, n};
 }
 
+/// The block of a config's [block] as a part: a box mesh of its size about its centre, placed
+/// in the log by the block's placement.
+void blockAsPart(const LogConfig& config, const std::string& source, MeshPart& part, PlacedPart& placed) {
+    const auto& size = *config.block.sizeMm;
+    const Vec3d h{0.5 * size[0], 0.5 * size[1], 0.5 * size[2]};
+    part.name = "block";
+    part.source = source;
+    for (int k = 0; k < 8; ++k) part.mesh.points.push_back({k & 1 ? h.x : -h.x, k & 2 ? h.y : -h.y, k & 4 ? h.z : -h.z});
+    // Two triangles per face, wound outward (right-handed about the outward normal).
+    part.mesh.triangles = {{0, 2, 3}, {0, 3, 1}, {4, 5, 7}, {4, 7, 6}, {0, 1, 5}, {0, 5, 4},
+                           {2, 6, 7}, {2, 7, 3}, {0, 4, 6}, {0, 6, 2}, {1, 3, 7}, {1, 7, 5}};
+    part.volumeMm3 = size[0] * size[1] * size[2];
+    placed.box = partBox(part.mesh);
+    placed.placement = *blockPlacement(config);
+    placed.explicitPlace = true;
+}
+
+/// `xylo bake CONFIG --frame block -o BLOCK.vdb`: the block's voxels in the block's frame (its
+/// centre the origin), as `xylo cut` bakes a part, with the `surface` level set of its faces.
+int runBlockBake(const BakeArgs& a) {
+    if (!a.manifest.empty() || !a.shard.empty() || a.dryRun || a.nanovdb)
+        throw InputError("--frame block: bakes the block whole into one .vdb; --manifest, --shard, --dry-run and "
+                         "--nanovdb are for the log's frame");
+    if (!a.cfg->region.empty()) throw InputError("--frame block: the block is the region; give no --region");
+    const ResolvedBake r = resolveBake(*a.cfg);
+    const LogConfig& config = r.loaded.config;
+    if (!config.block.sizeMm)
+        throw InputError("--frame: block: " + r.loaded.sourceName + " has no [block] table (block.size_mm, block.placement)");
+    if (a.output.empty()) throw InputError("bake: expected -o OUT.vdb");
+    requireExtension(a.output, ".vdb", "-o", "an OpenVDB file");
+    checkWritable(a.output);
+    if (!a.report.empty()) throw InputError("--frame block: --report is for the log's frame");
+    MeshPart part;
+    PlacedPart placed;
+    blockAsPart(config, r.loaded.sourceName, part, placed);
+    PartBakeOptions po;
+    po.voxelMm = r.options.voxelMm;
+    po.grids = r.options.grids;
+    po.half = r.options.half;
+    po.units = r.options.units;
+    po.up = r.options.up;
+    po.threads = a.threads;
+    ProgressBar bar(!a.quiet && ProgressBar::stderrIsTerminal());
+    po.reporter = &bar;
+    const BoxMm box = logBoxOf(placed);
+    const Vec3d pad{2 * po.voxelMm, 2 * po.voxelMm, 2 * po.voxelMm};
+    const WoodField field(config, BoxMm{box.lo - pad, box.hi + pad}, po.voxelMm);
+    bar.watch(installInterruptHandler());
+    const auto t0 = std::chrono::steady_clock::now();
+    PartBakeResult baked = bakePart(field, part, placed, po);
+    // The block's frame, not a sawn part's: no sawing, pith distance or height of its own.
+    for (const char* key : {"xylo:sawing", "xylo:pith_distance_mm", "xylo:height_mm"}) baked.metadata.removeMeta(key);
+    baked.metadata.removeMeta("xylo:frame");
+    baked.metadata.insertMeta("xylo:frame", openvdb::StringMetadata("block"));
+    const uint64_t bytes = writeVdbAtomic(a.output, baked.grids, baked.metadata, &bar);
+    if (!a.quiet) {
+        char line[400];
+        std::snprintf(line, sizeof line, "wrote %s: the block (%s mm) in its own frame, %llu voxels, %zu grids and surface, %s, %.2f s",
+                      a.output.c_str(),
+                      (formatNumber((*config.block.sizeMm)[0]) + " × " + formatNumber((*config.block.sizeMm)[1]) + " × " +
+                       formatNumber((*config.block.sizeMm)[2])).c_str(),
+                      static_cast<unsigned long long>(baked.activeVoxels), po.grids.size(),
+                      formatBytes(static_cast<double>(bytes)).c_str(),
+                      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+        std::cout << line << "\n";
+    }
+    return 0;
+}
+
 int runBake(const BakeArgs& a) {
+    if (a.frame == "block") return runBlockBake(a);
+    if (a.frame != "log") throw InputError("--frame: expected log or block, got " + a.frame);
     // What to bake: a config (whole, or shard K of N slabs), or shard K of a manifest.
     ShardPlan plan;
     int shard = -1;
@@ -183,6 +258,9 @@ Runner addBake(CLI::App& app) {
     cmd->add_option("--report", a->report, "also write the bake's statistics as JSON to this file");
     cmd->add_flag("--nanovdb", a->nanovdb,
                   "also write the grids as NanoVDB beside the .vdb (OUT.nvdb), for GPU renderers such as pbrt-v4");
+    cmd->add_option("--frame", a->frame,
+                    "log (default): the log's frame; block: the config's [block] in its own frame (centred, as xylo "
+                    "cut bakes a part, with its surface)");
     cmd->add_flag("-q,--quiet", a->quiet, "no progress bar and no summary line");
     return [a] { return runBake(*a); };
 }

@@ -326,6 +326,13 @@ class BlockFitCli(FitCase):
         # A plane through the block's inside, given in its frame.
         self.run_xylo("slice", "fit.toml", "--frame", "block", "--origin", "0,5,0", "--normal", "0.3,1,0", "--size", "40,40",
                       "--px", "32", "--png", "inside.png", "-q")
+        # The block baked in its own frame: centred, its size, with the surface of its faces.
+        self.run_xylo("bake", "fit.toml", "--frame", "block", "--voxel", "2", "-o", "block.vdb", "-q")
+        info = self.run_xylo("info", "block.vdb").stdout
+        self.assertIn("surface", info)
+        self.assertIn("bbox mm [-24.000, -24.000, -24.000] .. [24.000, 24.000, 24.000]", info)  # voxel centres
+        self.assertIn("xylo:frame = block", info)
+        self.assertNotIn("xylo:sawing", info)
         # The null model fits too, and says so.
         n = self.run_xylo("fit", "--block", MOKUME / "H11", "--size-mm", "50", "--faces", "BDE", "--null",
                           "--report", "null.json", "-q")
