@@ -18,6 +18,8 @@ namespace {
 /// height (tests/test_block_fit.cpp): along h 1× bulges the middle (the inside 0.13 ring off
 /// where no face sees it), 10× and 100× hold it (0.037); across θ 0.3 to 1 (0.033–0.037).
 constexpr double kSmoothTheta = 0.3, kSmoothH = 100, kRidge = 0.01;
+/// The largest control, in mean ring widths.
+constexpr double kMaxShiftRings = 1.5;
 
 /// A point's B-spline weights over the controls.
 struct Design {
@@ -177,6 +179,13 @@ LayerFit fitLayers(const std::vector<RingPixel>& points, const Pith& pith, const
         pc->AddParameterBlock(controls);
         pc->SetNumResiduals(prior.count());
         problem.AddResidualBlock(pc, nullptr, c.data());
+        // A layer moved by more than a ring and a half is a ring misnamed, not a deformation:
+        // the controls are held within that (CN03 fitted without C reached 16 mm, seven rings,
+        // where no face saw it).
+        for (int k = 0; k < controls; ++k) {
+            problem.SetParameterLowerBound(c.data(), k, -kMaxShiftRings * width);
+            problem.SetParameterUpperBound(c.data(), k, kMaxShiftRings * width);
+        }
         ceres::Solver::Options so;
         so.linear_solver_type = ceres::DENSE_QR;
         so.max_num_iterations = 30;
