@@ -269,6 +269,15 @@ TEST(BlockFit, DeformedLayersAreFitted) {
     o.deformLayers = true;
     const BlockFit fit = fitBlock(faces, o);
     const double plainInside = interiorRingRms(truth, plain.config), inside = interiorRingRms(truth, fit.config);
+    Vec3d point, dir;
+    truthPith(truth, point, dir);
+    // The rings' mean width within 3 % (measured 0.1 %) and the pith's direction within 1°; its
+    // distance only within 25 % (measured 19 %): over the block's 28° of arc the wave's mean
+    // curvature and the pith's distance are one thing to the faces, and the pith is held
+    // where the concentric fit put it.
+    EXPECT_NEAR(fit.rings.meanWidthMm(), 3.0, 0.03 * 3.0);
+    EXPECT_LT(std::acos(std::min(1.0, dot(fit.rings.pithDir, dir))) * 180 / kPi, 1.0);
+    EXPECT_NEAR(std::hypot(fit.rings.pithPoint.x, fit.rings.pithPoint.z), std::hypot(point.x, point.z), 0.25 * 80);
     EXPECT_TRUE(fit.config.rings.deformed());
     EXPECT_LT(inside, 0.05);
     EXPECT_LT(inside, 0.7 * plainInside);
