@@ -29,7 +29,7 @@ if(XYLO_BUILD_TESTS)
   add_test(NAME bench.texture COMMAND texture_speed ${PROJECT_SOURCE_DIR}/configs/default.toml 1 1 1 leg)
   add_test(NAME bench.hash COMMAND ${XYLO_BENCH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/bench_hash.py
                                    --build ${CMAKE_BINARY_DIR} --quick)
-  # A block fit of six real 256² faces (H11, the rings found in its photos).
+  # A block fit of six real 256² faces (CN03, the rings found in its photos: the quickest).
   add_test(NAME bench.block COMMAND ${XYLO_BENCH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/bench_block_fit.py
                                     --build ${CMAKE_BINARY_DIR} --quick)
   # A private Slurm cluster, 1 and 2 shards.

@@ -8,7 +8,7 @@ from the fitted config at 256² (`xylo slice FIT.toml --frame block --preset X`)
 of what rendering its faces once costs, a figure the machine's load changes less than seconds.
 
 Usage: bench/bench_block_fit.py [--build build] [--repeats 3] [--quick]
-  --quick: H11 with the rings found in its photos, one run (the CTest form: proves the script and the fit run).
+  --quick: CN03 with the rings found in its photos, one run (the CTest form: proves the script and the fit run).
 """
 import argparse
 import json
@@ -31,7 +31,7 @@ def main():
     a = ap.parse_args()
     xylo = os.path.join(a.build, "tools", "xylo")
     work = tempfile.mkdtemp(prefix="xylo-bench-block-")
-    cases = [("H11", "detect")] if a.quick else [(c, r) for c in ("CN03", "H11") for r in ("maps", "detect")]
+    cases = [("CN03", "detect")] if a.quick else [(c, r) for c in ("CN03", "H11") for r in ("maps", "detect")]
     repeats = 1 if a.quick else a.repeats
     rows = []
     for cube, rings in cases:
